@@ -1,0 +1,38 @@
+//! The `stamp` command-line program: thin subcommands over the library crates.
+//!
+//! Every subcommand lives in its own module with a `clap::Args` struct and a `run` function that
+//! returns [`CliError`]; this file only dispatches and turns errors into exit statuses
+//! (2 for bad input, 1 for "no solution", never a panic).
+
+mod error;
+
+use clap::{Parser, Subcommand};
+use error::CliError;
+use std::process::ExitCode;
+
+/// Uncertainty-aware simultaneous task and motion planning.
+#[derive(Debug, Parser)]
+#[command(name = "stamp", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    // Subcommands, one module each.
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result: Result<(), CliError> = match cli.command {
+        // Dispatch, one arm per subcommand.
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("stamp: {err}");
+            ExitCode::from(err.exit_status())
+        }
+    }
+}
