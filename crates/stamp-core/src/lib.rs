@@ -2,3 +2,7 @@
 //! multigraph with Dijkstra or MDP task-path selection, and run metrics.
 //!
 //! This crate composes the others; none of them may depend on it.
+
+pub mod report;
+
+pub use report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};

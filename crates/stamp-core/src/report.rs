@@ -1,0 +1,124 @@
+//! What one run of Algorithm 1 reports: the paper's metrics and the validated solution.
+
+use serde::Serialize;
+
+/// The task-path selector used by `SelectPossibleTaskPath`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SelectorKind {
+    /// Dijkstra over edge costs, the earlier TMM work (the paper's "Dij." rows).
+    Dijkstra,
+    /// The paper's MDP (Eq. 1–3), solved exactly, path extracted by argmax T·R (the "MDP" rows).
+    Mdp,
+    /// The same MDP, path extracted by argmax T·(R + γV): a named variant, never the default.
+    MdpLookahead,
+}
+
+impl SelectorKind {
+    /// Every selector, in a stable order.
+    pub const ALL: [SelectorKind; 3] = [Self::Dijkstra, Self::Mdp, Self::MdpLookahead];
+
+    /// The name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dijkstra => "dijkstra",
+            Self::Mdp => "mdp",
+            Self::MdpLookahead => "mdp-lookahead",
+        }
+    }
+
+    /// Parses a command-line name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+}
+
+impl std::fmt::Display for SelectorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The paper's per-run measurements (Tables I–IV) and a few more.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Seconds spent planning motions (measured wall-clock, in every budget mode).
+    pub time: f64,
+    /// Megabytes held by exploration data structures (trees and their indices) at the end.
+    pub mem: f64,
+    /// Milliseconds spent in `SelectPossibleTaskPath` over the whole run.
+    pub pct: f64,
+    /// Length of the solution: the sum of its plans' lengths, each in its own space's metric.
+    /// `None` when there is no solution.
+    pub length: Option<f64>,
+    /// Length-weighted probability of feasibility of the solution; `None` without a solution.
+    pub prob: Option<f64>,
+    /// Motion-planning slices run (calls of TMM-MotionPlan, including SelectEdge retries).
+    pub slices: u64,
+    /// Distinct TMM edges that were planned at least once (or found infeasible).
+    pub edges_tried: u64,
+    /// Motion plans found and recorded.
+    pub plans_found: u64,
+    /// Calls of `SelectPossibleTaskPath`.
+    pub selections: u64,
+}
+
+/// One motion plan of a solution, for one TMM edge.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolutionEdge {
+    /// Task vertex the plan starts in.
+    pub from: String,
+    /// Task vertex the plan ends in.
+    pub to: String,
+    /// The joint groups planned in (Space(e)).
+    pub space: Vec<String>,
+    /// The full-state joints those groups move.
+    pub moved_joints: Vec<String>,
+    /// Full robot states, in the solution's `joint_names` order.
+    pub states: Vec<Vec<f64>>,
+    /// The plan's probability of feasibility (darkest map value touched).
+    pub probability: f64,
+    /// The plan's length in its space's metric.
+    pub length: f64,
+}
+
+/// A validated solution: plans that execute in sequence from the initial state to a goal.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Solution {
+    /// Names of the full-state coordinates, in state order.
+    pub joint_names: Vec<String>,
+    /// The robot's initial state.
+    pub initial_state: Vec<f64>,
+    /// The plans, in execution order.
+    pub edges: Vec<SolutionEdge>,
+}
+
+impl Solution {
+    /// The base (x, y) positions along the whole solution, for drawing.
+    pub fn base_path(&self) -> Vec<[f64; 2]> {
+        self.edges
+            .iter()
+            .flat_map(|e| e.states.iter().map(|s| [s[0], s[1]]))
+            .collect()
+    }
+
+    /// The names of the task vertices the solution passes, root first.
+    pub fn task_path(&self) -> Vec<&str> {
+        let mut names: Vec<&str> = self.edges.first().map(|e| e.from.as_str()).into_iter().collect();
+        names.extend(self.edges.iter().map(|e| e.to.as_str()));
+        names
+    }
+}
+
+/// Everything one run of Algorithm 1 reports.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunReport {
+    /// The selector used.
+    pub selector: SelectorKind,
+    /// The random seed of the run.
+    pub seed: u64,
+    /// The measurements.
+    pub metrics: Metrics,
+    /// The solution, or `None` when MaxT ran out first.
+    pub solution: Option<Solution>,
+}
