@@ -1,4 +1,38 @@
 //! Sparse finite Markov decision processes on faer, with value iteration, Gauss–Seidel, policy
 //! iteration and exact backward induction.
 //!
-//! This crate deliberately knows no robots and no task graphs.
+//! An MDP here is a set of named states, some terminal (absorbing, value 0, no actions), and per
+//! non-terminal state one or more named actions, each a sparse distribution over next states with
+//! a reward per transition R(s, a, s'). [`MdpBuilder`] validates everything as it is added and
+//! [`MdpBuilder::build`] normalises each action's probabilities (or, in strict mode, refuses rows
+//! that do not sum to 1). The result, [`Mdp`], stores one faer sparse row per (state, action).
+//!
+//! [`solve`] maximises the expected discounted return
+//! V(s) = max_a Σ_s' T(s, a, s')·(R(s, a, s') + γ·V(s')), with V = 0 on terminal states:
+//!
+//! - [`Solver::ValueIteration`]: synchronous (Jacobi) sweeps, one sparse mat-vec each;
+//! - [`Solver::GaussSeidel`]: in-place sweeps in reverse topological order;
+//! - [`Solver::PolicyIteration`]: Howard's algorithm, exact evaluation by sparse LU;
+//! - [`Solver::BackwardInduction`]: one exact pass, for acyclic MDPs (any γ ∈ (0, 1]);
+//! - [`Solver::Auto`]: backward induction when acyclic, value iteration otherwise.
+//!
+//! Iterative solvers stop when span(V_k − V_{k−1}) < ε(1 − γ)/γ, at an exact fixed point, or at
+//! the iteration cap, and say which. Greedy policies break ties towards the lowest action index
+//! (the order actions were added to their state).
+//!
+//! This crate deliberately knows no robots, no task graphs and no file formats: building an MDP
+//! from a task motion multigraph, and reading one from JSON, happen in the crates above it.
+
+mod model;
+mod solve;
+
+pub mod generate;
+
+pub use model::{
+    ActionId, Mdp, MdpBuilder, MdpError, Normalization, Outcome, STRICT_ROW_SUM_TOLERANCE,
+    StateId,
+};
+pub use solve::{
+    Solution, SolveError, SolveOptions, Solver, UnknownSolver, bellman_residual, greedy_policy,
+    solve, solve_into,
+};

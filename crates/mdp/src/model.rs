@@ -1,0 +1,912 @@
+//! The MDP itself: identifiers, the builder that validates and normalises, and the compressed
+//! sparse storage the solvers read.
+
+use faer::sparse::{SparseRowMat, SparseRowMatRef, SymbolicSparseRowMat};
+use std::collections::HashMap;
+use std::ops::Range;
+
+/// Largest distance from 1 a row sum may have under [`Normalization::Strict`].
+pub const STRICT_ROW_SUM_TOLERANCE: f64 = 1e-12;
+
+/// A state of one [`Mdp`] (or of the [`MdpBuilder`] that made it): its index in insertion order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct StateId(usize);
+
+impl StateId {
+    pub(crate) fn new(index: usize) -> Self {
+        Self(index)
+    }
+
+    /// The state's index, in the order states were added (0-based).
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// An action of one [`Mdp`]: the state it belongs to and its index among that state's actions, in
+/// the order they were added. Greedy policies break ties towards the lowest such index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ActionId {
+    state: StateId,
+    index_in_state: usize,
+}
+
+impl ActionId {
+    pub(crate) fn new(state: StateId, index_in_state: usize) -> Self {
+        Self {
+            state,
+            index_in_state,
+        }
+    }
+
+    /// The state this action is taken in.
+    pub fn state(self) -> StateId {
+        self.state
+    }
+
+    /// The action's index among its state's actions (0-based, insertion order).
+    pub fn index_in_state(self) -> usize {
+        self.index_in_state
+    }
+}
+
+/// One possible result of an action: the next state, its probability and the reward received
+/// for the transition (s, a, s').
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    /// The next state.
+    pub to: StateId,
+    /// Probability (before normalisation any finite value >= 0).
+    pub probability: f64,
+    /// Reward of the transition; any finite value.
+    pub reward: f64,
+}
+
+/// What [`MdpBuilder::build`] does with a row of probabilities that does not sum to 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Normalization {
+    /// Divide the row by its sum (the paper relies on this); a zero sum is an error.
+    #[default]
+    Normalize,
+    /// Refuse any row whose sum differs from 1 by more than [`STRICT_ROW_SUM_TOLERANCE`].
+    Strict,
+}
+
+/// Why an MDP could not be built. Every variant names the state (and action, outcome) at fault.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MdpError {
+    /// The MDP has no states at all.
+    #[error("the MDP has no states")]
+    NoStates,
+    /// Two states share a name.
+    #[error("duplicate state name '{name}' (states {first} and {second})")]
+    DuplicateState {
+        /// The repeated name.
+        name: String,
+        /// Index of the first state with that name.
+        first: usize,
+        /// Index of the repeated one.
+        second: usize,
+    },
+    /// A [`StateId`] that this builder did not hand out.
+    #[error("unknown state index {index} (the MDP has {count} states){context}")]
+    UnknownState {
+        /// The offending index.
+        index: usize,
+        /// How many states exist.
+        count: usize,
+        /// Where it was used, e.g. " in outcome 2 of action 'base' of state 'ROOT'".
+        context: String,
+    },
+    /// An action was added to a terminal (absorbing) state.
+    #[error("action '{action}' on terminal state '{state}': terminal states have no actions")]
+    ActionOnTerminal {
+        /// The terminal state.
+        state: String,
+        /// The action's name.
+        action: String,
+    },
+    /// A state has two actions with the same name.
+    #[error("state '{state}' has two actions named '{action}'")]
+    DuplicateAction {
+        /// The state.
+        state: String,
+        /// The repeated action name.
+        action: String,
+    },
+    /// A non-terminal state has no action.
+    #[error("non-terminal state '{state}' (index {index}) has no actions")]
+    NoActions {
+        /// The state.
+        state: String,
+        /// Its index.
+        index: usize,
+    },
+    /// A probability is negative, NaN or infinite.
+    #[error(
+        "probability {value} of outcome {outcome} of action '{action}' of state '{state}' is not a finite number >= 0"
+    )]
+    BadProbability {
+        /// The state.
+        state: String,
+        /// The action.
+        action: String,
+        /// Index of the outcome within the action, in the order given.
+        outcome: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// A reward is NaN or infinite.
+    #[error("reward {value} of outcome {outcome} of action '{action}' of state '{state}' is not finite")]
+    BadReward {
+        /// The state.
+        state: String,
+        /// The action.
+        action: String,
+        /// Index of the outcome within the action, in the order given.
+        outcome: usize,
+        /// The value given.
+        value: f64,
+    },
+    /// The probabilities of an action sum to 0 (or it has no outcomes), so it cannot be normalised.
+    #[error("the probabilities of action '{action}' of state '{state}' sum to 0")]
+    ZeroSumRow {
+        /// The state.
+        state: String,
+        /// The action.
+        action: String,
+    },
+    /// The probabilities of an action sum to more than `f64::MAX`.
+    #[error("the probabilities of action '{action}' of state '{state}' overflow when summed")]
+    RowSumOverflow {
+        /// The state.
+        state: String,
+        /// The action.
+        action: String,
+    },
+    /// Strict mode: the probabilities of an action do not sum to 1.
+    #[error(
+        "the probabilities of action '{action}' of state '{state}' sum to {sum}, not 1 (strict mode allows {STRICT_ROW_SUM_TOLERANCE:e})"
+    )]
+    RowSumNotOne {
+        /// The state.
+        state: String,
+        /// The action.
+        action: String,
+        /// The sum found.
+        sum: f64,
+    },
+}
+
+/// An action waiting in the builder: its state, interned name and slice of `outcomes`.
+#[derive(Clone, Copy, Debug)]
+struct PendingAction {
+    state: usize,
+    name: usize,
+    outcomes: (usize, usize),
+}
+
+/// Collects states and actions, validates them as they come, and builds an [`Mdp`].
+///
+/// Actions may be added in any state order; each state's actions keep the order they were added
+/// in, which is their [`ActionId::index_in_state`].
+#[derive(Clone, Debug, Default)]
+pub struct MdpBuilder {
+    state_names: Vec<String>,
+    state_index: HashMap<String, StateId>,
+    terminal: Vec<bool>,
+    actions_per_state: Vec<usize>,
+    action_names: Vec<String>,
+    action_name_index: HashMap<String, usize>,
+    pending: Vec<PendingAction>,
+    outcomes: Vec<Outcome>,
+}
+
+impl MdpBuilder {
+    /// An empty builder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// An empty builder with room for the given numbers of states, actions and outcomes.
+    pub fn with_capacity(states: usize, actions: usize, outcomes: usize) -> Self {
+        Self {
+            state_names: Vec::with_capacity(states),
+            state_index: HashMap::with_capacity(states),
+            terminal: Vec::with_capacity(states),
+            actions_per_state: Vec::with_capacity(states),
+            pending: Vec::with_capacity(actions),
+            outcomes: Vec::with_capacity(outcomes),
+            ..Self::default()
+        }
+    }
+
+    /// Adds a state. Terminal states are absorbing, have value 0 and take no actions.
+    pub fn add_state(
+        &mut self,
+        name: impl Into<String>,
+        terminal: bool,
+    ) -> Result<StateId, MdpError> {
+        let name = name.into();
+        let id = StateId(self.state_names.len());
+        if let Some(&first) = self.state_index.get(&name) {
+            return Err(MdpError::DuplicateState {
+                name,
+                first: first.0,
+                second: id.0,
+            });
+        }
+        self.state_index.insert(name.clone(), id);
+        self.state_names.push(name);
+        self.terminal.push(terminal);
+        self.actions_per_state.push(0);
+        Ok(id)
+    }
+
+    /// The state with this name, if it was added.
+    pub fn state_id(&self, name: &str) -> Option<StateId> {
+        self.state_index.get(name).copied()
+    }
+
+    /// How many states have been added.
+    pub fn num_states(&self) -> usize {
+        self.state_names.len()
+    }
+
+    /// Adds an action to a non-terminal state. Probabilities must be finite and >= 0 and rewards
+    /// finite; rows are normalised (or checked) by [`MdpBuilder::build`]. Outcomes that name the
+    /// same next state twice are merged: probabilities add up and the reward becomes their
+    /// probability-weighted mean, which keeps the expected reward of the action.
+    ///
+    /// On error the builder is unchanged.
+    pub fn add_action(
+        &mut self,
+        state: StateId,
+        name: &str,
+        outcomes: impl IntoIterator<Item = Outcome>,
+    ) -> Result<ActionId, MdpError> {
+        let count = self.state_names.len();
+        if state.0 >= count {
+            return Err(MdpError::UnknownState {
+                index: state.0,
+                count,
+                context: format!(" as the state of action '{name}'"),
+            });
+        }
+        if self.terminal[state.0] {
+            return Err(MdpError::ActionOnTerminal {
+                state: self.state_names[state.0].clone(),
+                action: name.to_owned(),
+            });
+        }
+        let start = self.outcomes.len();
+        self.outcomes.extend(outcomes);
+        if let Err(err) = self.check_outcomes(state, name, start) {
+            self.outcomes.truncate(start);
+            return Err(err);
+        }
+        let name_index = match self.action_name_index.get(name) {
+            Some(&index) => index,
+            None => {
+                let index = self.action_names.len();
+                self.action_names.push(name.to_owned());
+                self.action_name_index.insert(name.to_owned(), index);
+                index
+            }
+        };
+        self.pending.push(PendingAction {
+            state: state.0,
+            name: name_index,
+            outcomes: (start, self.outcomes.len()),
+        });
+        let index_in_state = self.actions_per_state[state.0];
+        self.actions_per_state[state.0] += 1;
+        Ok(ActionId {
+            state,
+            index_in_state,
+        })
+    }
+
+    fn check_outcomes(&self, state: StateId, action: &str, start: usize) -> Result<(), MdpError> {
+        let count = self.state_names.len();
+        let state_name = || self.state_names[state.0].clone();
+        for (outcome, o) in self.outcomes[start..].iter().enumerate() {
+            if o.to.0 >= count {
+                return Err(MdpError::UnknownState {
+                    index: o.to.0,
+                    count,
+                    context: format!(
+                        " in outcome {outcome} of action '{action}' of state '{}'",
+                        self.state_names[state.0]
+                    ),
+                });
+            }
+            if !(o.probability.is_finite() && o.probability >= 0.0) {
+                return Err(MdpError::BadProbability {
+                    state: state_name(),
+                    action: action.to_owned(),
+                    outcome,
+                    value: o.probability,
+                });
+            }
+            if !o.reward.is_finite() {
+                return Err(MdpError::BadReward {
+                    state: state_name(),
+                    action: action.to_owned(),
+                    outcome,
+                    value: o.reward,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Validates what was added and builds the MDP: every non-terminal state needs an action,
+    /// action names are unique per state, and each action's probabilities are normalised or
+    /// checked according to `normalization`.
+    pub fn build(self, normalization: Normalization) -> Result<Mdp, MdpError> {
+        let num_states = self.state_names.len();
+        if num_states == 0 {
+            return Err(MdpError::NoStates);
+        }
+        for (index, (&terminal, &actions)) in
+            self.terminal.iter().zip(&self.actions_per_state).enumerate()
+        {
+            if !terminal && actions == 0 {
+                return Err(MdpError::NoActions {
+                    state: self.state_names[index].clone(),
+                    index,
+                });
+            }
+        }
+
+        // Group actions by state (counting sort, stable within a state).
+        let mut state_rows = Vec::with_capacity(num_states + 1);
+        state_rows.push(0);
+        let mut total = 0;
+        for &count in &self.actions_per_state {
+            total += count;
+            state_rows.push(total);
+        }
+        let num_rows = self.pending.len();
+        let mut next_slot = state_rows[..num_states].to_vec();
+        let mut row_order = vec![0; num_rows];
+        for (pending_index, action) in self.pending.iter().enumerate() {
+            row_order[next_slot[action.state]] = pending_index;
+            next_slot[action.state] += 1;
+        }
+
+        // Action names must be unique per state; `last_state_with_name` marks the latest user.
+        let mut last_state_with_name = vec![usize::MAX; self.action_names.len()];
+        for &pending_index in &row_order {
+            let action = self.pending[pending_index];
+            if last_state_with_name[action.name] == action.state {
+                return Err(MdpError::DuplicateAction {
+                    state: self.state_names[action.state].clone(),
+                    action: self.action_names[action.name].clone(),
+                });
+            }
+            last_state_with_name[action.name] = action.state;
+        }
+
+        let mut row_ptr = Vec::with_capacity(num_rows + 1);
+        row_ptr.push(0);
+        let mut col_idx = Vec::with_capacity(self.outcomes.len());
+        let mut probabilities = Vec::with_capacity(self.outcomes.len());
+        let mut rewards = Vec::with_capacity(self.outcomes.len());
+        let mut expected_rewards = Vec::with_capacity(num_rows);
+        let mut row_action_name = Vec::with_capacity(num_rows);
+        let mut scratch: Vec<Outcome> = Vec::new();
+        for &pending_index in &row_order {
+            let action = self.pending[pending_index];
+            let errors = RowContext {
+                state: &self.state_names[action.state],
+                action: &self.action_names[action.name],
+            };
+            scratch.clear();
+            scratch.extend_from_slice(&self.outcomes[action.outcomes.0..action.outcomes.1]);
+            let expected = normalise_row(&mut scratch, normalization, &errors)?;
+            for o in &scratch {
+                col_idx.push(o.to.0);
+                probabilities.push(o.probability);
+                rewards.push(o.reward);
+            }
+            row_ptr.push(col_idx.len());
+            expected_rewards.push(expected);
+            row_action_name.push(action.name);
+        }
+
+        let symbolic =
+            SymbolicSparseRowMat::new_checked(num_rows, num_states, row_ptr, None, col_idx);
+        let transitions = SparseRowMat::new(symbolic, probabilities);
+        let terminal = self.terminal;
+        let (sweep_order, cycle) = depth_first_order(&transitions, &state_rows);
+        Ok(Mdp {
+            state_names: self.state_names,
+            state_index: self.state_index,
+            terminal,
+            state_rows,
+            action_names: self.action_names,
+            row_action_name,
+            transitions,
+            rewards,
+            expected_rewards,
+            sweep_order,
+            cycle,
+        })
+    }
+}
+
+/// Names for the errors of one row.
+struct RowContext<'a> {
+    state: &'a str,
+    action: &'a str,
+}
+
+impl RowContext<'_> {
+    fn names(&self) -> (String, String) {
+        (self.state.to_owned(), self.action.to_owned())
+    }
+}
+
+/// Sorts a row by next state, merges repeated next states, normalises or checks the sum, and
+/// returns the row's expected reward.
+fn normalise_row(
+    row: &mut Vec<Outcome>,
+    normalization: Normalization,
+    context: &RowContext<'_>,
+) -> Result<f64, MdpError> {
+    row.sort_by_key(|o| o.to);
+    let mut merged = 0;
+    for read in 0..row.len() {
+        let o = row[read];
+        if merged > 0 && row[merged - 1].to == o.to {
+            let kept = &mut row[merged - 1];
+            let total = kept.probability + o.probability;
+            if total > 0.0 {
+                kept.reward = (kept.probability * kept.reward + o.probability * o.reward) / total;
+            }
+            kept.probability = total;
+        } else {
+            row[merged] = o;
+            merged += 1;
+        }
+    }
+    row.truncate(merged);
+
+    let sum: f64 = row.iter().map(|o| o.probability).sum();
+    if !sum.is_finite() {
+        let (state, action) = context.names();
+        return Err(MdpError::RowSumOverflow { state, action });
+    }
+    if sum == 0.0 {
+        let (state, action) = context.names();
+        return Err(MdpError::ZeroSumRow { state, action });
+    }
+    match normalization {
+        Normalization::Strict => {
+            if (sum - 1.0).abs() > STRICT_ROW_SUM_TOLERANCE {
+                let (state, action) = context.names();
+                return Err(MdpError::RowSumNotOne { state, action, sum });
+            }
+        }
+        Normalization::Normalize => {
+            if sum != 1.0 {
+                for o in row.iter_mut() {
+                    o.probability /= sum;
+                }
+            }
+        }
+    }
+    Ok(row.iter().map(|o| o.probability * o.reward).sum())
+}
+
+/// Depth-first post-order of all states over positive-probability transitions (every state after
+/// all states it can reach, unless a cycle intervenes), and the first cycle met, if any.
+fn depth_first_order(
+    transitions: &SparseRowMat<usize, f64>,
+    state_rows: &[usize],
+) -> (Vec<usize>, Option<Vec<StateId>>) {
+    const WHITE: u8 = 0;
+    const GREY: u8 = 1;
+    const BLACK: u8 = 2;
+    let num_states = state_rows.len() - 1;
+    let row_ptr = transitions.symbolic().row_ptr();
+    let col_idx = transitions.symbolic().col_idx();
+    let probabilities = transitions.val();
+    // A state's transitions are contiguous: rows state_rows[s]..state_rows[s + 1].
+    let edges = |s: usize| row_ptr[state_rows[s]]..row_ptr[state_rows[s + 1]];
+
+    let mut colour = vec![WHITE; num_states];
+    let mut order = Vec::with_capacity(num_states);
+    let mut cycle = None;
+    let mut stack: Vec<(usize, Range<usize>)> = Vec::new();
+    for root in 0..num_states {
+        if colour[root] != WHITE {
+            continue;
+        }
+        colour[root] = GREY;
+        stack.push((root, edges(root)));
+        while let Some((state, cursor)) = stack.last_mut() {
+            let state = *state;
+            let next = cursor.by_ref().find(|&k| probabilities[k] > 0.0);
+            match next {
+                Some(k) => {
+                    let target = col_idx[k];
+                    match colour[target] {
+                        WHITE => {
+                            colour[target] = GREY;
+                            stack.push((target, edges(target)));
+                        }
+                        GREY if cycle.is_none() => {
+                            let start = stack
+                                .iter()
+                                .position(|&(s, _)| s == target)
+                                .unwrap_or(0);
+                            cycle = Some(stack[start..].iter().map(|&(s, _)| StateId(s)).collect());
+                        }
+                        _ => {}
+                    }
+                }
+                None => {
+                    colour[state] = BLACK;
+                    order.push(state);
+                    stack.pop();
+                }
+            }
+        }
+    }
+    (order, cycle)
+}
+
+/// A validated finite MDP with normalised transition probabilities.
+///
+/// Storage: one row per (state, action) of a faer [`SparseRowMat`] over next states, with the
+/// rewards aligned entry for entry; the rows of state `s` are `state_rows(s)`. Terminal states
+/// have no rows.
+#[derive(Clone, Debug)]
+pub struct Mdp {
+    state_names: Vec<String>,
+    state_index: HashMap<String, StateId>,
+    terminal: Vec<bool>,
+    state_rows: Vec<usize>,
+    action_names: Vec<String>,
+    row_action_name: Vec<usize>,
+    transitions: SparseRowMat<usize, f64>,
+    rewards: Vec<f64>,
+    expected_rewards: Vec<f64>,
+    sweep_order: Vec<usize>,
+    cycle: Option<Vec<StateId>>,
+}
+
+impl Mdp {
+    /// Number of states.
+    pub fn num_states(&self) -> usize {
+        self.state_names.len()
+    }
+
+    /// Number of (state, action) pairs, i.e. rows.
+    pub fn num_actions(&self) -> usize {
+        self.row_action_name.len()
+    }
+
+    /// Number of stored transitions (non-zero pattern entries), after merging repeats.
+    pub fn num_transitions(&self) -> usize {
+        self.rewards.len()
+    }
+
+    /// All states, in index order.
+    pub fn states(&self) -> impl ExactSizeIterator<Item = StateId> + use<> {
+        (0..self.num_states()).map(StateId)
+    }
+
+    /// The state with this index, if there is one.
+    pub fn state(&self, index: usize) -> Option<StateId> {
+        (index < self.num_states()).then_some(StateId(index))
+    }
+
+    /// The state with this name.
+    pub fn state_id(&self, name: &str) -> Option<StateId> {
+        self.state_index.get(name).copied()
+    }
+
+    /// The name of a state.
+    ///
+    /// # Panics
+    /// If `state` belongs to a different MDP with more states (as slice indexing does).
+    pub fn state_name(&self, state: StateId) -> &str {
+        &self.state_names[state.0]
+    }
+
+    /// Whether a state is terminal (absorbing, value 0, no actions).
+    pub fn is_terminal(&self, state: StateId) -> bool {
+        self.terminal[state.0]
+    }
+
+    /// The actions of a state, lowest index first; empty for terminal states.
+    pub fn actions_of(&self, state: StateId) -> impl ExactSizeIterator<Item = ActionId> + use<> {
+        let count = self.state_rows[state.0 + 1] - self.state_rows[state.0];
+        (0..count).map(move |index_in_state| ActionId {
+            state,
+            index_in_state,
+        })
+    }
+
+    /// The action of `state` with this name.
+    pub fn action_id(&self, state: StateId, name: &str) -> Option<ActionId> {
+        self.actions_of(state)
+            .find(|&action| self.action_name(action) == name)
+    }
+
+    /// The name of an action.
+    pub fn action_name(&self, action: ActionId) -> &str {
+        &self.action_names[self.row_action_name[self.row_of(action)]]
+    }
+
+    /// The matrix row of an action.
+    pub fn row_of(&self, action: ActionId) -> usize {
+        let row = self.state_rows[action.state.0] + action.index_in_state;
+        assert!(
+            row < self.state_rows[action.state.0 + 1],
+            "action {action:?} does not belong to this MDP"
+        );
+        row
+    }
+
+    /// The matrix rows of a state's actions.
+    pub fn state_rows(&self, state: StateId) -> Range<usize> {
+        self.state_rows[state.0]..self.state_rows[state.0 + 1]
+    }
+
+    /// The normalised outcomes of an action, sorted by next state, repeats merged.
+    pub fn outcomes(&self, action: ActionId) -> impl ExactSizeIterator<Item = Outcome> + '_ {
+        let row = self.row_of(action);
+        let range = self.transitions.symbolic().row_range(row);
+        let col_idx = &self.transitions.symbolic().col_idx()[range.clone()];
+        let probabilities = &self.transitions.val()[range.clone()];
+        let rewards = &self.rewards[range];
+        col_idx
+            .iter()
+            .zip(probabilities)
+            .zip(rewards)
+            .map(|((&to, &probability), &reward)| Outcome {
+                to: StateId(to),
+                probability,
+                reward,
+            })
+    }
+
+    /// The normalised probability of reaching `to` by `action` (0 if it is not an outcome).
+    pub fn probability(&self, action: ActionId, to: StateId) -> f64 {
+        self.outcomes(action)
+            .find(|o| o.to == to)
+            .map_or(0.0, |o| o.probability)
+    }
+
+    /// Σ_s' T(s, a, s')·R(s, a, s') for an action.
+    pub fn expected_reward(&self, action: ActionId) -> f64 {
+        self.expected_rewards[self.row_of(action)]
+    }
+
+    /// Q(s, a) = Σ_s' T(s, a, s')·(R(s, a, s') + γ·V(s')) for given state values.
+    ///
+    /// # Panics
+    /// If `values` is shorter than the number of states.
+    pub fn q_value(&self, action: ActionId, values: &[f64], gamma: f64) -> f64 {
+        let row = self.row_of(action);
+        self.expected_rewards[row] + gamma * self.row_dot(row, values)
+    }
+
+    /// Σ_s' T(row, s')·values(s') for one matrix row.
+    pub(crate) fn row_dot(&self, row: usize, values: &[f64]) -> f64 {
+        let range = self.transitions.symbolic().row_range(row);
+        let col_idx = &self.transitions.symbolic().col_idx()[range.clone()];
+        let probabilities = &self.transitions.val()[range];
+        col_idx
+            .iter()
+            .zip(probabilities)
+            .map(|(&to, &p)| p * values[to])
+            .sum()
+    }
+
+    /// Transition probabilities: one row per (state, action), one column per next state.
+    pub fn transition_matrix(&self) -> SparseRowMatRef<'_, usize, f64> {
+        self.transitions.as_ref()
+    }
+
+    /// Rewards with the sparsity pattern of [`Mdp::transition_matrix`], entry for entry.
+    pub fn reward_matrix(&self) -> SparseRowMatRef<'_, usize, f64> {
+        SparseRowMatRef::new(self.transitions.symbolic(), &self.rewards)
+    }
+
+    /// Expected immediate reward per matrix row.
+    pub fn expected_rewards(&self) -> &[f64] {
+        &self.expected_rewards
+    }
+
+    /// Row offsets per state: the rows of state `s` are `offsets[s]..offsets[s + 1]`.
+    pub fn state_row_offsets(&self) -> &[usize] {
+        &self.state_rows
+    }
+
+    /// Whether the graph of positive-probability transitions has no cycle.
+    pub fn is_acyclic(&self) -> bool {
+        self.cycle.is_none()
+    }
+
+    /// A cycle of positive-probability transitions (each state reaches the next, the last the
+    /// first), if the MDP has one.
+    pub fn cycle(&self) -> Option<&[StateId]> {
+        self.cycle.as_deref()
+    }
+
+    /// States in depth-first post-order: on an acyclic MDP every state comes after all states it
+    /// can reach (reverse topological order).
+    pub fn reverse_topological_order(&self) -> &[usize] {
+        &self.sweep_order
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcome(to: StateId, probability: f64, reward: f64) -> Outcome {
+        Outcome {
+            to,
+            probability,
+            reward,
+        }
+    }
+
+    #[test]
+    fn rows_are_normalised_and_grouped_by_state() {
+        let mut b = MdpBuilder::new();
+        let root = b.add_state("ROOT", false).unwrap();
+        let mid = b.add_state("mid", false).unwrap();
+        let goal = b.add_state("goal", true).unwrap();
+        // Added out of state order on purpose.
+        b.add_action(mid, "x", [outcome(goal, 2.0, 1.0)]).unwrap();
+        let a = b
+            .add_action(root, "a", [outcome(mid, 1.0, 0.0), outcome(goal, 3.0, 4.0)])
+            .unwrap();
+        let c = b.add_action(root, "c", [outcome(goal, 0.5, 2.0)]).unwrap();
+        let mdp = b.build(Normalization::Normalize).unwrap();
+        assert_eq!(mdp.num_actions(), 3);
+        assert_eq!(mdp.actions_of(root).collect::<Vec<_>>(), vec![a, c]);
+        assert_eq!(mdp.action_name(c), "c");
+        assert_eq!(mdp.row_of(a), 0);
+        assert_eq!(mdp.state_rows(mid), 2..3);
+        let outcomes: Vec<_> = mdp.outcomes(a).collect();
+        assert_eq!(outcomes, vec![outcome(mid, 0.25, 0.0), outcome(goal, 0.75, 4.0)]);
+        assert_eq!(mdp.expected_reward(a), 3.0);
+        assert_eq!(mdp.probability(c, goal), 1.0);
+        assert!(mdp.is_acyclic());
+        assert_eq!(mdp.reverse_topological_order(), &[2, 1, 0]);
+    }
+
+    #[test]
+    fn repeated_next_states_merge_keeping_expected_reward() {
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false).unwrap();
+        let t = b.add_state("t", true).unwrap();
+        let a = b
+            .add_action(s, "a", [outcome(t, 1.0, 0.0), outcome(t, 3.0, 4.0)])
+            .unwrap();
+        let mdp = b.build(Normalization::Strict);
+        assert!(matches!(mdp, Err(MdpError::RowSumNotOne { sum, .. }) if sum == 4.0));
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false).unwrap();
+        let t = b.add_state("t", true).unwrap();
+        b.add_action(s, "a", [outcome(t, 1.0, 0.0), outcome(t, 3.0, 4.0)])
+            .unwrap();
+        let mdp = b.build(Normalization::Normalize).unwrap();
+        assert_eq!(mdp.outcomes(a).collect::<Vec<_>>(), vec![outcome(t, 1.0, 3.0)]);
+        assert_eq!(mdp.num_transitions(), 1);
+    }
+
+    #[test]
+    fn every_validation_error_names_its_place() {
+        let mut b = MdpBuilder::new();
+        assert_eq!(
+            b.clone().build(Normalization::Normalize).unwrap_err(),
+            MdpError::NoStates
+        );
+        let s = b.add_state("s", false).unwrap();
+        let t = b.add_state("t", true).unwrap();
+        assert!(matches!(
+            b.add_state("s", true),
+            Err(MdpError::DuplicateState { first: 0, second: 2, .. })
+        ));
+        assert!(matches!(
+            b.add_action(t, "a", [outcome(s, 1.0, 0.0)]),
+            Err(MdpError::ActionOnTerminal { .. })
+        ));
+        let err = b.add_action(s, "a", [outcome(t, -0.1, 0.0)]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "probability -0.1 of outcome 0 of action 'a' of state 's' is not a finite number >= 0"
+        );
+        assert!(matches!(
+            b.add_action(s, "a", [outcome(t, 1.0, 0.0), outcome(t, f64::NAN, 0.0)]),
+            Err(MdpError::BadProbability { outcome: 1, .. })
+        ));
+        assert!(matches!(
+            b.add_action(s, "a", [outcome(t, 1.0, f64::INFINITY)]),
+            Err(MdpError::BadReward { .. })
+        ));
+        assert!(matches!(
+            b.add_action(s, "a", [outcome(StateId(7), 1.0, 0.0)]),
+            Err(MdpError::UnknownState { index: 7, count: 2, .. })
+        ));
+        assert!(matches!(
+            b.add_action(StateId(9), "a", []),
+            Err(MdpError::UnknownState { index: 9, .. })
+        ));
+        assert_eq!(
+            b.clone().build(Normalization::Normalize).unwrap_err(),
+            MdpError::NoActions {
+                state: "s".into(),
+                index: 0
+            }
+        );
+        let mut zero = b.clone();
+        zero.add_action(s, "a", [outcome(t, 0.0, 0.0)]).unwrap();
+        assert!(matches!(
+            zero.build(Normalization::Normalize),
+            Err(MdpError::ZeroSumRow { .. })
+        ));
+        let mut empty = b.clone();
+        empty.add_action(s, "a", []).unwrap();
+        assert!(matches!(
+            empty.build(Normalization::Normalize),
+            Err(MdpError::ZeroSumRow { .. })
+        ));
+        let mut overflow = b.clone();
+        overflow
+            .add_action(s, "a", [outcome(s, f64::MAX, 0.0), outcome(t, f64::MAX, 0.0)])
+            .unwrap();
+        assert!(matches!(
+            overflow.build(Normalization::Normalize),
+            Err(MdpError::RowSumOverflow { .. })
+        ));
+        b.add_action(s, "a", [outcome(t, 1.0, 0.0)]).unwrap();
+        b.add_action(s, "a", [outcome(t, 1.0, 0.0)]).unwrap();
+        assert_eq!(
+            b.build(Normalization::Normalize).unwrap_err(),
+            MdpError::DuplicateAction {
+                state: "s".into(),
+                action: "a".into()
+            }
+        );
+    }
+
+    #[test]
+    fn strict_mode_accepts_rows_within_tolerance() {
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false).unwrap();
+        let t = b.add_state("t", true).unwrap();
+        let a = b
+            .add_action(s, "a", [outcome(t, 0.3, 0.0), outcome(s, 0.7 + 5e-13, 0.0)])
+            .unwrap();
+        let mdp = b.build(Normalization::Strict).unwrap();
+        assert_eq!(mdp.probability(a, s), 0.7 + 5e-13);
+    }
+
+    #[test]
+    fn cycles_are_found_over_positive_probabilities_only() {
+        let mut b = MdpBuilder::new();
+        let x = b.add_state("x", false).unwrap();
+        let y = b.add_state("y", false).unwrap();
+        let z = b.add_state("z", true).unwrap();
+        b.add_action(x, "go", [outcome(y, 1.0, 0.0)]).unwrap();
+        b.add_action(y, "back", [outcome(x, 0.0, 0.0), outcome(z, 1.0, 0.0)])
+            .unwrap();
+        let acyclic = b.clone().build(Normalization::Normalize).unwrap();
+        assert!(acyclic.is_acyclic());
+        b.add_action(y, "loop", [outcome(x, 0.5, 0.0), outcome(z, 0.5, 0.0)])
+            .unwrap();
+        let cyclic = b.build(Normalization::Normalize).unwrap();
+        assert_eq!(cyclic.cycle(), Some(&[x, y][..]));
+    }
+}

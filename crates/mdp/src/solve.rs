@@ -1,0 +1,548 @@
+//! Solvers: synchronous (Jacobi) and Gauss–Seidel value iteration, policy iteration with exact
+//! sparse-LU evaluation, and exact backward induction on acyclic MDPs.
+
+use crate::model::{ActionId, Mdp, StateId};
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use std::fmt;
+use std::str::FromStr;
+
+/// Which algorithm [`solve`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Solver {
+    /// Backward induction if the MDP is acyclic, value iteration otherwise.
+    #[default]
+    Auto,
+    /// Synchronous value iteration: V_{k+1} = max_a (r_a + γ P_a V_k), one sparse mat-vec a sweep.
+    ValueIteration,
+    /// Value iteration updating V in place, sweeping states in reverse topological order.
+    GaussSeidel,
+    /// Howard's policy iteration; each policy is evaluated exactly with a sparse LU solve.
+    PolicyIteration,
+    /// One exact pass in reverse topological order; acyclic MDPs only.
+    BackwardInduction,
+}
+
+impl Solver {
+    /// Every solver, `Auto` first.
+    pub const ALL: [Solver; 5] = [
+        Solver::Auto,
+        Solver::ValueIteration,
+        Solver::GaussSeidel,
+        Solver::PolicyIteration,
+        Solver::BackwardInduction,
+    ];
+
+    /// Short name, as accepted by [`Solver::from_str`]: `auto`, `vi`, `gs`, `pi`, `dag`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Solver::Auto => "auto",
+            Solver::ValueIteration => "vi",
+            Solver::GaussSeidel => "gs",
+            Solver::PolicyIteration => "pi",
+            Solver::BackwardInduction => "dag",
+        }
+    }
+}
+
+impl fmt::Display for Solver {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A solver name that is not one of `auto`, `vi`, `gs`, `pi`, `dag`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown solver '{0}' (expected auto, vi, gs, pi or dag)")]
+pub struct UnknownSolver(pub String);
+
+impl FromStr for Solver {
+    type Err = UnknownSolver;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Solver::ALL
+            .into_iter()
+            .find(|solver| solver.name() == s)
+            .ok_or_else(|| UnknownSolver(s.to_owned()))
+    }
+}
+
+/// Parameters of [`solve`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Discount factor γ, in (0, 1].
+    pub gamma: f64,
+    /// Accuracy ε > 0: iteration stops once span(V_k − V_{k−1}) < ε(1 − γ)/γ.
+    pub epsilon: f64,
+    /// Cap on sweeps (value iteration) or policy evaluations (policy iteration); honoured exactly.
+    pub max_iterations: usize,
+    /// The algorithm.
+    pub solver: Solver,
+}
+
+impl Default for SolveOptions {
+    /// γ = 0.95 (the paper's), ε = 0.01, at most 10 000 iterations, [`Solver::Auto`].
+    fn default() -> Self {
+        Self {
+            gamma: 0.95,
+            epsilon: 0.01,
+            max_iterations: 10_000,
+            solver: Solver::Auto,
+        }
+    }
+}
+
+/// Why [`solve`] failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// γ is not in (0, 1].
+    #[error("discount factor gamma = {0} is not in (0, 1]")]
+    BadGamma(f64),
+    /// ε is not a finite number > 0.
+    #[error("epsilon = {0} is not a finite number > 0")]
+    BadEpsilon(f64),
+    /// Backward induction was asked for on an MDP with a cycle.
+    #[error(
+        "backward induction needs an acyclic MDP, but state '{state}' (index {index}) lies on the cycle {}",
+        cycle.join(" -> ")
+    )]
+    Cyclic {
+        /// Name of a state on the cycle.
+        state: String,
+        /// Its index.
+        index: usize,
+        /// The cycle's states in order, the first repeated at the end.
+        cycle: Vec<String>,
+    },
+    /// Values stopped being finite (possible only with γ = 1 and rewards that grow forever).
+    #[error("values diverged (non-finite) at iteration {iteration}")]
+    Diverged {
+        /// The sweep or evaluation at which it happened (1-based).
+        iteration: usize,
+    },
+    /// Policy evaluation's linear system could not be solved (with γ = 1: a policy that never
+    /// reaches a terminal state).
+    #[error("policy evaluation failed at iteration {iteration}: {reason}")]
+    PolicyEvaluation {
+        /// The evaluation that failed (1-based).
+        iteration: usize,
+        /// What the linear solver said.
+        reason: String,
+    },
+    /// A value vector whose length is not the number of states.
+    #[error("{found} values given for an MDP with {expected} states")]
+    ValuesLength {
+        /// Number of states.
+        expected: usize,
+        /// Length given.
+        found: usize,
+    },
+}
+
+/// The result of [`solve`].
+#[derive(Clone, Debug, Default)]
+pub struct Solution {
+    /// V(s) per state index; 0 for terminal states.
+    pub values: Vec<f64>,
+    /// Greedy action per state with respect to `values` (ties go to the lowest action index);
+    /// `None` for terminal states.
+    pub policy: Vec<Option<ActionId>>,
+    /// Sweeps (value iteration), policy evaluations (policy iteration) or 1 (backward induction).
+    pub iterations: usize,
+    /// Whether the stopping rule was met within the cap (always true for backward induction).
+    pub converged: bool,
+    /// The algorithm that ran (never [`Solver::Auto`]).
+    pub solver: Solver,
+    /// span(V_k − V_{k−1}) of the last iteration; 0 for backward induction.
+    pub last_span: f64,
+    /// The previous value vector, kept so repeated solves allocate nothing.
+    scratch: Vec<f64>,
+}
+
+impl Solution {
+    /// The greedy action of a state, if it is not terminal.
+    pub fn action(&self, state: StateId) -> Option<ActionId> {
+        self.policy.get(state.index()).copied().flatten()
+    }
+
+    /// The value of a state.
+    pub fn value(&self, state: StateId) -> f64 {
+        self.values[state.index()]
+    }
+}
+
+/// Solves an MDP, maximising expected discounted reward.
+///
+/// Terminal states have value 0. Iterative solvers start from V = 0 and stop when
+/// span(V_k − V_{k−1}) < ε(1 − γ)/γ, or when an iteration changes nothing at all (an exact fixed
+/// point, which is how γ = 1 can converge), or at `max_iterations` with `converged = false`.
+pub fn solve(mdp: &Mdp, options: &SolveOptions) -> Result<Solution, SolveError> {
+    let mut solution = Solution::default();
+    solve_into(mdp, options, &mut solution)?;
+    Ok(solution)
+}
+
+/// [`solve`], reusing the buffers of a previous solution (no allocation once they are big enough).
+pub fn solve_into(
+    mdp: &Mdp,
+    options: &SolveOptions,
+    solution: &mut Solution,
+) -> Result<(), SolveError> {
+    let gamma = options.gamma;
+    if !(gamma > 0.0 && gamma <= 1.0) {
+        return Err(SolveError::BadGamma(gamma));
+    }
+    if !(options.epsilon.is_finite() && options.epsilon > 0.0) {
+        return Err(SolveError::BadEpsilon(options.epsilon));
+    }
+    let solver = match options.solver {
+        Solver::Auto if mdp.is_acyclic() => Solver::BackwardInduction,
+        Solver::Auto => Solver::ValueIteration,
+        other => other,
+    };
+    let n = mdp.num_states();
+    solution.values.clear();
+    solution.values.resize(n, 0.0);
+    solution.policy.clear();
+    solution.policy.resize(n, None);
+    solution.solver = solver;
+    solution.iterations = 0;
+    solution.converged = false;
+    solution.last_span = f64::INFINITY;
+    let threshold = options.epsilon * (1.0 - gamma) / gamma;
+    let kernel = Kernel::new(mdp);
+    match solver {
+        Solver::BackwardInduction => backward_induction(mdp, &kernel, gamma, solution)?,
+        Solver::ValueIteration => {
+            jacobi_value_iteration(&kernel, gamma, threshold, options.max_iterations, solution)?
+        }
+        Solver::GaussSeidel => gauss_seidel_value_iteration(
+            mdp,
+            &kernel,
+            gamma,
+            threshold,
+            options.max_iterations,
+            solution,
+        )?,
+        Solver::PolicyIteration => {
+            policy_iteration(mdp, &kernel, gamma, options.max_iterations, solution)?
+        }
+        Solver::Auto => unreachable!("Auto was resolved above"),
+    }
+    if solver != Solver::BackwardInduction {
+        kernel.greedy(gamma, &solution.values, &mut solution.policy);
+    }
+    Ok(())
+}
+
+/// The greedy policy for given values: per non-terminal state the action maximising
+/// Q(s, a) = Σ T·(R + γV), ties to the lowest action index; `None` for terminal states.
+pub fn greedy_policy(
+    mdp: &Mdp,
+    values: &[f64],
+    gamma: f64,
+) -> Result<Vec<Option<ActionId>>, SolveError> {
+    check_length(mdp, values)?;
+    let mut policy = vec![None; mdp.num_states()];
+    Kernel::new(mdp).greedy(gamma, values, &mut policy);
+    Ok(policy)
+}
+
+/// max_s |max_a Q(s, a) − V(s)| over non-terminal states, together with max |V(s)| over terminal
+/// ones: 0 exactly when `values` solve the Bellman optimality equation.
+pub fn bellman_residual(mdp: &Mdp, values: &[f64], gamma: f64) -> Result<f64, SolveError> {
+    check_length(mdp, values)?;
+    let kernel = Kernel::new(mdp);
+    let residual = (0..mdp.num_states())
+        .map(|s| {
+            let backed_up = kernel.best(s, gamma, values).map_or(0.0, |(q, _)| q);
+            (backed_up - values[s]).abs()
+        })
+        .fold(0.0, f64::max);
+    Ok(residual)
+}
+
+fn check_length(mdp: &Mdp, values: &[f64]) -> Result<(), SolveError> {
+    if values.len() == mdp.num_states() {
+        Ok(())
+    } else {
+        Err(SolveError::ValuesLength {
+            expected: mdp.num_states(),
+            found: values.len(),
+        })
+    }
+}
+
+/// The raw CSR arrays the hot loops read.
+struct Kernel<'a> {
+    state_rows: &'a [usize],
+    row_ptr: &'a [usize],
+    col_idx: &'a [usize],
+    probabilities: &'a [f64],
+    expected_rewards: &'a [f64],
+}
+
+impl<'a> Kernel<'a> {
+    fn new(mdp: &'a Mdp) -> Self {
+        let transitions = mdp.transition_matrix();
+        Self {
+            state_rows: mdp.state_row_offsets(),
+            row_ptr: transitions.symbolic().row_ptr(),
+            col_idx: transitions.symbolic().col_idx(),
+            probabilities: transitions.val(),
+            expected_rewards: mdp.expected_rewards(),
+        }
+    }
+
+    /// Q of one row.
+    #[inline]
+    fn q(&self, row: usize, gamma: f64, values: &[f64]) -> f64 {
+        let (start, end) = (self.row_ptr[row], self.row_ptr[row + 1]);
+        let expected_next: f64 = self.col_idx[start..end]
+            .iter()
+            .zip(&self.probabilities[start..end])
+            .map(|(&to, &p)| p * values[to])
+            .sum();
+        self.expected_rewards[row] + gamma * expected_next
+    }
+
+    /// Best Q of a state and the row index within the state achieving it (first on ties);
+    /// `None` for terminal states.
+    #[inline]
+    fn best(&self, state: usize, gamma: f64, values: &[f64]) -> Option<(f64, usize)> {
+        let (first, last) = (self.state_rows[state], self.state_rows[state + 1]);
+        let mut best: Option<(f64, usize)> = None;
+        for row in first..last {
+            let q = self.q(row, gamma, values);
+            if best.is_none_or(|(best_q, _)| q > best_q) {
+                best = Some((q, row - first));
+            }
+        }
+        best
+    }
+
+    fn greedy(&self, gamma: f64, values: &[f64], policy: &mut [Option<ActionId>]) {
+        for (s, slot) in policy.iter_mut().enumerate() {
+            *slot = self
+                .best(s, gamma, values)
+                .map(|(_, index)| action_id(s, index));
+        }
+    }
+}
+
+fn action_id(state: usize, index_in_state: usize) -> ActionId {
+    ActionId::new(StateId::new(state), index_in_state)
+}
+
+/// Tracks min and max of V_k − V_{k−1} over one sweep.
+#[derive(Clone, Copy)]
+struct Change {
+    min: f64,
+    max: f64,
+}
+
+impl Change {
+    fn new() -> Self {
+        Self {
+            min: 0.0,
+            max: 0.0,
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, delta: f64) {
+        self.min = self.min.min(delta);
+        self.max = self.max.max(delta);
+    }
+
+    /// Records the sweep in `solution`; true if iteration should stop.
+    fn finish(self, threshold: f64, solution: &mut Solution) -> Result<bool, SolveError> {
+        solution.iterations += 1;
+        if !(self.min.is_finite() && self.max.is_finite()) {
+            return Err(SolveError::Diverged {
+                iteration: solution.iterations,
+            });
+        }
+        solution.last_span = self.max - self.min;
+        // The second test is an exact fixed point; it lets γ = 1 (threshold 0) converge.
+        let converged = solution.last_span < threshold || (self.min == 0.0 && self.max == 0.0);
+        solution.converged = converged;
+        Ok(converged)
+    }
+}
+
+fn backward_induction(
+    mdp: &Mdp,
+    kernel: &Kernel<'_>,
+    gamma: f64,
+    solution: &mut Solution,
+) -> Result<(), SolveError> {
+    if let Some(cycle) = mdp.cycle() {
+        let first = cycle[0];
+        let mut names: Vec<String> = cycle.iter().map(|&s| mdp.state_name(s).to_owned()).collect();
+        names.push(mdp.state_name(first).to_owned());
+        return Err(SolveError::Cyclic {
+            state: mdp.state_name(first).to_owned(),
+            index: first.index(),
+            cycle: names,
+        });
+    }
+    // Every state comes after all states it reaches, so one pass is exact.
+    for &s in mdp.reverse_topological_order() {
+        if let Some((q, index)) = kernel.best(s, gamma, &solution.values) {
+            solution.values[s] = q;
+            solution.policy[s] = Some(action_id(s, index));
+        }
+    }
+    solution.iterations = 1;
+    solution.converged = true;
+    solution.last_span = 0.0;
+    Ok(())
+}
+
+fn jacobi_value_iteration(
+    kernel: &Kernel<'_>,
+    gamma: f64,
+    threshold: f64,
+    max_iterations: usize,
+    solution: &mut Solution,
+) -> Result<(), SolveError> {
+    let n = solution.values.len();
+    solution.scratch.clear();
+    solution.scratch.resize(n, 0.0);
+    while solution.iterations < max_iterations {
+        // scratch holds V_{k−1}; values receives V_k.
+        std::mem::swap(&mut solution.values, &mut solution.scratch);
+        let (current, previous) = (&mut solution.values, &solution.scratch);
+        let mut change = Change::new();
+        for (s, value) in current.iter_mut().enumerate() {
+            let new = kernel.best(s, gamma, previous).map_or(0.0, |(q, _)| q);
+            change.add(new - previous[s]);
+            *value = new;
+        }
+        if change.finish(threshold, solution)? {
+            break;
+        }
+    }
+    Ok(())
+}
+
+fn gauss_seidel_value_iteration(
+    mdp: &Mdp,
+    kernel: &Kernel<'_>,
+    gamma: f64,
+    threshold: f64,
+    max_iterations: usize,
+    solution: &mut Solution,
+) -> Result<(), SolveError> {
+    let order = mdp.reverse_topological_order();
+    while solution.iterations < max_iterations {
+        let mut change = Change::new();
+        for &s in order {
+            if let Some((q, _)) = kernel.best(s, gamma, &solution.values) {
+                change.add(q - solution.values[s]);
+                solution.values[s] = q;
+            }
+        }
+        if change.finish(threshold, solution)? {
+            break;
+        }
+    }
+    Ok(())
+}
+
+fn policy_iteration(
+    mdp: &Mdp,
+    kernel: &Kernel<'_>,
+    gamma: f64,
+    max_iterations: usize,
+    solution: &mut Solution,
+) -> Result<(), SolveError> {
+    let n = mdp.num_states();
+    // Start greedy with respect to V = 0, i.e. the best expected immediate reward.
+    kernel.greedy(gamma, &solution.values, &mut solution.policy);
+    let mut rows: Vec<Option<usize>> = solution
+        .policy
+        .iter()
+        .map(|action| action.map(|a| mdp.row_of(a)))
+        .collect();
+    let mut triplets = Vec::with_capacity(n + mdp.num_transitions());
+    solution.scratch.clear();
+    solution.scratch.resize(n, 0.0);
+    while solution.iterations < max_iterations {
+        solution.iterations += 1;
+        std::mem::swap(&mut solution.values, &mut solution.scratch);
+        evaluate_policy(
+            kernel,
+            gamma,
+            &rows,
+            &mut triplets,
+            &mut solution.values,
+            solution.iterations,
+        )?;
+        let mut change = Change::new();
+        for (new, old) in solution.values.iter().zip(&solution.scratch) {
+            change.add(new - old);
+        }
+        solution.last_span = change.max - change.min;
+
+        let mut stable = true;
+        for (s, row) in rows.iter_mut().enumerate() {
+            let Some(current) = *row else { continue };
+            let current_q = kernel.q(current, gamma, &solution.values);
+            if let Some((best_q, index)) = kernel.best(s, gamma, &solution.values) {
+                // Switch only on a clear improvement, so round-off cannot make it cycle.
+                if best_q > current_q + 1e-12 * (1.0 + current_q.abs()) {
+                    *row = Some(kernel.state_rows[s] + index);
+                    stable = false;
+                }
+            }
+        }
+        if stable {
+            solution.converged = true;
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// Solves (I − γ P_π) V = r_π exactly; terminal states keep V = 0.
+fn evaluate_policy(
+    kernel: &Kernel<'_>,
+    gamma: f64,
+    rows: &[Option<usize>],
+    triplets: &mut Vec<Triplet<usize, usize, f64>>,
+    values: &mut [f64],
+    iteration: usize,
+) -> Result<(), SolveError> {
+    let n = rows.len();
+    triplets.clear();
+    for (s, row) in rows.iter().enumerate() {
+        triplets.push(Triplet::new(s, s, 1.0));
+        if let Some(row) = *row {
+            let (start, end) = (kernel.row_ptr[row], kernel.row_ptr[row + 1]);
+            for (&to, &p) in kernel.col_idx[start..end]
+                .iter()
+                .zip(&kernel.probabilities[start..end])
+            {
+                triplets.push(Triplet::new(s, to, -gamma * p));
+            }
+        }
+    }
+    let failed = |reason: String| SolveError::PolicyEvaluation { iteration, reason };
+    let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, triplets)
+        .map_err(|err| failed(format!("{err:?}")))?;
+    let lu = matrix.sp_lu().map_err(|err| failed(err.to_string()))?;
+    let rhs = faer::Col::<f64>::from_fn(n, |s| rows[s].map_or(0.0, |row| kernel.expected_rewards[row]));
+    let solved = lu.solve(&rhs);
+    for (s, value) in values.iter_mut().enumerate() {
+        *value = solved[s];
+    }
+    if values.iter().any(|v| !v.is_finite()) {
+        return Err(failed(
+            "the linear system is singular (a policy that never reaches a terminal state with gamma = 1?)"
+                .to_owned(),
+        ));
+    }
+    Ok(())
+}
