@@ -546,3 +546,226 @@ fn evaluate_policy(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{MdpBuilder, Normalization, Outcome};
+
+    fn outcome(to: StateId, probability: f64, reward: f64) -> Outcome {
+        Outcome {
+            to,
+            probability,
+            reward,
+        }
+    }
+
+    fn options(solver: Solver) -> SolveOptions {
+        SolveOptions {
+            solver,
+            epsilon: 1e-9,
+            ..SolveOptions::default()
+        }
+    }
+
+    /// The example: ROOT → r2 directly (risky) or via r0.
+    fn detour() -> Mdp {
+        let mut b = MdpBuilder::new();
+        let root = b.add_state("ROOT", false).unwrap();
+        let r0 = b.add_state("r0", false).unwrap();
+        let r2 = b.add_state("r2", true).unwrap();
+        let fail = b.add_state("Fail", true).unwrap();
+        b.add_action(root, "base", [outcome(r2, 0.45, -0.15), outcome(fail, 0.55, -10000.0)])
+            .unwrap();
+        b.add_action(root, "via", [outcome(r0, 0.9, 100.0), outcome(fail, 0.1, -10000.0)])
+            .unwrap();
+        b.add_action(r0, "base", [outcome(r2, 0.95, 200.0), outcome(fail, 0.05, -10000.0)])
+            .unwrap();
+        b.build(Normalization::Normalize).unwrap()
+    }
+
+    /// One state that can stay (reward 1 forever) or leave for a terminal (reward 10).
+    fn stay_or_leave(stay_reward: f64) -> Mdp {
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false).unwrap();
+        let t = b.add_state("t", true).unwrap();
+        b.add_action(s, "leave", [outcome(t, 1.0, 10.0)]).unwrap();
+        b.add_action(s, "stay", [outcome(s, 1.0, stay_reward)]).unwrap();
+        b.build(Normalization::Normalize).unwrap()
+    }
+
+    #[test]
+    fn backward_induction_matches_hand_computation() {
+        let mdp = detour();
+        let solution = solve(&mdp, &SolveOptions::default()).unwrap();
+        assert_eq!(solution.solver, Solver::BackwardInduction);
+        let r0 = 0.95 * 200.0 + 0.05 * -10000.0;
+        let via = 0.9 * (100.0 + 0.95 * r0) + 0.1 * -10000.0;
+        let direct = 0.45 * -0.15 + 0.55 * -10000.0;
+        assert!(via > direct);
+        assert!((solution.values[1] - r0).abs() < 1e-9);
+        assert!((solution.values[0] - via).abs() < 1e-9);
+        let root = mdp.state_id("ROOT").unwrap();
+        assert_eq!(mdp.action_name(solution.action(root).unwrap()), "via");
+        assert_eq!(solution.policy[2], None);
+        assert_eq!((solution.iterations, solution.converged), (1, true));
+    }
+
+    #[test]
+    fn every_solver_agrees_on_the_detour() {
+        let mdp = detour();
+        let exact = solve(&mdp, &options(Solver::BackwardInduction)).unwrap();
+        for solver in [Solver::ValueIteration, Solver::GaussSeidel, Solver::PolicyIteration] {
+            let solution = solve(&mdp, &options(solver)).unwrap();
+            assert!(solution.converged, "{solver}");
+            assert_eq!(solution.policy, exact.policy, "{solver}");
+            for (a, b) in solution.values.iter().zip(&exact.values) {
+                assert!((a - b).abs() < 1e-6, "{solver}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn cyclic_mdp_solves_iteratively_and_refuses_backward_induction() {
+        let mdp = stay_or_leave(1.0);
+        let err = solve(&mdp, &options(Solver::BackwardInduction)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "backward induction needs an acyclic MDP, but state 's' (index 0) lies on the cycle s -> s"
+        );
+        assert_eq!(solve(&mdp, &options(Solver::Auto)).unwrap().solver, Solver::ValueIteration);
+        for solver in [Solver::ValueIteration, Solver::GaussSeidel, Solver::PolicyIteration] {
+            let solution = solve(&mdp, &options(solver)).unwrap();
+            assert!(solution.converged);
+            assert!((solution.values[0] - 20.0).abs() < 1e-6, "{solver}: {}", solution.values[0]);
+            assert_eq!(solution.policy[0].unwrap().index_in_state(), 1, "{solver}");
+            assert!(bellman_residual(&mdp, &solution.values, 0.95).unwrap() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn gamma_one_converges_exactly_on_acyclic_mdps() {
+        let mdp = detour();
+        let gamma_one = |solver| SolveOptions {
+            gamma: 1.0,
+            ..options(solver)
+        };
+        let exact = solve(&mdp, &gamma_one(Solver::BackwardInduction)).unwrap();
+        let vi = solve(&mdp, &gamma_one(Solver::ValueIteration)).unwrap();
+        assert!(vi.converged);
+        // Depth 2: two sweeps to propagate, one to see nothing change.
+        assert_eq!(vi.iterations, 3);
+        assert_eq!(vi.values, exact.values);
+        let gs = solve(&mdp, &gamma_one(Solver::GaussSeidel)).unwrap();
+        assert_eq!((gs.iterations, gs.converged), (2, true));
+        assert_eq!(gs.values, exact.values);
+    }
+
+    #[test]
+    fn gamma_one_on_a_growing_cycle_honours_the_cap() {
+        let mdp = stay_or_leave(1.0);
+        let capped = SolveOptions {
+            gamma: 1.0,
+            max_iterations: 25,
+            ..options(Solver::ValueIteration)
+        };
+        for solver in [Solver::ValueIteration, Solver::GaussSeidel] {
+            let solution = solve(&mdp, &SolveOptions { solver, ..capped }).unwrap();
+            assert_eq!((solution.iterations, solution.converged), (25, false), "{solver}");
+            // V_k = max(10, 1 + V_{k−1}) = 9 + k.
+            assert_eq!(solution.values[0], 34.0);
+            assert_eq!(solution.last_span, 1.0);
+        }
+        let zero = solve(&mdp, &SolveOptions { max_iterations: 0, ..capped }).unwrap();
+        assert_eq!((zero.iterations, zero.converged, zero.values[0]), (0, false, 0.0));
+    }
+
+    #[test]
+    fn policy_iteration_reports_a_singular_evaluation() {
+        // With γ = 1 the first greedy policy (stay, reward −1 > −5) never terminates.
+        let mdp = stay_or_leave(-1.0);
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false).unwrap();
+        let t = b.add_state("t", true).unwrap();
+        b.add_action(s, "leave", [outcome(t, 1.0, -5.0)]).unwrap();
+        b.add_action(s, "stay", [outcome(s, 1.0, -1.0)]).unwrap();
+        let improper = b.build(Normalization::Normalize).unwrap();
+        let gamma_one = SolveOptions {
+            gamma: 1.0,
+            ..options(Solver::PolicyIteration)
+        };
+        assert!(matches!(
+            solve(&improper, &gamma_one),
+            Err(SolveError::PolicyEvaluation { iteration: 1, .. })
+        ));
+        // Discounted, the same kind of MDP is fine.
+        let solution = solve(&mdp, &options(Solver::PolicyIteration)).unwrap();
+        assert!((solution.values[0] - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ties_go_to_the_lowest_action_index() {
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false).unwrap();
+        let t = b.add_state("t", true).unwrap();
+        for name in ["first", "second", "third"] {
+            b.add_action(s, name, [outcome(t, 1.0, 3.0)]).unwrap();
+        }
+        let mdp = b.build(Normalization::Normalize).unwrap();
+        for solver in Solver::ALL {
+            let solution = solve(&mdp, &options(solver)).unwrap();
+            assert_eq!(solution.policy[0].unwrap().index_in_state(), 0, "{solver}");
+        }
+    }
+
+    #[test]
+    fn bad_options_and_inputs_are_typed_errors() {
+        let mdp = detour();
+        for gamma in [0.0, -0.5, 1.5, f64::NAN] {
+            let bad = SolveOptions {
+                gamma,
+                ..SolveOptions::default()
+            };
+            assert!(matches!(solve(&mdp, &bad), Err(SolveError::BadGamma(_))));
+        }
+        for epsilon in [0.0, -1.0, f64::INFINITY] {
+            let bad = SolveOptions {
+                epsilon,
+                ..SolveOptions::default()
+            };
+            assert!(matches!(solve(&mdp, &bad), Err(SolveError::BadEpsilon(_))));
+        }
+        assert_eq!(
+            greedy_policy(&mdp, &[0.0], 0.9).unwrap_err(),
+            SolveError::ValuesLength {
+                expected: 4,
+                found: 1
+            }
+        );
+        assert!(bellman_residual(&mdp, &[], 0.9).is_err());
+        assert_eq!("gs".parse::<Solver>(), Ok(Solver::GaussSeidel));
+        assert!("fast".parse::<Solver>().is_err());
+    }
+
+    #[test]
+    fn solve_into_reuses_buffers_and_matches_solve() {
+        let small = detour();
+        let big = stay_or_leave(1.0);
+        let mut reused = Solution::default();
+        for mdp in [&big, &small, &big] {
+            for solver in Solver::ALL {
+                let fresh = solve(mdp, &options(solver));
+                let again = solve_into(mdp, &options(solver), &mut reused);
+                match fresh {
+                    Ok(fresh) => {
+                        again.unwrap();
+                        assert_eq!(fresh.values, reused.values);
+                        assert_eq!(fresh.policy, reused.policy);
+                        assert_eq!(fresh.iterations, reused.iterations);
+                    }
+                    Err(err) => assert_eq!(again.unwrap_err(), err),
+                }
+            }
+        }
+    }
+}

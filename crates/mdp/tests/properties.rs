@@ -1,0 +1,201 @@
+//! Invariants of normalisation and of the solvers on random MDPs.
+
+use mdp::generate::TmmShape;
+use mdp::{
+    Mdp, MdpBuilder, Normalization, Outcome, Solution, SolveError, SolveOptions, Solver,
+    bellman_residual, solve,
+};
+use proptest::prelude::*;
+
+/// A random MDP description: per state, terminal or a list of actions, each a list of
+/// (next state, weight, reward). The last state is always terminal.
+#[derive(Clone, Debug)]
+struct Spec {
+    states: Vec<Option<Vec<Vec<(usize, f64, f64)>>>>,
+}
+
+impl Spec {
+    fn build(&self, scale: impl Fn(usize, usize) -> f64) -> Mdp {
+        let mut b = MdpBuilder::new();
+        let ids: Vec<_> = self
+            .states
+            .iter()
+            .enumerate()
+            .map(|(i, actions)| b.add_state(format!("s{i}"), actions.is_none()).unwrap())
+            .collect();
+        for (i, actions) in self.states.iter().enumerate() {
+            for (a, outcomes) in actions.iter().flatten().enumerate() {
+                let c = scale(i, a);
+                let outcomes = outcomes.iter().map(|&(to, w, r)| Outcome {
+                    to: ids[to],
+                    probability: c * w,
+                    reward: r,
+                });
+                b.add_action(ids[i], &format!("a{a}"), outcomes).unwrap();
+            }
+        }
+        b.build(Normalization::Normalize).unwrap()
+    }
+}
+
+/// Random MDPs with 2–10 states; `acyclic` sends every transition to a later state.
+fn spec(acyclic: bool) -> impl Strategy<Value = Spec> {
+    (2usize..10).prop_flat_map(move |n| {
+        let state = move |i: usize| {
+            let last = i + 1 == n;
+            let lowest = if acyclic { i + 1 } else { 0 };
+            let outcome = (lowest.min(n - 1)..n, 0.01f64..5.0, -10.0f64..10.0);
+            let action = prop::collection::vec(outcome, 1..4);
+            let actions = prop::collection::vec(action, 1..4);
+            (any::<bool>(), actions).prop_map(move |(terminal, actions)| {
+                (!(last || (terminal && !acyclic))).then_some(actions)
+            })
+        };
+        (0..n)
+            .map(state)
+            .collect::<Vec<_>>()
+            .prop_map(|states| Spec { states })
+    })
+}
+
+fn options(solver: Solver) -> SolveOptions {
+    SolveOptions {
+        gamma: 0.9,
+        epsilon: 1e-9,
+        max_iterations: 100_000,
+        solver,
+    }
+}
+
+fn row_sums(mdp: &Mdp) -> Vec<f64> {
+    mdp.states()
+        .flat_map(|s| mdp.actions_of(s))
+        .map(|a| mdp.outcomes(a).map(|o| o.probability).sum())
+        .collect()
+}
+
+/// Values within `tolerance`, and each policy's action optimal up to `tolerance` (ties allowed).
+fn assert_agree(mdp: &Mdp, reference: &Solution, other: &Solution, gamma: f64, tolerance: f64) {
+    for s in mdp.states() {
+        let (a, b) = (reference.value(s), other.value(s));
+        assert!((a - b).abs() < tolerance, "{:?} V {a} vs {b} ({})", s, other.solver);
+        match (reference.action(s), other.action(s)) {
+            (None, None) => {}
+            (Some(x), Some(y)) => {
+                let qx = mdp.q_value(x, &reference.values, gamma);
+                let qy = mdp.q_value(y, &reference.values, gamma);
+                assert!((qx - qy).abs() < tolerance, "{s:?} Q {qx} vs {qy}");
+            }
+            mismatch => panic!("{s:?}: terminal disagreement {mismatch:?}"),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn normalised_rows_sum_to_one(spec in spec(false)) {
+        let mdp = spec.build(|_, _| 1.0);
+        for sum in row_sums(&mdp) {
+            prop_assert!((sum - 1.0).abs() <= 1e-12, "row sum {sum}");
+        }
+        for s in mdp.states() {
+            for a in mdp.actions_of(s) {
+                for o in mdp.outcomes(a) {
+                    prop_assert!((0.0..=1.0).contains(&o.probability));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn normalising_twice_changes_nothing(spec in spec(false)) {
+        let once = spec.build(|_, _| 1.0);
+        let mut b = MdpBuilder::new();
+        for s in once.states() {
+            b.add_state(once.state_name(s), once.is_terminal(s)).unwrap();
+        }
+        for s in once.states() {
+            for a in once.actions_of(s) {
+                b.add_action(s, once.action_name(a), once.outcomes(a)).unwrap();
+            }
+        }
+        let twice = b.build(Normalization::Normalize).unwrap();
+        let (p1, p2) = (once.transition_matrix().val(), twice.transition_matrix().val());
+        prop_assert_eq!(p1.len(), p2.len());
+        for (x, y) in p1.iter().zip(p2) {
+            prop_assert!((x - y).abs() <= 2.0 * f64::EPSILON, "{x} vs {y}");
+        }
+        prop_assert_eq!(once.reward_matrix().val(), twice.reward_matrix().val());
+    }
+
+    #[test]
+    fn scaling_a_row_before_normalising_changes_nothing(
+        spec in spec(false),
+        factors in prop::collection::vec(1e-3f64..1e3, 40),
+    ) {
+        let plain = spec.build(|_, _| 1.0);
+        let scaled = spec.build(|s, a| factors[(3 * s + a) % factors.len()]);
+        for (x, y) in plain.transition_matrix().val().iter().zip(scaled.transition_matrix().val()) {
+            prop_assert!((x - y).abs() <= 1e-12, "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn all_solvers_agree_on_acyclic_mdps(spec in spec(true), gamma in 0.5f64..=1.0) {
+        let mdp = spec.build(|_, _| 1.0);
+        prop_assert!(mdp.is_acyclic());
+        let exact = solve(&mdp, &SolveOptions { gamma, ..options(Solver::BackwardInduction) }).unwrap();
+        prop_assert!(bellman_residual(&mdp, &exact.values, gamma).unwrap() < 1e-9);
+        for solver in [Solver::Auto, Solver::ValueIteration, Solver::GaussSeidel, Solver::PolicyIteration] {
+            let solution = solve(&mdp, &SolveOptions { gamma, ..options(solver) }).unwrap();
+            prop_assert!(solution.converged, "{} did not converge", solver);
+            assert_agree(&mdp, &exact, &solution, gamma, 1e-6);
+        }
+    }
+
+    #[test]
+    fn all_solvers_agree_on_cyclic_mdps(spec in spec(false)) {
+        let mdp = spec.build(|_, _| 1.0);
+        let gamma = 0.9;
+        let reference = solve(&mdp, &options(Solver::PolicyIteration)).unwrap();
+        prop_assert!(reference.converged);
+        for solver in [Solver::Auto, Solver::ValueIteration, Solver::GaussSeidel] {
+            let solution = solve(&mdp, &options(solver)).unwrap();
+            prop_assert!(solution.converged);
+            prop_assert!(bellman_residual(&mdp, &solution.values, gamma).unwrap() < 1e-6);
+            assert_agree(&mdp, &reference, &solution, gamma, 1e-6);
+        }
+        let dag = solve(&mdp, &options(Solver::BackwardInduction));
+        match mdp.cycle() {
+            None => prop_assert!(dag.is_ok()),
+            Some(cycle) => {
+                let on_cycle = matches!(&dag, Err(SolveError::Cyclic { index, .. }) if *index == cycle[0].index());
+                prop_assert!(on_cycle, "{:?}", dag);
+                // Each state of the reported cycle reaches the next with positive probability.
+                for (i, &s) in cycle.iter().enumerate() {
+                    let next = cycle[(i + 1) % cycle.len()];
+                    prop_assert!(mdp.actions_of(s).any(|a| mdp.probability(a, next) > 0.0));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn solvers_agree_on_tmm_shaped_mdps() {
+    for shape in [TmmShape::acyclic(300, 1), TmmShape::cyclic(300, 2)] {
+        let mdp = shape.build().unwrap();
+        let reference = solve(&mdp, &options(Solver::PolicyIteration)).unwrap();
+        assert!(reference.converged);
+        for solver in Solver::ALL {
+            let solution = match solve(&mdp, &options(solver)) {
+                Err(SolveError::Cyclic { .. }) if !mdp.is_acyclic() => continue,
+                result => result.unwrap(),
+            };
+            assert!(solution.converged, "{solver}");
+            assert_agree(&mdp, &reference, &solution, 0.9, 1e-5);
+        }
+    }
+}
