@@ -3,6 +3,11 @@
 //!
 //! This crate composes the others; none of them may depend on it.
 
+pub mod figure;
+pub mod problem;
+pub mod region;
 pub mod report;
+pub mod select;
 
+pub use problem::{Parameters, Problem, ProblemError};
 pub use report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};

@@ -1,0 +1,931 @@
+//! Problem files (TOML, `format = 1`, documented in `docs/problem-format.md`) and the resolved
+//! [`Problem`] they describe: world, robot, uncertainty map, task graph and parameters.
+//!
+//! Errors name the file, the line and the key at fault.
+
+use crate::region::{
+    BaseRegion, GroupConstraint, GroupLayout, JointTarget, RegionShape, TaskRegion,
+};
+use crate::report::SelectorKind;
+use motion::scene::{CollisionScene, Obstacle, ObstacleShape};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use pr2_model::{LoadOptions, MissingMesh, RobotModel};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use tmm_graph::{GroupCatalog, PlanningOption, TaskGraph};
+use toml::Spanned;
+use uncertainty::{FeasibilityMap, MapSpec, Priors, Wall2d};
+
+/// The problem-file format version this crate reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Default per-joint tolerance of an arm target (radians or metres).
+pub const DEFAULT_TOLERANCE: f64 = 0.05;
+
+/// What is wrong with a problem file.
+#[derive(Debug, thiserror::Error)]
+pub enum ProblemError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// TOML syntax, a wrong type, a missing or unknown key.
+    #[error("{path}:{line}: {message}")]
+    Syntax {
+        /// The file.
+        path: String,
+        /// 1-based line (0 if unknown).
+        line: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value that parses but makes no sense.
+    #[error("{path}:{line}: {key}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// 1-based line (0 if unknown).
+        line: usize,
+        /// Dotted key of the offending value.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A resolved problem, ready for Algorithm 1.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The file it came from (for messages); `<memory>` for strings.
+    pub path: PathBuf,
+    /// Short name.
+    pub name: String,
+    /// What it models.
+    pub description: String,
+    /// Ground-plane bounds of the world: [[x_min, x_max], [y_min, y_max]].
+    pub bounds: [[f64; 2]; 2],
+    /// The static obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// The obstacles as a collision scene.
+    pub scene: Arc<CollisionScene>,
+    /// Ground-plane footprints of the obstacles (for maps and figures).
+    pub footprints: Vec<Wall2d>,
+    /// The robot.
+    pub robot: Arc<RobotModel>,
+    /// The planning groups (TMM joint groups), in catalog order.
+    pub catalog: GroupCatalog,
+    /// Where each planning group lives in the full state.
+    pub layouts: Vec<GroupLayout>,
+    /// The planning options of the TMM.
+    pub options: Vec<PlanningOption>,
+    /// The robot's initial full state.
+    pub initial_state: Vec<f64>,
+    /// The probability-of-feasibility map.
+    pub map: Arc<FeasibilityMap>,
+    /// Priors m(e) per kind of option.
+    pub priors: Priors,
+    /// The task graph; each vertex carries its Q(v).
+    pub task: TaskGraph<TaskRegion>,
+    /// Algorithm parameters.
+    pub parameters: Parameters,
+}
+
+/// The constants of the paper's MDP (Section III-B), with the paper's values as defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MdpParameters {
+    /// Discount factor γ.
+    pub gamma: f64,
+    /// Trust threshold P_C.
+    pub p_c: f64,
+    /// Penalty scale ξ for actions without a plan.
+    pub xi: f64,
+    /// Steepness α of R⁰.
+    pub alpha: f64,
+    /// Scale β of R⁰.
+    pub beta: f64,
+    /// Prior chance h of finding a plan.
+    pub h: f64,
+    /// Reward of entering Fail.
+    pub fail_reward: f64,
+    /// Convergence threshold of iterative solvers.
+    pub epsilon: f64,
+}
+
+impl Default for MdpParameters {
+    fn default() -> Self {
+        Self {
+            gamma: 0.95,
+            p_c: 0.5,
+            xi: 0.05,
+            alpha: 10.0,
+            beta: 1000.0,
+            h: 0.5,
+            fail_reward: -10000.0,
+            epsilon: 1e-9,
+        }
+    }
+}
+
+/// Costs of the Dijkstra baseline (see `tmm_graph::DijkstraCosts`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DijkstraParameters {
+    /// Time (in budget units) after which an unsolved edge's cost has doubled.
+    pub time_scale: f64,
+    /// Cost per unit of plan length of a solved edge.
+    pub solved_scale: f64,
+    /// Extra cost of an edge found infeasible.
+    pub infeasible_penalty: f64,
+}
+
+impl Default for DijkstraParameters {
+    fn default() -> Self {
+        let d = tmm_graph::DijkstraCosts::default();
+        Self {
+            time_scale: d.time_scale(),
+            solved_scale: d.solved_scale(),
+            infeasible_penalty: d.infeasible_penalty(),
+        }
+    }
+}
+
+/// How each slice of motion planning is bounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BudgetMode {
+    /// Δt seconds of wall-clock time per slice, as in the paper.
+    WallClock,
+    /// A fixed number of planner iterations per slice: a seed reproduces a run exactly. Time in
+    /// Eq. 1, the Dijkstra cost and MaxT then count nominal Δt per slice.
+    Iterations(u64),
+}
+
+/// Parameters of Algorithm 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameters {
+    /// Task-path selector.
+    pub selector: SelectorKind,
+    /// Δt: the length of one motion-planning slice, seconds.
+    pub dt: f64,
+    /// MaxT: the time limit of the whole run, seconds (nominal in iteration mode).
+    pub max_time: f64,
+    /// Random seed.
+    pub seed: u64,
+    /// Slice budget mode.
+    pub budget: BudgetMode,
+    /// Motion-validation resolution, as a fraction of each space's maximum extent.
+    pub resolution: f64,
+    /// RRT-Connect range as a fraction of each space's maximum extent.
+    pub range_fraction: f64,
+    /// Shortcut found plans before recording them.
+    pub simplify: bool,
+    /// MDP constants.
+    pub mdp: MdpParameters,
+    /// Dijkstra costs.
+    pub dijkstra: DijkstraParameters,
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        Self {
+            selector: SelectorKind::Mdp,
+            dt: 0.5,
+            max_time: 60.0,
+            seed: 1,
+            budget: BudgetMode::WallClock,
+            resolution: 0.01,
+            range_fraction: 0.2,
+            simplify: true,
+            mdp: MdpParameters::default(),
+            dijkstra: DijkstraParameters::default(),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The file, as written.
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawProblem {
+    format: Spanned<u32>,
+    name: Option<String>,
+    description: Option<String>,
+    world: RawWorld,
+    #[serde(default)]
+    robot: RawRobot,
+    uncertainty: RawUncertainty,
+    task: RawTask,
+    #[serde(default)]
+    parameters: RawParameters,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawWorld {
+    bounds: Spanned<RawBounds>,
+    #[serde(default)]
+    walls: Vec<Spanned<RawWall>>,
+    #[serde(default)]
+    obstacles: Vec<Spanned<RawObstacle>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBounds {
+    x: [f64; 2],
+    y: [f64; 2],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawWall {
+    name: Option<String>,
+    from: [f64; 2],
+    to: [f64; 2],
+    #[serde(default = "default_wall_thickness")]
+    thickness: f64,
+    #[serde(default = "default_wall_height")]
+    height: f64,
+}
+
+fn default_wall_thickness() -> f64 {
+    0.1
+}
+
+fn default_wall_height() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    name: String,
+    #[serde(rename = "box")]
+    box_size: Option<[f64; 3]>,
+    cylinder: Option<RawCylinder>,
+    center: Vec<f64>,
+    #[serde(default)]
+    yaw: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCylinder {
+    radius: f64,
+    height: f64,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    urdf: Option<Spanned<String>>,
+    srdf: Option<Spanned<String>>,
+    #[serde(default)]
+    package_path: Vec<String>,
+    #[serde(default)]
+    allow_missing_meshes: bool,
+    groups: Option<Spanned<Vec<String>>>,
+    options: Option<Vec<Spanned<String>>>,
+    #[serde(default)]
+    initial: BTreeMap<String, Spanned<RawValue>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum RawValue {
+    Number(f64),
+    Named(String),
+    Values(Vec<f64>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawUncertainty {
+    map: Spanned<MapSpec>,
+    #[serde(default)]
+    priors: Option<Priors>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTask {
+    root: Spanned<String>,
+    goals: Vec<Spanned<String>>,
+    edges: Vec<Spanned<[String; 2]>>,
+    #[serde(default)]
+    vertices: Vec<Spanned<RawVertex>>,
+}
+
+#[derive(Debug, Deserialize)]
+struct RawVertex {
+    name: Spanned<String>,
+    /// Every other key names a planning group.
+    #[serde(flatten)]
+    groups: BTreeMap<String, Spanned<RawTarget>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum RawTarget {
+    Named(String),
+    Values(Vec<f64>),
+    Table(RawTargetTable),
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTargetTable {
+    // Base regions.
+    min: Option<[f64; 2]>,
+    max: Option<[f64; 2]>,
+    polygon: Option<Vec<[f64; 2]>>,
+    theta: Option<[f64; 2]>,
+    // Joint targets.
+    pose: Option<String>,
+    values: Option<Vec<f64>>,
+    tolerance: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawParameters {
+    selector: Option<Spanned<String>>,
+    dt: Option<Spanned<f64>>,
+    max_time: Option<Spanned<f64>>,
+    seed: Option<u64>,
+    iterations: Option<Spanned<u64>>,
+    resolution: Option<Spanned<f64>>,
+    range: Option<Spanned<f64>>,
+    simplify: Option<bool>,
+    #[serde(default)]
+    mdp: Option<Spanned<MdpParameters>>,
+    #[serde(default)]
+    dijkstra: Option<Spanned<DijkstraParameters>>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Resolution.
+
+struct Source<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn line(&self, span: Range<usize>) -> usize {
+        let end = span.start.min(self.text.len());
+        self.text[..end].bytes().filter(|&b| b == b'\n').count() + 1
+    }
+
+    fn invalid(&self, span: Range<usize>, key: &str, message: impl Into<String>) -> ProblemError {
+        ProblemError::Invalid {
+            path: self.path.display().to_string(),
+            line: self.line(span),
+            key: key.to_string(),
+            message: message.into(),
+        }
+    }
+
+    fn resolve(&self, relative: &str) -> PathBuf {
+        let p = Path::new(relative);
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.path.parent().unwrap_or(Path::new(".")).join(p)
+        }
+    }
+}
+
+impl Problem {
+    /// Reads and resolves a problem file.
+    pub fn load(path: &Path) -> Result<Self, ProblemError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ProblemError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Resolves a problem from TOML text; `path` names it in messages and anchors relative paths.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ProblemError> {
+        let src = Source { path, text };
+        let raw: RawProblem = toml::from_str(text).map_err(|e| ProblemError::Syntax {
+            path: path.display().to_string(),
+            line: e.span().map(|s| src.line(s)).unwrap_or(0),
+            message: e.message().trim().to_string(),
+        })?;
+        if *raw.format.get_ref() != FORMAT_VERSION {
+            return Err(src.invalid(
+                raw.format.span(),
+                "format",
+                format!(
+                    "unsupported format version {} (this program reads {FORMAT_VERSION})",
+                    raw.format.get_ref()
+                ),
+            ));
+        }
+
+        let (bounds, obstacles, footprints) = resolve_world(&src, &raw.world)?;
+        let scene = CollisionScene::new(obstacles.clone())
+            .map_err(|e| src.invalid(0..0, "world.obstacles", e.to_string()))?;
+        let robot = resolve_robot(&src, &raw.robot)?;
+        let (catalog, layouts) = resolve_groups(&src, &robot, bounds, &raw.robot)?;
+        let options = resolve_options(&src, &catalog, &raw.robot)?;
+        let initial_state = resolve_initial(&src, &robot, &layouts, &raw.robot)?;
+
+        let map_span = raw.uncertainty.map.span();
+        let map = raw
+            .uncertainty
+            .map
+            .get_ref()
+            .build(path.parent().unwrap_or(Path::new(".")), &footprints)
+            .map_err(|e| src.invalid(map_span, "uncertainty.map", e.to_string()))?;
+        let priors = raw.uncertainty.priors.unwrap_or(Priors::PAPER);
+
+        let task = resolve_task(&src, &robot, &catalog, &layouts, &raw.task)?;
+        let parameters = resolve_parameters(&src, &raw.parameters)?;
+
+        if !robot.is_state_valid(&initial_state, &scene) {
+            let reason = robot
+                .first_self_collision(&initial_state)
+                .map(|(a, b)| format!("links '{a}' and '{b}' collide"))
+                .unwrap_or_else(|| "the robot touches an obstacle".to_string());
+            return Err(src.invalid(0..0, "robot.initial", format!("initial state is invalid: {reason}")));
+        }
+
+        Ok(Problem {
+            path: path.to_path_buf(),
+            name: raw.name.unwrap_or_else(|| {
+                path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+            }),
+            description: raw.description.unwrap_or_default(),
+            bounds,
+            obstacles,
+            scene: Arc::new(scene),
+            footprints,
+            robot: Arc::new(robot),
+            catalog,
+            layouts,
+            options,
+            initial_state,
+            map: Arc::new(map),
+            priors,
+            task,
+            parameters,
+        })
+    }
+}
+
+type World = ([[f64; 2]; 2], Vec<Obstacle>, Vec<Wall2d>);
+
+fn finite_all(values: &[f64]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
+fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, ProblemError> {
+    let b = raw.bounds.get_ref();
+    if !finite_all(&[b.x[0], b.x[1], b.y[0], b.y[1]]) || b.x[0] >= b.x[1] || b.y[0] >= b.y[1] {
+        return Err(src.invalid(
+            raw.bounds.span(),
+            "world.bounds",
+            "needs finite x = [min, max] and y = [min, max] with min < max",
+        ));
+    }
+    let bounds = [b.x, b.y];
+    let mut obstacles = Vec::new();
+    let mut footprints = Vec::new();
+    for (i, wall) in raw.walls.iter().enumerate() {
+        let w = wall.get_ref();
+        let key = format!("world.walls[{i}]");
+        let dx = w.to[0] - w.from[0];
+        let dy = w.to[1] - w.from[1];
+        let length = dx.hypot(dy);
+        if !finite_all(&[w.from[0], w.from[1], w.to[0], w.to[1], w.thickness, w.height])
+            || length <= 0.0
+            || w.thickness <= 0.0
+            || w.height <= 0.0
+        {
+            return Err(src.invalid(
+                wall.span(),
+                &key,
+                "a wall needs distinct finite ends and positive thickness and height",
+            ));
+        }
+        let yaw = dy.atan2(dx);
+        let center = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
+        obstacles.push(Obstacle {
+            name: w.name.clone().unwrap_or_else(|| format!("wall{i}")),
+            shape: ObstacleShape::Box { half_extents: [length / 2.0, w.thickness / 2.0, w.height / 2.0] },
+            pose: pose(center[0], center[1], w.height / 2.0, yaw),
+        });
+        footprints.push(Wall2d::Rectangle { center, size: [length, w.thickness], angle: yaw });
+    }
+    for (i, obstacle) in raw.obstacles.iter().enumerate() {
+        let o = obstacle.get_ref();
+        let key = format!("world.obstacles[{i}] ({})", o.name);
+        let invalid = |message: &str| src.invalid(obstacle.span(), &key, message);
+        if !finite_all(&o.center) || !(2..=3).contains(&o.center.len()) || !o.yaw.is_finite() {
+            return Err(invalid("center must be [x, y] or [x, y, z], finite"));
+        }
+        let (shape, height, footprint_size) = match (&o.box_size, &o.cylinder) {
+            (Some(size), None) => {
+                if !finite_all(size) || size.iter().any(|&s| s <= 0.0) {
+                    return Err(invalid("box sizes must be positive"));
+                }
+                (
+                    ObstacleShape::Box { half_extents: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0] },
+                    size[2],
+                    [size[0], size[1]],
+                )
+            }
+            (None, Some(c)) => {
+                if !(c.radius > 0.0 && c.height > 0.0 && c.radius.is_finite() && c.height.is_finite()) {
+                    return Err(invalid("cylinder radius and height must be positive"));
+                }
+                (
+                    ObstacleShape::Cylinder { radius: c.radius, half_height: c.height / 2.0 },
+                    c.height,
+                    [2.0 * c.radius, 2.0 * c.radius],
+                )
+            }
+            _ => return Err(invalid("give exactly one of `box = [sx, sy, sz]` or `cylinder = { radius, height }`")),
+        };
+        let z = o.center.get(2).copied().unwrap_or(height / 2.0);
+        obstacles.push(Obstacle {
+            name: o.name.clone(),
+            shape,
+            pose: pose(o.center[0], o.center[1], z, o.yaw),
+        });
+        footprints.push(Wall2d::Rectangle {
+            center: [o.center[0], o.center[1]],
+            size: footprint_size,
+            angle: o.yaw,
+        });
+    }
+    Ok((bounds, obstacles, footprints))
+}
+
+fn pose(x: f64, y: f64, z: f64, yaw: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+    )
+}
+
+fn resolve_robot(src: &Source<'_>, raw: &RawRobot) -> Result<RobotModel, ProblemError> {
+    let options = LoadOptions {
+        package_paths: raw.package_path.iter().map(|p| src.resolve(p)).collect(),
+        missing_mesh: if raw.allow_missing_meshes {
+            MissingMesh::WarnAndUsePrimitive
+        } else {
+            MissingMesh::Error
+        },
+        planning_groups: raw.groups.as_ref().map(|g| g.get_ref().clone()),
+        ..LoadOptions::default()
+    };
+    match &raw.urdf {
+        None => {
+            if let Some(srdf) = &raw.srdf {
+                return Err(src.invalid(srdf.span(), "robot.srdf", "an SRDF needs `urdf` too"));
+            }
+            RobotModel::from_urdf_str(pr2_model::PR2_URDF, Some(pr2_model::PR2_SRDF), &options)
+                .map_err(|e| src.invalid(0..0, "robot", e.to_string()))
+        }
+        Some(urdf) => {
+            let srdf = raw.srdf.as_ref().map(|s| src.resolve(s.get_ref()));
+            RobotModel::from_urdf_file(&src.resolve(urdf.get_ref()), srdf.as_deref(), &options)
+                .map_err(|e| src.invalid(urdf.span(), "robot.urdf", e.to_string()))
+        }
+    }
+}
+
+fn resolve_groups(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    bounds: [[f64; 2]; 2],
+    raw: &RawRobot,
+) -> Result<(GroupCatalog, Vec<GroupLayout>), ProblemError> {
+    let span = raw.groups.as_ref().map(|g| g.span()).unwrap_or(0..0);
+    let variables = robot.variables();
+    let mut layouts = Vec::new();
+    for group in robot.planning_groups() {
+        let is_base = group.variables.len() == 3 && group.variables == [0, 1, 2];
+        let mut wraps = Vec::new();
+        let mut var_bounds = Vec::new();
+        for (k, &i) in group.variables.iter().enumerate() {
+            let v = &variables[i];
+            wraps.push(v.wraps);
+            var_bounds.push(if is_base && k < 2 {
+                bounds[k]
+            } else if v.wraps {
+                [-PI, PI]
+            } else {
+                match v.bounds {
+                    Some(b) => [b.lower, b.upper],
+                    None => {
+                        return Err(src.invalid(
+                            span.clone(),
+                            "robot.groups",
+                            format!("group '{}': variable '{}' has no bounds", group.name, v.name),
+                        ));
+                    }
+                }
+            });
+        }
+        layouts.push(GroupLayout {
+            name: group.name.clone(),
+            variables: group.variables.clone(),
+            wraps,
+            bounds: var_bounds,
+            is_base,
+        });
+    }
+    if layouts.is_empty() {
+        return Err(src.invalid(span, "robot.groups", "the robot has no planning groups"));
+    }
+    let catalog = GroupCatalog::new(layouts.iter().map(|l| (l.name.clone(), l.variables.len())))
+        .map_err(|e| src.invalid(span, "robot.groups", e.to_string()))?;
+    Ok((catalog, layouts))
+}
+
+fn resolve_options(
+    src: &Source<'_>,
+    catalog: &GroupCatalog,
+    raw: &RawRobot,
+) -> Result<Vec<PlanningOption>, ProblemError> {
+    match &raw.options {
+        None => tmm_graph::all_nonempty_options(catalog)
+            .map_err(|e| src.invalid(0..0, "robot.options", e.to_string())),
+        Some(list) => {
+            if list.is_empty() {
+                return Err(src.invalid(0..0, "robot.options", "needs at least one option"));
+            }
+            list.iter()
+                .map(|o| {
+                    PlanningOption::parse(o.get_ref(), catalog)
+                        .map_err(|e| src.invalid(o.span(), "robot.options", e.to_string()))
+                })
+                .collect()
+        }
+    }
+}
+
+fn resolve_initial(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    layouts: &[GroupLayout],
+    raw: &RawRobot,
+) -> Result<Vec<f64>, ProblemError> {
+    let mut state = robot.default_state();
+    for (name, value) in &raw.initial {
+        let key = format!("robot.initial.{name}");
+        let span = value.span();
+        if let Some(group) = robot.group(name) {
+            let values = match value.get_ref() {
+                RawValue::Named(pose) => robot.named_pose(name, pose).ok_or_else(|| {
+                    src.invalid(span.clone(), &key, format!("group '{name}' has no named pose '{pose}'"))
+                })?,
+                RawValue::Values(v) => v.clone(),
+                RawValue::Number(_) => {
+                    return Err(src.invalid(span, &key, "a group needs a list of values or a pose name"));
+                }
+            };
+            if values.len() != group.variables.len() || !finite_all(&values) {
+                return Err(src.invalid(
+                    span,
+                    &key,
+                    format!("group '{name}' needs {} finite values", group.variables.len()),
+                ));
+            }
+            for (&i, v) in group.variables.iter().zip(values) {
+                state[i] = v;
+            }
+        } else if let Some(i) = robot.joint_index(name) {
+            match value.get_ref() {
+                RawValue::Number(v) if v.is_finite() => state[i] = *v,
+                _ => return Err(src.invalid(span, &key, "a joint needs one finite number")),
+            }
+        } else {
+            return Err(src.invalid(span, &key, format!("no group or joint named '{name}'")));
+        }
+    }
+    robot.check_state(&state).map_err(|e| src.invalid(0..0, "robot.initial", e.to_string()))?;
+    let _ = layouts;
+    Ok(state)
+}
+
+fn resolve_task(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    catalog: &GroupCatalog,
+    layouts: &[GroupLayout],
+    raw: &RawTask,
+) -> Result<TaskGraph<TaskRegion>, ProblemError> {
+    let mut builder = TaskGraph::builder();
+    let mut declared: Vec<&str> = Vec::new();
+    for (i, vertex) in raw.vertices.iter().enumerate() {
+        let v = vertex.get_ref();
+        let name = v.name.get_ref();
+        let mut region = TaskRegion::unconstrained(catalog.len());
+        for (group_name, target) in &v.groups {
+            let key = format!("task.vertices[{i}] ({name}).{group_name}");
+            let g = catalog.index_of(group_name).ok_or_else(|| {
+                src.invalid(
+                    target.span(),
+                    &key,
+                    format!(
+                        "'{group_name}' is not a planning group (groups: {})",
+                        layouts.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+                    ),
+                )
+            })?;
+            region.constraints[g] =
+                Some(resolve_constraint(src, robot, &layouts[g], target, &key)?);
+        }
+        declared.push(name);
+        builder.add_vertex(name.clone(), region);
+    }
+    // The root needs no declaration: its state is the initial state.
+    let root = raw.root.get_ref();
+    if !declared.contains(&root.as_str()) {
+        builder.add_vertex(root.clone(), TaskRegion::unconstrained(catalog.len()));
+    }
+    builder.root(root.clone());
+    for goal in &raw.goals {
+        builder.goal(goal.get_ref().clone());
+    }
+    for edge in &raw.edges {
+        let [from, to] = edge.get_ref();
+        builder.add_edge(from.clone(), to.clone());
+    }
+    builder.build().map_err(|e| {
+        // Point at the most specific place we can: the edges list for edge errors.
+        let span = raw.edges.first().map(|e| e.span()).unwrap_or_else(|| raw.root.span());
+        src.invalid(span, "task", e.to_string())
+    })
+}
+
+fn resolve_constraint(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    layout: &GroupLayout,
+    target: &Spanned<RawTarget>,
+    key: &str,
+) -> Result<GroupConstraint, ProblemError> {
+    let span = target.span();
+    let invalid = |message: String| src.invalid(span.clone(), key, message);
+    if layout.is_base {
+        let RawTarget::Table(t) = target.get_ref() else {
+            return Err(invalid(
+                "a base region is a table: { min = [x, y], max = [x, y] } or { polygon = [[x, y], ...] }, optional theta = [lo, hi]".into(),
+            ));
+        };
+        if t.pose.is_some() || t.values.is_some() || t.tolerance.is_some() {
+            return Err(invalid("base regions take min/max or polygon, and theta".into()));
+        }
+        let shape = match (&t.min, &t.max, &t.polygon) {
+            (Some(min), Some(max), None) => {
+                if !finite_all(&[min[0], min[1], max[0], max[1]]) || min[0] >= max[0] || min[1] >= max[1] {
+                    return Err(invalid("min must be below and left of max".into()));
+                }
+                RegionShape::Rectangle { min: *min, max: *max }
+            }
+            (None, None, Some(polygon)) => {
+                if polygon.len() < 3 || !polygon.iter().all(|p| finite_all(p)) {
+                    return Err(invalid("a polygon needs at least 3 finite vertices".into()));
+                }
+                RegionShape::Polygon(polygon.clone())
+            }
+            _ => return Err(invalid("give either min and max, or polygon".into())),
+        };
+        if let Some([lo, hi]) = t.theta {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi && hi - lo <= 2.0 * PI) {
+                return Err(invalid("theta = [lo, hi] needs lo <= hi within 2π".into()));
+            }
+        }
+        return Ok(GroupConstraint::Base(BaseRegion { shape, theta: t.theta }));
+    }
+    let (label, values, tolerance) = match target.get_ref() {
+        RawTarget::Named(pose) => (Some(pose.clone()), None, None),
+        RawTarget::Values(v) => (None, Some(v.clone()), None),
+        RawTarget::Table(t) => {
+            if t.min.is_some() || t.max.is_some() || t.polygon.is_some() || t.theta.is_some() {
+                return Err(invalid(format!("'{}' is a joint group: give pose or values, and tolerance", layout.name)));
+            }
+            (t.pose.clone(), t.values.clone(), t.tolerance)
+        }
+    };
+    let values = match (label.as_deref(), values) {
+        (Some(pose), None) => robot
+            .named_pose(&layout.name, pose)
+            .ok_or_else(|| invalid(format!("group '{}' has no named pose '{pose}'", layout.name)))?,
+        (None, Some(values)) => values,
+        _ => return Err(invalid("give exactly one of pose or values".into())),
+    };
+    if values.len() != layout.variables.len() || !finite_all(&values) {
+        return Err(invalid(format!(
+            "group '{}' needs {} finite values, got {}",
+            layout.name,
+            layout.variables.len(),
+            values.len()
+        )));
+    }
+    for (k, &v) in values.iter().enumerate() {
+        let [lo, hi] = layout.bounds[k];
+        if !layout.wraps[k] && (v < lo - 1e-9 || v > hi + 1e-9) {
+            let name = &robot.variables()[layout.variables[k]].name;
+            return Err(invalid(format!("{name} = {v} is outside its limits [{lo}, {hi}]")));
+        }
+    }
+    let tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(invalid("tolerance must be positive".into()));
+    }
+    Ok(GroupConstraint::Joints(JointTarget { label, values, tolerance }))
+}
+
+fn resolve_parameters(src: &Source<'_>, raw: &RawParameters) -> Result<Parameters, ProblemError> {
+    let mut p = Parameters::default();
+    if let Some(s) = &raw.selector {
+        p.selector = SelectorKind::from_name(s.get_ref()).ok_or_else(|| {
+            src.invalid(s.span(), "parameters.selector", format!("unknown selector '{}' (dijkstra, mdp, mdp-lookahead)", s.get_ref()))
+        })?;
+    }
+    let positive = |v: &Option<Spanned<f64>>, key: &str, target: &mut f64| -> Result<(), ProblemError> {
+        if let Some(v) = v {
+            let x = *v.get_ref();
+            if !(x.is_finite() && x > 0.0) {
+                return Err(src.invalid(v.span(), key, format!("must be a positive number, got {x}")));
+            }
+            *target = x;
+        }
+        Ok(())
+    };
+    positive(&raw.dt, "parameters.dt", &mut p.dt)?;
+    positive(&raw.max_time, "parameters.max_time", &mut p.max_time)?;
+    positive(&raw.resolution, "parameters.resolution", &mut p.resolution)?;
+    positive(&raw.range, "parameters.range", &mut p.range_fraction)?;
+    if let Some(seed) = raw.seed {
+        p.seed = seed;
+    }
+    if let Some(n) = &raw.iterations {
+        if *n.get_ref() == 0 {
+            return Err(src.invalid(n.span(), "parameters.iterations", "must be at least 1"));
+        }
+        p.budget = BudgetMode::Iterations(*n.get_ref());
+    }
+    if let Some(s) = raw.simplify {
+        p.simplify = s;
+    }
+    if let Some(mdp) = &raw.mdp {
+        p.mdp = *mdp.get_ref();
+        check_mdp(&p.mdp).map_err(|m| src.invalid(mdp.span(), "parameters.mdp", m))?;
+    }
+    if let Some(d) = &raw.dijkstra {
+        p.dijkstra = *d.get_ref();
+        check_dijkstra(&p.dijkstra).map_err(|m| src.invalid(d.span(), "parameters.dijkstra", m))?;
+    }
+    Ok(p)
+}
+
+/// Checks MDP constants; the message names the bad one.
+pub fn check_mdp(m: &MdpParameters) -> Result<(), String> {
+    let all = [
+        ("gamma", m.gamma),
+        ("p_c", m.p_c),
+        ("xi", m.xi),
+        ("alpha", m.alpha),
+        ("beta", m.beta),
+        ("h", m.h),
+        ("fail_reward", m.fail_reward),
+        ("epsilon", m.epsilon),
+    ];
+    if let Some((name, _)) = all.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(format!("{name} must be finite"));
+    }
+    if !(m.gamma > 0.0 && m.gamma <= 1.0) {
+        return Err(format!("gamma must be in (0, 1], got {}", m.gamma));
+    }
+    if !(0.0..=1.0).contains(&m.p_c) || !(0.0..=1.0).contains(&m.h) {
+        return Err("p_c and h must be in [0, 1]".into());
+    }
+    if m.xi < 0.0 || m.alpha <= 0.0 || m.beta <= 0.0 || m.epsilon <= 0.0 {
+        return Err("xi must be >= 0; alpha, beta and epsilon must be > 0".into());
+    }
+    Ok(())
+}
+
+fn check_dijkstra(d: &DijkstraParameters) -> Result<(), String> {
+    tmm_graph::DijkstraCosts::new(d.time_scale, d.solved_scale, d.infeasible_penalty)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
