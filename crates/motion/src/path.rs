@@ -1,0 +1,328 @@
+//! Paths of full states: length, densification, re-validation and OMPL-style simplification.
+//!
+//! Simplification works on the moving components and writes the start's fixed components back,
+//! so simplified paths keep the planner's guarantee that non-moving components never change.
+
+use rand::{Rng, RngExt};
+
+use crate::space::StateSpace;
+use crate::space_information::SpaceInformation;
+use crate::subspace::Subspace;
+use crate::validity::{MotionValidator, StateValidityChecker};
+
+/// Where a path failed re-validation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "path segment {segment} (state {segment} to the next) is invalid at fraction {fraction:.4}"
+)]
+pub struct InvalidSegment {
+    /// Index of the segment's first state (a single-state path fails at segment 0).
+    pub segment: usize,
+    /// Fraction along the segment of the first invalid state (0 = its first state).
+    pub fraction: f64,
+}
+
+/// OMPL `PathSimplifier` parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimplifySettings {
+    /// Attempts per pass (0: the number of states, as in OMPL).
+    pub max_steps: usize,
+    /// Attempts without improvement before a pass stops (0: the number of states).
+    pub max_empty_steps: usize,
+    /// How far apart (as a fraction of the path) two picked points may be.
+    pub range_ratio: f64,
+    /// Shortcut end points within this fraction of the path length snap to a vertex.
+    pub snap_to_vertex: f64,
+}
+
+impl Default for SimplifySettings {
+    fn default() -> Self {
+        SimplifySettings {
+            max_steps: 0,
+            max_empty_steps: 0,
+            range_ratio: 0.33,
+            snap_to_vertex: 0.005,
+        }
+    }
+}
+
+/// Length of a full-state path in the subspace metric.
+pub fn path_length<S: StateSpace>(subspace: &Subspace<S>, path: &[Vec<f64>]) -> f64 {
+    path.windows(2)
+        .map(|w| subspace.full_distance(&w[0], &w[1]))
+        .sum()
+}
+
+/// The path with interior states inserted so that consecutive states are at most
+/// `resolution × maximum_extent` apart (non-moving components copied from each segment's start).
+pub fn interpolate_path<S: StateSpace>(
+    subspace: &Subspace<S>,
+    path: &[Vec<f64>],
+    resolution: f64,
+) -> Vec<Vec<f64>> {
+    let space = subspace.space();
+    let validator = MotionValidator::new(space, resolution);
+    let mut out = Vec::with_capacity(path.len());
+    let mut sub = vec![0.0; space.dimension()];
+    for w in path.windows(2) {
+        let (a, b) = (subspace.projected(&w[0]), subspace.projected(&w[1]));
+        let n = validator.segment_count(space.distance(&a, &b));
+        for j in 0..n {
+            let mut full = w[0].clone();
+            space.interpolate(&a, &b, j as f64 / n as f64, &mut sub);
+            subspace.embed(&sub, &mut full);
+            out.push(full);
+        }
+    }
+    out.extend(path.last().cloned());
+    out
+}
+
+/// Re-checks every state and every segment of a full-state path at `resolution` (a fraction of the
+/// maximum extent), walking each segment from its start so the first failure is reported.
+pub fn check_path<S: StateSpace, V: StateValidityChecker>(
+    subspace: &Subspace<S>,
+    checker: &V,
+    path: &[Vec<f64>],
+    resolution: f64,
+) -> Result<(), InvalidSegment> {
+    let full_dimension = subspace.full_dimension();
+    let bad_length = path.iter().position(|s| s.len() != full_dimension);
+    if let Some(index) = bad_length {
+        return Err(InvalidSegment {
+            segment: index,
+            fraction: 0.0,
+        });
+    }
+    match path.first() {
+        None => return Ok(()),
+        Some(first) if !checker.is_valid(first) => {
+            return Err(InvalidSegment {
+                segment: 0,
+                fraction: 0.0,
+            });
+        }
+        Some(_) => {}
+    }
+    let space = subspace.space();
+    let validator = MotionValidator::new(space, resolution);
+    let mut sub = vec![0.0; space.dimension()];
+    for (segment, w) in path.windows(2).enumerate() {
+        let (a, b) = (subspace.projected(&w[0]), subspace.projected(&w[1]));
+        let n = validator.segment_count(space.distance(&a, &b));
+        let mut full = w[0].clone();
+        for j in 1..=n {
+            let fraction = j as f64 / n as f64;
+            space.interpolate(&a, &b, fraction, &mut sub);
+            subspace.embed(&sub, &mut full);
+            if !checker.is_valid(&full) {
+                return Err(InvalidSegment { segment, fraction });
+            }
+        }
+    }
+    Ok(())
+}
+
+impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
+    /// [`path_length`] in this problem's subspace.
+    pub fn path_length(&self, path: &[Vec<f64>]) -> f64 {
+        path_length(self.subspace(), path)
+    }
+
+    /// [`check_path`] with this problem's checker.
+    pub fn check_path(&self, path: &[Vec<f64>], resolution: f64) -> Result<(), InvalidSegment> {
+        check_path(self.subspace(), self.checker(), path, resolution)
+    }
+
+    fn project_path(&self, path: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        path.iter().map(|s| self.subspace().projected(s)).collect()
+    }
+
+    fn embed_path(&self, sub_path: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        sub_path.iter().map(|s| self.to_full(s)).collect()
+    }
+
+    /// OMPL's `reduceVertices`: repeatedly pick two states close along the path and drop the
+    /// states between them if the direct motion is valid. Returns whether anything changed.
+    pub fn reduce_vertices(
+        &mut self,
+        path: &mut Vec<Vec<f64>>,
+        rng: &mut dyn Rng,
+        settings: &SimplifySettings,
+    ) -> bool {
+        let mut sub = self.project_path(path);
+        let changed = self.reduce_vertices_sub(&mut sub, rng, settings);
+        if changed {
+            *path = self.embed_path(&sub);
+        }
+        changed
+    }
+
+    fn reduce_vertices_sub(
+        &mut self,
+        states: &mut Vec<Vec<f64>>,
+        rng: &mut dyn Rng,
+        settings: &SimplifySettings,
+    ) -> bool {
+        if states.len() < 3 {
+            return false;
+        }
+        let max_steps = if settings.max_steps == 0 {
+            states.len()
+        } else {
+            settings.max_steps
+        };
+        let max_empty = if settings.max_empty_steps == 0 {
+            states.len()
+        } else {
+            settings.max_empty_steps
+        };
+        let mut changed = false;
+        let (mut steps, mut empty) = (0, 0);
+        while steps < max_steps && empty < max_empty && states.len() >= 3 {
+            steps += 1;
+            empty += 1;
+            let max_index = states.len() - 1;
+            let range = 1 + (states.len() as f64 * settings.range_ratio + 0.5).floor() as usize;
+            let p1 = rng.random_range(0..=max_index);
+            let p2 = rng.random_range(p1.saturating_sub(range)..=(p1 + range).min(max_index));
+            let (lo, hi) = (p1.min(p2), p1.max(p2));
+            if hi - lo < 2 {
+                continue;
+            }
+            if self.check_motion(&states[lo], &states[hi]) {
+                states.drain(lo + 1..hi);
+                changed = true;
+                empty = 0;
+            }
+        }
+        changed
+    }
+
+    /// OMPL's `shortcutPath`: pick two points anywhere on the path (not only vertices) and replace
+    /// the stretch between them by a straight motion when that is valid and shorter.
+    pub fn shortcut_path(
+        &mut self,
+        path: &mut Vec<Vec<f64>>,
+        rng: &mut dyn Rng,
+        settings: &SimplifySettings,
+    ) -> bool {
+        let mut sub = self.project_path(path);
+        let changed = self.shortcut_sub(&mut sub, rng, settings);
+        if changed {
+            *path = self.embed_path(&sub);
+        }
+        changed
+    }
+
+    fn shortcut_sub(
+        &mut self,
+        states: &mut Vec<Vec<f64>>,
+        rng: &mut dyn Rng,
+        settings: &SimplifySettings,
+    ) -> bool {
+        if states.len() < 3 {
+            return false;
+        }
+        let max_steps = if settings.max_steps == 0 {
+            states.len()
+        } else {
+            settings.max_steps
+        };
+        let max_empty = if settings.max_empty_steps == 0 {
+            states.len()
+        } else {
+            settings.max_empty_steps
+        };
+        let mut changed = false;
+        let (mut steps, mut empty) = (0, 0);
+        while steps < max_steps && empty < max_empty && states.len() >= 3 {
+            steps += 1;
+            empty += 1;
+            // Cumulative arc length at each vertex.
+            let mut arc = Vec::with_capacity(states.len());
+            arc.push(0.0);
+            for w in states.windows(2) {
+                let last = *arc.last().unwrap_or(&0.0);
+                arc.push(last + self.space().distance(&w[0], &w[1]));
+            }
+            let total = *arc.last().unwrap_or(&0.0);
+            if total <= 0.0 {
+                break;
+            }
+            let reach = settings.range_ratio * total;
+            let t1 = rng.random_range(0.0..=total);
+            let t2 = rng.random_range((t1 - reach).max(0.0)..=(t1 + reach).min(total));
+            let (t1, t2) = (t1.min(t2), t1.max(t2));
+            let snap = settings.snap_to_vertex * total;
+            let point_at = |t: f64, states: &[Vec<f64>], space: &S| -> (usize, Option<Vec<f64>>) {
+                // Segment index and the interior point, or the vertex itself when snapped.
+                let seg = arc
+                    .partition_point(|&a| a <= t)
+                    .saturating_sub(1)
+                    .min(states.len() - 2);
+                if t - arc[seg] <= snap {
+                    return (seg, None);
+                }
+                if arc[seg + 1] - t <= snap {
+                    return (seg + 1, None);
+                }
+                let mut p = vec![0.0; space.dimension()];
+                let len = arc[seg + 1] - arc[seg];
+                space.interpolate(&states[seg], &states[seg + 1], (t - arc[seg]) / len, &mut p);
+                (seg, Some(p))
+            };
+            let (i1, p1) = point_at(t1, states, self.space());
+            let (i2, p2) = point_at(t2, states, self.space());
+            // Vertices strictly between the two points; none means both lie on one segment.
+            let first_interior = i1 + 1;
+            let last_interior = if p2.is_some() {
+                i2
+            } else {
+                i2.saturating_sub(1)
+            };
+            if i2 < i1 || first_interior > last_interior {
+                continue;
+            }
+            let position =
+                |i: usize, p: &Option<Vec<f64>>, t: f64| if p.is_some() { t } else { arc[i] };
+            let old_length = position(i2, &p2, t2) - position(i1, &p1, t1);
+            let a = p1.clone().unwrap_or_else(|| states[i1].clone());
+            let b = p2.clone().unwrap_or_else(|| states[i2].clone());
+            if self.space().distance(&a, &b) >= old_length - 1e-9 * total
+                || !self.check_motion(&a, &b)
+            {
+                continue;
+            }
+            let mut rebuilt = Vec::with_capacity(states.len());
+            rebuilt.extend_from_slice(&states[..=i1]);
+            rebuilt.extend(p1);
+            rebuilt.extend(p2);
+            rebuilt.extend_from_slice(&states[last_interior + 1..]);
+            *states = rebuilt;
+            changed = true;
+            empty = 0;
+        }
+        changed
+    }
+
+    /// Vertex reduction, shortcutting and vertex reduction again, repeated while the path gets
+    /// shorter (at most `rounds` times). Every new segment is validated at the planning resolution.
+    pub fn simplify(&mut self, path: &mut Vec<Vec<f64>>, rng: &mut dyn Rng, rounds: usize) {
+        let settings = SimplifySettings::default();
+        let mut sub = self.project_path(path);
+        let mut changed_any = false;
+        for _ in 0..rounds {
+            let mut changed = self.reduce_vertices_sub(&mut sub, rng, &settings);
+            changed |= self.shortcut_sub(&mut sub, rng, &settings);
+            changed |= self.reduce_vertices_sub(&mut sub, rng, &settings);
+            changed_any |= changed;
+            if !changed {
+                break;
+            }
+        }
+        if changed_any {
+            *path = self.embed_path(&sub);
+        }
+    }
+}
