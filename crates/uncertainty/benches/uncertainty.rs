@@ -1,0 +1,126 @@
+//! Benchmarks: point lookup, probability of a 10 000-state plan, distance transform of a
+//! 1000 × 1000 grid.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use uncertainty::{
+    Bounds2, DistanceFalloff, FeasibilityMap, Lookup, ValueRange, Wall2d, WallSpec,
+    distance_to_walls, plan_probability, squared_distance_transform,
+};
+
+/// A deterministic stream of numbers in [0, 1) (64-bit LCG, top 53 bits).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// An office-like floor: outer walls and a grid of interior walls with door gaps.
+fn office(size: f64, resolution: f64) -> WallSpec {
+    let mut walls = Vec::new();
+    let t = 0.1;
+    for (from, to) in [
+        ([0.0, 0.0], [size, 0.0]),
+        ([0.0, size], [size, size]),
+        ([0.0, 0.0], [0.0, size]),
+        ([size, 0.0], [size, size]),
+    ] {
+        walls.push(Wall2d::Segment {
+            from,
+            to,
+            thickness: t,
+        });
+    }
+    let rooms = (size / 8.0).floor() as usize;
+    for i in 1..rooms {
+        let c = i as f64 * 8.0;
+        for j in 0..rooms {
+            let (a, b) = (j as f64 * 8.0 + 1.0, j as f64 * 8.0 + 8.0);
+            walls.push(Wall2d::Segment {
+                from: [c, a],
+                to: [c, b],
+                thickness: t,
+            });
+            walls.push(Wall2d::Segment {
+                from: [a, c],
+                to: [b, c],
+                thickness: t,
+            });
+        }
+    }
+    WallSpec {
+        bounds: Bounds2::new([0.0, 0.0], [size, size]),
+        resolution,
+        walls,
+        falloff: DistanceFalloff::default(),
+        range: ValueRange::PAPER,
+    }
+}
+
+fn map(lookup: Lookup) -> FeasibilityMap {
+    distance_to_walls(&office(40.0, 0.05))
+        .expect("valid office")
+        .with_lookup(lookup)
+}
+
+fn bench_lookup(c: &mut Criterion) {
+    let mut rng = Lcg(7);
+    let points: Vec<[f64; 2]> = (0..1000)
+        .map(|_| [rng.next() * 40.0, rng.next() * 40.0])
+        .collect();
+    for (name, lookup) in [("nearest", Lookup::Nearest), ("bilinear", Lookup::Bilinear)] {
+        let map = map(lookup);
+        c.bench_function(&format!("value_at/{name}/1000_points"), |b| {
+            b.iter(|| {
+                let mut sum = 0.0;
+                for p in &points {
+                    sum += map.value_at(p[0], p[1]).get();
+                }
+                black_box(sum)
+            })
+        });
+    }
+}
+
+fn bench_plan(c: &mut Criterion) {
+    // A 10 000-state random walk, steps up to 5 cm (about one cell), kept inside the map.
+    let mut rng = Lcg(11);
+    let mut position = [20.0, 20.0];
+    let path: Vec<[f64; 2]> = (0..10_000)
+        .map(|_| {
+            position[0] = (position[0] + (rng.next() - 0.5) * 0.1).clamp(0.5, 39.5);
+            position[1] = (position[1] + (rng.next() - 0.5) * 0.1).clamp(0.5, 39.5);
+            position
+        })
+        .collect();
+    for (name, lookup) in [("nearest", Lookup::Nearest), ("bilinear", Lookup::Bilinear)] {
+        let map = map(lookup);
+        c.bench_function(&format!("plan_probability/{name}/10k_states"), |b| {
+            b.iter(|| black_box(plan_probability(&map, path.iter().copied())))
+        });
+    }
+}
+
+fn bench_distance(c: &mut Criterion) {
+    let (w, h) = (1000, 1000);
+    let mut rng = Lcg(13);
+    let sites: Vec<bool> = (0..w * h).map(|_| rng.next() < 0.001).collect();
+    c.bench_function("squared_distance_transform/1000x1000", |b| {
+        b.iter(|| black_box(squared_distance_transform(&sites, w, h)))
+    });
+    // The whole builder: 50 m × 50 m at 5 cm is 1000 × 1000 cells (plus a 2.5 m margin).
+    let spec = office(50.0, 0.05);
+    c.bench_function("distance_to_walls/office_1000x1000", |b| {
+        b.iter(|| black_box(distance_to_walls(&spec)))
+    });
+}
+
+criterion_group!(benches, bench_lookup, bench_plan, bench_distance);
+criterion_main!(benches);
