@@ -1,0 +1,455 @@
+//! `cargo xtask repro`: runs the grid of jobs, then writes the tables, the CSV, the JSON
+//! summary and the figures, and checks the paper's headline when asked.
+
+use std::path::{Path, PathBuf};
+
+use stamp_core::SelectorKind;
+use stamp_core::figure::FigureError;
+use thiserror::Error;
+
+use crate::cli::ReproPlan;
+use crate::figures::{figure_dt, map_figure, representatives, selector_label, task_graph_figure};
+use crate::outputs::{runs_csv, summary_json};
+use crate::paper::paper_table;
+use crate::runner::{Backend, RunFailure, RunRecord, plan_jobs, run_all};
+use crate::stats::{GroupStats, group_stats};
+use crate::tables::{RunSettings, markdown};
+
+/// Pixels per SVG unit of the PNG copies of the figures.
+pub const PNG_SCALE: f64 = 1.5;
+
+/// The environment whose result the headline check is about.
+pub const HEADLINE_ENV: &str = "motivating";
+
+/// Why a reproduction stopped.
+#[derive(Debug, Error)]
+pub enum ReproError {
+    /// The command line asks for something impossible (exit status 2).
+    #[error("{0}")]
+    Usage(String),
+    /// A run failed.
+    #[error("run {run} of {selector} on {env} with Δt = {dt} s failed: {message}", selector = failure.selector, env = failure.env, dt = failure.dt, run = failure.run, message = failure.message)]
+    Run {
+        /// Where and why.
+        failure: RunFailure,
+    },
+    /// The figure data of an environment could not be loaded.
+    #[error("figure data of {env}: {message}")]
+    FigureData {
+        /// Environment.
+        env: String,
+        /// The backend's message.
+        message: String,
+    },
+    /// A figure could not be drawn.
+    #[error("{file}: {source}")]
+    Figure {
+        /// The figure's file name.
+        file: String,
+        /// What was wrong.
+        source: FigureError,
+    },
+    /// An output could not be written.
+    #[error("cannot write {path}: {source}", path = path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The system's reason.
+        source: std::io::Error,
+    },
+    /// The JSON summary could not be serialised.
+    #[error("JSON summary: {0}")]
+    Json(#[from] serde_json::Error),
+    /// The paper's headline does not hold (or cannot be checked) on our runs.
+    #[error("headline check failed: {0}")]
+    Headline(String),
+}
+
+impl ReproError {
+    /// The process exit status: 2 for usage errors, 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            ReproError::Usage(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// What a finished reproduction produced.
+#[derive(Debug)]
+pub struct Outcome {
+    /// Per-group statistics, in table order.
+    pub stats: Vec<GroupStats>,
+    /// The markdown tables (also in `tables.md`).
+    pub tables: String,
+    /// Files written, in order.
+    pub written: Vec<PathBuf>,
+}
+
+/// The paper's headline on `motivating`: at every Δt run, MDP's mean prob exceeds Dij.'s.
+/// `Ok` carries a one-line confirmation; `Err` says which comparison failed or was missing.
+pub fn check_headline(stats: &[GroupStats]) -> Result<String, String> {
+    let find = |dt: f64, selector: SelectorKind| {
+        stats
+            .iter()
+            .find(|g| g.env == HEADLINE_ENV && g.dt == dt && g.selector == selector)
+    };
+    let mut dts: Vec<f64> = Vec::new();
+    for g in stats.iter().filter(|g| g.env == HEADLINE_ENV) {
+        if !dts.contains(&g.dt)
+            && find(g.dt, SelectorKind::Dijkstra).is_some()
+            && find(g.dt, SelectorKind::Mdp).is_some()
+        {
+            dts.push(g.dt);
+        }
+    }
+    if dts.is_empty() {
+        return Err(format!(
+            "it needs runs of both the dijkstra and mdp selectors on {HEADLINE_ENV}"
+        ));
+    }
+    let mut checked = Vec::new();
+    for dt in dts {
+        let (Some(dij), Some(mdp)) = (
+            find(dt, SelectorKind::Dijkstra),
+            find(dt, SelectorKind::Mdp),
+        ) else {
+            continue;
+        };
+        let (Some(d), Some(m)) = (dij.prob, mdp.prob) else {
+            return Err(format!(
+                "on {HEADLINE_ENV} at Δt = {dt} s, Dij. solved {}/{} and MDP {}/{} runs: no prob to compare",
+                dij.solved, dij.runs, mdp.solved, mdp.runs
+            ));
+        };
+        if m.mean <= d.mean {
+            return Err(format!(
+                "on {HEADLINE_ENV} at Δt = {dt} s, MDP mean prob {:.3} is not above Dij. mean prob {:.3}",
+                m.mean, d.mean
+            ));
+        }
+        checked.push(format!(
+            "Δt = {dt} s: MDP {:.3} > Dij. {:.3}",
+            m.mean, d.mean
+        ));
+    }
+    Ok(format!(
+        "headline holds on {HEADLINE_ENV}: {}",
+        checked.join("; ")
+    ))
+}
+
+fn write(path: &Path, bytes: &[u8], written: &mut Vec<PathBuf>) -> Result<(), ReproError> {
+    std::fs::write(path, bytes).map_err(|source| ReproError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    written.push(path.to_path_buf());
+    Ok(())
+}
+
+fn figure_title(env: &str, what: &str, dt: f64) -> String {
+    match paper_table(env) {
+        Some(t) => format!(
+            "{env} {what} (cf. the paper's Fig. {}), runs at Δt = {dt} s",
+            t.figure
+        ),
+        None => format!("{env} {what}, runs at Δt = {dt} s"),
+    }
+}
+
+/// Writes `<env>-map.svg/.png` and `<env>-task-graph.svg/.png` for every environment.
+fn write_figures(
+    plan: &ReproPlan,
+    backend: &dyn Backend,
+    records: &[RunRecord],
+    written: &mut Vec<PathBuf>,
+) -> Result<(), ReproError> {
+    let Some(dt) = figure_dt(&plan.dts) else {
+        return Ok(());
+    };
+    for env in &plan.envs {
+        let data = backend
+            .figure_data(env)
+            .map_err(|message| ReproError::FigureData {
+                env: env.name.clone(),
+                message,
+            })?;
+        let shown = representatives(records, &env.name, dt, &plan.selectors);
+        let figure_error = |file: &str| {
+            let file = file.to_string();
+            move |source| ReproError::Figure { file, source }
+        };
+        let map_file = format!("{}-map", env.name);
+        let map = map_figure(&figure_title(&env.name, "map", dt), &data, &shown)
+            .map_err(figure_error(&map_file))?;
+        let svg = map.to_svg().map_err(figure_error(&map_file))?;
+        write(
+            &plan.out.join(format!("{map_file}.svg")),
+            svg.as_bytes(),
+            written,
+        )?;
+        let png = map.to_png(PNG_SCALE).map_err(figure_error(&map_file))?;
+        write(&plan.out.join(format!("{map_file}.png")), &png, written)?;
+
+        let graph_file = format!("{}-task-graph", env.name);
+        let graph = task_graph_figure(&figure_title(&env.name, "task graph", dt), &data, &shown);
+        let svg = graph.to_svg().map_err(figure_error(&graph_file))?;
+        write(
+            &plan.out.join(format!("{graph_file}.svg")),
+            svg.as_bytes(),
+            written,
+        )?;
+        let png = graph.to_png(PNG_SCALE).map_err(figure_error(&graph_file))?;
+        write(&plan.out.join(format!("{graph_file}.png")), &png, written)?;
+    }
+    Ok(())
+}
+
+/// Runs the plan against `backend` and writes every output. The headline check, when asked
+/// for, runs last, so the outputs are there to look at when it fails.
+pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, ReproError> {
+    std::fs::create_dir_all(&plan.out).map_err(|source| ReproError::Io {
+        path: plan.out.clone(),
+        source,
+    })?;
+    let jobs = plan_jobs(
+        &plan.envs,
+        &plan.dts,
+        &plan.selectors,
+        plan.runs,
+        plan.iterations,
+    );
+    let records =
+        run_all(backend, &jobs, plan.jobs).map_err(|failure| ReproError::Run { failure })?;
+    let stats = group_stats(&records);
+    let settings = RunSettings {
+        runs: plan.runs,
+        iterations: plan.iterations,
+        jobs: plan.jobs,
+    };
+    let tables = markdown(&stats, &settings);
+
+    let mut written = Vec::new();
+    write(&plan.out.join("tables.md"), tables.as_bytes(), &mut written)?;
+    write(
+        &plan.out.join("runs.csv"),
+        runs_csv(&records).as_bytes(),
+        &mut written,
+    )?;
+    if let Some(json) = &plan.json {
+        write(json, summary_json(&stats)?.as_bytes(), &mut written)?;
+    }
+    write_figures(plan, backend, &records, &mut written)?;
+    Ok(Outcome {
+        stats,
+        tables,
+        written,
+    })
+}
+
+/// The whole command: execute, print the tables and what was written, check the headline.
+pub fn run(plan: &ReproPlan, backend: &dyn Backend) -> Result<(), ReproError> {
+    let groups = plan.envs.len() * plan.dts.len() * plan.selectors.len();
+    eprintln!(
+        "repro: {} environments × {} Δt × {} selectors ({}) × {} runs = {} runs on {} threads",
+        plan.envs.len(),
+        plan.dts.len(),
+        plan.selectors.len(),
+        plan.selectors
+            .iter()
+            .map(|s| selector_label(*s))
+            .collect::<Vec<_>>()
+            .join(", "),
+        plan.runs,
+        groups * plan.runs as usize,
+        plan.jobs
+    );
+    let outcome = execute(plan, backend)?;
+    println!("{}", outcome.tables);
+    for path in &outcome.written {
+        println!("wrote {}", path.display());
+    }
+    if plan.check_headline {
+        let message = check_headline(&outcome.stats).map_err(ReproError::Headline)?;
+        println!("{message}");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::figures::EnvFigureData;
+    use crate::figures::tests::motivating_data;
+    use crate::runner::tests::{record, report};
+    use crate::runner::{Env, Job};
+    use stamp_core::RunReport;
+
+    fn stats_with(dij: &[Option<f64>], mdp: &[Option<f64>]) -> Vec<GroupStats> {
+        let mut records = Vec::new();
+        for (run, p) in dij.iter().enumerate() {
+            records.push(record(
+                HEADLINE_ENV,
+                0.5,
+                SelectorKind::Dijkstra,
+                run as u32,
+                p.map(|p| (10.0, p)),
+                0.1,
+            ));
+        }
+        for (run, p) in mdp.iter().enumerate() {
+            records.push(record(
+                HEADLINE_ENV,
+                0.5,
+                SelectorKind::Mdp,
+                run as u32,
+                p.map(|p| (12.0, p)),
+                0.1,
+            ));
+        }
+        group_stats(&records)
+    }
+
+    #[test]
+    fn headline_holds_when_mdp_prob_is_higher() {
+        let ok =
+            check_headline(&stats_with(&[Some(0.07), Some(0.07)], &[Some(0.6), None])).unwrap();
+        assert!(ok.contains("MDP 0.600 > Dij. 0.070"), "{ok}");
+    }
+
+    #[test]
+    fn headline_fails_when_mdp_prob_is_not_higher() {
+        let err = check_headline(&stats_with(&[Some(0.5)], &[Some(0.5)])).unwrap_err();
+        assert!(
+            err.contains("MDP mean prob 0.500 is not above Dij. mean prob 0.500"),
+            "{err}"
+        );
+        let err = check_headline(&stats_with(&[Some(0.5)], &[None])).unwrap_err();
+        assert!(err.contains("MDP 0/1"), "{err}");
+    }
+
+    #[test]
+    fn headline_cannot_be_checked_without_both_selectors_on_motivating() {
+        assert!(check_headline(&stats_with(&[Some(0.1)], &[])).is_err());
+        let other = group_stats(&[
+            record(
+                "office1",
+                0.5,
+                SelectorKind::Dijkstra,
+                0,
+                Some((1.0, 0.1)),
+                0.1,
+            ),
+            record("office1", 0.5, SelectorKind::Mdp, 0, Some((1.0, 0.9)), 0.1),
+        ]);
+        assert!(check_headline(&other).unwrap_err().contains("motivating"));
+    }
+
+    /// Dij. goes straight across (prob 0.07), MDP around (0.5 + run/100).
+    struct Synthetic;
+
+    impl Backend for Synthetic {
+        fn run(&self, job: &Job<'_>) -> Result<RunReport, String> {
+            Ok(match job.selector {
+                SelectorKind::Dijkstra => {
+                    report(job.selector, Some((12.5, 0.07)), 0.04, &["ROOT", "r2"])
+                }
+                _ => report(
+                    job.selector,
+                    Some((13.4, 0.5 + f64::from(job.run) / 100.0)),
+                    0.1,
+                    &["ROOT", "r0", "r1", "r2"],
+                ),
+            })
+        }
+
+        fn figure_data(&self, _env: &Env) -> Result<EnvFigureData, String> {
+            Ok(motivating_data())
+        }
+    }
+
+    fn plan(out: PathBuf, json: Option<PathBuf>) -> ReproPlan {
+        ReproPlan {
+            runs: 3,
+            dts: vec![0.5],
+            envs: vec![Env {
+                name: HEADLINE_ENV.into(),
+                problem: PathBuf::from("unused"),
+            }],
+            selectors: vec![SelectorKind::Dijkstra, SelectorKind::Mdp],
+            jobs: 2,
+            iterations: Some(100),
+            json,
+            out,
+            check_headline: true,
+        }
+    }
+
+    #[test]
+    fn execute_writes_every_output_into_a_new_directory() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("fresh/repro");
+        let json = dir.path().join("means.json");
+        std::fs::write(&json, "old").unwrap();
+        let outcome = execute(&plan(out.clone(), Some(json.clone())), &Synthetic).unwrap();
+        let names: Vec<String> = outcome
+            .written
+            .iter()
+            .map(|p| p.strip_prefix(dir.path()).unwrap().display().to_string())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "fresh/repro/tables.md",
+                "fresh/repro/runs.csv",
+                "means.json",
+                "fresh/repro/motivating-map.svg",
+                "fresh/repro/motivating-map.png",
+                "fresh/repro/motivating-task-graph.svg",
+                "fresh/repro/motivating-task-graph.png",
+            ]
+        );
+        for path in &outcome.written {
+            assert!(
+                std::fs::metadata(path).unwrap().len() > 0,
+                "{}",
+                path.display()
+            );
+        }
+        let means: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(means["rows"].as_array().unwrap().len(), 2);
+        assert_eq!(
+            std::fs::read_to_string(out.join("runs.csv"))
+                .unwrap()
+                .lines()
+                .count(),
+            1 + 6
+        );
+        // The map shows MDP's median run (prob 0.51 of 0.50, 0.51, 0.52).
+        let map = std::fs::read_to_string(out.join("motivating-map.svg")).unwrap();
+        assert!(map.contains("MDP (run 1, prob 0.51)"), "{map}");
+        assert!(check_headline(&outcome.stats).is_ok());
+    }
+
+    #[test]
+    fn a_failed_run_stops_the_reproduction_with_its_coordinates() {
+        struct Broken;
+        impl Backend for Broken {
+            fn run(&self, job: &Job<'_>) -> Result<RunReport, String> {
+                Err(format!("{}: cannot parse", job.env.problem.display()))
+            }
+            fn figure_data(&self, _env: &Env) -> Result<EnvFigureData, String> {
+                Ok(EnvFigureData::default())
+            }
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let err = execute(&plan(dir.path().join("out"), None), &Broken).unwrap_err();
+        assert_eq!(err.exit_code(), 1);
+        assert_eq!(
+            err.to_string(),
+            "run 0 of dijkstra on motivating with Δt = 0.5 s failed: unused: cannot parse"
+        );
+    }
+}

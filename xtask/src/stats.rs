@@ -1,0 +1,225 @@
+//! Means and 95% confidence intervals per (environment, Δt, selector) group.
+//!
+//! The interval is the Student-t one: mean ± t₀.₉₇₅(n − 1) · s / √n with s the sample standard
+//! deviation. Runs without a solution count towards the group's size and success rate, and
+//! towards time, mem and pct (they did spend that effort), but not towards length and prob,
+//! which only exist for a solution.
+
+use stamp_core::SelectorKind;
+
+use crate::runner::RunRecord;
+
+/// Mean of a sample and the half-width of its 95% confidence interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// Sample size.
+    pub n: usize,
+    /// Sample mean.
+    pub mean: f64,
+    /// Half-width of the 95% interval; `None` for a single value (no spread to estimate).
+    pub half_width: Option<f64>,
+}
+
+impl Estimate {
+    /// The estimate of `values`; `None` when there are none.
+    pub fn of(values: &[f64]) -> Option<Estimate> {
+        let n = values.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let half_width = (n > 1).then(|| {
+            let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+            t_975(n - 1) * (variance / n as f64).sqrt()
+        });
+        Some(Estimate {
+            n,
+            mean,
+            half_width,
+        })
+    }
+}
+
+/// Two-sided 95% quantiles t₀.₉₇₅(df) of Student's t for df = 1..=30 (standard tables).
+const T_975: [f64; 30] = [
+    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+    2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+    2.052, 2.048, 2.045, 2.042,
+];
+
+/// Tabulated t₀.₉₇₅ beyond 30 degrees of freedom, as (df, t); the last is the normal limit.
+const T_975_TAIL: [(f64, f64); 4] = [
+    (40.0, 2.021),
+    (60.0, 2.000),
+    (120.0, 1.980),
+    (f64::INFINITY, 1.960),
+];
+
+/// t₀.₉₇₅ with `df` degrees of freedom (≥ 1); past 30, interpolated linearly in 1/df.
+pub fn t_975(df: usize) -> f64 {
+    if df == 0 {
+        return f64::INFINITY;
+    }
+    if df <= T_975.len() {
+        return T_975[df - 1];
+    }
+    let inv = 1.0 / df as f64;
+    let mut lower = (30.0, T_975[29]);
+    for upper in T_975_TAIL {
+        if (df as f64) <= upper.0 {
+            let (inv_lo, inv_hi) = (1.0 / lower.0, 1.0 / upper.0);
+            let w = (inv - inv_hi) / (inv_lo - inv_hi);
+            return upper.1 + w * (lower.1 - upper.1);
+        }
+        lower = upper;
+    }
+    1.960
+}
+
+/// Everything the tables say about one (environment, Δt, selector) group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupStats {
+    /// Environment name.
+    pub env: String,
+    /// Slice length Δt in seconds.
+    pub dt: f64,
+    /// Task-path selector.
+    pub selector: SelectorKind,
+    /// Runs in the group.
+    pub runs: usize,
+    /// Runs that found a solution.
+    pub solved: usize,
+    /// Motion-planning time, s.
+    pub time: Estimate,
+    /// Exploration memory, MB.
+    pub mem: Estimate,
+    /// Time in SelectPossibleTaskPath, ms.
+    pub pct: Estimate,
+    /// Solution length, over solved runs.
+    pub length: Option<Estimate>,
+    /// Solution probability of feasibility, over solved runs.
+    pub prob: Option<Estimate>,
+}
+
+/// Groups `records` by (env, Δt, selector) in first-appearance order and summarises each.
+pub fn group_stats(records: &[RunRecord]) -> Vec<GroupStats> {
+    let mut keys: Vec<(&str, f64, SelectorKind)> = Vec::new();
+    for r in records {
+        let key = (r.env.as_str(), r.dt, r.selector);
+        if !keys.contains(&key) {
+            keys.push(key);
+        }
+    }
+    keys.into_iter()
+        .filter_map(|(env, dt, selector)| {
+            let group: Vec<&RunRecord> = records
+                .iter()
+                .filter(|r| r.env == env && r.dt == dt && r.selector == selector)
+                .collect();
+            let metric = |f: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<f64> {
+                group.iter().filter_map(|r| f(r)).collect()
+            };
+            Some(GroupStats {
+                env: env.to_string(),
+                dt,
+                selector,
+                runs: group.len(),
+                solved: group.iter().filter(|r| r.report.solution.is_some()).count(),
+                time: Estimate::of(&metric(&|r| Some(r.report.metrics.time)))?,
+                mem: Estimate::of(&metric(&|r| Some(r.report.metrics.mem)))?,
+                pct: Estimate::of(&metric(&|r| Some(r.report.metrics.pct)))?,
+                length: Estimate::of(&metric(&|r| r.solved_metric(r.report.metrics.length))),
+                prob: Estimate::of(&metric(&|r| r.solved_metric(r.report.metrics.prob))),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::runner::tests::record;
+
+    #[test]
+    fn estimate_of_known_sample() {
+        // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, sample sd √(32/7), t(7) = 2.365.
+        let e = Estimate::of(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap();
+        assert_eq!(e.n, 8);
+        assert!((e.mean - 5.0).abs() < 1e-12);
+        let expected = 2.365 * (32.0f64 / 7.0 / 8.0).sqrt();
+        assert!((e.half_width.unwrap() - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn estimate_edge_cases() {
+        assert_eq!(Estimate::of(&[]), None);
+        assert_eq!(
+            Estimate::of(&[3.0]),
+            Some(Estimate {
+                n: 1,
+                mean: 3.0,
+                half_width: None
+            })
+        );
+        assert_eq!(
+            Estimate::of(&[1.0, 1.0, 1.0]).unwrap().half_width,
+            Some(0.0)
+        );
+    }
+
+    #[test]
+    fn t_quantiles_follow_the_table_and_decrease_to_the_normal_limit() {
+        assert_eq!(t_975(1), 12.706);
+        assert_eq!(t_975(29), 2.045);
+        assert_eq!(t_975(40), 2.021);
+        assert_eq!(t_975(120), 1.980);
+        let t50 = t_975(50);
+        assert!(t50 < 2.021 && t50 > 2.000, "{t50}");
+        assert!((t_975(1_000_000) - 1.960).abs() < 1e-3);
+        let mut previous = f64::INFINITY;
+        for df in 1..500 {
+            let t = t_975(df);
+            assert!(t <= previous, "df {df}");
+            previous = t;
+        }
+    }
+
+    #[test]
+    fn unsolved_runs_count_in_size_and_effort_but_not_in_length_or_prob() {
+        let records = vec![
+            record(
+                "motivating",
+                0.5,
+                SelectorKind::Mdp,
+                0,
+                Some((10.0, 0.5)),
+                1.0,
+            ),
+            record("motivating", 0.5, SelectorKind::Mdp, 1, None, 3.0),
+            record(
+                "motivating",
+                0.5,
+                SelectorKind::Mdp,
+                2,
+                Some((14.0, 0.7)),
+                2.0,
+            ),
+            record("motivating", 0.5, SelectorKind::Dijkstra, 0, None, 1.0),
+        ];
+        let stats = group_stats(&records);
+        assert_eq!(stats.len(), 2);
+        let mdp = &stats[0];
+        assert_eq!(
+            (mdp.env.as_str(), mdp.selector, mdp.runs, mdp.solved),
+            ("motivating", SelectorKind::Mdp, 3, 2)
+        );
+        assert!((mdp.time.mean - 2.0).abs() < 1e-12);
+        assert!((mdp.length.unwrap().mean - 12.0).abs() < 1e-12);
+        assert!((mdp.prob.unwrap().mean - 0.6).abs() < 1e-12);
+        let dij = &stats[1];
+        assert_eq!(
+            (dij.runs, dij.solved, dij.length, dij.prob),
+            (1, 0, None, None)
+        );
+    }
+}
