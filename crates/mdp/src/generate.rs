@@ -8,8 +8,8 @@
 //! randomly drawn planning records (solved with probability ½, p ∈ [0.1, 1], time spent ∈
 //! [0, 5]), an infeasible one sends all its mass to `Fail`. Optional back edges make it cyclic.
 
-use crate::model::{MdpBuilder, MdpError, Normalization, Outcome, StateId};
 use crate::Mdp;
+use crate::model::{MdpBuilder, MdpError, Normalization, Outcome, StateId};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -148,7 +148,11 @@ fn edge_record(rng: &mut ChaCha8Rng, prior: f64, dimension: usize) -> (f64, f64)
     if rng.random_bool(0.5) {
         let p: f64 = rng.random_range(0.1..=1.0);
         let r0 = 1000.0 * (1.0 / (1.0 + (-10.0 * (p - TRUST)).exp()) - 0.5);
-        let d = if p > TRUST { 17.0 - dimension } else { dimension };
+        let d = if p > TRUST {
+            17.0 - dimension
+        } else {
+            dimension
+        };
         (prior * p, r0 * d)
     } else {
         let time_spent: f64 = rng.random_range(0.0..5.0);
@@ -169,7 +173,10 @@ mod tests {
         assert_eq!(a.num_transitions(), b.num_transitions());
         assert_eq!(a.expected_rewards(), b.expected_rewards());
         let per_state = a.num_transitions() as f64 / a.num_states() as f64;
-        assert!((8.0..10.0).contains(&per_state), "{per_state} transitions per state");
+        assert!(
+            (8.0..10.0).contains(&per_state),
+            "{per_state} transitions per state"
+        );
         assert!(a.is_acyclic());
         assert!(!TmmShape::cyclic(2000, 7).build().unwrap().is_acyclic());
     }

@@ -29,8 +29,7 @@ mod solve;
 pub mod generate;
 
 pub use model::{
-    ActionId, Mdp, MdpBuilder, MdpError, Normalization, Outcome, STRICT_ROW_SUM_TOLERANCE,
-    StateId,
+    ActionId, Mdp, MdpBuilder, MdpError, Normalization, Outcome, STRICT_ROW_SUM_TOLERANCE, StateId,
 };
 pub use solve::{
     Solution, SolveError, SolveOptions, Solver, UnknownSolver, bellman_residual, greedy_policy,

@@ -137,7 +137,9 @@ pub enum MdpError {
         value: f64,
     },
     /// A reward is NaN or infinite.
-    #[error("reward {value} of outcome {outcome} of action '{action}' of state '{state}' is not finite")]
+    #[error(
+        "reward {value} of outcome {outcome} of action '{action}' of state '{state}' is not finite"
+    )]
     BadReward {
         /// The state.
         state: String,
@@ -349,8 +351,11 @@ impl MdpBuilder {
         if num_states == 0 {
             return Err(MdpError::NoStates);
         }
-        for (index, (&terminal, &actions)) in
-            self.terminal.iter().zip(&self.actions_per_state).enumerate()
+        for (index, (&terminal, &actions)) in self
+            .terminal
+            .iter()
+            .zip(&self.actions_per_state)
+            .enumerate()
         {
             if !terminal && actions == 0 {
                 return Err(MdpError::NoActions {
@@ -539,10 +544,7 @@ fn depth_first_order(
                             stack.push((target, edges(target)));
                         }
                         GREY if cycle.is_none() => {
-                            let start = stack
-                                .iter()
-                                .position(|&(s, _)| s == target)
-                                .unwrap_or(0);
+                            let start = stack.iter().position(|&(s, _)| s == target).unwrap_or(0);
                             cycle = Some(stack[start..].iter().map(|&(s, _)| StateId(s)).collect());
                         }
                         _ => {}
@@ -778,7 +780,10 @@ mod tests {
         assert_eq!(mdp.row_of(a), 0);
         assert_eq!(mdp.state_rows(mid), 2..3);
         let outcomes: Vec<_> = mdp.outcomes(a).collect();
-        assert_eq!(outcomes, vec![outcome(mid, 0.25, 0.0), outcome(goal, 0.75, 4.0)]);
+        assert_eq!(
+            outcomes,
+            vec![outcome(mid, 0.25, 0.0), outcome(goal, 0.75, 4.0)]
+        );
         assert_eq!(mdp.expected_reward(a), 3.0);
         assert_eq!(mdp.probability(c, goal), 1.0);
         assert!(mdp.is_acyclic());
@@ -801,7 +806,10 @@ mod tests {
         b.add_action(s, "a", [outcome(t, 1.0, 0.0), outcome(t, 3.0, 4.0)])
             .unwrap();
         let mdp = b.build(Normalization::Normalize).unwrap();
-        assert_eq!(mdp.outcomes(a).collect::<Vec<_>>(), vec![outcome(t, 1.0, 3.0)]);
+        assert_eq!(
+            mdp.outcomes(a).collect::<Vec<_>>(),
+            vec![outcome(t, 1.0, 3.0)]
+        );
         assert_eq!(mdp.num_transitions(), 1);
     }
 
@@ -816,7 +824,11 @@ mod tests {
         let t = b.add_state("t", true).unwrap();
         assert!(matches!(
             b.add_state("s", true),
-            Err(MdpError::DuplicateState { first: 0, second: 2, .. })
+            Err(MdpError::DuplicateState {
+                first: 0,
+                second: 2,
+                ..
+            })
         ));
         assert!(matches!(
             b.add_action(t, "a", [outcome(s, 1.0, 0.0)]),
@@ -837,7 +849,11 @@ mod tests {
         ));
         assert!(matches!(
             b.add_action(s, "a", [outcome(StateId(7), 1.0, 0.0)]),
-            Err(MdpError::UnknownState { index: 7, count: 2, .. })
+            Err(MdpError::UnknownState {
+                index: 7,
+                count: 2,
+                ..
+            })
         ));
         assert!(matches!(
             b.add_action(StateId(9), "a", []),
@@ -864,7 +880,11 @@ mod tests {
         ));
         let mut overflow = b.clone();
         overflow
-            .add_action(s, "a", [outcome(s, f64::MAX, 0.0), outcome(t, f64::MAX, 0.0)])
+            .add_action(
+                s,
+                "a",
+                [outcome(s, f64::MAX, 0.0), outcome(t, f64::MAX, 0.0)],
+            )
             .unwrap();
         assert!(matches!(
             overflow.build(Normalization::Normalize),

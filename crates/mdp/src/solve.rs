@@ -343,10 +343,7 @@ struct Change {
 
 impl Change {
     fn new() -> Self {
-        Self {
-            min: 0.0,
-            max: 0.0,
-        }
+        Self { min: 0.0, max: 0.0 }
     }
 
     #[inline]
@@ -379,7 +376,10 @@ fn backward_induction(
 ) -> Result<(), SolveError> {
     if let Some(cycle) = mdp.cycle() {
         let first = cycle[0];
-        let mut names: Vec<String> = cycle.iter().map(|&s| mdp.state_name(s).to_owned()).collect();
+        let mut names: Vec<String> = cycle
+            .iter()
+            .map(|&s| mdp.state_name(s).to_owned())
+            .collect();
         names.push(mdp.state_name(first).to_owned());
         return Err(SolveError::Cyclic {
             state: mdp.state_name(first).to_owned(),
@@ -533,7 +533,9 @@ fn evaluate_policy(
     let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, triplets)
         .map_err(|err| failed(format!("{err:?}")))?;
     let lu = matrix.sp_lu().map_err(|err| failed(err.to_string()))?;
-    let rhs = faer::Col::<f64>::from_fn(n, |s| rows[s].map_or(0.0, |row| kernel.expected_rewards[row]));
+    let rhs = faer::Col::<f64>::from_fn(n, |s| {
+        rows[s].map_or(0.0, |row| kernel.expected_rewards[row])
+    });
     let solved = lu.solve(&rhs);
     for (s, value) in values.iter_mut().enumerate() {
         *value = solved[s];
@@ -575,12 +577,24 @@ mod tests {
         let r0 = b.add_state("r0", false).unwrap();
         let r2 = b.add_state("r2", true).unwrap();
         let fail = b.add_state("Fail", true).unwrap();
-        b.add_action(root, "base", [outcome(r2, 0.45, -0.15), outcome(fail, 0.55, -10000.0)])
-            .unwrap();
-        b.add_action(root, "via", [outcome(r0, 0.9, 100.0), outcome(fail, 0.1, -10000.0)])
-            .unwrap();
-        b.add_action(r0, "base", [outcome(r2, 0.95, 200.0), outcome(fail, 0.05, -10000.0)])
-            .unwrap();
+        b.add_action(
+            root,
+            "base",
+            [outcome(r2, 0.45, -0.15), outcome(fail, 0.55, -10000.0)],
+        )
+        .unwrap();
+        b.add_action(
+            root,
+            "via",
+            [outcome(r0, 0.9, 100.0), outcome(fail, 0.1, -10000.0)],
+        )
+        .unwrap();
+        b.add_action(
+            r0,
+            "base",
+            [outcome(r2, 0.95, 200.0), outcome(fail, 0.05, -10000.0)],
+        )
+        .unwrap();
         b.build(Normalization::Normalize).unwrap()
     }
 
@@ -590,7 +604,8 @@ mod tests {
         let s = b.add_state("s", false).unwrap();
         let t = b.add_state("t", true).unwrap();
         b.add_action(s, "leave", [outcome(t, 1.0, 10.0)]).unwrap();
-        b.add_action(s, "stay", [outcome(s, 1.0, stay_reward)]).unwrap();
+        b.add_action(s, "stay", [outcome(s, 1.0, stay_reward)])
+            .unwrap();
         b.build(Normalization::Normalize).unwrap()
     }
 
@@ -615,7 +630,11 @@ mod tests {
     fn every_solver_agrees_on_the_detour() {
         let mdp = detour();
         let exact = solve(&mdp, &options(Solver::BackwardInduction)).unwrap();
-        for solver in [Solver::ValueIteration, Solver::GaussSeidel, Solver::PolicyIteration] {
+        for solver in [
+            Solver::ValueIteration,
+            Solver::GaussSeidel,
+            Solver::PolicyIteration,
+        ] {
             let solution = solve(&mdp, &options(solver)).unwrap();
             assert!(solution.converged, "{solver}");
             assert_eq!(solution.policy, exact.policy, "{solver}");
@@ -633,11 +652,22 @@ mod tests {
             err.to_string(),
             "backward induction needs an acyclic MDP, but state 's' (index 0) lies on the cycle s -> s"
         );
-        assert_eq!(solve(&mdp, &options(Solver::Auto)).unwrap().solver, Solver::ValueIteration);
-        for solver in [Solver::ValueIteration, Solver::GaussSeidel, Solver::PolicyIteration] {
+        assert_eq!(
+            solve(&mdp, &options(Solver::Auto)).unwrap().solver,
+            Solver::ValueIteration
+        );
+        for solver in [
+            Solver::ValueIteration,
+            Solver::GaussSeidel,
+            Solver::PolicyIteration,
+        ] {
             let solution = solve(&mdp, &options(solver)).unwrap();
             assert!(solution.converged);
-            assert!((solution.values[0] - 20.0).abs() < 1e-6, "{solver}: {}", solution.values[0]);
+            assert!(
+                (solution.values[0] - 20.0).abs() < 1e-6,
+                "{solver}: {}",
+                solution.values[0]
+            );
             assert_eq!(solution.policy[0].unwrap().index_in_state(), 1, "{solver}");
             assert!(bellman_residual(&mdp, &solution.values, 0.95).unwrap() < 1e-6);
         }
@@ -671,13 +701,27 @@ mod tests {
         };
         for solver in [Solver::ValueIteration, Solver::GaussSeidel] {
             let solution = solve(&mdp, &SolveOptions { solver, ..capped }).unwrap();
-            assert_eq!((solution.iterations, solution.converged), (25, false), "{solver}");
+            assert_eq!(
+                (solution.iterations, solution.converged),
+                (25, false),
+                "{solver}"
+            );
             // V_k = max(10, 1 + V_{k−1}) = 9 + k.
             assert_eq!(solution.values[0], 34.0);
             assert_eq!(solution.last_span, 1.0);
         }
-        let zero = solve(&mdp, &SolveOptions { max_iterations: 0, ..capped }).unwrap();
-        assert_eq!((zero.iterations, zero.converged, zero.values[0]), (0, false, 0.0));
+        let zero = solve(
+            &mdp,
+            &SolveOptions {
+                max_iterations: 0,
+                ..capped
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            (zero.iterations, zero.converged, zero.values[0]),
+            (0, false, 0.0)
+        );
     }
 
     #[test]

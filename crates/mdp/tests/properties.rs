@@ -78,7 +78,12 @@ fn row_sums(mdp: &Mdp) -> Vec<f64> {
 fn assert_agree(mdp: &Mdp, reference: &Solution, other: &Solution, gamma: f64, tolerance: f64) {
     for s in mdp.states() {
         let (a, b) = (reference.value(s), other.value(s));
-        assert!((a - b).abs() < tolerance, "{:?} V {a} vs {b} ({})", s, other.solver);
+        assert!(
+            (a - b).abs() < tolerance,
+            "{:?} V {a} vs {b} ({})",
+            s,
+            other.solver
+        );
         match (reference.action(s), other.action(s)) {
             (None, None) => {}
             (Some(x), Some(y)) => {

@@ -5,6 +5,8 @@
 //! (2 for bad input, 1 for "no solution", never a panic).
 
 mod error;
+mod solve_cmd;
+mod mdp_cmd;
 
 use clap::{Parser, Subcommand};
 use error::CliError;
@@ -21,12 +23,18 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     // Subcommands, one module each.
+    /// Solve a task and motion planning problem from a TOML file (Algorithm 1).
+    Solve(solve_cmd::SolveArgs),
+    /// Solve a finite MDP from a JSON file.
+    Mdp(mdp_cmd::MdpArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: Result<(), CliError> = match cli.command {
         // Dispatch, one arm per subcommand.
+        Command::Solve(args) => solve_cmd::run(args),
+        Command::Mdp(args) => mdp_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
