@@ -203,15 +203,27 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Task
         if tmm.is_goal(v) {
             return Some(trace(tmm, v, cost, &predecessor));
         }
-        for id in tmm.out_edges(v).into_iter().flatten() {
-            let Some(edge) = tmm.edge(id) else { continue };
-            let Some(edge_cost) = costs.edge_cost(edge) else {
+        let task_graph = tmm.task_graph();
+        for &task_edge in task_graph.out_edges(v).unwrap_or(&[]) {
+            let Some(to) = task_graph.edge(task_edge).map(|e| e.to.index()) else {
                 continue;
             };
-            let to = edge.to().index();
             if settled[to] {
                 continue;
             }
+            // Parallel edges share their target: relax only the cheapest (smallest id on ties).
+            let mut cheapest: Option<(f64, EdgeId)> = None;
+            for id in tmm.task_edge_range(task_edge) {
+                let Some(edge_cost) = tmm.edge(id).and_then(|e| costs.edge_cost(e)) else {
+                    continue;
+                };
+                if cheapest.is_none_or(|(c, _)| edge_cost < c) {
+                    cheapest = Some((edge_cost, id));
+                }
+            }
+            let Some((edge_cost, id)) = cheapest else {
+                continue;
+            };
             let candidate = cost + edge_cost;
             if candidate < best[to] {
                 best[to] = candidate;

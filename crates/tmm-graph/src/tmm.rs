@@ -404,7 +404,8 @@ impl<G> Tmm<G> {
         ))
     }
 
-    fn task_edge_range(
+    /// The TMM edges of task edge `task_edge`, one per option, ascending.
+    pub(crate) fn task_edge_range(
         &self,
         task_edge: TaskEdgeId,
     ) -> impl ExactSizeIterator<Item = EdgeId> + Clone + use<G> {
