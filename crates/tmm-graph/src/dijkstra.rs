@@ -34,7 +34,7 @@ pub enum CostsError {
     InfeasiblePenalty(f64),
 }
 
-/// Parameters of the Dijkstra edge cost (see the [module docs](self)).
+/// Parameters of the Dijkstra edge cost; the formula is in the [crate docs](crate#dijkstra-edge-cost).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DijkstraCosts {
     time_scale: f64,
