@@ -298,7 +298,7 @@ mod tests {
             nn.add(&space, &[0.0, 0.0, theta]);
         }
         nn.add(&space, &[0.0, 0.0, 3.13]);
-        let got = nn.nearest(&space, &[0.0, 0.0, -3.14]).expect("non-empty");
+        let got = nn.nearest(&space, &[0.0, 0.0, -3.139]).expect("non-empty");
         assert_eq!(nn.point(got), &[0.0, 0.0, 3.13]);
     }
 
