@@ -569,6 +569,10 @@ mod tests {
         let arm = PlanningOption::parse("left_arm", &catalog).unwrap();
         let tmm = Tmm::new(graph.clone(), catalog.clone(), vec![base, arm]).unwrap();
         assert_eq!(tmm.edge_count(), 8);
+        assert_eq!(tmm.options(), &[base, arm]);
+        assert_eq!(tmm.option_of(EdgeId(1)), Some(arm));
+        assert_eq!(tmm.option_of(EdgeId(6)), Some(base));
+        assert_eq!(tmm.edge(EdgeId(1)).unwrap().dim(), 7);
         assert_eq!(tmm.max_dimension(), 17);
         assert_eq!(
             Tmm::new(graph.clone(), catalog.clone(), vec![]).unwrap_err(),
