@@ -1,4 +1,48 @@
 //! Robot descriptions (URDF + SRDF) turned into joint groups, forward kinematics and collision
 //! geometry; ships the project's own PR2 model.
 //!
-//! This crate deliberately knows no planner and no task graph.
+//! - [`RobotModel`] loads a URDF (through urdf-rs, with roxmltree for well-formedness and line
+//!   numbers) and an optional SRDF: a kinematic tree of revolute, continuous, prismatic and fixed
+//!   joints below a planar base (MoveIt's virtual `world_joint`), joint groups, named poses and
+//!   disabled collision pairs. Without an SRDF the PR2 defaults apply (`base`, `left_arm`,
+//!   `right_arm`, `torso`).
+//! - The full state is a flat `&[f64]`: `base_x, base_y, base_theta`, then the planning groups'
+//!   joints in group order, then the other actuated joints in URDF order.
+//! - [`RobotModel::fk`] and [`RobotModel::fk_update`] give every link's world pose on nalgebra
+//!   f64; the update recomputes only the subtrees below changed joints.
+//! - Collision shapes are parry primitives or convex hulls of STL meshes (`package://` resolved
+//!   through a search path), checked against a [`motion::scene::CollisionScene`] and for
+//!   self-collision.
+//! - [`RobotModel::pr2`] is the project's PR2, written from the published PR2 facts with primitive
+//!   shapes (see `fixtures/pr2/README.md`).
+//!
+//! This crate deliberately knows no planner and no task graph: it answers "where is every link"
+//! and "does this state collide", nothing about which states to try.
+
+mod collision;
+mod error;
+mod fk;
+mod mesh;
+mod model;
+mod pr2;
+mod srdf;
+mod summary;
+mod urdf;
+
+pub use collision::{
+    CollisionModel, CollisionSubset, CollisionWorkspace, LinkShape, MISSING_MESH_FALLBACK_RADIUS,
+    PairSkipReason, ShapeKind,
+};
+pub use error::{ModelError, SourceLocation};
+pub use fk::LinkPoses;
+pub use mesh::binary_stl_bytes;
+pub use model::{
+    BASE_DOF, BASE_VARIABLES, BaseJoint, Bounds, DEFAULT_BASE_JOINT, DEFAULT_PLANNING_GROUPS,
+    Joint, JointGroup, JointKind, JointValue, Link, LoadOptions, MissingMesh, NamedPose,
+    PR2_LEFT_ARM, PR2_RIGHT_ARM, RobotModel, StateVariable,
+};
+pub use pr2::{PR2_SRDF, PR2_URDF};
+pub use summary::{
+    CollisionSummary, FkSummary, GroupSummary, JointSummary, PoseSummary, RobotSummary,
+    parse_assignments,
+};
