@@ -7,6 +7,7 @@
 mod error;
 mod solve_cmd;
 mod mdp_cmd;
+mod robot_cmd;
 
 use clap::{Parser, Subcommand};
 use error::CliError;
@@ -27,6 +28,8 @@ enum Command {
     Solve(solve_cmd::SolveArgs),
     /// Solve a finite MDP from a JSON file.
     Mdp(mdp_cmd::MdpArgs),
+    /// Inspect a robot model: joint groups, limits, collision geometry, forward kinematics.
+    Robot(robot_cmd::RobotArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +38,7 @@ fn main() -> ExitCode {
         // Dispatch, one arm per subcommand.
         Command::Solve(args) => solve_cmd::run(args),
         Command::Mdp(args) => mdp_cmd::run(args),
+        Command::Robot(args) => robot_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
