@@ -90,18 +90,33 @@ fn bench_lookup(c: &mut Criterion) {
 }
 
 fn bench_plan(c: &mut Criterion) {
-    // A 10 000-state random walk, steps up to 5 cm (about one cell), kept inside the map.
+    // 10 000 states around the office 0.3 m inside its outer walls, jittered by up to 2 cm.
+    // The path stays bright, so the walk never stops early at the range minimum.
     let mut rng = Lcg(11);
-    let mut position = [20.0, 20.0];
-    let path: Vec<[f64; 2]> = (0..10_000)
-        .map(|_| {
-            position[0] = (position[0] + (rng.next() - 0.5) * 0.1).clamp(0.5, 39.5);
-            position[1] = (position[1] + (rng.next() - 0.5) * 0.1).clamp(0.5, 39.5);
-            position
+    let corners = [
+        [0.3, 0.3],
+        [39.7, 0.3],
+        [39.7, 39.7],
+        [0.3, 39.7],
+        [0.3, 0.3],
+    ];
+    let states = 10_000;
+    let path: Vec<[f64; 2]> = (0..states)
+        .map(|i| {
+            let u = i as f64 / (states - 1) as f64 * 4.0;
+            let side = (u.floor() as usize).min(3);
+            let t = u - side as f64;
+            let (a, b) = (corners[side], corners[side + 1]);
+            [
+                a[0] + (b[0] - a[0]) * t + (rng.next() - 0.5) * 0.04,
+                a[1] + (b[1] - a[1]) * t + (rng.next() - 0.5) * 0.04,
+            ]
         })
         .collect();
     for (name, lookup) in [("nearest", Lookup::Nearest), ("bilinear", Lookup::Bilinear)] {
         let map = map(lookup);
+        let value = plan_probability(&map, path.iter().copied()).expect("finite path");
+        assert_eq!(value.get(), 1.0, "the benchmark path must stay bright");
         c.bench_function(&format!("plan_probability/{name}/10k_states"), |b| {
             b.iter(|| black_box(plan_probability(&map, path.iter().copied())))
         });

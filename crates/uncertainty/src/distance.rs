@@ -2,9 +2,10 @@
 //! Transforms of Sampled Functions", Theory of Computing 8, 2012).
 //!
 //! The squared distance `D(p) = min_q ‖p − q‖²` over all site cells `q` is separable: a 1-D
-//! transform along every column, then along every row of the result. Each 1-D transform is the
-//! lower envelope of parabolas `(x − q)² + f(q)`, found in one left-to-right sweep, so the whole
-//! transform is O(width · height).
+//! transform along every column, then along every row of the result. On a binary input the
+//! column transform is just the squared distance to the nearest site in the column (two sweeps);
+//! the row transform is the lower envelope of parabolas `(x − q)² + f(q)`, found in one
+//! left-to-right sweep. The whole transform is O(width · height).
 
 use crate::error::MapError;
 
@@ -27,25 +28,39 @@ pub fn squared_distance_transform(
     if sites.is_empty() {
         return Ok(Vec::new());
     }
-    let mut field: Vec<f64> = sites
-        .iter()
-        .map(|&site| if site { 0.0 } else { f64::INFINITY })
-        .collect();
-    let longest = width.max(height);
-    let mut scratch = Envelope::with_capacity(longest);
-    let mut line = vec![0.0; longest];
-    let mut out = vec![0.0; longest];
-
-    // Columns: gather each strided column, transform, scatter back.
-    for column in 0..width {
-        for row in 0..height {
-            line[row] = field[row * width + column];
-        }
-        scratch.transform(&line[..height], &mut out[..height]);
-        for row in 0..height {
-            field[row * width + column] = out[row];
+    // Columns: for a binary input the 1-D transform is the squared distance to the nearest site
+    // in the column, found by a downward and an upward sweep over whole rows (contiguous memory).
+    let mut field = vec![f64::INFINITY; sites.len()];
+    for row in 0..height {
+        let (above, rest) = field.split_at_mut(row * width);
+        let current = &mut rest[..width];
+        let site_row = &sites[row * width..(row + 1) * width];
+        if row == 0 {
+            for (value, &site) in current.iter_mut().zip(site_row) {
+                if site {
+                    *value = 0.0;
+                }
+            }
+        } else {
+            let previous = &above[(row - 1) * width..];
+            for ((value, &site), &up) in current.iter_mut().zip(site_row).zip(previous) {
+                *value = if site { 0.0 } else { up + 1.0 };
+            }
         }
     }
+    for row in (0..height - 1).rev() {
+        let (head, tail) = field.split_at_mut((row + 1) * width);
+        let current = &mut head[row * width..];
+        for (value, &down) in current.iter_mut().zip(&tail[..width]) {
+            *value = value.min(down + 1.0);
+        }
+    }
+    for value in &mut field {
+        *value *= *value;
+    }
+
+    let mut scratch = Envelope::with_capacity(width);
+    let mut line = vec![0.0; width];
     // Rows are contiguous.
     for row in field.chunks_exact_mut(width) {
         line[..width].copy_from_slice(row);

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::MapError;
 use crate::geometry::Bounds2;
+use crate::plan::floor_to_i64;
 use crate::probability::{Probability, ValueRange};
 
 /// The most cells a map may have (25 million, 200 MB of `f64`), so a typo in a resolution
@@ -194,8 +195,8 @@ pub enum OutsideValue {
 
 /// A grid of probabilities of feasibility over the ground plane.
 ///
-/// Every value the map stores or returns lies in its [`ValueRange`]. Non-finite query points are
-/// treated as outside the map.
+/// Every value the map stores or returns lies in its [`ValueRange`]. Non-finite query points get
+/// the range minimum.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FeasibilityMap {
     grid: Grid,
@@ -306,8 +307,7 @@ impl FeasibilityMap {
 
     /// The value of one cell, or `None` if the cell does not exist.
     pub fn cell(&self, column: usize, row: usize) -> Option<Probability> {
-        (column < self.grid.width && row < self.grid.height)
-            .then(|| Probability::saturating(self.values[self.grid.index(column, row)]))
+        (column < self.grid.width && row < self.grid.height).then(|| self.raw(column, row))
     }
 
     /// The darkest cell value.
@@ -319,30 +319,32 @@ impl FeasibilityMap {
     /// The probability of feasibility at a ground-plane point, by the map's [`Lookup`] inside the
     /// half-open rectangle the grid covers and by its [`OutsideValue`] elsewhere.
     pub fn value_at(&self, x: f64, y: f64) -> Probability {
-        if !(x.is_finite() && y.is_finite()) {
+        let [cx, cy] = self.grid.to_cell_coordinates(x, y);
+        self.value_at_cell_coordinates(cx, cy)
+    }
+
+    /// [`FeasibilityMap::value_at`] for a point in continuous cell coordinates.
+    pub(crate) fn value_at_cell_coordinates(&self, cx: f64, cy: f64) -> Probability {
+        if !(cx.is_finite() && cy.is_finite()) {
             return self.range.min();
         }
+        let inside =
+            cx >= 0.0 && cy >= 0.0 && cx < self.grid.width as f64 && cy < self.grid.height as f64;
+        if !inside {
+            return self.outside_value(cx, cy);
+        }
         match self.lookup {
-            Lookup::Nearest => match self.grid.cell_of(x, y) {
-                Some((column, row)) => self.raw(column as i64, row as i64),
-                None => self.outside_value(x, y),
-            },
-            Lookup::Bilinear => {
-                if self.grid.cell_of(x, y).is_none() {
-                    return self.outside_value(x, y);
-                }
-                self.bilinear(x, y)
-            }
+            Lookup::Nearest => self.raw(cx as usize, cy as usize),
+            Lookup::Bilinear => self.bilinear(cx, cy),
         }
     }
 
-    /// Bilinear interpolation of cell centres with edge clamping; `(x, y)` need not be inside.
-    pub(crate) fn bilinear(&self, x: f64, y: f64) -> Probability {
-        let [cx, cy] = self.grid.to_cell_coordinates(x, y);
+    /// Bilinear interpolation of cell centres with edge clamping, at cell coordinates that need
+    /// not be inside the grid.
+    fn bilinear(&self, cx: f64, cy: f64) -> Probability {
         let (fx, fy) = (cx - 0.5, cy - 0.5);
-        let (x0, y0) = (fx.floor(), fy.floor());
-        let (tx, ty) = (fx - x0, fy - y0);
-        let (i, j) = (x0 as i64, y0 as i64);
+        let (i, j) = (floor_to_i64(fx), floor_to_i64(fy));
+        let (tx, ty) = (fx - i as f64, fy - j as f64);
         let v00 = self.clamped(i, j);
         let v10 = self.clamped(i + 1, j);
         let v01 = self.clamped(i, j + 1);
@@ -359,42 +361,38 @@ impl FeasibilityMap {
             && (column as u64) < self.grid.width as u64
             && (row as u64) < self.grid.height as u64
         {
-            self.raw(column, row)
+            self.raw(column as usize, row as usize)
         } else {
-            let r = self.grid.resolution;
-            let x = self.grid.origin[0] + (column as f64 + 0.5) * r;
-            let y = self.grid.origin[1] + (row as f64 + 0.5) * r;
-            self.outside_value(x, y)
+            self.outside_value(column as f64 + 0.5, row as f64 + 0.5)
         }
     }
 
-    fn raw(&self, column: i64, row: i64) -> Probability {
-        Probability::saturating(self.values[self.grid.index(column as usize, row as usize)])
+    fn raw(&self, column: usize, row: usize) -> Probability {
+        // Stored values were validated and clamped at construction.
+        Probability(self.values[row * self.grid.width + column])
     }
 
     fn clamped(&self, column: i64, row: i64) -> f64 {
         let c = column.clamp(0, self.grid.width as i64 - 1) as usize;
         let r = row.clamp(0, self.grid.height as i64 - 1) as usize;
-        self.values[self.grid.index(c, r)]
+        self.values[r * self.grid.width + c]
     }
 
-    fn outside_value(&self, x: f64, y: f64) -> Probability {
+    /// The outside value at cell coordinates `(cx, cy)` beyond the grid.
+    fn outside_value(&self, cx: f64, cy: f64) -> Probability {
         match self.outside {
             OutsideValue::RangeMinimum => self.range.min(),
             OutsideValue::Value(p) => self.range.clamp(p),
-            OutsideValue::NearestEdge => match self.lookup {
-                Lookup::Nearest => {
-                    let [cx, cy] = self.grid.to_cell_coordinates(x, y);
-                    self.raw(
-                        (cx.floor().clamp(0.0, self.grid.width as f64 - 1.0)) as i64,
-                        (cy.floor().clamp(0.0, self.grid.height as f64 - 1.0)) as i64,
-                    )
+            OutsideValue::NearestEdge => {
+                let (w, h) = (self.grid.width as f64, self.grid.height as f64);
+                match self.lookup {
+                    Lookup::Nearest => self.raw(
+                        cx.floor().clamp(0.0, w - 1.0) as usize,
+                        cy.floor().clamp(0.0, h - 1.0) as usize,
+                    ),
+                    Lookup::Bilinear => self.bilinear(cx.clamp(0.0, w), cy.clamp(0.0, h)),
                 }
-                Lookup::Bilinear => {
-                    let b = self.grid.bounds();
-                    self.bilinear(x.clamp(b.min[0], b.max[0]), y.clamp(b.min[1], b.max[1]))
-                }
-            },
+            }
         }
     }
 }

@@ -28,7 +28,12 @@ pub fn plan_probability(
     map: &FeasibilityMap,
     base_xy: impl IntoIterator<Item = [f64; 2]>,
 ) -> Result<Probability, PlanProbabilityError> {
+    let grid = map.grid();
     let floor = map.range().min();
+    let mut walker = Walker {
+        map,
+        breaks: Vec::new(),
+    };
     let mut darkest: Option<Probability> = None;
     let mut previous: Option<[f64; 2]> = None;
     for (index, position) in base_xy.into_iter().enumerate() {
@@ -39,12 +44,13 @@ pub fn plan_probability(
             // Nothing can be darker; keep validating the remaining states.
             continue;
         }
+        let cell = grid.to_cell_coordinates(position[0], position[1]);
         let value = match previous {
-            None => touched_at_point(map, position),
-            Some(start) => segment_minimum(map, start, position),
+            None => walker.at_point(cell),
+            Some(start) => walker.segment_minimum(start, cell),
         };
         darkest = Some(darkest.map_or(value, |d| d.min(value)));
-        previous = Some(position);
+        previous = Some(cell);
     }
     darkest.ok_or(PlanProbabilityError::EmptyPlan)
 }
@@ -59,116 +65,154 @@ impl FeasibilityMap {
     }
 }
 
-/// The value a single point touches under the map's lookup.
-fn touched_at_point(map: &FeasibilityMap, p: [f64; 2]) -> Probability {
-    match map.lookup() {
-        Lookup::Nearest => darkest_closed_cell(map, p),
-        Lookup::Bilinear => map.value_at(p[0], p[1]),
+/// Walks segments in continuous cell coordinates, reusing its breakpoint buffer.
+struct Walker<'m> {
+    map: &'m FeasibilityMap,
+    breaks: Vec<f64>,
+}
+
+impl Walker<'_> {
+    /// The value a single point touches under the map's lookup.
+    fn at_point(&self, c: [f64; 2]) -> Probability {
+        match self.map.lookup() {
+            Lookup::Nearest => self.darkest_closed_cell(c),
+            Lookup::Bilinear => self.map.value_at_cell_coordinates(c[0], c[1]),
+        }
+    }
+
+    /// The darkest of the cells whose closed square contains `c`.
+    fn darkest_closed_cell(&self, c: [f64; 2]) -> Probability {
+        let columns = closed_cell_span(c[0]);
+        let rows = closed_cell_span(c[1]);
+        if columns.0 == columns.1 && rows.0 == rows.1 {
+            return self.map.cell_or_outside(columns.0, rows.0);
+        }
+        let mut darkest = Probability::ONE;
+        for column in columns.0..=columns.1 {
+            for row in rows.0..=rows.1 {
+                darkest = darkest.min(self.map.cell_or_outside(column, row));
+            }
+        }
+        darkest
+    }
+
+    /// Exact minimum along the segment `a → b` (cell coordinates).
+    fn segment_minimum(&mut self, a: [f64; 2], b: [f64; 2]) -> Probability {
+        let grid = self.map.grid();
+        let lookup = self.map.lookup();
+        // Cell borders for nearest lookup, centre lines plus the map border for bilinear.
+        let offsets: &[f64] = match lookup {
+            Lookup::Nearest => &[0.0],
+            Lookup::Bilinear => &[0.5, 0.0],
+        };
+        self.breaks.clear();
+        self.breaks.push(0.0);
+        for axis in 0..2 {
+            let cells = if axis == 0 {
+                grid.width()
+            } else {
+                grid.height()
+            };
+            let (from, to) = (a[axis], b[axis]);
+            let delta = to - from;
+            if delta.abs() <= f64::EPSILON {
+                continue;
+            }
+            let (lo, hi) = (from.min(to), from.max(to));
+            for &offset in offsets {
+                // Only lines inside the map matter: beyond it every cell is decided by the
+                // outside value, which the piece midpoints sample.
+                let first = (floor_to_i64(lo - offset) + 1).max(0);
+                let last = floor_to_i64(hi - offset).min(cells as i64);
+                for line in first..=last {
+                    let t = (line as f64 + offset - from) / delta;
+                    if t > 0.0 && t < 1.0 {
+                        self.breaks.push(t);
+                    }
+                }
+            }
+        }
+        if self.breaks.len() > 2 {
+            sort_breaks(&mut self.breaks);
+            self.breaks.dedup();
+        }
+        self.breaks.push(1.0);
+
+        let at = |t: f64| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
+        let floor = self.map.range().min();
+        let mut darkest = self.at_point(a);
+        for window in self.breaks.windows(2) {
+            if darkest == floor {
+                break;
+            }
+            let (t0, t1) = (window[0], window[1]);
+            let tm = 0.5 * (t0 + t1);
+            match lookup {
+                Lookup::Nearest => {
+                    darkest = darkest
+                        .min(self.darkest_closed_cell(at(tm)))
+                        .min(self.darkest_closed_cell(at(t1)));
+                }
+                Lookup::Bilinear => {
+                    let value = |t: f64| {
+                        let p = at(t);
+                        self.map.value_at_cell_coordinates(p[0], p[1]).get()
+                    };
+                    let (v0, vm, v1) = (value(t0), value(tm), value(t1));
+                    let mut low = v0.min(vm).min(v1);
+                    // Within a piece the interpolant is a parabola through (−1, v0), (0, vm),
+                    // (1, v1); a convex one may dip below all three.
+                    let curvature = v0 - 2.0 * vm + v1;
+                    if curvature > 0.0 {
+                        let s = (v0 - v1) / (2.0 * curvature);
+                        if s.abs() < 1.0 {
+                            low = low.min(value(tm + s * 0.5 * (t1 - t0)));
+                        }
+                    }
+                    darkest = darkest.min(Probability::saturating(low));
+                }
+            }
+        }
+        darkest
     }
 }
 
-/// The darkest of the cells whose closed square contains `p`.
-fn darkest_closed_cell(map: &FeasibilityMap, p: [f64; 2]) -> Probability {
-    let [cx, cy] = map.grid().to_cell_coordinates(p[0], p[1]);
-    let columns = closed_cell_span(cx);
-    let rows = closed_cell_span(cy);
-    let mut darkest = Probability::ONE;
-    for column in columns.0..=columns.1 {
-        for row in rows.0..=rows.1 {
-            darkest = darkest.min(map.cell_or_outside(column, row));
+/// Sorts breakpoints (finite, in [0, 1]); short segments have a handful, where insertion sort
+/// beats the general sort.
+fn sort_breaks(breaks: &mut [f64]) {
+    if breaks.len() > 16 {
+        breaks.sort_unstable_by(f64::total_cmp);
+        return;
+    }
+    for i in 1..breaks.len() {
+        let mut j = i;
+        while j > 0 && breaks[j - 1] > breaks[j] {
+            breaks.swap(j - 1, j);
+            j -= 1;
         }
     }
-    darkest
 }
 
 /// The cell indices whose closed interval `[i, i+1]` contains coordinate `c`.
 fn closed_cell_span(c: f64) -> (i64, i64) {
-    let nearest = c.round();
-    if (c - nearest).abs() <= ON_LINE {
-        let line = nearest as i64;
+    let line = floor_to_i64(c + 0.5);
+    if (c - line as f64).abs() <= ON_LINE {
         (line - 1, line)
     } else {
-        let cell = c.floor() as i64;
+        let cell = floor_to_i64(c);
         (cell, cell)
     }
 }
 
-/// Exact minimum along the segment `a → b`.
-fn segment_minimum(map: &FeasibilityMap, a: [f64; 2], b: [f64; 2]) -> Probability {
-    let grid = map.grid();
-    let ca = grid.to_cell_coordinates(a[0], a[1]);
-    let cb = grid.to_cell_coordinates(b[0], b[1]);
-    // Cell borders for nearest lookup, centre lines plus the map border for bilinear.
-    let offsets: &[f64] = match map.lookup() {
-        Lookup::Nearest => &[0.0],
-        Lookup::Bilinear => &[0.5, 0.0],
-    };
-    let mut breaks = vec![0.0, 1.0];
-    for axis in 0..2 {
-        let cells = if axis == 0 {
-            grid.width()
-        } else {
-            grid.height()
-        };
-        let (from, to) = (ca[axis], cb[axis]);
-        let delta = to - from;
-        if delta.abs() <= f64::EPSILON {
-            continue;
-        }
-        let (lo, hi) = (from.min(to), from.max(to));
-        for &offset in offsets {
-            // Lines at integer + offset, only those inside the map matter: beyond it every cell
-            // is decided by the outside value, which the piece midpoints sample.
-            let first = (lo - offset).ceil().max(0.0);
-            let last = (hi - offset).floor().min(cells as f64);
-            let mut line = first;
-            while line <= last {
-                let t = (line + offset - from) / delta;
-                if t > 0.0 && t < 1.0 {
-                    breaks.push(t);
-                }
-                line += 1.0;
-            }
-        }
+/// `c.floor() as i64` without a libm call (x86-64 baseline has no rounding instruction);
+/// saturates far outside the i64 range like `as` does.
+pub(crate) fn floor_to_i64(c: f64) -> i64 {
+    let truncated = c as i64;
+    if (truncated as f64) > c {
+        truncated - 1
+    } else {
+        truncated
     }
-    breaks.sort_unstable_by(f64::total_cmp);
-    breaks.dedup();
-
-    let at = |t: f64| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
-    let floor = map.range().min();
-    let mut darkest = touched_at_point(map, at(0.0));
-    for window in breaks.windows(2) {
-        if darkest == floor {
-            break;
-        }
-        let (t0, t1) = (window[0], window[1]);
-        let tm = 0.5 * (t0 + t1);
-        match map.lookup() {
-            Lookup::Nearest => {
-                darkest = darkest
-                    .min(darkest_closed_cell(map, at(tm)))
-                    .min(darkest_closed_cell(map, at(t1)));
-            }
-            Lookup::Bilinear => {
-                let (p0, pm, p1) = (at(t0), at(tm), at(t1));
-                let v0 = map.value_at(p0[0], p0[1]).get();
-                let vm = map.value_at(pm[0], pm[1]).get();
-                let v1 = map.value_at(p1[0], p1[1]).get();
-                let mut low = v0.min(vm).min(v1);
-                // Within a piece the interpolant is a parabola through (−1, v0), (0, vm), (1, v1).
-                let curvature = v0 - 2.0 * vm + v1;
-                if curvature > 0.0 {
-                    let s = (v0 - v1) / (2.0 * curvature);
-                    if s.abs() < 1.0 {
-                        let pv = at(tm + s * 0.5 * (t1 - t0));
-                        low = low.min(map.value_at(pv[0], pv[1]).get());
-                    }
-                }
-                darkest = darkest.min(Probability::saturating(low));
-            }
-        }
-    }
-    darkest
 }
 
 /// The probability of feasibility of a solution made of motion plans `(Prob(u), Length(u))`:
@@ -276,6 +320,33 @@ mod tests {
             plan_probability(&map, [[0.5, 0.5], [1.5, 2.5], [f64::NAN, 0.0]]),
             Err(PlanProbabilityError::NonFiniteState { index: 2, .. })
         ));
+    }
+
+    #[test]
+    fn breakpoints_sort_short_and_long() {
+        let mut short = vec![0.0, 0.7, 0.2, 0.5];
+        sort_breaks(&mut short);
+        assert_eq!(short, [0.0, 0.2, 0.5, 0.7]);
+        let mut long: Vec<f64> = (0..40).map(|i| f64::from((i * 17) % 40) / 40.0).collect();
+        sort_breaks(&mut long);
+        assert!(long.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    #[test]
+    fn fast_floor_matches_floor() {
+        for c in [
+            -2.5,
+            -2.0,
+            -1e-12,
+            0.0,
+            1e-12,
+            0.5,
+            1.0,
+            3.999_999,
+            1e15 + 0.5,
+        ] {
+            assert_eq!(floor_to_i64(c), c.floor() as i64, "at {c}");
+        }
     }
 
     #[test]

@@ -34,7 +34,7 @@ pub enum ProbabilityError {
 /// Ordered totally (NaN cannot occur), so `min`/`max` and sorting work directly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "f64", into = "f64")]
-pub struct Probability(f64);
+pub struct Probability(pub(crate) f64);
 
 impl Probability {
     /// Certainty, 1.0.
