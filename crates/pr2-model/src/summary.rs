@@ -3,7 +3,7 @@
 use crate::collision::PairSkipReason;
 use crate::error::ModelError;
 use crate::fk::LinkPoses;
-use crate::model::{BASE_DOF, Bounds, JointKind, RobotModel};
+use crate::model::{Bounds, JointKind, RobotModel};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -214,7 +214,6 @@ impl RobotModel {
             }
             state[index] = *value;
         }
-        debug_assert!(state.len() >= BASE_DOF);
         Ok(state)
     }
 
