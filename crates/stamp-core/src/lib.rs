@@ -4,10 +4,14 @@
 //! This crate composes the others; none of them may depend on it.
 
 pub mod figure;
+pub mod figures;
+pub mod planner;
 pub mod problem;
 pub mod region;
 pub mod report;
 pub mod select;
+pub mod validate;
 
+pub use planner::{RunOverrides, solve};
 pub use problem::{Parameters, Problem, ProblemError};
 pub use report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};

@@ -330,7 +330,7 @@ struct RawVertex {
     name: Spanned<String>,
     /// Every other key names a planning group.
     #[serde(flatten)]
-    groups: BTreeMap<String, Spanned<RawTarget>>,
+    groups: BTreeMap<String, RawTarget>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -740,7 +740,7 @@ fn resolve_task(
             let key = format!("task.vertices[{i}] ({name}).{group_name}");
             let g = catalog.index_of(group_name).ok_or_else(|| {
                 src.invalid(
-                    target.span(),
+                    vertex.span(),
                     &key,
                     format!(
                         "'{group_name}' is not a planning group (groups: {})",
@@ -749,7 +749,7 @@ fn resolve_task(
                 )
             })?;
             region.constraints[g] =
-                Some(resolve_constraint(src, robot, &layouts[g], target, &key)?);
+                Some(resolve_constraint(src, robot, &layouts[g], target, vertex.span(), &key)?);
         }
         declared.push(name);
         builder.add_vertex(name.clone(), region);
@@ -778,13 +778,13 @@ fn resolve_constraint(
     src: &Source<'_>,
     robot: &RobotModel,
     layout: &GroupLayout,
-    target: &Spanned<RawTarget>,
+    target: &RawTarget,
+    span: Range<usize>,
     key: &str,
 ) -> Result<GroupConstraint, ProblemError> {
-    let span = target.span();
     let invalid = |message: String| src.invalid(span.clone(), key, message);
     if layout.is_base {
-        let RawTarget::Table(t) = target.get_ref() else {
+        let RawTarget::Table(t) = target else {
             return Err(invalid(
                 "a base region is a table: { min = [x, y], max = [x, y] } or { polygon = [[x, y], ...] }, optional theta = [lo, hi]".into(),
             ));
@@ -814,7 +814,7 @@ fn resolve_constraint(
         }
         return Ok(GroupConstraint::Base(BaseRegion { shape, theta: t.theta }));
     }
-    let (label, values, tolerance) = match target.get_ref() {
+    let (label, values, tolerance) = match target {
         RawTarget::Named(pose) => (Some(pose.clone()), None, None),
         RawTarget::Values(v) => (None, Some(v.clone()), None),
         RawTarget::Table(t) => {

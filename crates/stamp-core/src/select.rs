@@ -14,11 +14,11 @@
 //! ```
 //!
 //! where in R, `p` and `sol` are pair-level facts (any plan connecting s to s', in any space) and
-//! in T they are the edge's own. A non-goal vertex without out-edges gets a single action that
-//! leads to Fail. The MDP is acyclic, so `auto` solves it exactly by backward induction.
+//! in T they are the edge's own. An option all of whose edges from a vertex are known infeasible
+//! is no action there; a vertex left without actions gets a single one that leads to Fail. The MDP is acyclic, so `auto` solves it exactly by backward induction.
 //!
 //! The path is extracted with the paper's rule s_{i+1} = argmax_{s'} T(s_i, π(s_i), s') ·
-//! R(s', π(s_i)) over s' ≠ Fail ([`Extraction::Paper`]), or with the named variant
+//! R(s', π(s_i)) over the successors s' ≠ Fail with T > 0 ([`Extraction::Paper`]), or with the named variant
 //! argmax T · (R + γ V(s')) ([`Extraction::Lookahead`]); ties go to the task edge declared first.
 
 use crate::problem::MdpParameters;
@@ -122,7 +122,9 @@ pub fn build_mdp<G>(
                     reward: transition_reward(tmm, v, e.to(), dim, params),
                 });
             }
-            if outcomes.is_empty() {
+            // An option whose every edge from here is known infeasible is not an action here:
+            // it could only fail, and its certain −10000 would otherwise beat a risky real move.
+            if outcomes.iter().all(|o| o.probability <= 0.0) {
                 continue;
             }
             outcomes.push(Outcome { to: fail, probability: fail_mass, reward: params.fail_reward });
@@ -182,7 +184,9 @@ pub fn mdp_task_path<G>(
         // (score, task edge, next vertex); ties go to the task edge declared first.
         let mut best: Option<(f64, usize, StateId)> = None;
         for outcome in model.mdp.outcomes(action) {
-            if outcome.to == model.fail {
+            // Only possible successors: an edge found infeasible has T = 0 and is no transition
+            // (with negative rewards its T·R = 0 would otherwise beat every real successor).
+            if outcome.to == model.fail || outcome.probability <= 0.0 {
                 continue;
             }
             let to = vertex_at(tmm, outcome.to.index());

@@ -9,6 +9,8 @@ pub enum CliError {
     BadInput(String),
     /// The input was fine but no answer was found (e.g. no solution within the time limit): exit 1.
     NoResult(String),
+    /// Something failed that is not the user's input (a failed internal check): exit 1.
+    Internal(String),
 }
 
 impl CliError {
@@ -21,7 +23,7 @@ impl CliError {
     pub fn exit_status(&self) -> u8 {
         match self {
             Self::BadInput(_) => 2,
-            Self::NoResult(_) => 1,
+            Self::NoResult(_) | Self::Internal(_) => 1,
         }
     }
 }
@@ -30,7 +32,8 @@ impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         // One line, whatever the source said.
         let message = match self {
-            Self::BadInput(m) | Self::NoResult(m) => m,
+            Self::BadInput(m) | Self::NoResult(m) => m.clone(),
+            Self::Internal(m) => format!("internal error: {m}"),
         };
         f.write_str(&message.replace('\n', " "))
     }

@@ -1,0 +1,568 @@
+//! Algorithm 1 (TMM-Computation) with resumable RRT-Connect planners per (edge, start state).
+//!
+//! ```text
+//! while timeSpent < MaxT:
+//!     P ← SelectPossibleTaskPath(G_M)              // Dijkstra or the MDP
+//!     (edge, x) ← SelectEdgeFromPath(P)            // first edge of P without a plan from the
+//!                                                  //   state reached along recorded plans
+//!     sol ← TMM-MotionPlan(edge, x, Δt)            // resumes that edge's planner from x
+//!     if sol = nil: sol ← TMM-MotionPlan(SelectEdge(edge), x, Δt)
+//!     if sol ≠ nil: RecordSolution(sol)            // probability from the map
+//!     if HaveSolution(G_M): return ExtractSolution(G_M)
+//! ```
+//!
+//! HaveSolution(G_M) is true when the task path SelectPossibleTaskPath proposes for the current
+//! G_M has a chain of recorded plans from the initial state; ExtractSolution returns that chain.
+//! So the check happens with the next proposal, and a selector can decline a complete but
+//! improbable chain: this is how, in the paper's Fig. 2, the MDP goes on to plan the detour after
+//! the direct plan is found with probability 0.1, while Dijkstra proposes (and returns) the
+//! solved direct edge.
+//!
+//! An edge whose goal set is empty from x (a group it does not move violates the target vertex's
+//! constraint) is reported infeasible at once, without spending time (DESIGN §2.2). In the
+//! deterministic budget mode every slice counts Δt nominal towards t in Eq. 1, the Dijkstra cost
+//! and MaxT; measured times are reported as metrics only.
+
+use crate::problem::{BudgetMode, Problem};
+use crate::region::{GroupLayout, TaskRegion};
+use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
+use crate::select::{self, Extraction};
+use motion::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, StateSpace};
+use motion::{
+    Budget, CollisionScene, GoalRegion, PlanError, RrtConnect, RrtConnectSettings,
+    StateValidityChecker, Subspace,
+};
+use pr2_model::{CollisionSubset, CollisionWorkspace, RobotModel};
+use rand::{Rng, RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tmm_graph::{DijkstraCosts, EdgeId, PlanningOption, Tmm};
+
+/// Validity of full PR2 states: joint limits, the static scene and self-collision, through the
+/// robot model. Planning in a subspace checks only what the moving joints can affect.
+pub struct RobotValidity {
+    robot: Arc<RobotModel>,
+    scene: Arc<CollisionScene>,
+    subset: Option<CollisionSubset>,
+    workspace: Mutex<CollisionWorkspace>,
+}
+
+impl RobotValidity {
+    /// Checks every link (`moving = None`) or only what `moving` state variables affect.
+    pub fn new(robot: Arc<RobotModel>, scene: Arc<CollisionScene>, moving: Option<&[usize]>) -> Self {
+        let workspace = Mutex::new(robot.collision_workspace());
+        let subset = moving.map(|m| robot.collision_subset(m));
+        Self { robot, scene, subset, workspace }
+    }
+}
+
+impl StateValidityChecker for RobotValidity {
+    fn is_valid(&self, full_state: &[f64]) -> bool {
+        // Uncontended: each planner owns its checker.
+        let mut workspace = self.workspace.lock().unwrap_or_else(|e| e.into_inner());
+        match &self.subset {
+            Some(subset) => {
+                self.robot.is_state_valid_subset(full_state, &self.scene, subset, &mut workspace)
+            }
+            None => self.robot.is_state_valid_with(full_state, &self.scene, &mut workspace),
+        }
+    }
+}
+
+/// The goal set of one TMM edge: Q(v_j) with the groups outside Space(e) held at the start.
+pub struct EdgeGoal {
+    region: TaskRegion,
+    layouts: Arc<Vec<GroupLayout>>,
+    moving_groups: Vec<usize>,
+}
+
+impl GoalRegion for EdgeGoal {
+    fn is_satisfied(&self, full_state: &[f64]) -> bool {
+        self.region.contains(&self.layouts, full_state)
+    }
+
+    fn sample(&self, rng: &mut dyn Rng, full_state_out: &mut [f64]) -> bool {
+        self.region.sample_into(&self.layouts, &self.moving_groups, rng, full_state_out)
+    }
+}
+
+type EdgePlanner = RrtConnect<CompoundSpace, RobotValidity, EdgeGoal>;
+
+/// A plan recorded for one (edge, start state).
+#[derive(Debug, Clone)]
+struct RecordedPlan {
+    states: Vec<Vec<f64>>,
+    probability: f64,
+    length: f64,
+}
+
+/// What is known about planning one edge from one start state.
+enum Attempt {
+    /// The goal set is empty from this start.
+    Infeasible,
+    /// The goal region has no valid state to root the goal tree (e.g. inside an obstacle).
+    GoalUnreachable,
+    /// A planner, paused between slices, and its plan once found.
+    Planning(Box<EdgePlanner>, Option<RecordedPlan>),
+}
+
+/// Bit-exact key of a start state: plans chain only from exactly the state they start at.
+type StateKey = Vec<u64>;
+
+fn key(state: &[f64]) -> StateKey {
+    state.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Why a run could not be carried out (never "no solution", which is a normal outcome).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Task-path selection failed.
+    #[error(transparent)]
+    Select(#[from] select::SelectError),
+    /// The TMM rejected a record (a bug).
+    #[error("recording planning results: {0}")]
+    Record(#[from] tmm_graph::TmmError),
+    /// A planner could not be set up.
+    #[error("setting up the planner for {edge}: {source}")]
+    Planner {
+        /// The edge.
+        edge: String,
+        /// Why.
+        source: PlanError,
+    },
+    /// The extracted solution failed re-validation: a bug, reported loudly.
+    #[error("solution failed validation: {0}")]
+    InvalidSolution(String),
+}
+
+/// Overrides of a problem's parameters for one run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOverrides {
+    /// Selector.
+    pub selector: Option<SelectorKind>,
+    /// Δt, seconds.
+    pub dt: Option<f64>,
+    /// MaxT, seconds.
+    pub max_time: Option<f64>,
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Deterministic budget: planner iterations per slice.
+    pub iterations: Option<u64>,
+}
+
+/// One run of Algorithm 1 on a problem.
+pub struct Run<'p> {
+    problem: &'p Problem,
+    selector: SelectorKind,
+    dt: f64,
+    max_time: f64,
+    seed: u64,
+    budget: BudgetMode,
+    tmm: Tmm<TaskRegion>,
+    priors: Vec<f64>,
+    subspaces: Vec<Subspace<CompoundSpace>>,
+    moving_groups: Vec<Vec<usize>>,
+    layouts: Arc<Vec<GroupLayout>>,
+    dijkstra: DijkstraCosts,
+    attempts: HashMap<(EdgeId, StateKey), Attempt>,
+    rng: ChaCha8Rng,
+    metrics: Metrics,
+    /// Budget consumed, in the unit of the budget mode (seconds or nominal slices × Δt).
+    time_spent: f64,
+    motion_time: Duration,
+    select_time: Duration,
+}
+
+impl<'p> Run<'p> {
+    /// Prepares a run: the TMM, one state space per planning option, priors m(e).
+    pub fn new(problem: &'p Problem, overrides: &RunOverrides) -> Result<Self, RunError> {
+        let p = &problem.parameters;
+        let tmm = Tmm::new(problem.task.clone(), problem.catalog.clone(), problem.options.clone())?;
+        let full_dimension = problem.initial_state.len();
+        let mut subspaces = Vec::new();
+        let mut moving_groups = Vec::new();
+        let mut priors = Vec::new();
+        for option in tmm.options() {
+            let groups: Vec<usize> = option.groups.indices().collect();
+            let (subspace, moves_base, moves_arm) =
+                option_subspace(&problem.layouts, &groups, full_dimension);
+            let prior = problem
+                .priors
+                .prior(moves_base, moves_arm)
+                .map(|p| p.get())
+                .unwrap_or(problem.priors.mixed.get());
+            subspaces.push(subspace);
+            moving_groups.push(groups);
+            priors.push(prior);
+        }
+        let dijkstra = DijkstraCosts::new(
+            p.dijkstra.time_scale,
+            p.dijkstra.solved_scale,
+            p.dijkstra.infeasible_penalty,
+        )
+        .expect("problem parameters were validated");
+        let seed = overrides.seed.unwrap_or(p.seed);
+        Ok(Self {
+            problem,
+            selector: overrides.selector.unwrap_or(p.selector),
+            dt: overrides.dt.unwrap_or(p.dt),
+            max_time: overrides.max_time.unwrap_or(p.max_time),
+            seed,
+            budget: overrides.iterations.map(BudgetMode::Iterations).unwrap_or(p.budget),
+            tmm,
+            priors,
+            subspaces,
+            moving_groups,
+            layouts: Arc::new(problem.layouts.clone()),
+            dijkstra,
+            attempts: HashMap::new(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            metrics: Metrics {
+                time: 0.0,
+                mem: 0.0,
+                pct: 0.0,
+                length: None,
+                prob: None,
+                slices: 0,
+                edges_tried: 0,
+                plans_found: 0,
+                selections: 0,
+            },
+            time_spent: 0.0,
+            motion_time: Duration::ZERO,
+            select_time: Duration::ZERO,
+        })
+    }
+
+    /// The TMM with its current records.
+    pub fn tmm(&self) -> &Tmm<TaskRegion> {
+        &self.tmm
+    }
+
+    /// Runs Algorithm 1 to a solution or MaxT.
+    pub fn execute(mut self) -> Result<RunReport, RunError> {
+        let mut stalled = 0u32;
+        let mut solution_chain = None;
+        while self.time_spent < self.max_time {
+            let before = (self.time_spent, self.tmm_marks());
+            let Some(path) = self.select_possible_task_path()? else {
+                if std::env::var_os("STAMP_TRACE").is_some() {
+                    eprintln!("no task path proposed at time {}", self.time_spent);
+                }
+                break;
+            };
+            if std::env::var_os("STAMP_TRACE").is_some() {
+                let labels: Vec<String> = path.iter().map(|&e| self.edge_label(e)).collect();
+                eprintln!("P = {}", labels.join(" | "));
+                if std::env::var_os("STAMP_TRACE_RECORDS").is_some() {
+                    for (id, e) in self.tmm.edges() {
+                        eprintln!("    {} {:?}", self.edge_label(id), e.record());
+                    }
+                }
+            }
+            let Some((edge, start)) = self.select_edge_from_path(&path) else {
+                // HaveSolution: every edge of the proposed path has a plan, chained from the
+                // initial state. ExtractSolution returns that chain.
+                solution_chain = Some(path);
+                break;
+            };
+            if !self.motion_plan(edge, &start)? {
+                if let Some(next) = self.select_edge(edge, &start) {
+                    self.motion_plan(next, &start)?;
+                }
+            }
+            // Nothing changed (every option of the proposed pair known infeasible from here):
+            // the next proposal would be the same, so give up after a few tries.
+            if before == (self.time_spent, self.tmm_marks()) {
+                stalled += 1;
+                if stalled > 64 {
+                    break;
+                }
+            } else {
+                stalled = 0;
+            }
+        }
+        self.finish(solution_chain)
+    }
+
+    fn tmm_marks(&self) -> usize {
+        self.tmm.edges().filter(|(_, e)| e.record().infeasible || e.record().solved).count()
+    }
+
+    fn select_possible_task_path(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
+        let started = Instant::now();
+        let params = &self.problem.parameters.mdp;
+        let path = match self.selector {
+            SelectorKind::Dijkstra => select::dijkstra_task_path(&self.tmm, &self.dijkstra),
+            SelectorKind::Mdp => {
+                select::mdp_task_path(&self.tmm, &self.priors, params, Extraction::Paper)?
+            }
+            SelectorKind::MdpLookahead => {
+                select::mdp_task_path(&self.tmm, &self.priors, params, Extraction::Lookahead)?
+            }
+        };
+        self.select_time += started.elapsed();
+        self.metrics.selections += 1;
+        Ok(path)
+    }
+
+    fn plan_of(&self, edge: EdgeId, start: &[f64]) -> Option<&RecordedPlan> {
+        match self.attempts.get(&(edge, key(start))) {
+            Some(Attempt::Planning(_, plan)) => plan.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// Walks P along recorded plans from the initial state; the first edge without a plan from
+    /// the state reached, with that state.
+    fn select_edge_from_path(&self, path: &[EdgeId]) -> Option<(EdgeId, Vec<f64>)> {
+        let mut state = self.problem.initial_state.clone();
+        for &edge in path {
+            match self.plan_of(edge, &state) {
+                Some(plan) => state = plan.states.last().expect("plans are non-empty").clone(),
+                None => return Some((edge, state)),
+            }
+        }
+        None
+    }
+
+    /// SelectEdge: another option for the same vertex pair, ∝ 1/dim, skipping options already
+    /// known infeasible or solved from this start.
+    fn select_edge(&mut self, edge: EdgeId, start: &[f64]) -> Option<EdgeId> {
+        let start_key = key(start);
+        let candidates: Vec<EdgeId> = self
+            .tmm
+            .alternative_edges(edge)
+            .into_iter()
+            .flatten()
+            .filter(|&e| match self.attempts.get(&(e, start_key.clone())) {
+                None => true,
+                Some(Attempt::Planning(_, plan)) => plan.is_none(),
+                Some(Attempt::Infeasible | Attempt::GoalUnreachable) => false,
+            })
+            .collect();
+        let uniform: f64 = self.rng.random_range(0.0..1.0);
+        self.tmm.choose_by_inverse_dimension(&candidates, uniform).ok().flatten()
+    }
+
+    fn edge_label(&self, edge: EdgeId) -> String {
+        self.tmm.edge_label(edge).unwrap_or_else(|| format!("edge {edge:?}"))
+    }
+
+    /// TMM-MotionPlan: one slice on `edge` from `start`; true when a plan is now recorded.
+    fn motion_plan(&mut self, edge: EdgeId, start: &[f64]) -> Result<bool, RunError> {
+        let attempt_key = (edge, key(start));
+        let e = self.tmm.edge(edge).expect("selected edges belong to the TMM");
+        let (to, option) = (e.to(), e.option_index());
+        if !self.attempts.contains_key(&attempt_key) {
+            self.metrics.edges_tried += 1;
+            let region = self.tmm.task_graph().payload(to).expect("vertex of the TMM").clone();
+            let moving = &self.moving_groups[option];
+            if !region.reachable_from(&self.layouts, moving, start) {
+                self.tmm.mark_infeasible(edge)?;
+                self.attempts.insert(attempt_key, Attempt::Infeasible);
+                return Ok(false);
+            }
+            let subspace = self.subspaces[option].clone();
+            let checker = RobotValidity::new(
+                self.problem.robot.clone(),
+                self.problem.scene.clone(),
+                Some(subspace.moving()),
+            );
+            let goal =
+                EdgeGoal { region, layouts: self.layouts.clone(), moving_groups: moving.clone() };
+            let p = &self.problem.parameters;
+            let settings = RrtConnectSettings {
+                range: Some(p.range_fraction * subspace.space().maximum_extent()),
+                resolution: p.resolution,
+                seed: self.rng.random(),
+                ..RrtConnectSettings::default()
+            };
+            let planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings)
+                .map_err(|source| RunError::Planner { edge: self.edge_label(edge), source })?;
+            self.attempts.insert(attempt_key.clone(), Attempt::Planning(Box::new(planner), None));
+        }
+        let label = self.edge_label(edge);
+        let budget = match self.budget {
+            BudgetMode::WallClock => Budget::Time(Duration::from_secs_f64(self.dt)),
+            BudgetMode::Iterations(n) => Budget::Iterations(n),
+        };
+        let Some(Attempt::Planning(planner, recorded)) = self.attempts.get_mut(&attempt_key) else {
+            return Ok(false);
+        };
+        if recorded.is_some() {
+            return Ok(true);
+        }
+        let started = Instant::now();
+        let outcome = planner.solve(budget);
+        let elapsed = started.elapsed();
+        self.motion_time += elapsed;
+        self.metrics.slices += 1;
+        let charged = match self.budget {
+            BudgetMode::WallClock => elapsed.as_secs_f64(),
+            BudgetMode::Iterations(_) => self.dt,
+        };
+        self.time_spent += charged;
+        self.tmm.record_attempt(edge, charged)?;
+        let path = match outcome {
+            Ok(outcome) => outcome.path,
+            Err(PlanError::GoalSamplingFailed { .. }) => {
+                if std::env::var_os("STAMP_TRACE").is_some() {
+                    eprintln!("  goal unreachable: {label}");
+                }
+                self.attempts.insert(attempt_key, Attempt::GoalUnreachable);
+                return Ok(false);
+            }
+            Err(source) => return Err(RunError::Planner { edge: label, source }),
+        };
+        let Some(mut path) = path else { return Ok(false) };
+        if self.problem.parameters.simplify && path.len() > 2 {
+            let started = Instant::now();
+            let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ ((edge.index() as u64) << 32));
+            planner.space_information_mut().simplify(&mut path, &mut rng, 5);
+            let elapsed = started.elapsed();
+            self.motion_time += elapsed;
+        }
+        // RecordSolution keeps only plans that survive the final check (full collision checks at
+        // the validation resolution): discrete motion checks can step over a thin collision.
+        let fine = self.problem.parameters.resolution / crate::validate::VALIDATION_REFINEMENT;
+        let full = RobotValidity::new(self.problem.robot.clone(), self.problem.scene.clone(), None);
+        if motion::check_path(planner.space_information().subspace(), &full, &path, fine).is_err() {
+            if std::env::var_os("STAMP_TRACE").is_some() {
+                eprintln!("  plan rejected at the validation resolution: {label}");
+            }
+            // A fresh planner (new seed) takes over this (edge, start) on the next slice.
+            self.attempts.remove(&attempt_key);
+            return Ok(false);
+        }
+        let length = planner.space_information().path_length(&path);
+        let probability = uncertainty::plan_probability(
+            &self.problem.map,
+            path.iter().map(|s| [s[0], s[1]]),
+        )
+        .map(|p| p.get())
+        .unwrap_or(self.problem.map.range().min().get());
+        *recorded = Some(RecordedPlan { states: path, probability, length });
+        self.metrics.plans_found += 1;
+        self.tmm.record_plan(edge, probability, length)?;
+        Ok(true)
+    }
+
+    fn finish(mut self, chain: Option<Vec<EdgeId>>) -> Result<RunReport, RunError> {
+        self.metrics.time = self.motion_time.as_secs_f64();
+        self.metrics.pct = self.select_time.as_secs_f64() * 1e3;
+        let bytes: usize = self
+            .attempts
+            .values()
+            .map(|a| match a {
+                Attempt::Planning(p, _) => p.statistics().memory_bytes,
+                _ => 0,
+            })
+            .sum();
+        self.metrics.mem = bytes as f64 / (1024.0 * 1024.0);
+        let solution = match chain {
+            Some(chain) => Some(self.build_solution(&chain)?),
+            None => None,
+        };
+        if let Some(solution) = &solution {
+            let total: f64 = solution.edges.iter().map(|e| e.length).sum();
+            let weighted: Vec<(uncertainty::Probability, f64)> = solution
+                .edges
+                .iter()
+                .filter_map(|e| uncertainty::Probability::new(e.probability).ok().map(|p| (p, e.length)))
+                .collect();
+            self.metrics.length = Some(total);
+            self.metrics.prob = Some(match uncertainty::solution_probability(&weighted) {
+                Ok(p) => p.get(),
+                // Zero total length: every plan is a single state; take the plain mean.
+                _ => {
+                    solution.edges.iter().map(|e| e.probability).sum::<f64>()
+                        / solution.edges.len().max(1) as f64
+                }
+            });
+        }
+        Ok(RunReport { selector: self.selector, seed: self.seed, metrics: self.metrics, solution })
+    }
+
+    fn build_solution(&self, chain: &[EdgeId]) -> Result<Solution, RunError> {
+        let robot = &self.problem.robot;
+        let joint_names: Vec<String> = robot.joint_names().into_iter().map(String::from).collect();
+        let mut state = self.problem.initial_state.clone();
+        let mut edges = Vec::new();
+        for &edge in chain {
+            let plan = self.plan_of(edge, &state).expect("chain edges have plans").clone();
+            let e = self.tmm.edge(edge).expect("edge of the TMM");
+            let option = e.option_index();
+            let moving = self.subspaces[option].moving().to_vec();
+            let graph = self.tmm.task_graph();
+            edges.push(SolutionEdge {
+                from: graph.name(e.from()).unwrap_or_default().to_string(),
+                to: graph.name(e.to()).unwrap_or_default().to_string(),
+                space: option_group_names(self.tmm.options()[option], &self.problem.layouts),
+                moved_joints: moving.iter().map(|&i| joint_names[i].clone()).collect(),
+                states: plan.states.clone(),
+                probability: plan.probability,
+                length: plan.length,
+            });
+            state = plan.states.last().expect("non-empty").clone();
+        }
+        let solution = Solution { joint_names, initial_state: self.problem.initial_state.clone(), edges };
+        crate::validate::validate_solution(self.problem, &solution, &self.subspaces_by_edge(chain))
+            .map_err(RunError::InvalidSolution)?;
+        Ok(solution)
+    }
+
+    fn subspaces_by_edge(&self, chain: &[EdgeId]) -> Vec<Subspace<CompoundSpace>> {
+        chain
+            .iter()
+            .map(|&e| self.subspaces[self.tmm.edge(e).expect("edge of the TMM").option_index()].clone())
+            .collect()
+    }
+}
+
+fn option_group_names(option: PlanningOption, layouts: &[GroupLayout]) -> Vec<String> {
+    option.groups.indices().map(|g| layouts[g].name.clone()).collect()
+}
+
+/// The state space of one planning option: SE(2) for the base, a joint box per other group,
+/// unit weights (OMPL's default), over the full-state indices the groups move.
+pub fn option_subspace(
+    layouts: &[GroupLayout],
+    groups: &[usize],
+    full_dimension: usize,
+) -> (Subspace<CompoundSpace>, bool, bool) {
+    let mut components: Vec<Arc<dyn StateSpace>> = Vec::new();
+    let mut moving = Vec::new();
+    let (mut moves_base, mut moves_arm) = (false, false);
+    for &g in groups {
+        let layout = &layouts[g];
+        if layout.is_base {
+            moves_base = true;
+            let [x, y] = [layout.bounds[0], layout.bounds[1]];
+            components.push(Arc::new(
+                Se2Space::new(Interval::new(x[0], x[1]), Interval::new(y[0], y[1]))
+                    .expect("world bounds were validated"),
+            ));
+        } else {
+            moves_arm = true;
+            let joints: Vec<Joint> = layout
+                .bounds
+                .iter()
+                .zip(&layout.wraps)
+                .map(|(b, &wraps)| if wraps { Joint::continuous() } else { Joint::bounded(b[0], b[1]) })
+                .collect();
+            components.push(Arc::new(RealVectorSpace::new(&joints).expect("joint limits were validated")));
+        }
+        moving.extend_from_slice(&layout.variables);
+    }
+    let space = CompoundSpace::unweighted(components).expect("options are non-empty");
+    let subspace = Subspace::new(space, moving, full_dimension).expect("group variables are in the state");
+    (subspace, moves_base, moves_arm)
+}
+
+/// Runs Algorithm 1 once.
+pub fn solve(problem: &Problem, overrides: &RunOverrides) -> Result<RunReport, RunError> {
+    Run::new(problem, overrides)?.execute()
+}

@@ -1,0 +1,121 @@
+//! `stamp solve`: run Algorithm 1 on a problem file.
+
+use crate::error::CliError;
+use clap::Args;
+use stamp_core::{Problem, RunOverrides, RunReport, SelectorKind};
+use std::path::PathBuf;
+
+/// Arguments of `stamp solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// The problem file (TOML, see docs/problem-format.md).
+    problem: PathBuf,
+    /// Task-path selector: mdp (the paper's), dijkstra (the earlier TMM work) or mdp-lookahead.
+    #[arg(long, value_parser = parse_selector)]
+    selector: Option<SelectorKind>,
+    /// Δt: seconds of motion planning per slice (nominal with --iterations).
+    #[arg(long, value_name = "S", value_parser = parse_positive)]
+    dt: Option<f64>,
+    /// MaxT: time limit of the run in seconds (nominal with --iterations).
+    #[arg(long = "max-time", value_name = "S", value_parser = parse_positive)]
+    max_time: Option<f64>,
+    /// Random seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Deterministic budget: N planner iterations per slice instead of Δt of wall-clock time.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    iterations: Option<u64>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Draw the map, obstacles, task regions and the base path to this SVG file.
+    #[arg(long, value_name = "OUT")]
+    svg: Option<PathBuf>,
+}
+
+fn parse_selector(s: &str) -> Result<SelectorKind, String> {
+    SelectorKind::from_name(s)
+        .ok_or_else(|| format!("unknown selector '{s}' (expected mdp, dijkstra or mdp-lookahead)"))
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("'{s}' is not a positive number")),
+    }
+}
+
+/// Runs `stamp solve`.
+pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    let problem = Problem::load(&args.problem).map_err(CliError::bad_input)?;
+    if let Some(svg) = &args.svg {
+        if svg.is_dir() {
+            return Err(CliError::bad_input(format!("{}: is a directory", svg.display())));
+        }
+    }
+    let overrides = RunOverrides {
+        selector: args.selector,
+        dt: args.dt,
+        max_time: args.max_time,
+        seed: args.seed,
+        iterations: args.iterations,
+    };
+    let report = stamp_core::solve(&problem, &overrides)
+        .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;
+    if let Some(svg) = &args.svg {
+        let label = report.selector.to_string();
+        let drawing = stamp_core::figures::problem_figure(&problem, &[(&report, &label)])
+            .to_svg()
+            .map_err(|e| CliError::Internal(format!("drawing {}: {e}", svg.display())))?;
+        std::fs::write(svg, drawing)
+            .map_err(|e| CliError::bad_input(format!("{}: cannot write: {e}", svg.display())))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report).expect("reports serialise"));
+    } else {
+        print_readable(&problem, &report);
+    }
+    match report.solution {
+        Some(_) => Ok(()),
+        None => Err(CliError::NoResult(format!(
+            "{}: no solution within MaxT ({} slices planned)",
+            args.problem.display(),
+            report.metrics.slices
+        ))),
+    }
+}
+
+fn print_readable(problem: &Problem, report: &RunReport) {
+    println!("problem   {} ({})", problem.name, problem.path.display());
+    println!("selector  {}   seed {}", report.selector, report.seed);
+    match &report.solution {
+        Some(solution) => {
+            println!("task path {}", solution.task_path().join(" → "));
+            for edge in &solution.edges {
+                println!(
+                    "  {:>8} → {:<8} space {:<26} {:>4} states  length {:>7.3}  prob {:.3}",
+                    edge.from,
+                    edge.to,
+                    edge.space.join("+"),
+                    edge.states.len(),
+                    edge.length,
+                    edge.probability
+                );
+            }
+        }
+        None => println!("no solution"),
+    }
+    let m = &report.metrics;
+    println!(
+        "time {:.3} s   mem {:.3} MB   pct {:.3} ms   length {}   prob {}",
+        m.time,
+        m.mem,
+        m.pct,
+        m.length.map_or("-".into(), |l| format!("{l:.3}")),
+        m.prob.map_or("-".into(), |p| format!("{p:.3}")),
+    );
+    println!(
+        "slices {}   edges tried {}   plans found {}   selections {}",
+        m.slices, m.edges_tried, m.plans_found, m.selections
+    );
+}
