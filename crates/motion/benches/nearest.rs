@@ -1,5 +1,5 @@
 //! Nearest-neighbour search: linear scan against the metric tree, by tree size, in SE(2) and in a
-//! 7-joint space. The crossover `motion::nn::DEFAULT_TREE_CROSSOVER` comes from these numbers.
+//! 7-joint space. `motion::nn::default_tree_crossover` comes from these numbers.
 
 #[path = "fixtures/mod.rs"]
 mod fixtures;
@@ -22,8 +22,10 @@ fn filled(space: &dyn StateSpace, count: usize, crossover: usize) -> NearestNeig
 }
 
 fn nearest(c: &mut Criterion) {
-    let spaces: Vec<(&str, Box<dyn StateSpace>)> =
-        vec![("se2", Box::new(fixtures::office_space())), ("joints7", Box::new(fixtures::chain_space(7)))];
+    let spaces: Vec<(&str, Box<dyn StateSpace>)> = vec![
+        ("se2", Box::new(fixtures::office_space())),
+        ("joints7", Box::new(fixtures::chain_space(7))),
+    ];
     for (name, space) in &spaces {
         let mut group = c.benchmark_group(format!("nearest_{name}"));
         for count in [32usize, 64, 128, 256, 512, 2048, 8192] {

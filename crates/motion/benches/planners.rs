@@ -10,7 +10,10 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fixtures::*;
-use motion::{Budget, GoalState, RealVectorSpace, RrtConnect, RrtConnectSettings, StateSpace, StateValidityChecker, Subspace};
+use motion::{
+    Budget, GoalState, RealVectorSpace, RrtConnect, RrtConnectSettings, StateSpace,
+    StateValidityChecker, Subspace,
+};
 
 struct Problem<S> {
     name: &'static str,
@@ -23,12 +26,32 @@ struct Problem<S> {
 
 impl<S: StateSpace + Clone> Problem<S> {
     fn solve(&self, seed: u64) -> motion::PlanOutcome {
-        let goal = GoalState::new(self.subspace.clone(), self.subspace.projected(&self.goal), 1e-6);
-        let settings = RrtConnectSettings { seed, resolution: self.resolution, ..RrtConnectSettings::default() };
-        let mut planner = RrtConnect::new(self.subspace.clone(), self.checker.clone(), goal, self.start.clone(), settings)
-            .expect("valid problem");
-        let outcome = planner.solve(Budget::Iterations(1_000_000)).expect("goal valid");
-        assert!(outcome.path.is_some(), "{} unsolved for seed {seed}", self.name);
+        let goal = GoalState::new(
+            self.subspace.clone(),
+            self.subspace.projected(&self.goal),
+            1e-6,
+        );
+        let settings = RrtConnectSettings {
+            seed,
+            resolution: self.resolution,
+            ..RrtConnectSettings::default()
+        };
+        let mut planner = RrtConnect::new(
+            self.subspace.clone(),
+            self.checker.clone(),
+            goal,
+            self.start.clone(),
+            settings,
+        )
+        .expect("valid problem");
+        let outcome = planner
+            .solve(Budget::Iterations(1_000_000))
+            .expect("goal valid");
+        assert!(
+            outcome.path.is_some(),
+            "{} unsolved for seed {seed}",
+            self.name
+        );
         outcome
     }
 
@@ -70,49 +93,75 @@ fn bench_problem<S: StateSpace + Clone>(c: &mut Criterion, p: Problem<S>) {
 
 fn planners(c: &mut Criterion) {
     let office = Arc::new(office_scene());
-    bench_problem(c, Problem {
-        name: "office_se2",
-        subspace: Subspace::full(office_space()),
-        checker: Arc::new(BaseChecker::new(office.clone())),
-        start: OFFICE_START.to_vec(),
-        goal: OFFICE_GOAL.to_vec(),
-        resolution: OFFICE_RESOLUTION,
-    });
-    bench_problem(c, Problem {
-        name: "office_se2_sat",
-        subspace: Subspace::full(office_space()),
-        checker: Arc::new(SquareChecker { rectangles: office_rectangles(), half_side: BASE_HALF_SIDE }),
-        start: OFFICE_START.to_vec(),
-        goal: OFFICE_GOAL.to_vec(),
-        resolution: OFFICE_RESOLUTION,
-    });
+    bench_problem(
+        c,
+        Problem {
+            name: "office_se2",
+            subspace: Subspace::full(office_space()),
+            checker: Arc::new(BaseChecker::new(office.clone())),
+            start: OFFICE_START.to_vec(),
+            goal: OFFICE_GOAL.to_vec(),
+            resolution: OFFICE_RESOLUTION,
+        },
+    );
+    bench_problem(
+        c,
+        Problem {
+            name: "office_se2_sat",
+            subspace: Subspace::full(office_space()),
+            checker: Arc::new(SquareChecker {
+                rectangles: office_rectangles(),
+                half_side: BASE_HALF_SIDE,
+            }),
+            start: OFFICE_START.to_vec(),
+            goal: OFFICE_GOAL.to_vec(),
+            resolution: OFFICE_RESOLUTION,
+        },
+    );
     let joints = 7;
-    bench_problem(c, Problem {
-        name: "shelves_7dof",
-        subspace: Subspace::full(chain_space(joints)),
-        checker: Arc::new(ShelfChecker { scene: Arc::new(shelves_scene()), chain: PlanarChain::new(joints, 0.25, 0.03) }),
-        start: shelves_start(joints),
-        goal: shelves_goal(joints),
-        resolution: SHELVES_RESOLUTION,
-    });
+    bench_problem(
+        c,
+        Problem {
+            name: "shelves_7dof",
+            subspace: Subspace::full(chain_space(joints)),
+            checker: Arc::new(ShelfChecker {
+                scene: Arc::new(shelves_scene()),
+                chain: PlanarChain::new(joints, 0.25, 0.03),
+            }),
+            start: shelves_start(joints),
+            goal: shelves_goal(joints),
+            resolution: SHELVES_RESOLUTION,
+        },
+    );
     let arm_space = RealVectorSpace::bounded(&vec![(-2.6, 2.6); joints]).expect("valid");
     let full_dimension = 3 + joints;
-    bench_problem(c, Problem {
-        name: "office_arm_only",
-        subspace: Subspace::new(arm_space, (3..full_dimension).collect(), full_dimension).expect("valid"),
-        checker: Arc::new(MobileArmChecker::new(office.clone(), joints)),
-        start: mobile_arm_start(joints),
-        goal: { let mut g = mobile_arm_start(joints); g[3..].fill(0.0); g },
-        resolution: MOBILE_ARM_RESOLUTION,
-    });
-    bench_problem(c, Problem {
-        name: "mobile_arm_10d",
-        subspace: Subspace::full(mobile_arm_space(joints)),
-        checker: Arc::new(MobileArmChecker::new(office, joints)),
-        start: mobile_arm_start(joints),
-        goal: mobile_arm_goal(joints),
-        resolution: MOBILE_ARM_RESOLUTION,
-    });
+    bench_problem(
+        c,
+        Problem {
+            name: "office_arm_only",
+            subspace: Subspace::new(arm_space, (3..full_dimension).collect(), full_dimension)
+                .expect("valid"),
+            checker: Arc::new(MobileArmChecker::new(office.clone(), joints)),
+            start: mobile_arm_start(joints),
+            goal: {
+                let mut g = mobile_arm_start(joints);
+                g[3..].fill(0.0);
+                g
+            },
+            resolution: MOBILE_ARM_RESOLUTION,
+        },
+    );
+    bench_problem(
+        c,
+        Problem {
+            name: "mobile_arm_10d",
+            subspace: Subspace::full(mobile_arm_space(joints)),
+            checker: Arc::new(MobileArmChecker::new(office, joints)),
+            start: mobile_arm_start(joints),
+            goal: mobile_arm_goal(joints),
+            resolution: MOBILE_ARM_RESOLUTION,
+        },
+    );
 }
 
 criterion_group!(benches, planners);

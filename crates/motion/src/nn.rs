@@ -7,8 +7,12 @@
 
 use crate::space::StateSpace;
 
-/// Default size from which the metric tree is used (measured in `benches/nearest.rs`).
-pub const DEFAULT_TREE_CROSSOVER: usize = 128;
+/// Size from which the metric tree beats the linear scan, measured in `benches/nearest.rs`:
+/// about 64 points in SE(2), about 512 in a 7-joint space (the tree prunes less in more
+/// dimensions).
+pub fn default_tree_crossover(dimension: usize) -> usize {
+    if dimension <= 3 { 64 } else { 512 }
+}
 
 const LEAF_CAPACITY: usize = 24;
 const DEGREE: usize = 8;

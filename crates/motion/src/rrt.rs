@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::nn::{DEFAULT_TREE_CROSSOVER, NearestNeighbors};
+use crate::nn::{NearestNeighbors, default_tree_crossover};
 use crate::space::StateSpace;
 use crate::space_information::{DEFAULT_RESOLUTION, PlanError, SpaceInformation};
 use crate::subspace::Subspace;
@@ -42,8 +42,9 @@ pub struct RrtConnectSettings {
     pub seed: u64,
     /// Goal samples tried in one call before an empty goal tree is reported as an error.
     pub goal_sample_attempts: u64,
-    /// Tree size from which nearest-neighbour search uses a metric tree instead of a scan.
-    pub nearest_neighbor_crossover: usize,
+    /// Tree size from which nearest-neighbour search uses a metric tree instead of a scan;
+    /// `None` for the measured default of [`default_tree_crossover`].
+    pub nearest_neighbor_crossover: Option<usize>,
 }
 
 impl Default for RrtConnectSettings {
@@ -53,7 +54,7 @@ impl Default for RrtConnectSettings {
             resolution: DEFAULT_RESOLUTION,
             seed: 0,
             goal_sample_attempts: 100,
-            nearest_neighbor_crossover: DEFAULT_TREE_CROSSOVER,
+            nearest_neighbor_crossover: None,
         }
     }
 }
@@ -176,7 +177,9 @@ impl<S: StateSpace, V: StateValidityChecker, G: GoalRegion> RrtConnect<S, V, G> 
         }
         let si = SpaceInformation::new(subspace, checker, start, settings.resolution)?;
         let dimension = si.space().dimension();
-        let crossover = settings.nearest_neighbor_crossover;
+        let crossover = settings
+            .nearest_neighbor_crossover
+            .unwrap_or_else(|| default_tree_crossover(dimension));
         let mut start_tree = Tree::new(dimension, crossover);
         let start_sub = si.subspace().projected(si.start());
         start_tree.add(si.space(), &start_sub, NO_PARENT);
