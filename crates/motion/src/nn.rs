@@ -84,7 +84,7 @@ impl NearestNeighbors {
         self.data.capacity() * size_of::<f64>() + self.nodes.capacity() * size_of::<Node>() + nodes
     }
 
-    /// Adds a point and returns its index.
+    /// Adds a point (exactly `dimension` components) and returns its index.
     pub fn add<S: StateSpace + ?Sized>(&mut self, space: &S, point: &[f64]) -> usize {
         debug_assert_eq!(point.len(), self.dimension);
         let index = self.len();
