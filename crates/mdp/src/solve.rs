@@ -311,14 +311,33 @@ impl<'a> Kernel<'a> {
     #[inline]
     fn best(&self, state: usize, gamma: f64, values: &[f64]) -> Option<(f64, usize)> {
         let (first, last) = (self.state_rows[state], self.state_rows[state + 1]);
-        let mut best: Option<(f64, usize)> = None;
-        for row in first..last {
-            let q = self.q(row, gamma, values);
-            if best.is_none_or(|(best_q, _)| q > best_q) {
-                best = Some((q, row - first));
+        if first == last {
+            return None;
+        }
+        // One state's transitions are contiguous; slicing once lets the loop skip bound checks.
+        let bounds = &self.row_ptr[first..=last];
+        let offset = bounds[0];
+        let col_idx = &self.col_idx[offset..bounds[last - first]];
+        let probabilities = &self.probabilities[offset..bounds[last - first]];
+        let mut best_q = f64::NEG_INFINITY;
+        let mut best_index = 0;
+        for (index, (window, &reward)) in bounds
+            .windows(2)
+            .zip(&self.expected_rewards[first..last])
+            .enumerate()
+        {
+            let (start, end) = (window[0] - offset, window[1] - offset);
+            let mut expected_next = 0.0;
+            for (&to, &p) in col_idx[start..end].iter().zip(&probabilities[start..end]) {
+                expected_next += p * values[to];
+            }
+            let q = reward + gamma * expected_next;
+            if q > best_q || index == 0 {
+                best_q = q;
+                best_index = index;
             }
         }
-        best
+        Some((best_q, best_index))
     }
 
     fn greedy(&self, gamma: f64, values: &[f64], policy: &mut [Option<ActionId>]) {

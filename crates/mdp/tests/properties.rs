@@ -7,11 +7,14 @@ use mdp::{
 };
 use proptest::prelude::*;
 
+/// One action: (next state, weight, reward) per outcome.
+type ActionSpec = Vec<(usize, f64, f64)>;
+
 /// A random MDP description: per state, terminal or a list of actions, each a list of
 /// (next state, weight, reward). The last state is always terminal.
 #[derive(Clone, Debug)]
 struct Spec {
-    states: Vec<Option<Vec<Vec<(usize, f64, f64)>>>>,
+    states: Vec<Option<Vec<ActionSpec>>>,
 }
 
 impl Spec {
