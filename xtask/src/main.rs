@@ -28,7 +28,7 @@ fn main() -> ExitCode {
         Command::Repro(args) => {
             let cores = std::thread::available_parallelism().map_or(1, usize::from);
             args.resolve(&workspace_root(), cores)
-                .and_then(|plan| repro::run(&plan, &backend::StampCore))
+                .and_then(|plan| repro::run(&plan, &backend::StampCore::default()))
         }
     };
     match result {
