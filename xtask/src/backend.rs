@@ -34,7 +34,14 @@ impl StampCore {
 impl Backend for StampCore {
     fn run(&self, job: &Job<'_>) -> Result<RunReport, String> {
         let problem = self.problem(job.env)?;
-        run_one(&problem, job.dt, job.selector, job.run, job.seed, job.iterations)
+        run_one(
+            &problem,
+            job.dt,
+            job.selector,
+            job.run,
+            job.seed,
+            job.iterations,
+        )
     }
 
     fn figure_data(&self, env: &Env) -> Result<EnvFigureData, String> {
@@ -71,9 +78,16 @@ pub fn env_figure_data(problem: &Problem) -> EnvFigureData {
     let mut regions = Vec::new();
     for v in graph.vertex_ids() {
         let name = graph.name(v).unwrap_or_default().to_string();
-        for constraint in graph.payload(v).into_iter().flat_map(|r| r.constraints.iter().flatten()) {
+        for constraint in graph
+            .payload(v)
+            .into_iter()
+            .flat_map(|r| r.constraints.iter().flatten())
+        {
             if let GroupConstraint::Base(base) = constraint {
-                regions.push(RegionOutline { name: name.clone(), polygon: base.shape.outline() });
+                regions.push(RegionOutline {
+                    name: name.clone(),
+                    polygon: base.shape.outline(),
+                });
             }
         }
         if v == graph.root() {
@@ -81,7 +95,12 @@ pub fn env_figure_data(problem: &Problem) -> EnvFigureData {
             let d = 0.334;
             regions.push(RegionOutline {
                 name,
-                polygon: vec![[s[0] - d, s[1] - d], [s[0] + d, s[1] - d], [s[0] + d, s[1] + d], [s[0] - d, s[1] + d]],
+                polygon: vec![
+                    [s[0] - d, s[1] - d],
+                    [s[0] + d, s[1] - d],
+                    [s[0] + d, s[1] + d],
+                    [s[0] - d, s[1] + d],
+                ],
             });
         }
     }
@@ -111,6 +130,10 @@ pub fn env_figure_data(problem: &Problem) -> EnvFigureData {
             })
             .collect(),
         root: graph.name(graph.root()).unwrap_or_default().to_string(),
-        goals: graph.goals().iter().map(|&g| graph.name(g).unwrap_or_default().to_string()).collect(),
+        goals: graph
+            .goals()
+            .iter()
+            .map(|&g| graph.name(g).unwrap_or_default().to_string())
+            .collect(),
     }
 }

@@ -27,8 +27,15 @@ pub fn obstacle_outlines(problem: &Problem) -> Vec<Vec<[f64; 2]>> {
             let (s, c) = yaw.sin_cos();
             let place = |x: f64, y: f64| [t.x + c * x - s * y, t.y + s * x + c * y];
             match o.shape {
-                ObstacleShape::Box { half_extents: [hx, hy, _] } => {
-                    vec![place(-hx, -hy), place(hx, -hy), place(hx, hy), place(-hx, hy)]
+                ObstacleShape::Box {
+                    half_extents: [hx, hy, _],
+                } => {
+                    vec![
+                        place(-hx, -hy),
+                        place(hx, -hy),
+                        place(hx, hy),
+                        place(-hx, hy),
+                    ]
                 }
                 ObstacleShape::Cylinder { radius, .. } => (0..24)
                     .map(|k| {
@@ -52,9 +59,13 @@ pub fn problem_figure(problem: &Problem, runs: &[(&RunReport, &str)]) -> MapFigu
             [problem.bounds[0][1], problem.bounds[1][1]],
         )
         .robot_diameter(0.668);
-    if let Ok(raster) =
-        GrayRaster::new(map.width(), map.height(), map.origin(), map.resolution(), map.values().to_vec())
-    {
+    if let Ok(raster) = GrayRaster::new(
+        map.width(),
+        map.height(),
+        map.origin(),
+        map.resolution(),
+        map.values().to_vec(),
+    ) {
         figure = figure.raster(raster);
     }
     for outline in obstacle_outlines(problem) {
@@ -73,13 +84,22 @@ pub fn problem_figure(problem: &Problem, runs: &[(&RunReport, &str)]) -> MapFigu
             let d = 0.334;
             figure = figure.region(
                 graph.name(v).unwrap_or_default(),
-                vec![[s[0] - d, s[1] - d], [s[0] + d, s[1] - d], [s[0] + d, s[1] + d], [s[0] - d, s[1] + d]],
+                vec![
+                    [s[0] - d, s[1] - d],
+                    [s[0] + d, s[1] - d],
+                    [s[0] + d, s[1] + d],
+                    [s[0] - d, s[1] + d],
+                ],
             );
         }
     }
     for (report, label) in runs {
         if let Some(solution) = &report.solution {
-            figure = figure.path(*label, selector_colour(report.selector), solution.base_path());
+            figure = figure.path(
+                *label,
+                selector_colour(report.selector),
+                solution.base_path(),
+            );
         }
     }
     figure
@@ -103,7 +123,11 @@ pub fn task_graph_figure(problem: &Problem, runs: &[(&RunReport, &str)]) -> Task
     }
     for (report, label) in runs {
         if let Some(solution) = &report.solution {
-            figure = figure.highlight(*label, selector_colour(report.selector), solution.task_path());
+            figure = figure.highlight(
+                *label,
+                selector_colour(report.selector),
+                solution.task_path(),
+            );
         }
     }
     figure

@@ -51,10 +51,19 @@ pub struct RobotValidity {
 
 impl RobotValidity {
     /// Checks every link (`moving = None`) or only what `moving` state variables affect.
-    pub fn new(robot: Arc<RobotModel>, scene: Arc<CollisionScene>, moving: Option<&[usize]>) -> Self {
+    pub fn new(
+        robot: Arc<RobotModel>,
+        scene: Arc<CollisionScene>,
+        moving: Option<&[usize]>,
+    ) -> Self {
         let workspace = Mutex::new(robot.collision_workspace());
         let subset = moving.map(|m| robot.collision_subset(m));
-        Self { robot, scene, subset, workspace }
+        Self {
+            robot,
+            scene,
+            subset,
+            workspace,
+        }
     }
 }
 
@@ -64,9 +73,12 @@ impl StateValidityChecker for RobotValidity {
         let mut workspace = self.workspace.lock().unwrap_or_else(|e| e.into_inner());
         match &self.subset {
             Some(subset) => {
-                self.robot.is_state_valid_subset(full_state, &self.scene, subset, &mut workspace)
+                self.robot
+                    .is_state_valid_subset(full_state, &self.scene, subset, &mut workspace)
             }
-            None => self.robot.is_state_valid_with(full_state, &self.scene, &mut workspace),
+            None => self
+                .robot
+                .is_state_valid_with(full_state, &self.scene, &mut workspace),
         }
     }
 }
@@ -84,7 +96,8 @@ impl GoalRegion for EdgeGoal {
     }
 
     fn sample(&self, rng: &mut dyn Rng, full_state_out: &mut [f64]) -> bool {
-        self.region.sample_into(&self.layouts, &self.moving_groups, rng, full_state_out)
+        self.region
+            .sample_into(&self.layouts, &self.moving_groups, rng, full_state_out)
     }
 }
 
@@ -102,8 +115,6 @@ struct RecordedPlan {
 enum Attempt {
     /// The goal set is empty from this start.
     Infeasible,
-    /// The goal region has no valid state to root the goal tree (e.g. inside an obstacle).
-    GoalUnreachable,
     /// A planner, paused between slices, and its plan once found.
     Planning(Box<EdgePlanner>, Option<RecordedPlan>),
 }
@@ -179,7 +190,11 @@ impl<'p> Run<'p> {
     /// Prepares a run: the TMM, one state space per planning option, priors m(e).
     pub fn new(problem: &'p Problem, overrides: &RunOverrides) -> Result<Self, RunError> {
         let p = &problem.parameters;
-        let tmm = Tmm::new(problem.task.clone(), problem.catalog.clone(), problem.options.clone())?;
+        let tmm = Tmm::new(
+            problem.task.clone(),
+            problem.catalog.clone(),
+            problem.options.clone(),
+        )?;
         let full_dimension = problem.initial_state.len();
         let mut subspaces = Vec::new();
         let mut moving_groups = Vec::new();
@@ -210,7 +225,10 @@ impl<'p> Run<'p> {
             dt: overrides.dt.unwrap_or(p.dt),
             max_time: overrides.max_time.unwrap_or(p.max_time),
             seed,
-            budget: overrides.iterations.map(BudgetMode::Iterations).unwrap_or(p.budget),
+            budget: overrides
+                .iterations
+                .map(BudgetMode::Iterations)
+                .unwrap_or(p.budget),
             tmm,
             priors,
             subspaces,
@@ -268,10 +286,10 @@ impl<'p> Run<'p> {
                 solution_chain = Some(path);
                 break;
             };
-            if !self.motion_plan(edge, &start)? {
-                if let Some(next) = self.select_edge(edge, &start) {
-                    self.motion_plan(next, &start)?;
-                }
+            if !self.motion_plan(edge, &start)?
+                && let Some(next) = self.select_edge(edge, &start)
+            {
+                self.motion_plan(next, &start)?;
             }
             // Nothing changed (every option of the proposed pair known infeasible from here):
             // the next proposal would be the same, so give up after a few tries.
@@ -288,7 +306,10 @@ impl<'p> Run<'p> {
     }
 
     fn tmm_marks(&self) -> usize {
-        self.tmm.edges().filter(|(_, e)| e.record().infeasible || e.record().solved).count()
+        self.tmm
+            .edges()
+            .filter(|(_, e)| e.record().infeasible || e.record().solved)
+            .count()
     }
 
     fn select_possible_task_path(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
@@ -340,25 +361,38 @@ impl<'p> Run<'p> {
             .filter(|&e| match self.attempts.get(&(e, start_key.clone())) {
                 None => true,
                 Some(Attempt::Planning(_, plan)) => plan.is_none(),
-                Some(Attempt::Infeasible | Attempt::GoalUnreachable) => false,
+                Some(Attempt::Infeasible) => false,
             })
             .collect();
         let uniform: f64 = self.rng.random_range(0.0..1.0);
-        self.tmm.choose_by_inverse_dimension(&candidates, uniform).ok().flatten()
+        self.tmm
+            .choose_by_inverse_dimension(&candidates, uniform)
+            .ok()
+            .flatten()
     }
 
     fn edge_label(&self, edge: EdgeId) -> String {
-        self.tmm.edge_label(edge).unwrap_or_else(|| format!("edge {edge:?}"))
+        self.tmm
+            .edge_label(edge)
+            .unwrap_or_else(|| format!("edge {edge:?}"))
     }
 
     /// TMM-MotionPlan: one slice on `edge` from `start`; true when a plan is now recorded.
     fn motion_plan(&mut self, edge: EdgeId, start: &[f64]) -> Result<bool, RunError> {
         let attempt_key = (edge, key(start));
-        let e = self.tmm.edge(edge).expect("selected edges belong to the TMM");
+        let e = self
+            .tmm
+            .edge(edge)
+            .expect("selected edges belong to the TMM");
         let (to, option) = (e.to(), e.option_index());
         if !self.attempts.contains_key(&attempt_key) {
             self.metrics.edges_tried += 1;
-            let region = self.tmm.task_graph().payload(to).expect("vertex of the TMM").clone();
+            let region = self
+                .tmm
+                .task_graph()
+                .payload(to)
+                .expect("vertex of the TMM")
+                .clone();
             let moving = &self.moving_groups[option];
             if !region.reachable_from(&self.layouts, moving, start) {
                 self.tmm.mark_infeasible(edge)?;
@@ -371,8 +405,11 @@ impl<'p> Run<'p> {
                 self.problem.scene.clone(),
                 Some(subspace.moving()),
             );
-            let goal =
-                EdgeGoal { region, layouts: self.layouts.clone(), moving_groups: moving.clone() };
+            let goal = EdgeGoal {
+                region,
+                layouts: self.layouts.clone(),
+                moving_groups: moving.clone(),
+            };
             let p = &self.problem.parameters;
             let settings = RrtConnectSettings {
                 range: Some(p.range_fraction * subspace.space().maximum_extent()),
@@ -381,8 +418,14 @@ impl<'p> Run<'p> {
                 ..RrtConnectSettings::default()
             };
             let planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings)
-                .map_err(|source| RunError::Planner { edge: self.edge_label(edge), source })?;
-            self.attempts.insert(attempt_key.clone(), Attempt::Planning(Box::new(planner), None));
+                .map_err(|source| RunError::Planner {
+                    edge: self.edge_label(edge),
+                    source,
+                })?;
+            self.attempts.insert(
+                attempt_key.clone(),
+                Attempt::Planning(Box::new(planner), None),
+            );
         }
         let label = self.edge_label(edge);
         let budget = match self.budget {
@@ -408,20 +451,25 @@ impl<'p> Run<'p> {
         self.tmm.record_attempt(edge, charged)?;
         let path = match outcome {
             Ok(outcome) => outcome.path,
-            Err(PlanError::GoalSamplingFailed { .. }) => {
-                if std::env::var_os("STAMP_TRACE").is_some() {
-                    eprintln!("  goal unreachable: {label}");
-                }
-                self.attempts.insert(attempt_key, Attempt::GoalUnreachable);
-                return Ok(false);
+            // No valid goal sample yet (e.g. most of the region is blocked): a failed slice; the
+            // planner keeps drawing goal samples on the next one.
+            Err(PlanError::GoalSamplingFailed { .. }) => return Ok(false),
+            Err(source) => {
+                return Err(RunError::Planner {
+                    edge: label,
+                    source,
+                });
             }
-            Err(source) => return Err(RunError::Planner { edge: label, source }),
         };
-        let Some(mut path) = path else { return Ok(false) };
+        let Some(mut path) = path else {
+            return Ok(false);
+        };
         if self.problem.parameters.simplify && path.len() > 2 {
             let started = Instant::now();
             let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ ((edge.index() as u64) << 32));
-            planner.space_information_mut().simplify(&mut path, &mut rng, 5);
+            planner
+                .space_information_mut()
+                .simplify(&mut path, &mut rng, 5);
             let elapsed = started.elapsed();
             self.motion_time += elapsed;
         }
@@ -438,13 +486,15 @@ impl<'p> Run<'p> {
             return Ok(false);
         }
         let length = planner.space_information().path_length(&path);
-        let probability = uncertainty::plan_probability(
-            &self.problem.map,
-            path.iter().map(|s| [s[0], s[1]]),
-        )
-        .map(|p| p.get())
-        .unwrap_or(self.problem.map.range().min().get());
-        *recorded = Some(RecordedPlan { states: path, probability, length });
+        let probability =
+            uncertainty::plan_probability(&self.problem.map, path.iter().map(|s| [s[0], s[1]]))
+                .map(|p| p.get())
+                .unwrap_or(self.problem.map.range().min().get());
+        *recorded = Some(RecordedPlan {
+            states: path,
+            probability,
+            length,
+        });
         self.metrics.plans_found += 1;
         self.tmm.record_plan(edge, probability, length)?;
         Ok(true)
@@ -471,7 +521,11 @@ impl<'p> Run<'p> {
             let weighted: Vec<(uncertainty::Probability, f64)> = solution
                 .edges
                 .iter()
-                .filter_map(|e| uncertainty::Probability::new(e.probability).ok().map(|p| (p, e.length)))
+                .filter_map(|e| {
+                    uncertainty::Probability::new(e.probability)
+                        .ok()
+                        .map(|p| (p, e.length))
+                })
                 .collect();
             self.metrics.length = Some(total);
             self.metrics.prob = Some(match uncertainty::solution_probability(&weighted) {
@@ -483,7 +537,12 @@ impl<'p> Run<'p> {
                 }
             });
         }
-        Ok(RunReport { selector: self.selector, seed: self.seed, metrics: self.metrics, solution })
+        Ok(RunReport {
+            selector: self.selector,
+            seed: self.seed,
+            metrics: self.metrics,
+            solution,
+        })
     }
 
     fn build_solution(&self, chain: &[EdgeId]) -> Result<Solution, RunError> {
@@ -492,7 +551,10 @@ impl<'p> Run<'p> {
         let mut state = self.problem.initial_state.clone();
         let mut edges = Vec::new();
         for &edge in chain {
-            let plan = self.plan_of(edge, &state).expect("chain edges have plans").clone();
+            let plan = self
+                .plan_of(edge, &state)
+                .expect("chain edges have plans")
+                .clone();
             let e = self.tmm.edge(edge).expect("edge of the TMM");
             let option = e.option_index();
             let moving = self.subspaces[option].moving().to_vec();
@@ -508,7 +570,11 @@ impl<'p> Run<'p> {
             });
             state = plan.states.last().expect("non-empty").clone();
         }
-        let solution = Solution { joint_names, initial_state: self.problem.initial_state.clone(), edges };
+        let solution = Solution {
+            joint_names,
+            initial_state: self.problem.initial_state.clone(),
+            edges,
+        };
         crate::validate::validate_solution(self.problem, &solution, &self.subspaces_by_edge(chain))
             .map_err(RunError::InvalidSolution)?;
         Ok(solution)
@@ -517,13 +583,19 @@ impl<'p> Run<'p> {
     fn subspaces_by_edge(&self, chain: &[EdgeId]) -> Vec<Subspace<CompoundSpace>> {
         chain
             .iter()
-            .map(|&e| self.subspaces[self.tmm.edge(e).expect("edge of the TMM").option_index()].clone())
+            .map(|&e| {
+                self.subspaces[self.tmm.edge(e).expect("edge of the TMM").option_index()].clone()
+            })
             .collect()
     }
 }
 
 fn option_group_names(option: PlanningOption, layouts: &[GroupLayout]) -> Vec<String> {
-    option.groups.indices().map(|g| layouts[g].name.clone()).collect()
+    option
+        .groups
+        .indices()
+        .map(|g| layouts[g].name.clone())
+        .collect()
 }
 
 /// The state space of one planning option: SE(2) for the base, a joint box per other group,
@@ -551,14 +623,23 @@ pub fn option_subspace(
                 .bounds
                 .iter()
                 .zip(&layout.wraps)
-                .map(|(b, &wraps)| if wraps { Joint::continuous() } else { Joint::bounded(b[0], b[1]) })
+                .map(|(b, &wraps)| {
+                    if wraps {
+                        Joint::continuous()
+                    } else {
+                        Joint::bounded(b[0], b[1])
+                    }
+                })
                 .collect();
-            components.push(Arc::new(RealVectorSpace::new(&joints).expect("joint limits were validated")));
+            components.push(Arc::new(
+                RealVectorSpace::new(&joints).expect("joint limits were validated"),
+            ));
         }
         moving.extend_from_slice(&layout.variables);
     }
     let space = CompoundSpace::unweighted(components).expect("options are non-empty");
-    let subspace = Subspace::new(space, moving, full_dimension).expect("group variables are in the state");
+    let subspace =
+        Subspace::new(space, moving, full_dimension).expect("group variables are in the state");
     (subspace, moves_base, moves_arm)
 }
 

@@ -459,13 +459,19 @@ impl Problem {
                 .first_self_collision(&initial_state)
                 .map(|(a, b)| format!("links '{a}' and '{b}' collide"))
                 .unwrap_or_else(|| "the robot touches an obstacle".to_string());
-            return Err(src.invalid(0..0, "robot.initial", format!("initial state is invalid: {reason}")));
+            return Err(src.invalid(
+                0..0,
+                "robot.initial",
+                format!("initial state is invalid: {reason}"),
+            ));
         }
 
         Ok(Problem {
             path: path.to_path_buf(),
             name: raw.name.unwrap_or_else(|| {
-                path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
             }),
             description: raw.description.unwrap_or_default(),
             bounds,
@@ -509,8 +515,14 @@ fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, ProblemError
         let dx = w.to[0] - w.from[0];
         let dy = w.to[1] - w.from[1];
         let length = dx.hypot(dy);
-        if !finite_all(&[w.from[0], w.from[1], w.to[0], w.to[1], w.thickness, w.height])
-            || length <= 0.0
+        if !finite_all(&[
+            w.from[0],
+            w.from[1],
+            w.to[0],
+            w.to[1],
+            w.thickness,
+            w.height,
+        ]) || length <= 0.0
             || w.thickness <= 0.0
             || w.height <= 0.0
         {
@@ -524,10 +536,16 @@ fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, ProblemError
         let center = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
         obstacles.push(Obstacle {
             name: w.name.clone().unwrap_or_else(|| format!("wall{i}")),
-            shape: ObstacleShape::Box { half_extents: [length / 2.0, w.thickness / 2.0, w.height / 2.0] },
+            shape: ObstacleShape::Box {
+                half_extents: [length / 2.0, w.thickness / 2.0, w.height / 2.0],
+            },
             pose: pose(center[0], center[1], w.height / 2.0, yaw),
         });
-        footprints.push(Wall2d::Rectangle { center, size: [length, w.thickness], angle: yaw });
+        footprints.push(Wall2d::Rectangle {
+            center,
+            size: [length, w.thickness],
+            angle: yaw,
+        });
     }
     for (i, obstacle) in raw.obstacles.iter().enumerate() {
         let o = obstacle.get_ref();
@@ -542,22 +560,35 @@ fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, ProblemError
                     return Err(invalid("box sizes must be positive"));
                 }
                 (
-                    ObstacleShape::Box { half_extents: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0] },
+                    ObstacleShape::Box {
+                        half_extents: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
+                    },
                     size[2],
                     [size[0], size[1]],
                 )
             }
             (None, Some(c)) => {
-                if !(c.radius > 0.0 && c.height > 0.0 && c.radius.is_finite() && c.height.is_finite()) {
+                if !(c.radius > 0.0
+                    && c.height > 0.0
+                    && c.radius.is_finite()
+                    && c.height.is_finite())
+                {
                     return Err(invalid("cylinder radius and height must be positive"));
                 }
                 (
-                    ObstacleShape::Cylinder { radius: c.radius, half_height: c.height / 2.0 },
+                    ObstacleShape::Cylinder {
+                        radius: c.radius,
+                        half_height: c.height / 2.0,
+                    },
                     c.height,
                     [2.0 * c.radius, 2.0 * c.radius],
                 )
             }
-            _ => return Err(invalid("give exactly one of `box = [sx, sy, sz]` or `cylinder = { radius, height }`")),
+            _ => {
+                return Err(invalid(
+                    "give exactly one of `box = [sx, sy, sz]` or `cylinder = { radius, height }`",
+                ));
+            }
         };
         let z = o.center.get(2).copied().unwrap_or(height / 2.0);
         obstacles.push(Obstacle {
@@ -635,7 +666,10 @@ fn resolve_groups(
                         return Err(src.invalid(
                             span.clone(),
                             "robot.groups",
-                            format!("group '{}': variable '{}' has no bounds", group.name, v.name),
+                            format!(
+                                "group '{}': variable '{}' has no bounds",
+                                group.name, v.name
+                            ),
                         ));
                     }
                 }
@@ -692,18 +726,29 @@ fn resolve_initial(
         if let Some(group) = robot.group(name) {
             let values = match value.get_ref() {
                 RawValue::Named(pose) => robot.named_pose(name, pose).ok_or_else(|| {
-                    src.invalid(span.clone(), &key, format!("group '{name}' has no named pose '{pose}'"))
+                    src.invalid(
+                        span.clone(),
+                        &key,
+                        format!("group '{name}' has no named pose '{pose}'"),
+                    )
                 })?,
                 RawValue::Values(v) => v.clone(),
                 RawValue::Number(_) => {
-                    return Err(src.invalid(span, &key, "a group needs a list of values or a pose name"));
+                    return Err(src.invalid(
+                        span,
+                        &key,
+                        "a group needs a list of values or a pose name",
+                    ));
                 }
             };
             if values.len() != group.variables.len() || !finite_all(&values) {
                 return Err(src.invalid(
                     span,
                     &key,
-                    format!("group '{name}' needs {} finite values", group.variables.len()),
+                    format!(
+                        "group '{name}' needs {} finite values",
+                        group.variables.len()
+                    ),
                 ));
             }
             for (&i, v) in group.variables.iter().zip(values) {
@@ -718,7 +763,9 @@ fn resolve_initial(
             return Err(src.invalid(span, &key, format!("no group or joint named '{name}'")));
         }
     }
-    robot.check_state(&state).map_err(|e| src.invalid(0..0, "robot.initial", e.to_string()))?;
+    robot
+        .check_state(&state)
+        .map_err(|e| src.invalid(0..0, "robot.initial", e.to_string()))?;
     let _ = layouts;
     Ok(state)
 }
@@ -744,12 +791,22 @@ fn resolve_task(
                     &key,
                     format!(
                         "'{group_name}' is not a planning group (groups: {})",
-                        layouts.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+                        layouts
+                            .iter()
+                            .map(|l| l.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ),
                 )
             })?;
-            region.constraints[g] =
-                Some(resolve_constraint(src, robot, &layouts[g], target, vertex.span(), &key)?);
+            region.constraints[g] = Some(resolve_constraint(
+                src,
+                robot,
+                &layouts[g],
+                target,
+                vertex.span(),
+                &key,
+            )?);
         }
         declared.push(name);
         builder.add_vertex(name.clone(), region);
@@ -769,7 +826,11 @@ fn resolve_task(
     }
     builder.build().map_err(|e| {
         // Point at the most specific place we can: the edges list for edge errors.
-        let span = raw.edges.first().map(|e| e.span()).unwrap_or_else(|| raw.root.span());
+        let span = raw
+            .edges
+            .first()
+            .map(|e| e.span())
+            .unwrap_or_else(|| raw.root.span());
         src.invalid(span, "task", e.to_string())
     })
 }
@@ -790,14 +851,22 @@ fn resolve_constraint(
             ));
         };
         if t.pose.is_some() || t.values.is_some() || t.tolerance.is_some() {
-            return Err(invalid("base regions take min/max or polygon, and theta".into()));
+            return Err(invalid(
+                "base regions take min/max or polygon, and theta".into(),
+            ));
         }
         let shape = match (&t.min, &t.max, &t.polygon) {
             (Some(min), Some(max), None) => {
-                if !finite_all(&[min[0], min[1], max[0], max[1]]) || min[0] >= max[0] || min[1] >= max[1] {
+                if !finite_all(&[min[0], min[1], max[0], max[1]])
+                    || min[0] >= max[0]
+                    || min[1] >= max[1]
+                {
                     return Err(invalid("min must be below and left of max".into()));
                 }
-                RegionShape::Rectangle { min: *min, max: *max }
+                RegionShape::Rectangle {
+                    min: *min,
+                    max: *max,
+                }
             }
             (None, None, Some(polygon)) => {
                 if polygon.len() < 3 || !polygon.iter().all(|p| finite_all(p)) {
@@ -807,27 +876,36 @@ fn resolve_constraint(
             }
             _ => return Err(invalid("give either min and max, or polygon".into())),
         };
-        if let Some([lo, hi]) = t.theta {
-            if !(lo.is_finite() && hi.is_finite() && lo <= hi && hi - lo <= 2.0 * PI) {
-                return Err(invalid("theta = [lo, hi] needs lo <= hi within 2π".into()));
-            }
+        if let Some([lo, hi]) = t.theta
+            && !(lo.is_finite() && hi.is_finite() && lo <= hi && hi - lo <= 2.0 * PI)
+        {
+            return Err(invalid("theta = [lo, hi] needs lo <= hi within 2π".into()));
         }
-        return Ok(GroupConstraint::Base(BaseRegion { shape, theta: t.theta }));
+        return Ok(GroupConstraint::Base(BaseRegion {
+            shape,
+            theta: t.theta,
+        }));
     }
     let (label, values, tolerance) = match target {
         RawTarget::Named(pose) => (Some(pose.clone()), None, None),
         RawTarget::Values(v) => (None, Some(v.clone()), None),
         RawTarget::Table(t) => {
             if t.min.is_some() || t.max.is_some() || t.polygon.is_some() || t.theta.is_some() {
-                return Err(invalid(format!("'{}' is a joint group: give pose or values, and tolerance", layout.name)));
+                return Err(invalid(format!(
+                    "'{}' is a joint group: give pose or values, and tolerance",
+                    layout.name
+                )));
             }
             (t.pose.clone(), t.values.clone(), t.tolerance)
         }
     };
     let values = match (label.as_deref(), values) {
-        (Some(pose), None) => robot
-            .named_pose(&layout.name, pose)
-            .ok_or_else(|| invalid(format!("group '{}' has no named pose '{pose}'", layout.name)))?,
+        (Some(pose), None) => robot.named_pose(&layout.name, pose).ok_or_else(|| {
+            invalid(format!(
+                "group '{}' has no named pose '{pose}'",
+                layout.name
+            ))
+        })?,
         (None, Some(values)) => values,
         _ => return Err(invalid("give exactly one of pose or values".into())),
     };
@@ -843,33 +921,51 @@ fn resolve_constraint(
         let [lo, hi] = layout.bounds[k];
         if !layout.wraps[k] && (v < lo - 1e-9 || v > hi + 1e-9) {
             let name = &robot.variables()[layout.variables[k]].name;
-            return Err(invalid(format!("{name} = {v} is outside its limits [{lo}, {hi}]")));
+            return Err(invalid(format!(
+                "{name} = {v} is outside its limits [{lo}, {hi}]"
+            )));
         }
     }
     let tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(invalid("tolerance must be positive".into()));
     }
-    Ok(GroupConstraint::Joints(JointTarget { label, values, tolerance }))
+    Ok(GroupConstraint::Joints(JointTarget {
+        label,
+        values,
+        tolerance,
+    }))
 }
 
 fn resolve_parameters(src: &Source<'_>, raw: &RawParameters) -> Result<Parameters, ProblemError> {
     let mut p = Parameters::default();
     if let Some(s) = &raw.selector {
         p.selector = SelectorKind::from_name(s.get_ref()).ok_or_else(|| {
-            src.invalid(s.span(), "parameters.selector", format!("unknown selector '{}' (dijkstra, mdp, mdp-lookahead)", s.get_ref()))
+            src.invalid(
+                s.span(),
+                "parameters.selector",
+                format!(
+                    "unknown selector '{}' (dijkstra, mdp, mdp-lookahead)",
+                    s.get_ref()
+                ),
+            )
         })?;
     }
-    let positive = |v: &Option<Spanned<f64>>, key: &str, target: &mut f64| -> Result<(), ProblemError> {
-        if let Some(v) = v {
-            let x = *v.get_ref();
-            if !(x.is_finite() && x > 0.0) {
-                return Err(src.invalid(v.span(), key, format!("must be a positive number, got {x}")));
+    let positive =
+        |v: &Option<Spanned<f64>>, key: &str, target: &mut f64| -> Result<(), ProblemError> {
+            if let Some(v) = v {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(src.invalid(
+                        v.span(),
+                        key,
+                        format!("must be a positive number, got {x}"),
+                    ));
+                }
+                *target = x;
             }
-            *target = x;
-        }
-        Ok(())
-    };
+            Ok(())
+        };
     positive(&raw.dt, "parameters.dt", &mut p.dt)?;
     positive(&raw.max_time, "parameters.max_time", &mut p.max_time)?;
     positive(&raw.resolution, "parameters.resolution", &mut p.resolution)?;

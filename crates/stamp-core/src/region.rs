@@ -165,7 +165,9 @@ fn heading_within(theta: f64, interval: [f64; 2]) -> bool {
 impl TaskRegion {
     /// A region constraining nothing (the root vertex: its state is the initial state).
     pub fn unconstrained(groups: usize) -> Self {
-        Self { constraints: vec![None; groups] }
+        Self {
+            constraints: vec![None; groups],
+        }
     }
 
     /// Whether group `g` of `state` satisfies this region's constraint for it.
@@ -173,18 +175,27 @@ impl TaskRegion {
         match self.constraints.get(g).and_then(Option::as_ref) {
             None => true,
             Some(GroupConstraint::Base(region)) => {
-                let [ix, iy, it] = [layout.variables[0], layout.variables[1], layout.variables[2]];
+                let [ix, iy, it] = [
+                    layout.variables[0],
+                    layout.variables[1],
+                    layout.variables[2],
+                ];
                 region.shape.contains([state[ix], state[iy]])
                     && region.theta.is_none_or(|t| heading_within(state[it], t))
             }
-            Some(GroupConstraint::Joints(target)) => {
-                layout.variables.iter().zip(&target.values).zip(&layout.wraps).all(
-                    |((&i, &v), &wraps)| {
-                        let d = if wraps { angle_difference(state[i], v) } else { state[i] - v };
-                        d.abs() <= target.tolerance + 1e-9
-                    },
-                )
-            }
+            Some(GroupConstraint::Joints(target)) => layout
+                .variables
+                .iter()
+                .zip(&target.values)
+                .zip(&layout.wraps)
+                .all(|((&i, &v), &wraps)| {
+                    let d = if wraps {
+                        angle_difference(state[i], v)
+                    } else {
+                        state[i] - v
+                    };
+                    d.abs() <= target.tolerance + 1e-9
+                }),
         }
     }
 
@@ -267,7 +278,11 @@ impl TaskRegion {
 }
 
 fn sample_interval<R: rand::Rng + ?Sized>(rng: &mut R, lo: f64, hi: f64) -> f64 {
-    if hi > lo { rng.random_range(lo..hi) } else { lo }
+    if hi > lo {
+        rng.random_range(lo..hi)
+    } else {
+        lo
+    }
 }
 
 #[cfg(test)]
@@ -298,7 +313,10 @@ mod tests {
         TaskRegion {
             constraints: vec![
                 Some(GroupConstraint::Base(BaseRegion {
-                    shape: RegionShape::Rectangle { min: [1.0, 1.0], max: [2.0, 2.0] },
+                    shape: RegionShape::Rectangle {
+                        min: [1.0, 1.0],
+                        max: [2.0, 2.0],
+                    },
                     theta: Some([3.0, 3.5]),
                 })),
                 Some(GroupConstraint::Joints(JointTarget {

@@ -3,7 +3,9 @@
 use serde::Serialize;
 
 /// The task-path selector used by `SelectPossibleTaskPath`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum SelectorKind {
     /// Dijkstra over edge costs, the earlier TMM work (the paper's "Dij." rows).
@@ -104,7 +106,12 @@ impl Solution {
 
     /// The names of the task vertices the solution passes, root first.
     pub fn task_path(&self) -> Vec<&str> {
-        let mut names: Vec<&str> = self.edges.first().map(|e| e.from.as_str()).into_iter().collect();
+        let mut names: Vec<&str> = self
+            .edges
+            .first()
+            .map(|e| e.from.as_str())
+            .into_iter()
+            .collect();
         names.extend(self.edges.iter().map(|e| e.to.as_str()));
         names
     }

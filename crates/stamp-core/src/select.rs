@@ -63,7 +63,11 @@ pub fn transition_reward<G>(
     let dim = option_dim as f64;
     if tmm.pair_solved(from, to) {
         let p = tmm.pair_best_probability(from, to).unwrap_or(0.0);
-        let d = if p > params.p_c { tmm.max_dimension() as f64 - dim } else { dim };
+        let d = if p > params.p_c {
+            tmm.max_dimension() as f64 - dim
+        } else {
+            dim
+        };
         reward_r0(p, params) * d
     } else {
         -params.xi * dim
@@ -127,19 +131,31 @@ pub fn build_mdp<G>(
             if outcomes.iter().all(|o| o.probability <= 0.0) {
                 continue;
             }
-            outcomes.push(Outcome { to: fail, probability: fail_mass, reward: params.fail_reward });
+            outcomes.push(Outcome {
+                to: fail,
+                probability: fail_mass,
+                reward: params.fail_reward,
+            });
             builder.add_action(ids[v.index()], &option_names[o], outcomes.iter().copied())?;
             action_option.push(Some(o));
             any = true;
         }
         if !any {
-            let dead_end = Outcome { to: fail, probability: 1.0, reward: params.fail_reward };
+            let dead_end = Outcome {
+                to: fail,
+                probability: 1.0,
+                reward: params.fail_reward,
+            };
             builder.add_action(ids[v.index()], "dead-end", [dead_end])?;
             action_option.push(None);
         }
     }
     let mdp = builder.build(Normalization::Normalize)?;
-    Ok(TmmMdp { mdp, fail, action_option })
+    Ok(TmmMdp {
+        mdp,
+        fail,
+        action_option,
+    })
 }
 
 /// Why no task path could be proposed.
@@ -176,8 +192,13 @@ pub fn mdp_task_path<G>(
         if graph.is_goal(s) {
             return Ok(Some(path));
         }
-        let state = model.mdp.state(s.index()).expect("every vertex is an MDP state");
-        let Some(action) = solution.action(state) else { return Ok(None) };
+        let state = model
+            .mdp
+            .state(s.index())
+            .expect("every vertex is an MDP state");
+        let Some(action) = solution.action(state) else {
+            return Ok(None);
+        };
         let Some(option) = model.action_option[model.mdp.row_of(action)] else {
             return Ok(None);
         };
@@ -190,7 +211,10 @@ pub fn mdp_task_path<G>(
                 continue;
             }
             let to = vertex_at(tmm, outcome.to.index());
-            let task_edge = graph.find_edge(s, to).expect("MDP outcomes follow task edges").index();
+            let task_edge = graph
+                .find_edge(s, to)
+                .expect("MDP outcomes follow task edges")
+                .index();
             let score = match extraction {
                 Extraction::Paper => outcome.probability * outcome.reward,
                 Extraction::Lookahead => {
@@ -202,17 +226,27 @@ pub fn mdp_task_path<G>(
                 best = Some((score, task_edge, outcome.to));
             }
         }
-        let Some((_, _, next)) = best else { return Ok(None) };
+        let Some((_, _, next)) = best else {
+            return Ok(None);
+        };
         let next = vertex_at(tmm, next.index());
-        let task_edge = graph.find_edge(s, next).expect("MDP outcomes follow task edges");
-        path.push(tmm.edge_for(task_edge, option).expect("every task edge has every option"));
+        let task_edge = graph
+            .find_edge(s, next)
+            .expect("MDP outcomes follow task edges");
+        path.push(
+            tmm.edge_for(task_edge, option)
+                .expect("every task edge has every option"),
+        );
         s = next;
     }
     Ok(graph.is_goal(s).then_some(path))
 }
 
 fn vertex_at<G>(tmm: &Tmm<G>, index: usize) -> VertexId {
-    tmm.task_graph().vertex_ids().nth(index).expect("MDP states below Fail are TMM vertices")
+    tmm.task_graph()
+        .vertex_ids()
+        .nth(index)
+        .expect("MDP states below Fail are TMM vertices")
 }
 
 /// SelectPossibleTaskPath with Dijkstra over the documented edge costs.
@@ -235,7 +269,10 @@ mod tests {
         for v in ["ROOT", "r0", "r1", "r2"] {
             b.add_vertex(v, ());
         }
-        b.add_edge("ROOT", "r2").add_edge("ROOT", "r0").add_edge("r0", "r1").add_edge("r1", "r2");
+        b.add_edge("ROOT", "r2")
+            .add_edge("ROOT", "r0")
+            .add_edge("r0", "r1")
+            .add_edge("r1", "r2");
         b.root("ROOT").goal("r2");
         Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap()
     }
@@ -258,8 +295,14 @@ mod tests {
 
     fn edge(tmm: &Tmm<()>, from: &str, to: &str, option: &str) -> EdgeId {
         let g = tmm.task_graph();
-        let t = g.find_edge(g.vertex(from).unwrap(), g.vertex(to).unwrap()).unwrap();
-        let o = tmm.options().iter().position(|o| o.name(tmm.catalog()) == option).unwrap();
+        let t = g
+            .find_edge(g.vertex(from).unwrap(), g.vertex(to).unwrap())
+            .unwrap();
+        let o = tmm
+            .options()
+            .iter()
+            .position(|o| o.name(tmm.catalog()) == option)
+            .unwrap();
         tmm.edge_for(t, o).unwrap()
     }
 
@@ -329,14 +372,22 @@ mod tests {
         let pri = priors(&tmm);
         let p = paper();
         // Initially the direct route is proposed (fewest penalties).
-        let first = mdp_task_path(&tmm, &pri, &p, Extraction::Paper).unwrap().unwrap();
+        let first = mdp_task_path(&tmm, &pri, &p, Extraction::Paper)
+            .unwrap()
+            .unwrap();
         assert_eq!(first.len(), 1);
         // The direct plan is found with probability 0.1 (the dark area), below P_C.
         tmm.record_plan(first[0], 0.1, 12.0).unwrap();
-        let second = mdp_task_path(&tmm, &pri, &p, Extraction::Paper).unwrap().unwrap();
+        let second = mdp_task_path(&tmm, &pri, &p, Extraction::Paper)
+            .unwrap()
+            .unwrap();
         let names: Vec<_> = second
             .iter()
-            .map(|&e| tmm.vertex_name(tmm.endpoints(e).unwrap().1).unwrap().to_string())
+            .map(|&e| {
+                tmm.vertex_name(tmm.endpoints(e).unwrap().1)
+                    .unwrap()
+                    .to_string()
+            })
             .collect();
         assert_eq!(names, ["r0", "r1", "r2"]);
         // Dijkstra ignores probabilities: the solved direct edge is the cheapest.
@@ -348,7 +399,9 @@ mod tests {
     fn lookahead_extraction_also_reaches_a_goal() {
         let tmm = motivating();
         let pri = priors(&tmm);
-        let path = mdp_task_path(&tmm, &pri, &paper(), Extraction::Lookahead).unwrap().unwrap();
+        let path = mdp_task_path(&tmm, &pri, &paper(), Extraction::Lookahead)
+            .unwrap()
+            .unwrap();
         let last = tmm.endpoints(*path.last().unwrap()).unwrap().1;
         assert!(tmm.is_goal(last));
     }

@@ -29,11 +29,18 @@ pub fn validate_solution(
     for (i, (edge, subspace)) in solution.edges.iter().zip(subspaces).enumerate() {
         let here = format!("plan {i} ({} → {})", edge.from, edge.to);
         if graph.name(vertex) != Some(edge.from.as_str()) {
-            return Err(format!("{here} does not start where the previous plan ended"));
+            return Err(format!(
+                "{here} does not start where the previous plan ended"
+            ));
         }
-        let first = edge.states.first().ok_or_else(|| format!("{here} has no states"))?;
+        let first = edge
+            .states
+            .first()
+            .ok_or_else(|| format!("{here} has no states"))?;
         if *first != state {
-            return Err(format!("{here} does not start at the state the previous plan reached"));
+            return Err(format!(
+                "{here} does not start at the state the previous plan reached"
+            ));
         }
         let moving = subspace.moving();
         for (k, s) in edge.states.iter().enumerate() {

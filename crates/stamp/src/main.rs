@@ -5,9 +5,9 @@
 //! (2 for bad input, 1 for "no solution", never a panic).
 
 mod error;
-mod solve_cmd;
 mod mdp_cmd;
 mod robot_cmd;
+mod solve_cmd;
 
 use clap::{Parser, Subcommand};
 use error::CliError;

@@ -48,10 +48,13 @@ fn parse_positive(s: &str) -> Result<f64, String> {
 /// Runs `stamp solve`.
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
     let problem = Problem::load(&args.problem).map_err(CliError::bad_input)?;
-    if let Some(svg) = &args.svg {
-        if svg.is_dir() {
-            return Err(CliError::bad_input(format!("{}: is a directory", svg.display())));
-        }
+    if let Some(svg) = &args.svg
+        && svg.is_dir()
+    {
+        return Err(CliError::bad_input(format!(
+            "{}: is a directory",
+            svg.display()
+        )));
     }
     let overrides = RunOverrides {
         selector: args.selector,
@@ -71,7 +74,10 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::bad_input(format!("{}: cannot write: {e}", svg.display())))?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).expect("reports serialise"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("reports serialise")
+        );
     } else {
         print_readable(&problem, &report);
     }
