@@ -1,0 +1,117 @@
+//! SelectPossibleTaskPath: one Dijkstra call against one MDP call (build, solve, extract with
+//! the paper's rule), and the MDP construction alone, on a TMM of the paper's size (10 task
+//! vertices, 14 task edges × 7 PR2 options) and on one 100 times larger, both part way through
+//! planning (some edges solved with probabilities, some failed for a while, some infeasible).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use stamp_core::problem::{DijkstraParameters, MdpParameters};
+use stamp_core::select::{self, Extraction};
+use std::hint::black_box;
+use tmm_graph::{DijkstraCosts, GroupCatalog, TaskGraph, TaskGraphBuilder, Tmm};
+
+/// A layered DAG: a chain v0 → v1 → … → v(n−1) (so every vertex reaches the goal) plus forward
+/// edges 2–5 vertices long chosen by a fixed linear congruential sequence until `edges` exist.
+fn layered(vertices: usize, edges: usize) -> TaskGraph<()> {
+    let mut builder = TaskGraphBuilder::new();
+    for v in 0..vertices {
+        builder.add_vertex(format!("v{v}"), ());
+    }
+    let mut pairs: Vec<(usize, usize)> = (1..vertices).map(|v| (v - 1, v)).collect();
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    while pairs.len() < edges {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        let from = (state >> 33) as usize % (vertices - 1);
+        let to = (from + 2 + (state >> 13) as usize % 4).min(vertices - 1);
+        if to > from + 1 && !pairs.contains(&(from, to)) {
+            pairs.push((from, to));
+        }
+    }
+    for (from, to) in pairs {
+        builder.add_edge(format!("v{from}"), format!("v{to}"));
+    }
+    builder.root("v0").goal(format!("v{}", vertices - 1));
+    builder.build().expect("the layered graph is valid")
+}
+
+/// The TMM with mixed records: per edge, in turn, untried, solved (probability 0.1–0.9),
+/// failed for a while, infeasible, untried, failed briefly.
+fn in_progress(vertices: usize, edges: usize) -> Tmm<()> {
+    let mut tmm = Tmm::with_all_options(layered(vertices, edges), GroupCatalog::pr2())
+        .expect("PR2 options are valid");
+    let ids: Vec<_> = tmm.edge_ids().collect();
+    for (k, id) in ids.into_iter().enumerate() {
+        match k % 6 {
+            1 => {
+                tmm.record_attempt(id, 0.5 * (1 + k % 4) as f64)
+                    .expect("valid time");
+                let p = 0.1 + 0.8 * ((k % 9) as f64 / 8.0);
+                tmm.record_plan(id, p, 2.0 + (k % 5) as f64)
+                    .expect("valid plan");
+            }
+            2 => tmm
+                .record_attempt(id, 0.5 * (k % 13) as f64)
+                .expect("valid time"),
+            3 => tmm.mark_infeasible(id).expect("valid edge"),
+            5 => tmm.record_attempt(id, 0.5).expect("valid time"),
+            _ => {}
+        }
+    }
+    tmm
+}
+
+/// m(e) per option as the paper's priors: 0.99 arm only, 0.90 base only, 0.75 both.
+fn priors(tmm: &Tmm<()>) -> Vec<f64> {
+    let base = tmm.catalog().index_of("base").expect("PR2 base group");
+    tmm.options()
+        .iter()
+        .map(|o| {
+            let moves_base = o.groups.contains(base);
+            let moves_arm = o.groups.indices().any(|g| g != base);
+            match (moves_base, moves_arm) {
+                (false, true) => 0.99,
+                (true, false) => 0.90,
+                _ => 0.75,
+            }
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let params = MdpParameters::default();
+    let d = DijkstraParameters::default();
+    let costs = DijkstraCosts::new(d.time_scale, d.solved_scale, d.infeasible_penalty)
+        .expect("default costs are valid");
+    for (label, vertices, edges) in [("paper_10v_14e", 10, 14), ("large_1000v_1400e", 1000, 1400)] {
+        let tmm = in_progress(vertices, edges);
+        assert_eq!(tmm.edge_count(), edges * 7);
+        let priors = priors(&tmm);
+        // Both selectors propose a path on these TMMs; a benchmark of a failing call means nothing.
+        assert!(select::dijkstra_task_path(&tmm, &costs).is_some());
+        assert!(
+            select::mdp_task_path(&tmm, &priors, &params, Extraction::Paper)
+                .expect("the MDP solves")
+                .is_some()
+        );
+        c.bench_function(&format!("select_dijkstra/{label}"), |b| {
+            b.iter(|| select::dijkstra_task_path(black_box(&tmm), black_box(&costs)))
+        });
+        c.bench_function(&format!("select_mdp/{label}"), |b| {
+            b.iter(|| {
+                select::mdp_task_path(
+                    black_box(&tmm),
+                    black_box(&priors),
+                    &params,
+                    Extraction::Paper,
+                )
+            })
+        });
+        c.bench_function(&format!("build_mdp/{label}"), |b| {
+            b.iter(|| select::build_mdp(black_box(&tmm), black_box(&priors), &params))
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,378 @@
+//! Problem-file errors: each broken variant of a small valid problem is rejected with a message
+//! that names the file, the line and the offending key, and never panics.
+
+use stamp_core::{Problem, ProblemError};
+use std::path::Path;
+
+/// A minimal valid problem; every case below breaks it in one place.
+const BASE: &str = r#"format = 1
+name = "base"
+
+[world]
+bounds = { x = [0.0, 5.0], y = [0.0, 4.0] }
+walls = [{ from = [0.0, 0.05], to = [5.0, 0.05] }]
+obstacles = [{ name = "crate", box = [0.4, 0.4, 0.5], center = [2.5, 3.4] }]
+
+[uncertainty.map]
+builder = "uniform"
+bounds = { min = [0.0, 0.0], max = [5.0, 4.0] }
+resolution = 0.1
+value = 0.8
+
+[robot]
+initial = { base = [1.0, 2.0, 0.0], left_arm = "untuck", right_arm = "untuck" }
+
+[task]
+root = "ROOT"
+goals = ["r1"]
+edges = [["ROOT", "r1"]]
+
+[[task.vertices]]
+name = "r1"
+base = { min = [3.5, 1.5], max = [4.2, 2.5] }
+left_arm = { values = [0.8, 0.0, 0.0, -1.0, 0.0, -0.5, 0.0], tolerance = 0.05 }
+
+[parameters]
+selector = "mdp"
+dt = 0.5
+max_time = 30.0
+seed = 3
+"#;
+
+const FILE: &str = "problem.toml";
+
+/// One broken variant: replace `from` by `to` in [`BASE`]; the error must be reported on the line
+/// where `line_of` first appears in the broken text and contain every string of `contains`.
+struct Case {
+    what: &'static str,
+    from: &'static str,
+    to: &'static str,
+    line_of: &'static str,
+    contains: &'static [&'static str],
+}
+
+const CASES: &[Case] = &[
+    Case {
+        what: "unknown top-level key",
+        from: "name = \"base\"\n",
+        to: "name = \"base\"\ncolour = \"blue\"\n",
+        line_of: "colour",
+        contains: &["colour"],
+    },
+    Case {
+        what: "unknown key in a table",
+        from: "seed = 3",
+        to: "seed = 3\nspeed = 2.0",
+        line_of: "speed",
+        contains: &["speed"],
+    },
+    Case {
+        what: "wrong type",
+        from: "dt = 0.5",
+        to: "dt = \"fast\"",
+        line_of: "dt = ",
+        contains: &["invalid type"],
+    },
+    Case {
+        what: "unsupported format version",
+        from: "format = 1",
+        to: "format = 2",
+        line_of: "format = 2",
+        contains: &["format:", "unsupported format version 2"],
+    },
+    Case {
+        what: "inverted bounds",
+        from: "bounds = { x = [0.0, 5.0], y = [0.0, 4.0] }",
+        to: "bounds = { x = [5.0, 0.0], y = [0.0, 4.0] }",
+        line_of: "bounds = { x",
+        contains: &["world.bounds:", "min < max"],
+    },
+    Case {
+        what: "wall of zero length",
+        from: "walls = [{ from = [0.0, 0.05], to = [5.0, 0.05] }]",
+        to: "walls = [{ from = [1.0, 1.0], to = [1.0, 1.0] }]",
+        line_of: "walls = ",
+        contains: &["world.walls[0]:", "distinct finite ends"],
+    },
+    Case {
+        what: "box with a negative size",
+        from: "box = [0.4, 0.4, 0.5]",
+        to: "box = [0.4, -0.4, 0.5]",
+        line_of: "obstacles = ",
+        contains: &["world.obstacles[0] (crate):", "box sizes must be positive"],
+    },
+    Case {
+        what: "unknown group in a vertex",
+        from: "name = \"r1\"\n",
+        to: "name = \"r1\"\nleft_leg = \"untuck\"\n",
+        line_of: "[[task.vertices]]",
+        contains: &["task.vertices[0] (r1).left_leg:", "not a planning group"],
+    },
+    Case {
+        what: "unknown named pose",
+        from: "left_arm = { values = [0.8, 0.0, 0.0, -1.0, 0.0, -0.5, 0.0], tolerance = 0.05 }",
+        to: "left_arm = \"wave\"",
+        line_of: "[[task.vertices]]",
+        contains: &["task.vertices[0] (r1).left_arm:", "no named pose 'wave'"],
+    },
+    Case {
+        what: "values of the wrong length",
+        from: "values = [0.8, 0.0, 0.0, -1.0, 0.0, -0.5, 0.0]",
+        to: "values = [0.8, 0.0, 0.0]",
+        line_of: "[[task.vertices]]",
+        contains: &[
+            "task.vertices[0] (r1).left_arm:",
+            "needs 7 finite values, got 3",
+        ],
+    },
+    Case {
+        what: "joint value out of limits",
+        from: "values = [0.8, 0.0, 0.0, -1.0, 0.0, -0.5, 0.0]",
+        to: "values = [0.8, 0.0, 0.0, 1.0, 0.0, -0.5, 0.0]",
+        line_of: "[[task.vertices]]",
+        contains: &[
+            "task.vertices[0] (r1).left_arm:",
+            "l_elbow_flex_joint = 1 is outside its limits",
+        ],
+    },
+    Case {
+        what: "initial values of the wrong length",
+        from: "left_arm = \"untuck\", right_arm",
+        to: "left_arm = [0.0, 0.0], right_arm",
+        line_of: "initial = ",
+        contains: &["robot.initial.left_arm:", "needs 7 finite values"],
+    },
+    Case {
+        what: "unknown named pose in the initial state",
+        from: "left_arm = \"untuck\", right_arm",
+        to: "left_arm = \"wave\", right_arm",
+        line_of: "initial = ",
+        contains: &["robot.initial.left_arm:", "no named pose 'wave'"],
+    },
+    Case {
+        what: "unknown vertex in an edge",
+        from: "edges = [[\"ROOT\", \"r1\"]]",
+        to: "edges = [[\"ROOT\", \"r1\"], [\"ROOT\", \"r9\"]]",
+        line_of: "edges = ",
+        contains: &["task:", "unknown vertex \"r9\""],
+    },
+    Case {
+        what: "a cycle",
+        from: "edges = [[\"ROOT\", \"r1\"]]",
+        to: "edges = [[\"ROOT\", \"r1\"], [\"r1\", \"ROOT\"]]",
+        line_of: "edges = ",
+        contains: &["task:", "cycle"],
+    },
+    Case {
+        what: "no goals",
+        from: "goals = [\"r1\"]",
+        to: "goals = []",
+        line_of: "edges = ",
+        contains: &["task:", "no goal vertex"],
+    },
+    Case {
+        what: "unknown option",
+        from: "[robot]\n",
+        to: "[robot]\noptions = [\"base+left_leg\"]\n",
+        line_of: "options = ",
+        contains: &["robot.options:", "left_leg"],
+    },
+    Case {
+        what: "bad selector",
+        from: "selector = \"mdp\"",
+        to: "selector = \"astar\"",
+        line_of: "selector = ",
+        contains: &["parameters.selector:", "unknown selector 'astar'"],
+    },
+    Case {
+        what: "negative dt",
+        from: "dt = 0.5",
+        to: "dt = -0.5",
+        line_of: "dt = ",
+        contains: &["parameters.dt:", "must be a positive number, got -0.5"],
+    },
+    Case {
+        what: "zero iterations",
+        from: "seed = 3",
+        to: "seed = 3\niterations = 0",
+        line_of: "iterations = ",
+        contains: &["parameters.iterations:", "at least 1"],
+    },
+    Case {
+        what: "gamma above one",
+        from: "seed = 3",
+        to: "seed = 3\n\n[parameters.mdp]\ngamma = 1.5",
+        line_of: "[parameters.mdp]",
+        contains: &["parameters.mdp:", "gamma must be in (0, 1], got 1.5"],
+    },
+    Case {
+        what: "unknown MDP constant",
+        from: "seed = 3",
+        to: "seed = 3\n\n[parameters.mdp]\ndelta = 0.5",
+        line_of: "delta = ",
+        contains: &["delta"],
+    },
+    Case {
+        what: "map builder error",
+        from: "resolution = 0.1",
+        to: "resolution = -0.1",
+        line_of: "[uncertainty.map]",
+        contains: &["uncertainty.map:"],
+    },
+];
+
+/// Errors found only once the whole initial state is assembled: they belong to `robot.initial`.
+const INITIAL_CASES: &[Case] = &[
+    Case {
+        what: "initial state in collision",
+        from: "center = [2.5, 3.4]",
+        to: "center = [1.0, 2.0]",
+        line_of: "initial = ",
+        contains: &["robot.initial:", "initial state is invalid"],
+    },
+    Case {
+        what: "initial joint value out of limits",
+        from: "right_arm = \"untuck\" }",
+        to: "right_arm = \"untuck\", torso_lift_joint = 0.5 }",
+        line_of: "initial = ",
+        contains: &["robot.initial:", "torso_lift_joint"],
+    },
+];
+
+/// Misspelt keys inside a vertex's group target: the message must name the misspelt key.
+const TARGET_KEY_CASES: &[Case] = &[
+    Case {
+        what: "misspelt key in a joint target",
+        from: "tolerance = 0.05",
+        to: "tolerence = 0.05",
+        line_of: "[[task.vertices]]",
+        contains: &["tolerence"],
+    },
+    Case {
+        what: "misspelt key in a base region",
+        from: "max = [4.2, 2.5]",
+        to: "maximum = [4.2, 2.5]",
+        line_of: "[[task.vertices]]",
+        contains: &["maximum"],
+    },
+];
+
+fn line_of(text: &str, needle: &str) -> usize {
+    let at = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("{needle:?} is not in the broken text"));
+    text[..at].matches('\n').count() + 1
+}
+
+fn load(text: &str) -> Result<Problem, ProblemError> {
+    Problem::from_toml_str(text, Path::new(FILE))
+}
+
+#[test]
+fn the_base_problem_is_valid() {
+    let problem = load(BASE).expect("the base problem loads");
+    assert_eq!(problem.name, "base");
+    assert_eq!(problem.task.vertex_count(), 2);
+    assert_eq!(problem.options.len(), 7);
+}
+
+fn check_cases(cases: &[Case]) {
+    let mut failures = Vec::new();
+    for case in cases {
+        assert!(
+            BASE.contains(case.from),
+            "{}: {:?} is not in the base problem",
+            case.what,
+            case.from
+        );
+        let text = BASE.replacen(case.from, case.to, 1);
+        let prefix = format!("{FILE}:{}:", line_of(&text, case.line_of));
+        let result = std::panic::catch_unwind(|| load(&text));
+        let message = match result {
+            Err(_) => {
+                failures.push(format!("{}: panicked", case.what));
+                continue;
+            }
+            Ok(Ok(_)) => {
+                failures.push(format!("{}: accepted", case.what));
+                continue;
+            }
+            Ok(Err(e)) => {
+                if !matches!(
+                    e,
+                    ProblemError::Syntax { .. } | ProblemError::Invalid { .. }
+                ) {
+                    failures.push(format!("{}: unexpected error kind {e:?}", case.what));
+                }
+                e.to_string()
+            }
+        };
+        if !message.starts_with(&prefix) {
+            failures.push(format!("{}: expected {prefix:?} in {message:?}", case.what));
+        }
+        for part in case.contains {
+            if !message.contains(part) {
+                failures.push(format!("{}: expected {part:?} in {message:?}", case.what));
+            }
+        }
+        if message.contains('\n') {
+            failures.push(format!(
+                "{}: message is not one line: {message:?}",
+                case.what
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn every_broken_variant_names_file_line_and_key() {
+    check_cases(CASES);
+}
+
+#[test]
+fn initial_state_errors_name_the_line_of_robot_initial() {
+    check_cases(INITIAL_CASES);
+}
+
+#[test]
+fn a_missing_file_is_an_io_error_naming_it() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/tests/no-such-problem.toml");
+    let err = Problem::load(&path).expect_err("the file does not exist");
+    assert!(matches!(err, ProblemError::Io { .. }), "{err:?}");
+    let message = err.to_string();
+    assert!(
+        message.contains("no-such-problem.toml: cannot read"),
+        "{message}"
+    );
+}
+
+#[test]
+fn invalid_errors_carry_the_key_and_line_as_fields() {
+    let text = BASE.replacen("dt = 0.5", "dt = -0.5", 1);
+    match load(&text) {
+        Err(ProblemError::Invalid {
+            path, line, key, ..
+        }) => {
+            assert_eq!(path, FILE);
+            assert_eq!(line, line_of(&text, "dt = "));
+            assert_eq!(key, "parameters.dt");
+        }
+        other => panic!("expected an Invalid error, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_test_fixtures_load() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    for file in ["tests/minimal.toml", "motivating/problem.toml"] {
+        let problem = Problem::load(&root.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(problem.initial_state.len(), problem.robot.variables().len());
+    }
+}
+
+#[test]
+fn misspelt_keys_in_vertex_targets_are_named() {
+    check_cases(TARGET_KEY_CASES);
+}

@@ -1,0 +1,236 @@
+//! `stamp solve` as a user runs it: JSON report keys, selectors, reproducibility, the SVG figure,
+//! and the exit statuses for bad problem files, bad flags and unsolvable runs.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fixture(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(relative)
+}
+
+fn stamp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stamp"))
+        .args(args)
+        .output()
+        .expect("the stamp binary runs")
+}
+
+fn motivating() -> String {
+    fixture("motivating/problem.toml").display().to_string()
+}
+
+fn solve_json(extra: &[&str]) -> (Output, Value) {
+    let problem = motivating();
+    let mut args = vec![
+        "solve",
+        problem.as_str(),
+        "--iterations",
+        "300",
+        "--seed",
+        "1",
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let out = stamp(&args);
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "stdout is not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    });
+    (out, json)
+}
+
+fn task_path(json: &Value) -> Vec<String> {
+    let edges = json["solution"]["edges"].as_array().expect("edges");
+    let mut path = vec![edges[0]["from"].as_str().expect("from").to_string()];
+    path.extend(
+        edges
+            .iter()
+            .map(|e| e["to"].as_str().expect("to").to_string()),
+    );
+    path
+}
+
+/// The report without the measured timings and memory, which vary between runs.
+fn without_measurements(mut json: Value) -> Value {
+    let metrics = json["metrics"].as_object_mut().expect("metrics");
+    for key in ["time", "mem", "pct"] {
+        assert!(metrics.remove(key).is_some(), "metrics.{key} present");
+    }
+    json
+}
+
+fn stderr_of(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn json_report_has_the_documented_keys() {
+    let (out, json) = solve_json(&[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    assert_eq!(json["selector"], "mdp");
+    assert_eq!(json["seed"], 1);
+    let metrics = &json["metrics"];
+    for key in ["time", "mem", "pct", "length", "prob"] {
+        assert!(
+            metrics[key].is_f64(),
+            "metrics.{key} is a number: {}",
+            metrics[key]
+        );
+    }
+    assert!(metrics["slices"].as_u64().is_some_and(|s| s >= 1));
+    let solution = &json["solution"];
+    let names = solution["joint_names"].as_array().expect("joint_names");
+    let initial = solution["initial_state"].as_array().expect("initial_state");
+    assert_eq!(names.len(), initial.len(), "one name per state value");
+    assert_eq!(
+        names[..3],
+        ["base_x", "base_y", "base_theta"],
+        "the base comes first"
+    );
+    let edges = solution["edges"].as_array().expect("edges");
+    assert!(!edges.is_empty());
+    for edge in edges {
+        for key in ["from", "to"] {
+            assert!(edge[key].is_string(), "edge.{key}");
+        }
+        assert!(edge["space"].as_array().is_some_and(|s| !s.is_empty()));
+        let moved = edge["moved_joints"].as_array().expect("moved_joints");
+        for joint in moved {
+            assert!(names.contains(joint), "{joint} is one of joint_names");
+        }
+        let space: Vec<&str> = edge["space"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap())
+            .collect();
+        if space.contains(&"base") {
+            for base in ["base_x", "base_y", "base_theta"] {
+                assert!(moved.iter().any(|j| j == base), "a base edge moves {base}");
+            }
+        }
+        let states = edge["states"].as_array().expect("states");
+        assert!(states.len() >= 2);
+        for s in states {
+            assert_eq!(
+                s.as_array().expect("state").len(),
+                names.len(),
+                "full states"
+            );
+        }
+        let p = edge["probability"].as_f64().expect("probability");
+        assert!((0.0..=1.0).contains(&p));
+        assert!(edge["length"].as_f64().is_some_and(|l| l >= 0.0));
+    }
+    assert_eq!(task_path(&json), ["ROOT", "r0", "r1", "r2"]);
+}
+
+#[test]
+fn dijkstra_takes_the_direct_route() {
+    let (out, json) = solve_json(&["--selector", "dijkstra"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    assert_eq!(json["selector"], "dijkstra");
+    assert_eq!(task_path(&json), ["ROOT", "r2"]);
+}
+
+#[test]
+fn the_same_command_gives_the_same_json() {
+    let (a, ja) = solve_json(&[]);
+    let (b, jb) = solve_json(&[]);
+    assert_eq!(a.status.code(), Some(0));
+    assert_eq!(b.status.code(), Some(0));
+    assert_eq!(without_measurements(ja), without_measurements(jb));
+}
+
+#[test]
+fn readable_output_shows_the_task_path_and_metrics() {
+    let problem = motivating();
+    let out = stamp(&["solve", &problem, "--iterations", "300", "--seed", "1"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("task path ROOT → r0 → r1 → r2"), "{text}");
+    assert!(text.contains("slices"), "{text}");
+}
+
+#[test]
+fn svg_writes_a_figure() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let svg = dir.path().join("run.svg");
+    let (out, _) = solve_json(&["--svg", svg.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    let text = std::fs::read_to_string(&svg).expect("the SVG was written");
+    assert!(text.trim_start().starts_with("<svg") || text.starts_with("<?xml"));
+    assert!(text.trim_end().ends_with("</svg>"));
+}
+
+#[test]
+fn a_bad_problem_file_exits_2_with_one_line() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string(fixture("tests/minimal.toml")).expect("fixture");
+    let broken = text.replacen("dt = 0.5", "dt = -0.5", 1);
+    assert_ne!(broken, text);
+    let path = dir.path().join("broken.toml");
+    std::fs::write(&path, broken).expect("writes");
+    let out = stamp(&["solve", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = stderr_of(&out);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("broken.toml:"), "{stderr}");
+    assert!(stderr.contains("parameters.dt"), "{stderr}");
+    assert!(out.stdout.is_empty());
+
+    let missing = dir.path().join("missing.toml");
+    let out = stamp(&["solve", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr_of(&out).trim_end().lines().count(), 1);
+}
+
+#[test]
+fn an_unsolvable_run_exits_1_with_a_null_solution() {
+    let problem = motivating();
+    let out = stamp(&[
+        "solve",
+        &problem,
+        "--iterations",
+        "1",
+        "--max-time",
+        "0.01",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr_of(&out));
+    let json: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!(json["solution"].is_null());
+    assert!(json["metrics"]["length"].is_null());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("\"solution\": null"), "{stdout}");
+    assert!(stderr_of(&out).contains("no solution"));
+
+    let unreachable = fixture("tests/goal-in-box.toml").display().to_string();
+    let out = stamp(&["solve", &unreachable, "--iterations", "300"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr_of(&out));
+}
+
+#[test]
+fn bad_flag_values_exit_2() {
+    let problem = motivating();
+    for flags in [
+        &["--dt", "-1"][..],
+        &["--dt=-1"],
+        &["--dt", "0"],
+        &["--max-time", "nan"],
+        &["--selector", "astar"],
+        &["--iterations", "0"],
+        &["--seed", "-3"],
+    ] {
+        let mut args = vec!["solve", problem.as_str()];
+        args.extend_from_slice(flags);
+        let out = stamp(&args);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}: {}", stderr_of(&out));
+        assert!(out.stdout.is_empty(), "{flags:?}");
+    }
+}
