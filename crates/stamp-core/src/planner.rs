@@ -547,7 +547,8 @@ impl<'p> Run<'p> {
 
     fn build_solution(&self, chain: &[EdgeId]) -> Result<Solution, RunError> {
         let robot = &self.problem.robot;
-        let joint_names: Vec<String> = robot.joint_names().into_iter().map(String::from).collect();
+        // Every state variable, the base's three included, in state order.
+        let joint_names: Vec<String> = robot.variables().iter().map(|v| v.name.clone()).collect();
         let mut state = self.problem.initial_state.clone();
         let mut edges = Vec::new();
         for &edge in chain {

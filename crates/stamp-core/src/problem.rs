@@ -294,9 +294,8 @@ struct RawRobot {
     #[serde(default)]
     allow_missing_meshes: bool,
     groups: Option<Spanned<Vec<String>>>,
-    options: Option<Vec<Spanned<String>>>,
-    #[serde(default)]
-    initial: BTreeMap<String, Spanned<RawValue>>,
+    options: Option<Spanned<Vec<Spanned<String>>>>,
+    initial: Option<Spanned<BTreeMap<String, Spanned<RawValue>>>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -330,18 +329,18 @@ struct RawVertex {
     name: Spanned<String>,
     /// Every other key names a planning group.
     #[serde(flatten)]
-    groups: BTreeMap<String, RawTarget>,
+    groups: BTreeMap<String, toml::Value>,
 }
 
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
+/// A vertex's constraint on one group, as written: a pose name, a list of values, or a table.
+#[derive(Debug, Clone)]
 enum RawTarget {
     Named(String),
     Values(Vec<f64>),
     Table(RawTargetTable),
 }
 
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawTargetTable {
     // Base regions.
@@ -353,6 +352,49 @@ struct RawTargetTable {
     pose: Option<String>,
     values: Option<Vec<f64>>,
     tolerance: Option<f64>,
+}
+
+impl RawTarget {
+    /// Reads a target from the TOML value; the message names what is wrong.
+    fn from_value(value: &toml::Value) -> Result<Self, String> {
+        match value {
+            toml::Value::String(name) => Ok(Self::Named(name.clone())),
+            toml::Value::Array(items) => items
+                .iter()
+                .map(|v| match v {
+                    toml::Value::Float(x) => Ok(*x),
+                    toml::Value::Integer(i) => Ok(*i as f64),
+                    other => Err(format!("expected a number, found {}", other.type_str())),
+                })
+                .collect::<Result<Vec<f64>, String>>()
+                .map(Self::Values),
+            toml::Value::Table(table) => {
+                const KEYS: [&str; 7] = [
+                    "min",
+                    "max",
+                    "polygon",
+                    "theta",
+                    "pose",
+                    "values",
+                    "tolerance",
+                ];
+                if let Some(unknown) = table.keys().find(|k| !KEYS.contains(&k.as_str())) {
+                    return Err(format!(
+                        "unknown key `{unknown}` (expected one of {})",
+                        KEYS.join(", ")
+                    ));
+                }
+                toml::Value::Table(table.clone())
+                    .try_into::<RawTargetTable>()
+                    .map(Self::Table)
+                    .map_err(|e| e.message().trim().to_string())
+            }
+            other => Err(format!(
+                "expected a pose name, a list of joint values or a table, found {}",
+                other.type_str()
+            )),
+        }
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -381,7 +423,11 @@ struct Source<'a> {
 }
 
 impl Source<'_> {
+    /// The 1-based line of a span; 0 for the empty span that stands for "no position".
     fn line(&self, span: Range<usize>) -> usize {
+        if span == (0..0) {
+            return 0;
+        }
         let end = span.start.min(self.text.len());
         self.text[..end].bytes().filter(|&b| b == b'\n').count() + 1
     }
@@ -435,12 +481,22 @@ impl Problem {
         }
 
         let (bounds, obstacles, footprints) = resolve_world(&src, &raw.world)?;
-        let scene = CollisionScene::new(obstacles.clone())
-            .map_err(|e| src.invalid(0..0, "world.obstacles", e.to_string()))?;
+        let scene = CollisionScene::new(obstacles.clone()).map_err(|e| {
+            // Scene obstacles are the walls, then the obstacles, in file order.
+            let index = match &e {
+                motion::SceneError::InvalidSize { index, .. }
+                | motion::SceneError::NonFinitePose { index, .. } => *index,
+            };
+            let spans = raw.world.walls.iter().map(|w| w.span());
+            let span = spans
+                .chain(raw.world.obstacles.iter().map(|o| o.span()))
+                .nth(index);
+            src.invalid(span.unwrap_or(0..0), "world", e.to_string())
+        })?;
         let robot = resolve_robot(&src, &raw.robot)?;
         let (catalog, layouts) = resolve_groups(&src, &robot, bounds, &raw.robot)?;
         let options = resolve_options(&src, &catalog, &raw.robot)?;
-        let initial_state = resolve_initial(&src, &robot, &layouts, &raw.robot)?;
+        let initial_state = resolve_initial(&src, &robot, &raw.robot)?;
 
         let map_span = raw.uncertainty.map.span();
         let map = raw
@@ -459,8 +515,9 @@ impl Problem {
                 .first_self_collision(&initial_state)
                 .map(|(a, b)| format!("links '{a}' and '{b}' collide"))
                 .unwrap_or_else(|| "the robot touches an obstacle".to_string());
+            let span = raw.robot.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
             return Err(src.invalid(
-                0..0,
+                span,
                 "robot.initial",
                 format!("initial state is invalid: {reason}"),
             ));
@@ -700,10 +757,11 @@ fn resolve_options(
         None => tmm_graph::all_nonempty_options(catalog)
             .map_err(|e| src.invalid(0..0, "robot.options", e.to_string())),
         Some(list) => {
-            if list.is_empty() {
-                return Err(src.invalid(0..0, "robot.options", "needs at least one option"));
+            if list.get_ref().is_empty() {
+                return Err(src.invalid(list.span(), "robot.options", "needs at least one option"));
             }
-            list.iter()
+            list.get_ref()
+                .iter()
                 .map(|o| {
                     PlanningOption::parse(o.get_ref(), catalog)
                         .map_err(|e| src.invalid(o.span(), "robot.options", e.to_string()))
@@ -716,11 +774,12 @@ fn resolve_options(
 fn resolve_initial(
     src: &Source<'_>,
     robot: &RobotModel,
-    layouts: &[GroupLayout],
     raw: &RawRobot,
 ) -> Result<Vec<f64>, ProblemError> {
     let mut state = robot.default_state();
-    for (name, value) in &raw.initial {
+    let span = raw.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
+    let entries = raw.initial.as_ref().map(|i| i.get_ref());
+    for (name, value) in entries.into_iter().flatten() {
         let key = format!("robot.initial.{name}");
         let span = value.span();
         if let Some(group) = robot.group(name) {
@@ -765,8 +824,7 @@ fn resolve_initial(
     }
     robot
         .check_state(&state)
-        .map_err(|e| src.invalid(0..0, "robot.initial", e.to_string()))?;
-    let _ = layouts;
+        .map_err(|e| src.invalid(span, "robot.initial", e.to_string()))?;
     Ok(state)
 }
 
@@ -799,11 +857,13 @@ fn resolve_task(
                     ),
                 )
             })?;
+            let target = RawTarget::from_value(target)
+                .map_err(|message| src.invalid(vertex.span(), &key, message))?;
             region.constraints[g] = Some(resolve_constraint(
                 src,
                 robot,
                 &layouts[g],
-                target,
+                &target,
                 vertex.span(),
                 &key,
             )?);

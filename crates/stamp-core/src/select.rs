@@ -94,36 +94,60 @@ pub fn build_mdp<G>(
     let graph = tmm.task_graph();
     let n = graph.vertex_count();
     let options = tmm.options();
+    let catalog = tmm.catalog();
+    let dims: Vec<usize> = options.iter().map(|o| o.dim(catalog)).collect();
+    let option_names: Vec<String> = options.iter().map(|o| o.name(catalog)).collect();
+    let full_dim = tmm.max_dimension() as f64;
     let mut builder = MdpBuilder::with_capacity(n + 1, n * options.len(), tmm.edge_count() * 2);
     let mut ids = Vec::with_capacity(n);
-    for v in graph.vertex_ids() {
-        let name = graph.name(v).unwrap_or_default();
-        ids.push(builder.add_state(name, graph.is_goal(v))?);
+    for (v, name) in graph.vertex_ids().zip(graph.vertex_names()) {
+        ids.push(builder.add_state(name.as_str(), graph.is_goal(v))?);
     }
     let fail = builder.add_state("Fail", true)?;
-    let option_names: Vec<String> = options.iter().map(|o| o.name(tmm.catalog())).collect();
     let mut action_option = Vec::new();
     let mut outcomes: Vec<Outcome> = Vec::new();
+    // Per out-edge of the current vertex: (task edge, target, pair solved, pair best p).
+    let mut pairs = Vec::new();
     for v in graph.vertex_ids() {
         if graph.is_goal(v) {
             continue;
         }
+        pairs.clear();
+        for &t in graph.out_edges(v).unwrap_or_default() {
+            let to = graph.edge(t).expect("out-edges are edges").to;
+            let (mut solved, mut best) = (false, 0.0f64);
+            for o in 0..options.len() {
+                let edge = tmm
+                    .edge_for(t, o)
+                    .expect("every task edge has every option");
+                let r = tmm.edge(edge).expect("edge of the TMM").record();
+                solved |= r.solved;
+                best = best.max(r.best_probability.unwrap_or(0.0));
+            }
+            pairs.push((t, to, solved, best));
+        }
         let mut any = false;
-        for (o, option) in options.iter().enumerate() {
+        for o in 0..options.len() {
             outcomes.clear();
-            let dim = option.dim(tmm.catalog());
+            let dim = dims[o] as f64;
             let mut fail_mass = 0.0;
-            for edge in tmm.out_edges(v).into_iter().flatten() {
-                let e = tmm.edge(edge).expect("out_edges yields edges of the TMM");
-                if e.option_index() != o {
-                    continue;
-                }
-                let t = edge_transition(tmm, edge, priors[o], params);
-                fail_mass += 1.0 - t;
+            for &(t, to, pair_solved, p) in &pairs {
+                let edge = tmm
+                    .edge_for(t, o)
+                    .expect("every task edge has every option");
+                let probability = edge_transition(tmm, edge, priors[o], params);
+                fail_mass += 1.0 - probability;
+                // Eq. 3 with the pair-level facts (see `transition_reward`).
+                let reward = if pair_solved {
+                    let d = if p > params.p_c { full_dim - dim } else { dim };
+                    reward_r0(p, params) * d
+                } else {
+                    -params.xi * dim
+                };
                 outcomes.push(Outcome {
-                    to: ids[e.to().index()],
-                    probability: t,
-                    reward: transition_reward(tmm, v, e.to(), dim, params),
+                    to: ids[to.index()],
+                    probability,
+                    reward,
                 });
             }
             // An option whose every edge from here is known infeasible is not an action here:

@@ -6,6 +6,7 @@
 
 mod error;
 mod mdp_cmd;
+mod output;
 mod robot_cmd;
 mod solve_cmd;
 

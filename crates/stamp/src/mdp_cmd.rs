@@ -103,9 +103,12 @@ pub fn run(args: MdpArgs) -> Result<(), CliError> {
     })?;
 
     if args.json {
-        println!("{}", json_report(&mdp, &solution, solve_seconds));
+        crate::output::write_stdout(&format!(
+            "{}\n",
+            json_report(&mdp, &solution, solve_seconds)
+        ))?;
     } else {
-        print!("{}", table_report(&mdp, &solution, solve_seconds));
+        crate::output::write_stdout(&table_report(&mdp, &solution, solve_seconds))?;
     }
     if solution.converged {
         Ok(())

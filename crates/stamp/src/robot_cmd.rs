@@ -50,14 +50,14 @@ pub fn run(args: RobotArgs) -> Result<(), CliError> {
             .state_from_assignments(&assignments)
             .map_err(CliError::bad_input)?;
         let poses = model.fk_summary(&state).map_err(CliError::bad_input)?;
-        println!("{}", to_json(&poses)?);
+        crate::output::write_stdout(&format!("{}\n", to_json(&poses)?))?;
         return Ok(());
     }
     let summary = model.summary();
     if args.json {
-        println!("{}", to_json(&summary)?);
+        crate::output::write_stdout(&format!("{}\n", to_json(&summary)?))?;
     } else {
-        print!("{}", human_summary(&summary));
+        crate::output::write_stdout(&human_summary(&summary))?;
     }
     Ok(())
 }

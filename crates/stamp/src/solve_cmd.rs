@@ -73,14 +73,14 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         std::fs::write(svg, drawing)
             .map_err(|e| CliError::bad_input(format!("{}: cannot write: {e}", svg.display())))?;
     }
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).expect("reports serialise")
-        );
+    let text = if args.json {
+        let mut json = serde_json::to_string_pretty(&report).expect("reports serialise");
+        json.push('\n');
+        json
     } else {
-        print_readable(&problem, &report);
-    }
+        readable(&problem, &report)
+    };
+    crate::output::write_stdout(&text)?;
     match report.solution {
         Some(_) => Ok(()),
         None => Err(CliError::NoResult(format!(
@@ -91,14 +91,23 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     }
 }
 
-fn print_readable(problem: &Problem, report: &RunReport) {
-    println!("problem   {} ({})", problem.name, problem.path.display());
-    println!("selector  {}   seed {}", report.selector, report.seed);
+fn readable(problem: &Problem, report: &RunReport) -> String {
+    use std::fmt::Write;
+    // Writing to a String cannot fail.
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "problem   {} ({})",
+        problem.name,
+        problem.path.display()
+    );
+    let _ = writeln!(out, "selector  {}   seed {}", report.selector, report.seed);
     match &report.solution {
         Some(solution) => {
-            println!("task path {}", solution.task_path().join(" → "));
+            let _ = writeln!(out, "task path {}", solution.task_path().join(" → "));
             for edge in &solution.edges {
-                println!(
+                let _ = writeln!(
+                    out,
                     "  {:>8} → {:<8} space {:<26} {:>4} states  length {:>7.3}  prob {:.3}",
                     edge.from,
                     edge.to,
@@ -109,10 +118,11 @@ fn print_readable(problem: &Problem, report: &RunReport) {
                 );
             }
         }
-        None => println!("no solution"),
+        None => out.push_str("no solution\n"),
     }
     let m = &report.metrics;
-    println!(
+    let _ = writeln!(
+        out,
         "time {:.3} s   mem {:.3} MB   pct {:.3} ms   length {}   prob {}",
         m.time,
         m.mem,
@@ -120,8 +130,10 @@ fn print_readable(problem: &Problem, report: &RunReport) {
         m.length.map_or("-".into(), |l| format!("{l:.3}")),
         m.prob.map_or("-".into(), |p| format!("{p:.3}")),
     );
-    println!(
+    let _ = writeln!(
+        out,
         "slices {}   edges tried {}   plans found {}   selections {}",
         m.slices, m.edges_tried, m.plans_found, m.selections
     );
+    out
 }
