@@ -75,6 +75,14 @@ pub enum Normalization {
 /// Why an MDP could not be built. Every variant names the state (and action, outcome) at fault.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MdpError {
+    /// [`Mdp::set_outcomes`] was given next states other than the action's.
+    #[error("action '{action}' of state '{state}': new outcomes must go to the same next states")]
+    OutcomePattern {
+        /// The state.
+        state: String,
+        /// The action's name.
+        action: String,
+    },
     /// The MDP has no states at all.
     #[error("the MDP has no states")]
     NoStates,
@@ -582,6 +590,100 @@ pub struct Mdp {
 }
 
 impl Mdp {
+    /// Replaces the probabilities and rewards of one action in place, keeping its next states:
+    /// `outcomes` must name exactly the action's next states (in any order; repeats are merged as
+    /// in [`MdpBuilder::add_action`]) and are validated and normalised as by
+    /// [`MdpBuilder::build`]. Solving the updated MDP costs no rebuild, which is how a planner
+    /// whose MDP keeps its shape but changes its numbers re-solves it every iteration. On error the
+    /// MDP is unchanged.
+    pub fn set_outcomes(
+        &mut self,
+        action: ActionId,
+        outcomes: &mut Vec<Outcome>,
+        normalization: Normalization,
+    ) -> Result<(), MdpError> {
+        let state = action.state.0;
+        let count = self.state_names.len();
+        if state >= count
+            || action.index_in_state >= self.state_rows[state + 1] - self.state_rows[state]
+        {
+            return Err(MdpError::UnknownState {
+                index: state,
+                count,
+                context: format!(" as the state of action {}", action.index_in_state),
+            });
+        }
+        let row = self.row_of(action);
+        let names = || {
+            (
+                self.state_names[state].clone(),
+                self.action_names[self.row_action_name[row]].clone(),
+            )
+        };
+        for (index, o) in outcomes.iter().enumerate() {
+            if !(o.probability.is_finite() && o.probability >= 0.0) {
+                let (state, action) = names();
+                return Err(MdpError::BadProbability {
+                    state,
+                    action,
+                    outcome: index,
+                    value: o.probability,
+                });
+            }
+            if !o.reward.is_finite() {
+                let (state, action) = names();
+                return Err(MdpError::BadReward {
+                    state,
+                    action,
+                    outcome: index,
+                    value: o.reward,
+                });
+            }
+        }
+        let context = (
+            self.state_names[state].as_str(),
+            self.action_names[self.row_action_name[row]].as_str(),
+        );
+        let expected = normalise_row(
+            outcomes,
+            normalization,
+            &RowContext {
+                state: context.0,
+                action: context.1,
+            },
+        )?;
+        let range = self.transitions.symbolic().row_range(row);
+        let col_idx = &self.transitions.symbolic().col_idx()[range.clone()];
+        if col_idx.len() != outcomes.len()
+            || col_idx
+                .iter()
+                .zip(outcomes.iter())
+                .any(|(&c, o)| c != o.to.0)
+        {
+            let (state, action) = names();
+            return Err(MdpError::OutcomePattern { state, action });
+        }
+        let values = &mut self.transitions.val_mut()[range.clone()];
+        // A transition that was impossible may now be possible: the sweep order must see it.
+        let new_transition = values
+            .iter()
+            .zip(outcomes.iter())
+            .any(|(&old, o)| old <= 0.0 && o.probability > 0.0);
+        for (value, o) in values.iter_mut().zip(outcomes.iter()) {
+            *value = o.probability;
+        }
+        for (reward, o) in self.rewards[range].iter_mut().zip(outcomes.iter()) {
+            *reward = o.reward;
+        }
+        self.expected_rewards[row] = expected;
+        if new_transition {
+            let (order, cycle) = depth_first_order(&self.transitions, &self.state_rows);
+            self.sweep_order = order;
+            self.cycle = cycle;
+        }
+        Ok(())
+    }
+
     /// Number of states.
     pub fn num_states(&self) -> usize {
         self.state_names.len()
@@ -759,6 +861,86 @@ mod tests {
             probability,
             reward,
         }
+    }
+
+    fn two_step(p_goal: f64, p_mid: f64) -> Result<Mdp, MdpError> {
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false)?;
+        let m = b.add_state("m", false)?;
+        let g = b.add_state("g", true)?;
+        let f = b.add_state("f", true)?;
+        b.add_action(
+            s,
+            "go",
+            [
+                outcome(g, p_goal, 5.0),
+                outcome(m, p_mid, -1.0),
+                outcome(f, 0.5, -10.0),
+            ],
+        )?;
+        b.add_action(m, "go", [outcome(g, 1.0, 3.0)])?;
+        b.build(Normalization::Normalize)
+    }
+
+    #[test]
+    fn set_outcomes_equals_a_fresh_build() {
+        let mut mdp = two_step(0.25, 0.25).unwrap();
+        let s = mdp.state_id("s").unwrap();
+        let action = mdp.action_id(s, "go").unwrap();
+        let (g, m, f) = (
+            mdp.state_id("g").unwrap(),
+            mdp.state_id("m").unwrap(),
+            mdp.state_id("f").unwrap(),
+        );
+        // Different order, unnormalised: normalised and sorted like the builder does.
+        let mut new = vec![
+            outcome(f, 0.5, -10.0),
+            outcome(m, 0.0, -1.0),
+            outcome(g, 1.5, 5.0),
+        ];
+        mdp.set_outcomes(action, &mut new, Normalization::Normalize)
+            .unwrap();
+        let fresh = two_step(1.5, 0.0).unwrap();
+        let a2 = fresh.action_id(fresh.state_id("s").unwrap(), "go").unwrap();
+        assert_eq!(
+            mdp.outcomes(action).collect::<Vec<_>>(),
+            fresh.outcomes(a2).collect::<Vec<_>>()
+        );
+        assert_eq!(mdp.expected_reward(action), fresh.expected_reward(a2));
+        // The transition to m was impossible and becomes possible again: order and values follow.
+        let mut back = vec![
+            outcome(g, 0.25, 5.0),
+            outcome(m, 0.25, -1.0),
+            outcome(f, 0.5, -10.0),
+        ];
+        mdp.set_outcomes(action, &mut back, Normalization::Normalize)
+            .unwrap();
+        assert!(mdp.is_acyclic());
+        let original = two_step(0.25, 0.25).unwrap();
+        assert_eq!(
+            mdp.reverse_topological_order(),
+            original.reverse_topological_order()
+        );
+    }
+
+    #[test]
+    fn set_outcomes_refuses_other_next_states_and_bad_numbers() {
+        let mut mdp = two_step(0.25, 0.25).unwrap();
+        let s = mdp.state_id("s").unwrap();
+        let action = mdp.action_id(s, "go").unwrap();
+        let g = mdp.state_id("g").unwrap();
+        let before: Vec<_> = mdp.outcomes(action).collect();
+        let mut fewer = vec![outcome(g, 1.0, 5.0)];
+        assert!(matches!(
+            mdp.set_outcomes(action, &mut fewer, Normalization::Normalize),
+            Err(MdpError::OutcomePattern { .. })
+        ));
+        let mut nan = vec![outcome(g, f64::NAN, 5.0)];
+        assert!(matches!(
+            mdp.set_outcomes(action, &mut nan, Normalization::Normalize),
+            Err(MdpError::BadProbability { .. })
+        ));
+        assert_eq!(mdp.outcomes(action).collect::<Vec<_>>(), before);
     }
 
     #[test]

@@ -107,6 +107,18 @@ fn bench(c: &mut Criterion) {
                 )
             })
         });
+        // The planner's call: the MDP kept between calls, updated in place and re-solved.
+        let mut selector = select::MdpSelector::new();
+        c.bench_function(&format!("select_mdp_reused/{label}"), |b| {
+            b.iter(|| {
+                selector.select(
+                    black_box(&tmm),
+                    black_box(&priors),
+                    &params,
+                    Extraction::Paper,
+                )
+            })
+        });
         c.bench_function(&format!("build_mdp/{label}"), |b| {
             b.iter(|| select::build_mdp(black_box(&tmm), black_box(&priors), &params))
         });

@@ -26,7 +26,7 @@
 use crate::problem::{BudgetMode, Problem};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
-use crate::select::{self, Extraction};
+use crate::select::{self, Extraction, MdpSelector};
 use motion::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, StateSpace};
 use motion::{
     Budget, CollisionScene, GoalRegion, PlanError, RrtConnect, RrtConnectSettings,
@@ -177,6 +177,7 @@ pub struct Run<'p> {
     moving_groups: Vec<Vec<usize>>,
     layouts: Arc<Vec<GroupLayout>>,
     dijkstra: DijkstraCosts,
+    mdp: MdpSelector,
     attempts: HashMap<(EdgeId, StateKey), Attempt>,
     rng: ChaCha8Rng,
     metrics: Metrics,
@@ -235,6 +236,7 @@ impl<'p> Run<'p> {
             moving_groups,
             layouts: Arc::new(problem.layouts.clone()),
             dijkstra,
+            mdp: MdpSelector::new(),
             attempts: HashMap::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             metrics: Metrics {
@@ -318,10 +320,12 @@ impl<'p> Run<'p> {
         let path = match self.selector {
             SelectorKind::Dijkstra => select::dijkstra_task_path(&self.tmm, &self.dijkstra),
             SelectorKind::Mdp => {
-                select::mdp_task_path(&self.tmm, &self.priors, params, Extraction::Paper)?
+                self.mdp
+                    .select(&self.tmm, &self.priors, params, Extraction::Paper)?
             }
             SelectorKind::MdpLookahead => {
-                select::mdp_task_path(&self.tmm, &self.priors, params, Extraction::Lookahead)?
+                self.mdp
+                    .select(&self.tmm, &self.priors, params, Extraction::Lookahead)?
             }
         };
         self.select_time += started.elapsed();

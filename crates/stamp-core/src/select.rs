@@ -22,7 +22,7 @@
 //! argmax T · (R + γ V(s')) ([`Extraction::Lookahead`]); ties go to the task edge declared first.
 
 use crate::problem::MdpParameters;
-use mdp::{Mdp, MdpBuilder, Normalization, Outcome, SolveOptions, Solver, StateId};
+use mdp::{ActionId, Mdp, MdpBuilder, Normalization, Outcome, SolveOptions, Solver, StateId};
 use tmm_graph::{DijkstraCosts, EdgeId, Tmm, VertexId};
 
 /// How a path is read off the MDP's policy.
@@ -85,27 +85,23 @@ pub struct TmmMdp {
     pub action_option: Vec<Option<usize>>,
 }
 
-/// Builds the paper's MDP from the TMM's current records. `priors[o]` is m(e) for option `o`.
-pub fn build_mdp<G>(
-    tmm: &Tmm<G>,
-    priors: &[f64],
-    params: &MdpParameters,
-) -> Result<TmmMdp, mdp::MdpError> {
+/// One MDP row before it is built: a vertex, the option it stands for (`None`: dead end) and
+/// its outcomes as (MDP state index, T before normalisation, R); the last one goes to Fail.
+#[derive(Debug, Clone, Default)]
+struct RowDraft {
+    vertex: usize,
+    option: Option<usize>,
+    outcomes: Vec<(usize, f64, f64)>,
+}
+
+/// Computes every row of Eq. 1–3 into `rows` (buffers reused), in vertex then option order.
+fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mut Vec<RowDraft>) {
     let graph = tmm.task_graph();
-    let n = graph.vertex_count();
+    let fail = graph.vertex_count();
     let options = tmm.options();
     let catalog = tmm.catalog();
-    let dims: Vec<usize> = options.iter().map(|o| o.dim(catalog)).collect();
-    let option_names: Vec<String> = options.iter().map(|o| o.name(catalog)).collect();
     let full_dim = tmm.max_dimension() as f64;
-    let mut builder = MdpBuilder::with_capacity(n + 1, n * options.len(), tmm.edge_count() * 2);
-    let mut ids = Vec::with_capacity(n);
-    for (v, name) in graph.vertex_ids().zip(graph.vertex_names()) {
-        ids.push(builder.add_state(name.as_str(), graph.is_goal(v))?);
-    }
-    let fail = builder.add_state("Fail", true)?;
-    let mut action_option = Vec::new();
-    let mut outcomes: Vec<Outcome> = Vec::new();
+    let mut used = 0;
     // Per out-edge of the current vertex: (task edge, target, pair solved, pair best p).
     let mut pairs = Vec::new();
     for v in graph.vertex_ids() {
@@ -126,10 +122,16 @@ pub fn build_mdp<G>(
             }
             pairs.push((t, to, solved, best));
         }
-        let mut any = false;
-        for o in 0..options.len() {
-            outcomes.clear();
-            let dim = dims[o] as f64;
+        let first = used;
+        for (o, option) in options.iter().enumerate() {
+            if used == rows.len() {
+                rows.push(RowDraft::default());
+            }
+            let row = &mut rows[used];
+            row.vertex = v.index();
+            row.option = Some(o);
+            row.outcomes.clear();
+            let dim = option.dim(catalog) as f64;
             let mut fail_mass = 0.0;
             for &(t, to, pair_solved, p) in &pairs {
                 let edge = tmm
@@ -144,42 +146,85 @@ pub fn build_mdp<G>(
                 } else {
                     -params.xi * dim
                 };
-                outcomes.push(Outcome {
-                    to: ids[to.index()],
-                    probability,
-                    reward,
-                });
+                row.outcomes.push((to.index(), probability, reward));
             }
             // An option whose every edge from here is known infeasible is not an action here:
             // it could only fail, and its certain −10000 would otherwise beat a risky real move.
-            if outcomes.iter().all(|o| o.probability <= 0.0) {
+            if row
+                .outcomes
+                .iter()
+                .all(|&(_, probability, _)| probability <= 0.0)
+            {
                 continue;
             }
-            outcomes.push(Outcome {
-                to: fail,
-                probability: fail_mass,
-                reward: params.fail_reward,
-            });
-            builder.add_action(ids[v.index()], &option_names[o], outcomes.iter().copied())?;
-            action_option.push(Some(o));
-            any = true;
+            row.outcomes.push((fail, fail_mass, params.fail_reward));
+            used += 1;
         }
-        if !any {
-            let dead_end = Outcome {
-                to: fail,
-                probability: 1.0,
-                reward: params.fail_reward,
-            };
-            builder.add_action(ids[v.index()], "dead-end", [dead_end])?;
-            action_option.push(None);
+        if used == first {
+            if used == rows.len() {
+                rows.push(RowDraft::default());
+            }
+            let row = &mut rows[used];
+            row.vertex = v.index();
+            row.option = None;
+            row.outcomes.clear();
+            row.outcomes.push((fail, 1.0, params.fail_reward));
+            used += 1;
         }
     }
+    rows.truncate(used);
+}
+
+fn build_from_rows<G>(
+    tmm: &Tmm<G>,
+    rows: &[RowDraft],
+) -> Result<(TmmMdp, Vec<ActionId>), mdp::MdpError> {
+    let graph = tmm.task_graph();
+    let n = graph.vertex_count();
+    let catalog = tmm.catalog();
+    let option_names: Vec<String> = tmm.options().iter().map(|o| o.name(catalog)).collect();
+    let transitions = rows.iter().map(|r| r.outcomes.len()).sum();
+    let mut builder = MdpBuilder::with_capacity(n + 1, rows.len(), transitions);
+    let mut ids = Vec::with_capacity(n + 1);
+    for (v, name) in graph.vertex_ids().zip(graph.vertex_names()) {
+        ids.push(builder.add_state(name.as_str(), graph.is_goal(v))?);
+    }
+    let fail = builder.add_state("Fail", true)?;
+    ids.push(fail);
+    let mut actions = Vec::with_capacity(rows.len());
+    for row in rows {
+        let name = row.option.map_or("dead-end", |o| option_names[o].as_str());
+        let outcomes = row
+            .outcomes
+            .iter()
+            .map(|&(to, probability, reward)| Outcome {
+                to: ids[to],
+                probability,
+                reward,
+            });
+        actions.push(builder.add_action(ids[row.vertex], name, outcomes)?);
+    }
     let mdp = builder.build(Normalization::Normalize)?;
-    Ok(TmmMdp {
-        mdp,
-        fail,
-        action_option,
-    })
+    let action_option = rows.iter().map(|r| r.option).collect();
+    Ok((
+        TmmMdp {
+            mdp,
+            fail,
+            action_option,
+        },
+        actions,
+    ))
+}
+
+/// Builds the paper's MDP from the TMM's current records. `priors[o]` is m(e) for option `o`.
+pub fn build_mdp<G>(
+    tmm: &Tmm<G>,
+    priors: &[f64],
+    params: &MdpParameters,
+) -> Result<TmmMdp, mdp::MdpError> {
+    let mut rows = Vec::new();
+    draft_rows(tmm, priors, params, &mut rows);
+    build_from_rows(tmm, &rows).map(|(model, _)| model)
 }
 
 /// Why no task path could be proposed.
@@ -193,41 +238,115 @@ pub enum SelectError {
     Solve(#[from] mdp::SolveError),
 }
 
-/// SelectPossibleTaskPath with the MDP: the TMM edges of the extracted path, root to goal, or
-/// `None` when the policy leads into a dead end.
+/// Which vertex and option a row stands for: the MDP's shape, row by row.
+type RowShape = (usize, Option<usize>);
+
+/// SelectPossibleTaskPath with the MDP, keeping the MDP between calls of one run.
+///
+/// Between two calls the TMM's records change the MDP's numbers but rarely its shape (which
+/// options are actions where): while the shape holds, every row is updated in place
+/// ([`mdp::Mdp::set_outcomes`]) and the MDP is re-solved into the same buffers, so a call costs
+/// microseconds and allocates nothing. A new shape rebuilds it. Results are the same as a fresh
+/// [`build_mdp`] every time.
+#[derive(Debug, Default)]
+pub struct MdpSelector {
+    rows: Vec<RowDraft>,
+    cached: Option<(TmmMdp, Vec<ActionId>, Vec<RowShape>)>,
+    solution: mdp::Solution,
+    scratch: Vec<Outcome>,
+}
+
+impl MdpSelector {
+    /// A selector with nothing cached.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The TMM edges of the extracted path, root to goal, or `None` when the policy leads into a
+    /// dead end.
+    pub fn select<G>(
+        &mut self,
+        tmm: &Tmm<G>,
+        priors: &[f64],
+        params: &MdpParameters,
+        extraction: Extraction,
+    ) -> Result<Option<Vec<EdgeId>>, SelectError> {
+        draft_rows(tmm, priors, params, &mut self.rows);
+        let same_shape = self.cached.as_ref().is_some_and(|(_, _, shape)| {
+            shape.len() == self.rows.len()
+                && shape
+                    .iter()
+                    .zip(&self.rows)
+                    .all(|(&(v, o), r)| v == r.vertex && o == r.option)
+        });
+        if same_shape {
+            let (model, actions, _) = self.cached.as_mut().expect("checked above");
+            for (row, &action) in self.rows.iter().zip(actions.iter()) {
+                self.scratch.clear();
+                self.scratch
+                    .extend(
+                        row.outcomes
+                            .iter()
+                            .map(|&(to, probability, reward)| Outcome {
+                                to: model.mdp.state(to).expect("drafted states exist"),
+                                probability,
+                                reward,
+                            }),
+                    );
+                model
+                    .mdp
+                    .set_outcomes(action, &mut self.scratch, Normalization::Normalize)?;
+            }
+        } else {
+            let (model, actions) = build_from_rows(tmm, &self.rows)?;
+            let shape = self.rows.iter().map(|r| (r.vertex, r.option)).collect();
+            self.cached = Some((model, actions, shape));
+        }
+        let (model, _, _) = self.cached.as_ref().expect("built above");
+        let options = SolveOptions {
+            gamma: params.gamma,
+            epsilon: params.epsilon,
+            max_iterations: 100_000,
+            solver: Solver::Auto,
+        };
+        mdp::solve_into(&model.mdp, &options, &mut self.solution)?;
+        Ok(extract_path(tmm, model, &self.solution, params, extraction))
+    }
+}
+
+/// SelectPossibleTaskPath with the MDP, built afresh: the TMM edges of the extracted path, root
+/// to goal, or `None` when the policy leads into a dead end.
 pub fn mdp_task_path<G>(
     tmm: &Tmm<G>,
     priors: &[f64],
     params: &MdpParameters,
     extraction: Extraction,
 ) -> Result<Option<Vec<EdgeId>>, SelectError> {
-    let model = build_mdp(tmm, priors, params)?;
-    let options = SolveOptions {
-        gamma: params.gamma,
-        epsilon: params.epsilon,
-        max_iterations: 100_000,
-        solver: Solver::Auto,
-    };
-    let solution = mdp::solve(&model.mdp, &options)?;
+    MdpSelector::new().select(tmm, priors, params, extraction)
+}
+
+fn extract_path<G>(
+    tmm: &Tmm<G>,
+    model: &TmmMdp,
+    solution: &mdp::Solution,
+    params: &MdpParameters,
+    extraction: Extraction,
+) -> Option<Vec<EdgeId>> {
     let graph = tmm.task_graph();
     let mut path = Vec::new();
     let mut s = tmm.root();
     for _ in 0..graph.vertex_count() {
         if graph.is_goal(s) {
-            return Ok(Some(path));
+            return Some(path);
         }
         let state = model
             .mdp
             .state(s.index())
             .expect("every vertex is an MDP state");
-        let Some(action) = solution.action(state) else {
-            return Ok(None);
-        };
-        let Some(option) = model.action_option[model.mdp.row_of(action)] else {
-            return Ok(None);
-        };
+        let action = solution.action(state)?;
+        let option = model.action_option[model.mdp.row_of(action)]?;
         // (score, task edge, next vertex); ties go to the task edge declared first.
-        let mut best: Option<(f64, usize, StateId)> = None;
+        let mut best: Option<(f64, usize, VertexId)> = None;
         for outcome in model.mdp.outcomes(action) {
             // Only possible successors: an edge found infeasible has T = 0 and is no transition
             // (with negative rewards its T·R = 0 would otherwise beat every real successor).
@@ -247,13 +366,10 @@ pub fn mdp_task_path<G>(
                 }
             };
             if best.is_none_or(|(b, t, _)| score > b || (score == b && task_edge < t)) {
-                best = Some((score, task_edge, outcome.to));
+                best = Some((score, task_edge, to));
             }
         }
-        let Some((_, _, next)) = best else {
-            return Ok(None);
-        };
-        let next = vertex_at(tmm, next.index());
+        let (_, _, next) = best?;
         let task_edge = graph
             .find_edge(s, next)
             .expect("MDP outcomes follow task edges");
@@ -263,7 +379,7 @@ pub fn mdp_task_path<G>(
         );
         s = next;
     }
-    Ok(graph.is_goal(s).then_some(path))
+    graph.is_goal(s).then_some(path)
 }
 
 fn vertex_at<G>(tmm: &Tmm<G>, index: usize) -> VertexId {
@@ -417,6 +533,28 @@ mod tests {
         // Dijkstra ignores probabilities: the solved direct edge is the cheapest.
         let dij = dijkstra_task_path(&tmm, &DijkstraCosts::default()).unwrap();
         assert_eq!(dij, vec![first[0]]);
+    }
+
+    #[test]
+    fn the_cached_selector_matches_a_fresh_build_as_records_change() {
+        let mut tmm = motivating();
+        let pri = priors(&tmm);
+        let p = paper();
+        let mut selector = MdpSelector::new();
+        let edges: Vec<EdgeId> = tmm.edge_ids().collect();
+        for (step, &e) in edges.iter().enumerate().cycle().take(60) {
+            match step % 4 {
+                0 => tmm.record_attempt(e, 0.5).unwrap(),
+                1 => tmm.mark_infeasible(e).unwrap(),
+                2 => tmm.record_plan(e, (step % 10) as f64 / 10.0, 3.0).unwrap(),
+                _ => tmm.record_attempt(e, 2.0).unwrap(),
+            }
+            for extraction in [Extraction::Paper, Extraction::Lookahead] {
+                let cached = selector.select(&tmm, &pri, &p, extraction).unwrap();
+                let fresh = mdp_task_path(&tmm, &pri, &p, extraction).unwrap();
+                assert_eq!(cached, fresh, "step {step}");
+            }
+        }
     }
 
     #[test]
