@@ -446,6 +446,7 @@ impl MdpBuilder {
             expected_rewards,
             sweep_order,
             cycle,
+            enabled: vec![true; num_rows],
         })
     }
 }
@@ -587,9 +588,45 @@ pub struct Mdp {
     expected_rewards: Vec<f64>,
     sweep_order: Vec<usize>,
     cycle: Option<Vec<StateId>>,
+    enabled: Vec<bool>,
 }
 
 impl Mdp {
+    /// Enables or disables an action: solvers choose only among a state's enabled actions, and a
+    /// state whose actions are all disabled is treated like a terminal one (value 0, no policy).
+    /// Every action starts enabled. This lets a caller keep one MDP whose set of available
+    /// actions changes over time.
+    pub fn set_action_enabled(&mut self, action: ActionId, enabled: bool) -> Result<(), MdpError> {
+        let row = self.checked_row(action)?;
+        self.enabled[row] = enabled;
+        Ok(())
+    }
+
+    /// Whether an action may be chosen (see [`Mdp::set_action_enabled`]).
+    pub fn is_action_enabled(&self, action: ActionId) -> bool {
+        self.checked_row(action).is_ok_and(|row| self.enabled[row])
+    }
+
+    /// Per row, whether its action is enabled.
+    pub fn enabled_rows(&self) -> &[bool] {
+        &self.enabled
+    }
+
+    fn checked_row(&self, action: ActionId) -> Result<usize, MdpError> {
+        let state = action.state.0;
+        let count = self.state_names.len();
+        if state >= count
+            || action.index_in_state >= self.state_rows[state + 1] - self.state_rows[state]
+        {
+            return Err(MdpError::UnknownState {
+                index: state,
+                count,
+                context: format!(" as the state of action {}", action.index_in_state),
+            });
+        }
+        Ok(self.state_rows[state] + action.index_in_state)
+    }
+
     /// Replaces the probabilities and rewards of one action in place, keeping its next states:
     /// `outcomes` must name exactly the action's next states (in any order; repeats are merged as
     /// in [`MdpBuilder::add_action`]) and are validated and normalised as by
@@ -921,6 +958,27 @@ mod tests {
             mdp.reverse_topological_order(),
             original.reverse_topological_order()
         );
+    }
+
+    #[test]
+    fn disabled_actions_are_never_chosen() {
+        let mut b = MdpBuilder::new();
+        let s = b.add_state("s", false).unwrap();
+        let g = b.add_state("g", true).unwrap();
+        let good = b.add_action(s, "good", [outcome(g, 1.0, 10.0)]).unwrap();
+        let poor = b.add_action(s, "poor", [outcome(g, 1.0, 1.0)]).unwrap();
+        let mut mdp = b.build(Normalization::Normalize).unwrap();
+        let options = crate::SolveOptions::default();
+        assert_eq!(crate::solve(&mdp, &options).unwrap().action(s), Some(good));
+        mdp.set_action_enabled(good, false).unwrap();
+        assert!(!mdp.is_action_enabled(good));
+        let solution = crate::solve(&mdp, &options).unwrap();
+        assert_eq!(solution.action(s), Some(poor));
+        assert_eq!(solution.value(s), 1.0);
+        mdp.set_action_enabled(poor, false).unwrap();
+        // Nothing left to do: like a terminal state.
+        let solution = crate::solve(&mdp, &options).unwrap();
+        assert_eq!((solution.action(s), solution.value(s)), (None, 0.0));
     }
 
     #[test]

@@ -280,6 +280,8 @@ struct Kernel<'a> {
     col_idx: &'a [usize],
     probabilities: &'a [f64],
     expected_rewards: &'a [f64],
+    /// Per row: whether the action may be chosen (see [`Mdp::set_action_enabled`]).
+    enabled: &'a [bool],
 }
 
 impl<'a> Kernel<'a> {
@@ -291,6 +293,7 @@ impl<'a> Kernel<'a> {
             col_idx: transitions.symbolic().col_idx(),
             probabilities: transitions.val(),
             expected_rewards: mdp.expected_rewards(),
+            enabled: mdp.enabled_rows(),
         }
     }
 
@@ -306,8 +309,8 @@ impl<'a> Kernel<'a> {
         self.expected_rewards[row] + gamma * expected_next
     }
 
-    /// Best Q of a state and the row index within the state achieving it (first on ties);
-    /// `None` for terminal states.
+    /// Best Q of a state's enabled actions and the row index within the state achieving it
+    /// (first on ties); `None` for terminal states and states with every action disabled.
     #[inline]
     fn best(&self, state: usize, gamma: f64, values: &[f64]) -> Option<(f64, usize)> {
         let (first, last) = (self.state_rows[state], self.state_rows[state + 1]);
@@ -319,25 +322,27 @@ impl<'a> Kernel<'a> {
         let offset = bounds[0];
         let col_idx = &self.col_idx[offset..bounds[last - first]];
         let probabilities = &self.probabilities[offset..bounds[last - first]];
-        let mut best_q = f64::NEG_INFINITY;
-        let mut best_index = 0;
-        for (index, (window, &reward)) in bounds
+        let mut best: Option<(f64, usize)> = None;
+        for (index, ((window, &reward), &enabled)) in bounds
             .windows(2)
             .zip(&self.expected_rewards[first..last])
+            .zip(&self.enabled[first..last])
             .enumerate()
         {
+            if !enabled {
+                continue;
+            }
             let (start, end) = (window[0] - offset, window[1] - offset);
             let mut expected_next = 0.0;
             for (&to, &p) in col_idx[start..end].iter().zip(&probabilities[start..end]) {
                 expected_next += p * values[to];
             }
             let q = reward + gamma * expected_next;
-            if q > best_q || index == 0 {
-                best_q = q;
-                best_index = index;
+            if best.is_none_or(|(best_q, _)| q > best_q) {
+                best = Some((q, index));
             }
         }
-        Some((best_q, best_index))
+        best
     }
 
     fn greedy(&self, gamma: f64, values: &[f64], policy: &mut [Option<ActionId>]) {

@@ -85,16 +85,22 @@ pub struct TmmMdp {
     pub action_option: Vec<Option<usize>>,
 }
 
-/// One MDP row before it is built: a vertex, the option it stands for (`None`: dead end) and
-/// its outcomes as (MDP state index, T before normalisation, R); the last one goes to Fail.
+/// One MDP row before it is built: a vertex, the option it stands for (`None`: dead end), its
+/// outcomes as (MDP state index, T before normalisation, R) with Fail last, and whether the
+/// action is available.
 #[derive(Debug, Clone, Default)]
 struct RowDraft {
     vertex: usize,
     option: Option<usize>,
     outcomes: Vec<(usize, f64, f64)>,
+    enabled: bool,
 }
 
-/// Computes every row of Eq. 1–3 into `rows` (buffers reused), in vertex then option order.
+/// Computes every row of Eq. 1–3 into `rows` (buffers reused): per non-goal vertex one row per
+/// option, then a dead-end row. The rows are the same every call; only numbers and `enabled`
+/// change. An option whose every edge from the vertex is known infeasible is disabled: it could
+/// only fail, and its certain −10000 would otherwise beat a risky real move. The dead end (Fail
+/// with certainty) is enabled only when no option is.
 fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mut Vec<RowDraft>) {
     let graph = tmm.task_graph();
     let fail = graph.vertex_count();
@@ -102,6 +108,17 @@ fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mu
     let catalog = tmm.catalog();
     let full_dim = tmm.max_dimension() as f64;
     let mut used = 0;
+    let mut next_row = |rows: &mut Vec<RowDraft>, vertex: usize, option: Option<usize>| {
+        if used == rows.len() {
+            rows.push(RowDraft::default());
+        }
+        let row = &mut rows[used];
+        used += 1;
+        row.vertex = vertex;
+        row.option = option;
+        row.outcomes.clear();
+        used - 1
+    };
     // Per out-edge of the current vertex: (task edge, target, pair solved, pair best p).
     let mut pairs = Vec::new();
     for v in graph.vertex_ids() {
@@ -122,15 +139,10 @@ fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mu
             }
             pairs.push((t, to, solved, best));
         }
-        let first = used;
+        let mut any = false;
         for (o, option) in options.iter().enumerate() {
-            if used == rows.len() {
-                rows.push(RowDraft::default());
-            }
-            let row = &mut rows[used];
-            row.vertex = v.index();
-            row.option = Some(o);
-            row.outcomes.clear();
+            let index = next_row(rows, v.index(), Some(o));
+            let row = &mut rows[index];
             let dim = option.dim(catalog) as f64;
             let mut fail_mass = 0.0;
             for &(t, to, pair_solved, p) in &pairs {
@@ -148,29 +160,16 @@ fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mu
                 };
                 row.outcomes.push((to.index(), probability, reward));
             }
-            // An option whose every edge from here is known infeasible is not an action here:
-            // it could only fail, and its certain −10000 would otherwise beat a risky real move.
-            if row
+            row.enabled = row
                 .outcomes
                 .iter()
-                .all(|&(_, probability, _)| probability <= 0.0)
-            {
-                continue;
-            }
+                .any(|&(_, probability, _)| probability > 0.0);
+            any |= row.enabled;
             row.outcomes.push((fail, fail_mass, params.fail_reward));
-            used += 1;
         }
-        if used == first {
-            if used == rows.len() {
-                rows.push(RowDraft::default());
-            }
-            let row = &mut rows[used];
-            row.vertex = v.index();
-            row.option = None;
-            row.outcomes.clear();
-            row.outcomes.push((fail, 1.0, params.fail_reward));
-            used += 1;
-        }
+        let index = next_row(rows, v.index(), None);
+        rows[index].outcomes.push((fail, 1.0, params.fail_reward));
+        rows[index].enabled = !any;
     }
     rows.truncate(used);
 }
@@ -204,7 +203,10 @@ fn build_from_rows<G>(
             });
         actions.push(builder.add_action(ids[row.vertex], name, outcomes)?);
     }
-    let mdp = builder.build(Normalization::Normalize)?;
+    let mut mdp = builder.build(Normalization::Normalize)?;
+    for (row, &action) in rows.iter().zip(&actions) {
+        mdp.set_action_enabled(action, row.enabled)?;
+    }
     let action_option = rows.iter().map(|r| r.option).collect();
     Ok((
         TmmMdp {
@@ -243,10 +245,10 @@ type RowShape = (usize, Option<usize>);
 
 /// SelectPossibleTaskPath with the MDP, keeping the MDP between calls of one run.
 ///
-/// Between two calls the TMM's records change the MDP's numbers but rarely its shape (which
-/// options are actions where): while the shape holds, every row is updated in place
-/// ([`mdp::Mdp::set_outcomes`]) and the MDP is re-solved into the same buffers, so a call costs
-/// microseconds and allocates nothing. A new shape rebuilds it. Results are the same as a fresh
+/// Between two calls the TMM's records change the MDP's numbers and which options are
+/// available, never its rows: the first call builds the MDP, later ones update every row in place
+/// ([`mdp::Mdp::set_outcomes`], [`mdp::Mdp::set_action_enabled`]) and re-solve into the same
+/// buffers, so a call costs microseconds and allocates nothing. Results are the same as a fresh
 /// [`build_mdp`] every time.
 #[derive(Debug, Default)]
 pub struct MdpSelector {
@@ -501,8 +503,12 @@ mod tests {
         assert!((model.mdp.probability(base, r2) - 0.45 / 2.0).abs() < 1e-12);
         assert!((model.mdp.probability(base, r0) - 0.45 / 2.0).abs() < 1e-12);
         assert!((model.mdp.probability(base, model.fail) - 1.1 / 2.0).abs() < 1e-12);
-        // 7 actions at every non-goal vertex.
-        assert_eq!(model.mdp.actions_of(root).len(), 7);
+        // 7 options and a disabled dead end at every non-goal vertex.
+        assert_eq!(model.mdp.actions_of(root).len(), 8);
+        let enabled = model.mdp.actions_of(root).filter(|&a| model.mdp.is_action_enabled(a));
+        assert_eq!(enabled.count(), 7);
+        let dead_end = model.mdp.action_id(root, "dead-end").unwrap();
+        assert!(!model.mdp.is_action_enabled(dead_end));
         assert_eq!(model.mdp.actions_of(r2).len(), 0);
     }
 
