@@ -70,13 +70,13 @@ pub struct ReproArgs {
     /// Also write the group means as JSON to FILE (overwritten if it exists).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Output directory, created if absent [default: <workspace>/target/repro].
+    /// Output directory, created if absent [default: WORKSPACE/target/repro].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Fail unless MDP's mean prob exceeds Dij.'s on `motivating` (the paper's headline).
     #[arg(long)]
     pub check_headline: bool,
-    /// Directory holding <env>/problem.toml [default: <workspace>/fixtures].
+    /// Directory holding ENV/problem.toml [default: WORKSPACE/fixtures].
     #[arg(long, value_name = "DIR")]
     pub fixtures: Option<PathBuf>,
 }
