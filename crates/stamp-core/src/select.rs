@@ -264,6 +264,11 @@ impl MdpSelector {
         Self::default()
     }
 
+    /// The MDP of the last call, if any.
+    pub fn model(&self) -> Option<&TmmMdp> {
+        self.cached.as_ref().map(|(model, _, _)| model)
+    }
+
     /// The TMM edges of the extracted path, root to goal, or `None` when the policy leads into a
     /// dead end.
     pub fn select<G>(
@@ -298,6 +303,7 @@ impl MdpSelector {
                 model
                     .mdp
                     .set_outcomes(action, &mut self.scratch, Normalization::Normalize)?;
+                model.mdp.set_action_enabled(action, row.enabled)?;
             }
         } else {
             let (model, actions) = build_from_rows(tmm, &self.rows)?;
@@ -505,7 +511,10 @@ mod tests {
         assert!((model.mdp.probability(base, model.fail) - 1.1 / 2.0).abs() < 1e-12);
         // 7 options and a disabled dead end at every non-goal vertex.
         assert_eq!(model.mdp.actions_of(root).len(), 8);
-        let enabled = model.mdp.actions_of(root).filter(|&a| model.mdp.is_action_enabled(a));
+        let enabled = model
+            .mdp
+            .actions_of(root)
+            .filter(|&a| model.mdp.is_action_enabled(a));
         assert_eq!(enabled.count(), 7);
         let dead_end = model.mdp.action_id(root, "dead-end").unwrap();
         assert!(!model.mdp.is_action_enabled(dead_end));
@@ -559,6 +568,19 @@ mod tests {
                 let cached = selector.select(&tmm, &pri, &p, extraction).unwrap();
                 let fresh = mdp_task_path(&tmm, &pri, &p, extraction).unwrap();
                 assert_eq!(cached, fresh, "step {step}");
+                // The kept MDP equals a fresh one: same rows, numbers and available actions.
+                let kept = &selector.model().unwrap().mdp;
+                let new = build_mdp(&tmm, &pri, &p).unwrap().mdp;
+                assert_eq!(kept.enabled_rows(), new.enabled_rows(), "step {step}");
+                assert_eq!(
+                    kept.expected_rewards(),
+                    new.expected_rewards(),
+                    "step {step}"
+                );
+                assert_eq!(
+                    kept.transition_matrix().val(),
+                    new.transition_matrix().val()
+                );
             }
         }
     }
