@@ -639,18 +639,8 @@ impl Mdp {
         outcomes: &mut Vec<Outcome>,
         normalization: Normalization,
     ) -> Result<(), MdpError> {
+        let row = self.checked_row(action)?;
         let state = action.state.0;
-        let count = self.state_names.len();
-        if state >= count
-            || action.index_in_state >= self.state_rows[state + 1] - self.state_rows[state]
-        {
-            return Err(MdpError::UnknownState {
-                index: state,
-                count,
-                context: format!(" as the state of action {}", action.index_in_state),
-            });
-        }
-        let row = self.row_of(action);
         let names = || {
             (
                 self.state_names[state].clone(),
