@@ -38,17 +38,17 @@ pub enum ProblemError {
         source: std::io::Error,
     },
     /// TOML syntax, a wrong type, a missing or unknown key.
-    #[error("{path}:{line}: {message}")]
+    #[error("{}: {message}", at(path, *line))]
     Syntax {
         /// The file.
         path: String,
-        /// 1-based line (0 if unknown).
+        /// 1-based line; 0 when the parser gives no position (e.g. a missing key).
         line: usize,
         /// The parser's message.
         message: String,
     },
     /// A value that parses but makes no sense.
-    #[error("{path}:{line}: {key}: {message}")]
+    #[error("{}: {key}: {message}", at(path, *line))]
     Invalid {
         /// The file.
         path: String,
@@ -59,6 +59,15 @@ pub enum ProblemError {
         /// What is wrong.
         message: String,
     },
+}
+
+/// `FILE:LINE`, or `FILE` when the line is unknown (0).
+fn at(path: &str, line: usize) -> String {
+    if line == 0 {
+        path.to_string()
+    } else {
+        format!("{path}:{line}")
+    }
 }
 
 /// A resolved problem, ready for Algorithm 1.
