@@ -90,6 +90,22 @@ pub struct EdgeGoal {
     moving_groups: Vec<usize>,
 }
 
+impl EdgeGoal {
+    /// Q(v) reached by moving the groups `moving_groups` (indices into `layouts`); the others are
+    /// held at the start state.
+    pub fn new(
+        region: TaskRegion,
+        layouts: Arc<Vec<GroupLayout>>,
+        moving_groups: Vec<usize>,
+    ) -> Self {
+        Self {
+            region,
+            layouts,
+            moving_groups,
+        }
+    }
+}
+
 impl GoalRegion for EdgeGoal {
     fn is_satisfied(&self, full_state: &[f64]) -> bool {
         self.region.contains(&self.layouts, full_state)
@@ -409,11 +425,7 @@ impl<'p> Run<'p> {
                 self.problem.scene.clone(),
                 Some(subspace.moving()),
             );
-            let goal = EdgeGoal {
-                region,
-                layouts: self.layouts.clone(),
-                moving_groups: moving.clone(),
-            };
+            let goal = EdgeGoal::new(region, self.layouts.clone(), moving.clone());
             let p = &self.problem.parameters;
             let settings = RrtConnectSettings {
                 range: Some(p.range_fraction * subspace.space().maximum_extent()),
