@@ -304,7 +304,9 @@ impl<'p> Run<'p> {
                 solution_chain = Some(path);
                 break;
             };
+            // The retry is a slice of its own: it too must fit in MaxT.
             if !self.motion_plan(edge, &start)?
+                && self.time_spent < self.max_time
                 && let Some(next) = self.select_edge(edge, &start)
             {
                 self.motion_plan(next, &start)?;
@@ -444,9 +446,12 @@ impl<'p> Run<'p> {
             );
         }
         let label = self.edge_label(edge);
+        // The last slice is cut to what is left of MaxT: in iteration mode, to that fraction of
+        // the iterations, so a run never charges more than MaxT.
+        let slice = self.dt.min(self.max_time - self.time_spent).max(0.0);
         let budget = match self.budget {
-            BudgetMode::WallClock => Budget::Time(Duration::from_secs_f64(self.dt)),
-            BudgetMode::Iterations(n) => Budget::Iterations(n),
+            BudgetMode::WallClock => Budget::Time(Duration::from_secs_f64(slice)),
+            BudgetMode::Iterations(n) => Budget::Iterations(sliced_iterations(n, slice / self.dt)),
         };
         let Some(Attempt::Planning(planner, recorded)) = self.attempts.get_mut(&attempt_key) else {
             return Ok(false);
@@ -461,7 +466,7 @@ impl<'p> Run<'p> {
         self.metrics.slices += 1;
         let charged = match self.budget {
             BudgetMode::WallClock => elapsed.as_secs_f64(),
-            BudgetMode::Iterations(_) => self.dt,
+            BudgetMode::Iterations(_) => slice,
         };
         self.time_spent += charged;
         self.tmm.record_attempt(edge, charged)?;
@@ -604,6 +609,15 @@ impl<'p> Run<'p> {
                 self.subspaces[self.tmm.edge(e).expect("edge of the TMM").option_index()].clone()
             })
             .collect()
+    }
+}
+
+/// The iterations of a slice cut to `fraction` of Δt: at least one, so every slice makes progress.
+fn sliced_iterations(per_slice: u64, fraction: f64) -> u64 {
+    if fraction >= 1.0 {
+        per_slice
+    } else {
+        ((per_slice as f64 * fraction).ceil() as u64).clamp(1, per_slice)
     }
 }
 

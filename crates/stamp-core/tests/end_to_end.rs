@@ -301,8 +301,26 @@ fn assert_unsolved(file: &str) {
         let m = &report.metrics;
         assert_eq!((m.length, m.prob), (None, None), "{file} {selector}");
         assert_eq!(m.plans_found, 0, "{file} {selector}");
-        // MaxT = 5 s nominal at Δt = 0.5 s: ten slices, and at most one SelectEdge retry more.
-        assert!(m.slices <= 11, "{file} {selector}: {} slices", m.slices);
+        // MaxT = 5 s nominal at Δt = 0.5 s: ten slices, SelectEdge retries included.
+        assert_eq!(m.slices, 10, "{file} {selector}");
+    }
+}
+
+#[test]
+fn the_last_slice_is_cut_to_what_is_left_of_max_time() {
+    let problem = Problem::load(&fixture("tests/walled-off.toml")).expect("loads");
+    for selector in [SelectorKind::Dijkstra, SelectorKind::Mdp] {
+        let overrides = RunOverrides {
+            selector: Some(selector),
+            seed: Some(1),
+            iterations: Some(ITERATIONS),
+            max_time: Some(1.2),
+            ..RunOverrides::default()
+        };
+        let report = solve(&problem, &overrides).expect("runs");
+        assert!(report.solution.is_none());
+        // 0.5 + 0.5 + 0.2 nominal seconds: the third slice is cut, never a fourth.
+        assert_eq!(report.metrics.slices, 3, "{selector}");
     }
 }
 
