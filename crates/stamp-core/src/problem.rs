@@ -441,6 +441,40 @@ impl Source<'_> {
         self.text[..end].bytes().filter(|&b| b == b'\n').count() + 1
     }
 
+    /// The span of `key = …` in the table that `table` points into (its header for an
+    /// `[[array]]` entry, the value itself for an inline table), or `table` when it is not found.
+    /// For keys that serde's flattening reads without positions.
+    fn key_span(&self, table: Range<usize>, key: &str) -> Range<usize> {
+        // The table runs to the end of its inline text or to the next header.
+        let end = match self.text.get(table.end..) {
+            Some(rest) if !rest.is_empty() => {
+                let body = self.text[table.start..table.end].trim_end();
+                if body.ends_with('}') {
+                    table.end
+                } else {
+                    table.end + rest.find("\n[").unwrap_or(rest.len())
+                }
+            }
+            _ => table.end,
+        };
+        let within = table.start..end;
+        let Some(text) = self.text.get(within.clone()) else {
+            return table;
+        };
+        let is_key_char = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+        for (offset, _) in text.match_indices(key) {
+            let before = text[..offset].chars().next_back();
+            let after = text[offset + key.len()..].trim_start();
+            if before.is_none_or(|c| !is_key_char(c) && c != '"' && c != '\'')
+                && after.starts_with('=')
+            {
+                let start = within.start + offset;
+                return start..start + key.len();
+            }
+        }
+        table
+    }
+
     fn invalid(&self, span: Range<usize>, key: &str, message: impl Into<String>) -> ProblemError {
         ProblemError::Invalid {
             path: self.path.display().to_string(),
@@ -852,9 +886,10 @@ fn resolve_task(
         let mut region = TaskRegion::unconstrained(catalog.len());
         for (group_name, target) in &v.groups {
             let key = format!("task.vertices[{i}] ({name}).{group_name}");
+            let span = src.key_span(vertex.span(), group_name);
             let g = catalog.index_of(group_name).ok_or_else(|| {
                 src.invalid(
-                    vertex.span(),
+                    span.clone(),
                     &key,
                     format!(
                         "'{group_name}' is not a planning group (groups: {})",
@@ -867,13 +902,13 @@ fn resolve_task(
                 )
             })?;
             let target = RawTarget::from_value(target)
-                .map_err(|message| src.invalid(vertex.span(), &key, message))?;
+                .map_err(|message| src.invalid(span.clone(), &key, message))?;
             region.constraints[g] = Some(resolve_constraint(
                 src,
                 robot,
                 &layouts[g],
                 &target,
-                vertex.span(),
+                span,
                 &key,
             )?);
         }
@@ -1093,4 +1128,41 @@ fn check_dijkstra(d: &DijkstraParameters) -> Result<(), String> {
     tmm_graph::DijkstraCosts::new(d.time_scale, d.solved_scale, d.infeasible_penalty)
         .map(|_| ())
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line_of_key(text: &str, table_start: &str, table_end: usize, key: &str) -> usize {
+        let src = Source {
+            path: Path::new("p.toml"),
+            text,
+        };
+        let start = text.find(table_start).expect("table in text");
+        src.line(src.key_span(start..start + table_end, key))
+    }
+
+    #[test]
+    fn keys_of_array_tables_are_found_below_their_header_and_not_past_the_next() {
+        let text = "[[v]]\nname = \"left_arm\"\nbase = 1\nleft_arm = 2\n\n[[v]]\nname = \"b\"\nright_arm = 3\n";
+        // The header `[[v]]` is what the parser's span covers.
+        assert_eq!(line_of_key(text, "[[v]]", 5, "left_arm"), 4);
+        assert_eq!(line_of_key(text, "[[v]]", 5, "base"), 3);
+        // Not in this table: the header's own line.
+        assert_eq!(line_of_key(text, "[[v]]", 5, "right_arm"), 1);
+    }
+
+    #[test]
+    fn keys_of_inline_tables_stay_inside_the_braces() {
+        let text =
+            "v = [\n  { name = \"a\", left_arm = 1 },\n  { name = \"b\",\n    base = 2 },\n]\n";
+        let first = text.find('{').expect("brace");
+        let close = text[first..].find('}').expect("brace") + 1;
+        assert_eq!(line_of_key(text, "{ name = \"a\"", close, "left_arm"), 2);
+        assert_eq!(line_of_key(text, "{ name = \"a\"", close, "base"), 2);
+        let second = text.rfind("{ name").expect("second");
+        let close = text[second..].find('}').expect("brace") + 1;
+        assert_eq!(line_of_key(text, "{ name = \"b\"", close, "base"), 4);
+    }
 }
