@@ -1,6 +1,8 @@
 //! Plan-time benchmarks on the fixture suite: SE(2) office, 7-joint chain between shelves,
-//! 10-D mobile arm, and an arm-only plan in the office. Each measured plan uses a fresh seed.
-//! A summary (median plan time, validity checks per second, memory) is printed to stderr.
+//! 10-D mobile arm, and an arm-only plan in the office, each with a parry checker and (`_sat`) the
+//! analytic 2-D checker shared with the OMPL comparison in `benches/ompl/`. Each measured plan uses
+//! a fresh seed. A summary (median plan time, validity checks per second, memory) is printed to
+//! stderr.
 
 #[path = "fixtures/mod.rs"]
 mod fixtures;
@@ -59,6 +61,7 @@ impl<S: StateSpace + Clone> Problem<S> {
         let runs = 30;
         let mut times = Vec::new();
         let (mut checks, mut spent, mut memory) = (0u64, Duration::ZERO, Vec::new());
+        let mut plan_checks = Vec::new();
         for seed in 0..runs {
             let started = Instant::now();
             let outcome = self.solve(1000 + seed);
@@ -66,21 +69,31 @@ impl<S: StateSpace + Clone> Problem<S> {
             times.push(t);
             spent += t;
             checks += outcome.statistics.validity_checks;
+            plan_checks.push(outcome.statistics.validity_checks);
             memory.push(outcome.statistics.memory_bytes);
         }
         times.sort();
         memory.sort();
+        plan_checks.sort();
+        let mid = runs as usize / 2;
         eprintln!(
-            "{:>14}: median {:>9.3} ms | {:>6.2} M validity checks/s | median memory {:>8.1} KiB ({runs} seeds)",
+            "{:>20}: median {:>9.3} ms | {:>6.2} M validity checks/s | median {:>7} checks | median memory {:>6.1} KiB ({runs} seeds)",
             self.name,
-            times[runs as usize / 2].as_secs_f64() * 1e3,
+            times[mid].as_secs_f64() * 1e3,
             checks as f64 / spent.as_secs_f64() / 1e6,
-            memory[runs as usize / 2] as f64 / 1024.0,
+            plan_checks[mid],
+            memory[mid] as f64 / 1024.0,
         );
     }
 }
 
 fn bench_problem<S: StateSpace + Clone>(c: &mut Criterion, p: Problem<S>) {
+    // MOTION_BENCH_ONLY=a,b runs only the problems whose names are listed.
+    if let Ok(only) = std::env::var("MOTION_BENCH_ONLY")
+        && !only.split(',').any(|n| n == p.name)
+    {
+        return;
+    }
     p.report();
     let mut seed = 0;
     c.bench_function(p.name, |b| {
@@ -133,21 +146,44 @@ fn planners(c: &mut Criterion) {
             resolution: SHELVES_RESOLUTION,
         },
     );
+    bench_problem(
+        c,
+        Problem {
+            name: "shelves_7dof_sat",
+            subspace: Subspace::full(chain_space(joints)),
+            checker: Arc::new(ShelfSatChecker::new(joints)),
+            start: shelves_start(joints),
+            goal: shelves_goal(joints),
+            resolution: SHELVES_RESOLUTION,
+        },
+    );
     let arm_space = RealVectorSpace::bounded(&vec![(-2.6, 2.6); joints]).expect("valid");
     let full_dimension = 3 + joints;
     bench_problem(
         c,
         Problem {
             name: "office_arm_only",
-            subspace: Subspace::new(arm_space, (3..full_dimension).collect(), full_dimension)
-                .expect("valid"),
+            subspace: Subspace::new(
+                arm_space.clone(),
+                (3..full_dimension).collect(),
+                full_dimension,
+            )
+            .expect("valid"),
             checker: Arc::new(MobileArmChecker::new(office.clone(), joints)),
             start: mobile_arm_start(joints),
-            goal: {
-                let mut g = mobile_arm_start(joints);
-                g[3..].fill(0.0);
-                g
-            },
+            goal: arm_only_goal(joints),
+            resolution: MOBILE_ARM_RESOLUTION,
+        },
+    );
+    bench_problem(
+        c,
+        Problem {
+            name: "office_arm_only_sat",
+            subspace: Subspace::new(arm_space, (3..full_dimension).collect(), full_dimension)
+                .expect("valid"),
+            checker: Arc::new(MobileArmSatChecker::new(joints)),
+            start: mobile_arm_start(joints),
+            goal: arm_only_goal(joints),
             resolution: MOBILE_ARM_RESOLUTION,
         },
     );
@@ -162,6 +198,24 @@ fn planners(c: &mut Criterion) {
             resolution: MOBILE_ARM_RESOLUTION,
         },
     );
+    bench_problem(
+        c,
+        Problem {
+            name: "mobile_arm_10d_sat",
+            subspace: Subspace::full(mobile_arm_space(joints)),
+            checker: Arc::new(MobileArmSatChecker::new(joints)),
+            start: mobile_arm_start(joints),
+            goal: mobile_arm_goal(joints),
+            resolution: MOBILE_ARM_RESOLUTION,
+        },
+    );
+}
+
+/// The arm-only problem's goal: the base where it starts, the arm stretched out.
+fn arm_only_goal(joints: usize) -> Vec<f64> {
+    let mut g = mobile_arm_start(joints);
+    g[3..].fill(0.0);
+    g
 }
 
 criterion_group!(benches, planners);

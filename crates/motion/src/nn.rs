@@ -2,8 +2,9 @@
 //!
 //! Points live in one contiguous `f64` buffer. Below a crossover size the search is a linear scan
 //! of that buffer; from the crossover on, a metric tree in the spirit of OMPL's GNAT is built and
-//! kept up to date incrementally. The tree prunes with the triangle inequality only, so it is exact
-//! for every metric here, SE(2) wrap-around and compound weights included.
+//! kept up to date incrementally. The tree prunes with the triangle inequality only (covering radii
+//! and the generalised-hyperplane bound between sibling pivots), so it is exact for every metric
+//! here, SE(2) wrap-around and compound weights included.
 
 use crate::space::StateSpace;
 
@@ -186,6 +187,16 @@ impl NearestNeighbors {
 
     /// Index of the point nearest to `query`, or `None` if empty.
     pub fn nearest<S: StateSpace + ?Sized>(&self, space: &S, query: &[f64]) -> Option<usize> {
+        self.nearest_with_distance(space, query).map(|(i, _)| i)
+    }
+
+    /// Index of the point nearest to `query` and its distance, or `None` if empty. Among equally
+    /// near points the linear scan returns the first.
+    pub fn nearest_with_distance<S: StateSpace + ?Sized>(
+        &self,
+        space: &S,
+        query: &[f64],
+    ) -> Option<(usize, f64)> {
         if self.is_empty() {
             return None;
         }
@@ -197,12 +208,12 @@ impl NearestNeighbors {
                     best = (d, i);
                 }
             }
-            return Some(best.1);
+            return Some((best.1, best.0));
         }
         let root_pivot = self.nodes[0].pivot as usize;
         let mut best = (space.distance(self.point(root_pivot), query), root_pivot);
         self.search(space, 0, query, &mut best);
-        Some(best.1)
+        Some((best.1, best.0))
     }
 
     fn search<S: StateSpace + ?Sized>(
@@ -233,7 +244,14 @@ impl NearestNeighbors {
         }
         let order = &mut order[..n.children.len()];
         order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let closest = order[0].0;
         for &(d, c) in order.iter() {
+            // Every point of a child is at least as near its own pivot as any sibling's (points
+            // go to the nearest pivot on split and insert), so it is at least
+            // (d − closest) / 2 from the query; the children come in increasing d.
+            if (d - closest) / 2.0 >= best.0 {
+                break;
+            }
             if d - self.nodes[c as usize].radius < best.0 {
                 self.search(space, c as usize, query, best);
             }

@@ -129,10 +129,11 @@ impl Tree {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum Grow {
     Trapped,
-    Advanced(usize),
+    /// The new state's index and the distance from the tree to the target before it was added.
+    Advanced(usize, f64),
     Reached(usize),
 }
 
@@ -156,6 +157,8 @@ pub struct RrtConnect<S, V, G> {
     solution: Option<Vec<Vec<f64>>>,
     sample: Vec<f64>,
     scratch: Vec<f64>,
+    near: Vec<f64>,
+    connect_target: Vec<f64>,
 }
 
 impl<S: StateSpace, V: StateValidityChecker, G: GoalRegion> RrtConnect<S, V, G> {
@@ -198,6 +201,8 @@ impl<S: StateSpace, V: StateValidityChecker, G: GoalRegion> RrtConnect<S, V, G> 
             solution: None,
             sample: vec![0.0; dimension],
             scratch: vec![0.0; dimension],
+            near: vec![0.0; dimension],
+            connect_target: vec![0.0; dimension],
         })
     }
 
@@ -331,21 +336,32 @@ impl<S: StateSpace, V: StateValidityChecker, G: GoalRegion> RrtConnect<S, V, G> 
             .space()
             .sample_uniform(&mut self.rng, &mut self.sample);
         let target = std::mem::take(&mut self.sample);
-        let grown = self.grow(grow_start, &target);
+        let grown = self.grow(grow_start, &target, None);
         self.sample = target;
         let added = match grown {
             Grow::Trapped => return false,
-            Grow::Advanced(i) | Grow::Reached(i) => i,
+            Grow::Advanced(i, _) | Grow::Reached(i) => i,
         };
         // Connect the other tree to the state just added.
-        let target = self.tree(grow_start).states.point(added).to_vec();
+        let mut target = std::mem::take(&mut self.connect_target);
+        target.copy_from_slice(self.tree(grow_start).states.point(added));
+        let mut known_nearest = None;
         let reached = loop {
-            match self.grow(!grow_start, &target) {
-                Grow::Advanced(_) => continue,
+            match self.grow(!grow_start, &target, known_nearest) {
+                Grow::Advanced(i, before) => {
+                    // Every older state is at least `before` from the target, so a new state
+                    // strictly closer is the unique nearest: the query it would answer is skipped.
+                    let d = self
+                        .si
+                        .space()
+                        .distance(self.tree(!grow_start).states.point(i), &target);
+                    known_nearest = (d < before).then_some((i, d));
+                }
                 Grow::Reached(i) => break Some(i),
                 Grow::Trapped => break None,
             }
         };
+        self.connect_target = target;
         let Some(other) = reached else { return false };
         let (mut start_end, mut goal_end) = if grow_start {
             (added, other)
@@ -374,40 +390,44 @@ impl<S: StateSpace, V: StateValidityChecker, G: GoalRegion> RrtConnect<S, V, G> 
     }
 
     /// Extends the start (or goal) tree from its nearest state toward `target` by at most `range`.
-    fn grow(&mut self, start: bool, target: &[f64]) -> Grow {
+    /// `known_nearest` is the tree's nearest state to `target` and its distance, when the caller
+    /// already knows them.
+    fn grow(&mut self, start: bool, target: &[f64], known_nearest: Option<(usize, f64)>) -> Grow {
         let RrtConnect {
             si,
             start_tree,
             goal_tree,
             scratch,
+            near,
             range,
             ..
         } = self;
         let tree = if start { start_tree } else { goal_tree };
         let space = si.space();
-        let Some(nearest) = tree.states.nearest(space, target) else {
+        let Some((nearest, d)) =
+            known_nearest.or_else(|| tree.states.nearest_with_distance(space, target))
+        else {
             return Grow::Trapped;
         };
-        let near = tree.states.point(nearest).to_vec();
-        let d = space.distance(&near, target);
+        near.copy_from_slice(tree.states.point(nearest));
         let reach = d <= *range;
         let new_state: &[f64] = if reach {
             target
         } else {
-            space.interpolate(&near, target, *range / d, scratch);
-            if space.distance(&near, scratch) == 0.0 {
+            space.interpolate(near, target, *range / d, scratch);
+            if space.distance(near, scratch) == 0.0 {
                 return Grow::Trapped;
             }
             scratch
         };
-        if !si.check_motion(&near, new_state) {
+        if !si.check_motion(near, new_state) {
             return Grow::Trapped;
         }
         let index = tree.add(si.space(), new_state, nearest as u32);
         if reach {
             Grow::Reached(index)
         } else {
-            Grow::Advanced(index)
+            Grow::Advanced(index, d)
         }
     }
 }

@@ -84,6 +84,10 @@ pub enum SceneError {
     },
 }
 
+/// Up to this many obstacles, a query scans the AABB array instead of walking the BVH: the same
+/// candidates, without the traversal's stack (a third of an office query's cost).
+const FLAT_SCAN_MAX: usize = 32;
+
 /// A static set of obstacles with a BVH over their world AABBs.
 #[derive(Clone)]
 pub struct CollisionScene {
@@ -189,6 +193,9 @@ impl CollisionScene {
     /// Whether any obstacle's AABB overlaps `aabb`. A `false` answer proves that nothing inside
     /// `aabb` can touch the scene, so a robot can test its overall bounding box first.
     pub fn aabb_may_intersect(&self, aabb: &Aabb) -> bool {
+        if self.aabbs.len() <= FLAT_SCAN_MAX {
+            return self.aabbs.iter().any(|b| b.intersects(aabb));
+        }
         self.bvh.intersect_aabb(aabb).next().is_some()
     }
 
@@ -206,6 +213,13 @@ impl CollisionScene {
     /// Whether `shape` at `pose` intersects any obstacle.
     pub fn intersects(&self, shape: &dyn Shape, pose: &Pose) -> bool {
         let aabb = shape.compute_aabb(pose);
+        if self.aabbs.len() <= FLAT_SCAN_MAX {
+            return self
+                .aabbs
+                .iter()
+                .enumerate()
+                .any(|(leaf, b)| b.intersects(&aabb) && self.pair_intersects(leaf, shape, pose));
+        }
         self.bvh
             .intersect_aabb(&aabb)
             .any(|leaf| self.pair_intersects(leaf as usize, shape, pose))

@@ -193,8 +193,9 @@ pub fn wrap_angle(angle: f64) -> f64 {
 }
 
 /// Wraps `value` into `[low, low + period)`.
+#[inline]
 fn wrap_into(value: f64, low: f64, period: f64) -> f64 {
-    let wrapped = (value - low).rem_euclid(period) + low;
+    let wrapped = rem_euclid(value - low, period) + low;
     // rem_euclid can round up to exactly `period`.
     if wrapped >= low + period {
         low
@@ -203,9 +204,30 @@ fn wrap_into(value: f64, low: f64, period: f64) -> f64 {
     }
 }
 
+/// `x.rem_euclid(period)` bit for bit (`period > 0`), without the `fmod` call when `|x| < 2·period`,
+/// the usual case of two angles within one period: `fmod` is then `x` or `x ∓ period`, exact by
+/// Sterbenz's lemma. `fmod` was a fifth of an SE(2) plan's instructions.
+#[inline]
+fn rem_euclid(x: f64, period: f64) -> f64 {
+    let magnitude = x.abs();
+    // NaN and far-away values take the general path.
+    if magnitude.is_nan() || magnitude >= 2.0 * period {
+        return x.rem_euclid(period);
+    }
+    let r = if magnitude >= period {
+        let r = x - period.copysign(x);
+        // fmod's zero keeps the dividend's sign.
+        if r == 0.0 { 0.0f64.copysign(x) } else { r }
+    } else {
+        x
+    };
+    if r < 0.0 { r + period } else { r }
+}
+
 /// Signed shortest difference `b − a` on a circle of the given period, in `[−period/2, period/2]`.
+#[inline]
 fn circular_difference(a: f64, b: f64, period: f64) -> f64 {
-    let d = (b - a).rem_euclid(period);
+    let d = rem_euclid(b - a, period);
     if d > period / 2.0 { d - period } else { d }
 }
 
@@ -691,6 +713,15 @@ mod tests {
                 prop_assert!(space.satisfies_bounds(&out));
                 let d = space.distance(&a, &b);
                 prop_assert!((space.distance(&a, &out) - t * d).abs() < 1e-9 * (1.0 + d));
+            }
+        }
+
+        #[test]
+        fn rem_euclid_is_bit_identical_to_std(x in -20.0f64..20.0, k in 0usize..6) {
+            let periods = [TAU, 5.2, 1.0, 0.1, PI, 2.6];
+            let p = periods[k];
+            for v in [x, p, -p, 2.0 * p, -2.0 * p, p.next_up(), (-p).next_down(), (2.0 * p).next_down(), -0.0, 0.0, f64::NAN] {
+                prop_assert_eq!(rem_euclid(v, p).to_bits(), v.rem_euclid(p).to_bits(), "{} mod {}", v, p);
             }
         }
 

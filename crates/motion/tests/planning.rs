@@ -431,3 +431,57 @@ fn fixture_starts_and_goals_are_valid() {
     bent[0] = 0.2;
     assert!(!shelf.is_valid(&bent));
 }
+
+/// The analytic checkers of the OMPL comparison decide exactly what the parry checkers decide.
+#[test]
+fn analytic_checkers_agree_with_parry() {
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    let office = Arc::new(office_scene());
+    type Pair = (
+        Box<dyn StateSpace>,
+        Box<dyn StateValidityChecker>,
+        Box<dyn StateValidityChecker>,
+    );
+    let pairs: [Pair; 3] = [
+        (
+            Box::new(office_space()),
+            Box::new(BaseChecker::new(office.clone())),
+            Box::new(SquareChecker {
+                rectangles: office_rectangles(),
+                half_side: BASE_HALF_SIDE,
+            }),
+        ),
+        (
+            Box::new(chain_space(7)),
+            Box::new(ShelfChecker {
+                scene: Arc::new(shelves_scene()),
+                chain: PlanarChain::new(7, 0.25, 0.03),
+            }),
+            Box::new(ShelfSatChecker::new(7)),
+        ),
+        (
+            Box::new(mobile_arm_space(7)),
+            Box::new(MobileArmChecker::new(office, 7)),
+            Box::new(MobileArmSatChecker::new(7)),
+        ),
+    ];
+    for (space, parry, sat) in &pairs {
+        let mut s = vec![0.0; space.dimension()];
+        let (mut valid, mut invalid) = (0, 0);
+        for _ in 0..4000 {
+            space.sample_uniform(&mut rng, &mut s);
+            let expected = parry.is_valid(&s);
+            assert_eq!(sat.is_valid(&s), expected, "{space:?} at {s:?}");
+            if expected { valid += 1 } else { invalid += 1 }
+        }
+        // Both answers occur, so the agreement is not vacuous.
+        assert!(
+            valid > 100 && invalid > 100,
+            "{valid} valid, {invalid} invalid"
+        );
+    }
+    let shelf = ShelfSatChecker::new(7);
+    assert!(shelf.is_valid(&shelves_start(7)) && shelf.is_valid(&shelves_goal(7)));
+    let arm = MobileArmSatChecker::new(7);
+    assert!(arm.is_valid(&mobile_arm_start(7)) && arm.is_valid(&mobile_arm_goal(7)));
+}
