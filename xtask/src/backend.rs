@@ -7,7 +7,6 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-use stamp_core::region::GroupConstraint;
 use stamp_core::{Problem, RunOverrides, RunReport, SelectorKind};
 
 use crate::figures::{EnvFigureData, MapRaster, RegionOutline};
@@ -75,35 +74,10 @@ pub fn run_one(
 pub fn env_figure_data(problem: &Problem) -> EnvFigureData {
     let map = &problem.map;
     let graph = &problem.task;
-    let mut regions = Vec::new();
-    for v in graph.vertex_ids() {
-        let name = graph.name(v).unwrap_or_default().to_string();
-        for constraint in graph
-            .payload(v)
-            .into_iter()
-            .flat_map(|r| r.constraints.iter().flatten())
-        {
-            if let GroupConstraint::Base(base) = constraint {
-                regions.push(RegionOutline {
-                    name: name.clone(),
-                    polygon: base.shape.outline(),
-                });
-            }
-        }
-        if v == graph.root() {
-            let s = &problem.initial_state;
-            let d = 0.334;
-            regions.push(RegionOutline {
-                name,
-                polygon: vec![
-                    [s[0] - d, s[1] - d],
-                    [s[0] + d, s[1] - d],
-                    [s[0] + d, s[1] + d],
-                    [s[0] - d, s[1] + d],
-                ],
-            });
-        }
-    }
+    let regions = stamp_core::figures::region_outlines(problem)
+        .into_iter()
+        .map(|(name, polygon)| RegionOutline { name, polygon })
+        .collect();
     EnvFigureData {
         bounds: [
             [problem.bounds[0][0], problem.bounds[1][0]],

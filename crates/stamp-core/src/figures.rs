@@ -58,7 +58,7 @@ pub fn problem_figure(problem: &Problem, runs: &[(&RunReport, &str)]) -> MapFigu
             [problem.bounds[0][0], problem.bounds[1][0]],
             [problem.bounds[0][1], problem.bounds[1][1]],
         )
-        .robot_diameter(0.668);
+        .robot_diameter(2.0 * BASE_HALF_SIDE);
     if let Ok(raster) = GrayRaster::new(
         map.width(),
         map.height(),
@@ -71,27 +71,8 @@ pub fn problem_figure(problem: &Problem, runs: &[(&RunReport, &str)]) -> MapFigu
     for outline in obstacle_outlines(problem) {
         figure = figure.obstacle(outline);
     }
-    let graph = &problem.task;
-    for v in graph.vertex_ids() {
-        let region = graph.payload(v).expect("vertex of the graph");
-        for constraint in region.constraints.iter().flatten() {
-            if let GroupConstraint::Base(base) = constraint {
-                figure = figure.region(graph.name(v).unwrap_or_default(), base.shape.outline());
-            }
-        }
-        if v == graph.root() {
-            let s = &problem.initial_state;
-            let d = 0.334;
-            figure = figure.region(
-                graph.name(v).unwrap_or_default(),
-                vec![
-                    [s[0] - d, s[1] - d],
-                    [s[0] + d, s[1] - d],
-                    [s[0] + d, s[1] + d],
-                    [s[0] - d, s[1] + d],
-                ],
-            );
-        }
+    for (name, outline) in region_outlines(problem) {
+        figure = figure.region(name, outline);
     }
     for (report, label) in runs {
         if let Some(solution) = &report.solution {
@@ -103,6 +84,42 @@ pub fn problem_figure(problem: &Problem, runs: &[(&RunReport, &str)]) -> MapFigu
         }
     }
     figure
+}
+
+/// Half the side of the PR2 base footprint (m): the root's region is the robot's own square.
+const BASE_HALF_SIDE: f64 = 0.334;
+
+/// The ground outline of every task region, by vertex name: the base region of each vertex that
+/// has one, and for the root (whose state is the initial state) the base footprint there.
+pub fn region_outlines(problem: &Problem) -> Vec<(String, Vec<[f64; 2]>)> {
+    let graph = &problem.task;
+    let mut outlines = Vec::new();
+    for v in graph.vertex_ids() {
+        let name = graph.name(v).unwrap_or_default();
+        for constraint in graph
+            .payload(v)
+            .into_iter()
+            .flat_map(|r| r.constraints.iter().flatten())
+        {
+            if let GroupConstraint::Base(base) = constraint {
+                outlines.push((name.to_string(), base.shape.outline()));
+            }
+        }
+        if v == graph.root() {
+            let [x, y] = [problem.initial_state[0], problem.initial_state[1]];
+            let d = BASE_HALF_SIDE;
+            outlines.push((
+                name.to_string(),
+                vec![
+                    [x - d, y - d],
+                    [x + d, y - d],
+                    [x + d, y + d],
+                    [x - d, y + d],
+                ],
+            ));
+        }
+    }
+    outlines
 }
 
 /// The task-graph figure with the task path of each given run highlighted.
