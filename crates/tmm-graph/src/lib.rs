@@ -73,4 +73,4 @@ pub use options::{
 pub use task_graph::{
     TaskEdge, TaskEdgeId, TaskGraph, TaskGraphBuilder, TaskGraphError, VertexId, VertexReference,
 };
-pub use tmm::{EdgeId, EdgeRecord, RecordError, Tmm, TmmEdge, TmmError};
+pub use tmm::{EdgeId, EdgeRecord, RecordError, Revision, Tmm, TmmEdge, TmmError};

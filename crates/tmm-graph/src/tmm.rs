@@ -1,6 +1,7 @@
 //! The task motion multigraph: one edge per task edge per planning option, with planning records.
 
 use petgraph::graph::{DiGraph, EdgeIndex, NodeIndex};
+use std::sync::atomic::{AtomicU64, Ordering};
 use thiserror::Error;
 
 use crate::options::{GroupCatalog, OptionError, PlanningOption, all_nonempty_options};
@@ -228,14 +229,98 @@ pub enum TmmError {
     },
 }
 
+/// A point in the record history of one [`Tmm`] instance, from [`Tmm::revision`]; hand it back
+/// to [`Tmm::changes_since`] to learn which edges changed since.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Revision {
+    tmm: u64,
+    count: u64,
+}
+
+impl Revision {
+    /// Whether this revision was handed out by `tmm` (not by another TMM or a clone).
+    pub fn is_of<G>(self, tmm: &Tmm<G>) -> bool {
+        self.tmm == tmm.id
+    }
+}
+
+/// Source of [`Tmm`] instance ids: a clone or a new TMM never shares its predecessor's history.
+static NEXT_TMM_ID: AtomicU64 = AtomicU64::new(0);
+
+fn next_tmm_id() -> u64 {
+    NEXT_TMM_ID.fetch_add(1, Ordering::Relaxed)
+}
+
+/// Which edges' records changed, newest last: the ids of the last record updates, with the
+/// number of updates made before the oldest one kept.
+#[derive(Debug, Clone, Default)]
+struct ChangeLog {
+    /// Record updates before `edges[0]`, over the TMM's life.
+    start: u64,
+    edges: Vec<EdgeId>,
+    /// `edges` never grows beyond this: dropping the older half keeps a push O(1) amortised.
+    capacity: usize,
+}
+
+impl ChangeLog {
+    fn new(edge_count: usize) -> Self {
+        // Past about one entry per edge, re-reading every record is as cheap as the log.
+        let capacity = (2 * edge_count).max(64);
+        Self {
+            start: 0,
+            edges: Vec::new(),
+            capacity,
+        }
+    }
+
+    fn count(&self) -> u64 {
+        self.start + self.edges.len() as u64
+    }
+
+    fn push(&mut self, edge: EdgeId) {
+        if self.edges.len() == self.capacity {
+            let dropped = self.capacity / 2;
+            self.edges.drain(..dropped);
+            self.start += dropped as u64;
+        }
+        self.edges.push(edge);
+    }
+
+    /// Forgets every entry: all revisions handed out so far become too old.
+    fn forget(&mut self) {
+        self.start = self.count() + 1;
+        self.edges.clear();
+    }
+}
+
 /// A task motion multigraph over a [`TaskGraph`]: vertices are the task vertices (same
 /// [`VertexId`]s), and each task edge becomes one parallel edge per planning option.
-#[derive(Debug, Clone)]
+///
+/// Every successful record update is logged, so a caller that derives data from the records
+/// (the MDP of a selector) can update only what changed ([`Tmm::revision`],
+/// [`Tmm::changes_since`]). A clone starts a history of its own.
+#[derive(Debug)]
 pub struct Tmm<G> {
     task_graph: TaskGraph<G>,
     catalog: GroupCatalog,
     options: Vec<PlanningOption>,
     graph: DiGraph<VertexId, TmmEdge>,
+    id: u64,
+    changes: ChangeLog,
+}
+
+impl<G: Clone> Clone for Tmm<G> {
+    fn clone(&self) -> Self {
+        Self {
+            task_graph: self.task_graph.clone(),
+            catalog: self.catalog.clone(),
+            options: self.options.clone(),
+            graph: self.graph.clone(),
+            // The clone's records diverge from here: revisions of the original mean nothing to it.
+            id: next_tmm_id(),
+            changes: self.changes.clone(),
+        }
+    }
 }
 
 impl<G> Tmm<G> {
@@ -292,11 +377,14 @@ impl<G> Tmm<G> {
                 );
             }
         }
+        let changes = ChangeLog::new(graph.edge_count());
         Ok(Self {
             task_graph,
             catalog,
             options,
             graph,
+            id: next_tmm_id(),
+            changes,
         })
     }
 
@@ -484,11 +572,34 @@ impl<G> Tmm<G> {
             .ok_or(TmmError::UnknownEdge { index: id.0, count })
     }
 
+    /// The current point in this TMM's record history.
+    pub fn revision(&self) -> Revision {
+        Revision {
+            tmm: self.id,
+            count: self.changes.count(),
+        }
+    }
+
+    /// The edges whose records were updated since `revision`, oldest first, an edge once per
+    /// update (so possibly repeated); empty if nothing changed. `None` when the history does not
+    /// reach back that far: the revision is another TMM's (or its clone's), it predates
+    /// [`Tmm::reset_records`], or more updates than about twice the edge count happened since.
+    /// Then every record may have changed.
+    pub fn changes_since(&self, revision: Revision) -> Option<&[EdgeId]> {
+        if revision.tmm != self.id || revision.count < self.changes.start {
+            return None;
+        }
+        let offset = usize::try_from(revision.count - self.changes.start).ok()?;
+        self.changes.edges.get(offset..)
+    }
+
     /// Adds one planning attempt of `time` to edge `id`.
     pub fn record_attempt(&mut self, id: EdgeId, time: f64) -> Result<(), TmmError> {
         self.record_mut(id)?
             .record_attempt(time)
-            .map_err(|source| TmmError::Record { edge: id.0, source })
+            .map_err(|source| TmmError::Record { edge: id.0, source })?;
+        self.changes.push(id);
+        Ok(())
     }
 
     /// Records a plan found along edge `id` with its probability of feasibility and length.
@@ -500,20 +611,25 @@ impl<G> Tmm<G> {
     ) -> Result<(), TmmError> {
         self.record_mut(id)?
             .record_plan(probability, length)
-            .map_err(|source| TmmError::Record { edge: id.0, source })
+            .map_err(|source| TmmError::Record { edge: id.0, source })?;
+        self.changes.push(id);
+        Ok(())
     }
 
     /// Records that edge `id` is infeasible from some start state (no time spent, not solved).
     pub fn mark_infeasible(&mut self, id: EdgeId) -> Result<(), TmmError> {
         self.record_mut(id)?.mark_infeasible();
+        self.changes.push(id);
         Ok(())
     }
 
-    /// Clears every edge's record, as before any planning.
+    /// Clears every edge's record, as before any planning. Earlier revisions become unknown to
+    /// [`Tmm::changes_since`].
     pub fn reset_records(&mut self) {
         for e in self.graph.edge_weights_mut() {
             e.record = EdgeRecord::default();
         }
+        self.changes.forget();
     }
 }
 
@@ -739,5 +855,51 @@ mod tests {
             message.contains("edge 5") && message.contains('2'),
             "{message}"
         );
+    }
+
+    #[test]
+    fn changes_since_lists_updated_edges_in_order() {
+        let mut tmm = motivating();
+        let start = tmm.revision();
+        assert_eq!(tmm.changes_since(start), Some(&[][..]));
+        tmm.record_attempt(EdgeId(2), 0.5).unwrap();
+        let middle = tmm.revision();
+        tmm.record_plan(EdgeId(9), 0.4, 1.0).unwrap();
+        tmm.mark_infeasible(EdgeId(2)).unwrap();
+        // Refused updates change nothing and are not logged.
+        assert!(tmm.record_attempt(EdgeId(3), -1.0).is_err());
+        assert!(tmm.record_plan(EdgeId(99), 0.5, 1.0).is_err());
+        assert_eq!(
+            tmm.changes_since(start),
+            Some(&[EdgeId(2), EdgeId(9), EdgeId(2)][..])
+        );
+        assert_eq!(tmm.changes_since(middle), Some(&[EdgeId(9), EdgeId(2)][..]));
+        assert_eq!(tmm.changes_since(tmm.revision()), Some(&[][..]));
+    }
+
+    #[test]
+    fn clones_resets_and_long_histories_are_not_tracked_across() {
+        let mut tmm = motivating();
+        let before = tmm.revision();
+        let mut copy = tmm.clone();
+        assert_eq!(copy.changes_since(before), None);
+        assert_eq!(copy.changes_since(copy.revision()), Some(&[][..]));
+        copy.record_attempt(EdgeId(1), 1.0).unwrap();
+        assert_eq!(tmm.changes_since(copy.revision()), None);
+        assert_eq!(tmm.changes_since(before), Some(&[][..]));
+        tmm.record_attempt(EdgeId(1), 1.0).unwrap();
+        let after_one = tmm.revision();
+        tmm.reset_records();
+        assert_eq!(tmm.changes_since(before), None);
+        assert_eq!(tmm.changes_since(after_one), None);
+        let reset = tmm.revision();
+        // The log keeps at least the last max(64, 2 · edges) updates.
+        for k in 0..200 {
+            tmm.record_attempt(EdgeId(k % 28), 0.1).unwrap();
+        }
+        assert_eq!(tmm.changes_since(reset), None);
+        let recent = tmm.revision();
+        tmm.record_attempt(EdgeId(4), 0.1).unwrap();
+        assert_eq!(tmm.changes_since(recent), Some(&[EdgeId(4)][..]));
     }
 }
