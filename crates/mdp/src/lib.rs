@@ -33,5 +33,5 @@ pub use model::{
 };
 pub use solve::{
     Solution, SolveError, SolveOptions, Solver, UnknownSolver, bellman_residual, greedy_policy,
-    solve, solve_into,
+    resolve_into, solve, solve_into,
 };

@@ -4,6 +4,14 @@
 use faer::sparse::{SparseRowMat, SparseRowMatRef, SymbolicSparseRowMat};
 use std::collections::HashMap;
 use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Source of [`Mdp`] instance ids, so a [`crate::Solution`] knows which MDP it solved.
+static NEXT_MDP_ID: AtomicU64 = AtomicU64::new(0);
+
+fn next_mdp_id() -> u64 {
+    NEXT_MDP_ID.fetch_add(1, Ordering::Relaxed)
+}
 
 /// Largest distance from 1 a row sum may have under [`Normalization::Strict`].
 pub const STRICT_ROW_SUM_TOLERANCE: f64 = 1e-12;
@@ -82,6 +90,23 @@ pub enum MdpError {
         state: String,
         /// The action's name.
         action: String,
+    },
+    /// [`Mdp::set_outcome_values`] was given a number of values other than the action's
+    /// number of next states.
+    #[error(
+        "action '{action}' of state '{state}' has {expected} next states, but {probabilities} probabilities and {rewards} rewards were given"
+    )]
+    OutcomeCount {
+        /// The state.
+        state: String,
+        /// The action's name.
+        action: String,
+        /// The action's number of next states.
+        expected: usize,
+        /// Probabilities given.
+        probabilities: usize,
+        /// Rewards given.
+        rewards: usize,
     },
     /// The MDP has no states at all.
     #[error("the MDP has no states")]
@@ -434,6 +459,7 @@ impl MdpBuilder {
         let transitions = SparseRowMat::new(symbolic, probabilities);
         let terminal = self.terminal;
         let (sweep_order, cycle) = depth_first_order(&transitions, &state_rows);
+        let (predecessor_ptr, predecessors) = predecessor_lists(&transitions, &state_rows);
         Ok(Mdp {
             state_names: self.state_names,
             state_index: self.state_index,
@@ -447,8 +473,52 @@ impl MdpBuilder {
             sweep_order,
             cycle,
             enabled: vec![true; num_rows],
+            predecessor_ptr,
+            predecessors,
+            id: next_mdp_id(),
+            revision: 0,
+            state_changed: vec![0; num_states],
         })
     }
+}
+
+/// Per state, the states with an action that may lead to it (over the whole pattern, zero
+/// probabilities included, so the lists hold however the numbers change), as CSR arrays.
+fn predecessor_lists(
+    transitions: &SparseRowMat<usize, f64>,
+    state_rows: &[usize],
+) -> (Vec<usize>, Vec<usize>) {
+    let num_states = state_rows.len() - 1;
+    let row_ptr = transitions.symbolic().row_ptr();
+    let col_idx = transitions.symbolic().col_idx();
+    let edges = |s: usize| &col_idx[row_ptr[state_rows[s]]..row_ptr[state_rows[s + 1]]];
+    // `last[t] == s` once s is counted as a predecessor of t: a state's rows share next states.
+    let mut last = vec![usize::MAX; num_states];
+    let mut ptr = vec![0; num_states + 1];
+    for s in 0..num_states {
+        for &t in edges(s) {
+            if last[t] != s {
+                last[t] = s;
+                ptr[t + 1] += 1;
+            }
+        }
+    }
+    for t in 0..num_states {
+        ptr[t + 1] += ptr[t];
+    }
+    let mut next = ptr[..num_states].to_vec();
+    let mut list = vec![0; ptr[num_states]];
+    last.fill(usize::MAX);
+    for s in 0..num_states {
+        for &t in edges(s) {
+            if last[t] != s {
+                last[t] = s;
+                list[next[t]] = s;
+                next[t] += 1;
+            }
+        }
+    }
+    (ptr, list)
 }
 
 /// Names for the errors of one row.
@@ -575,7 +645,11 @@ fn depth_first_order(
 /// Storage: one row per (state, action) of a faer [`SparseRowMat`] over next states, with the
 /// rewards aligned entry for entry; the rows of state `s` are `state_rows(s)`. Terminal states
 /// have no rows.
-#[derive(Clone, Debug)]
+///
+/// Every in-place update ([`Mdp::set_outcomes`], [`Mdp::set_outcome_values`],
+/// [`Mdp::set_action_enabled`]) is counted, per state, so that [`crate::resolve_into`] can
+/// re-solve only what it affects. A clone counts on its own.
+#[derive(Debug)]
 pub struct Mdp {
     state_names: Vec<String>,
     state_index: HashMap<String, StateId>,
@@ -589,16 +663,76 @@ pub struct Mdp {
     sweep_order: Vec<usize>,
     cycle: Option<Vec<StateId>>,
     enabled: Vec<bool>,
+    predecessor_ptr: Vec<usize>,
+    predecessors: Vec<usize>,
+    /// Unique per instance: a solution of another MDP (or of a clone) is never taken for ours.
+    id: u64,
+    /// In-place updates so far.
+    revision: u64,
+    /// Per state, the revision of the last update of one of its rows (0: none).
+    state_changed: Vec<u64>,
+}
+
+impl Clone for Mdp {
+    fn clone(&self) -> Self {
+        Self {
+            state_names: self.state_names.clone(),
+            state_index: self.state_index.clone(),
+            terminal: self.terminal.clone(),
+            state_rows: self.state_rows.clone(),
+            action_names: self.action_names.clone(),
+            row_action_name: self.row_action_name.clone(),
+            transitions: self.transitions.clone(),
+            rewards: self.rewards.clone(),
+            expected_rewards: self.expected_rewards.clone(),
+            sweep_order: self.sweep_order.clone(),
+            cycle: self.cycle.clone(),
+            enabled: self.enabled.clone(),
+            predecessor_ptr: self.predecessor_ptr.clone(),
+            predecessors: self.predecessors.clone(),
+            id: next_mdp_id(),
+            revision: self.revision,
+            state_changed: self.state_changed.clone(),
+        }
+    }
 }
 
 impl Mdp {
+    /// Counts one in-place update of a state's rows.
+    fn touch(&mut self, state: usize) {
+        self.revision += 1;
+        self.state_changed[state] = self.revision;
+    }
+
+    pub(crate) fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// How many in-place updates the MDP has had since it was built.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// The revision at which a row of `state` was last updated in place (0: never).
+    pub(crate) fn state_changed(&self, state: usize) -> u64 {
+        self.state_changed[state]
+    }
+
+    /// The states with an action whose pattern includes `state`, ascending, each once.
+    pub(crate) fn predecessors(&self, state: usize) -> &[usize] {
+        &self.predecessors[self.predecessor_ptr[state]..self.predecessor_ptr[state + 1]]
+    }
+
     /// Enables or disables an action: solvers choose only among a state's enabled actions, and a
     /// state whose actions are all disabled is treated like a terminal one (value 0, no policy).
     /// Every action starts enabled. This lets a caller keep one MDP whose set of available
     /// actions changes over time.
     pub fn set_action_enabled(&mut self, action: ActionId, enabled: bool) -> Result<(), MdpError> {
         let row = self.checked_row(action)?;
-        self.enabled[row] = enabled;
+        if self.enabled[row] != enabled {
+            self.enabled[row] = enabled;
+            self.touch(action.state.0);
+        }
         Ok(())
     }
 
@@ -703,10 +837,109 @@ impl Mdp {
             *reward = o.reward;
         }
         self.expected_rewards[row] = expected;
+        self.touch(state);
         if new_transition {
-            let (order, cycle) = depth_first_order(&self.transitions, &self.state_rows);
-            self.sweep_order = order;
-            self.cycle = cycle;
+            self.redo_order();
+        }
+        Ok(())
+    }
+
+    fn redo_order(&mut self) {
+        let (order, cycle) = depth_first_order(&self.transitions, &self.state_rows);
+        self.sweep_order = order;
+        self.cycle = cycle;
+    }
+
+    /// Replaces the probabilities and rewards of one action in place, entry for entry in the
+    /// order of [`Mdp::outcomes`] (ascending next state), keeping its next states: the fast form
+    /// of [`Mdp::set_outcomes`] for a caller that knows the pattern. Values are validated and the
+    /// probabilities normalised (or checked) exactly as by [`MdpBuilder::build`], so the row is
+    /// bit for bit the one a fresh build would store. Nothing is allocated unless a transition
+    /// that had probability 0 becomes possible (then the sweep order is redone). On error the MDP
+    /// is unchanged.
+    pub fn set_outcome_values(
+        &mut self,
+        action: ActionId,
+        probabilities: &[f64],
+        rewards: &[f64],
+        normalization: Normalization,
+    ) -> Result<(), MdpError> {
+        let row = self.checked_row(action)?;
+        let state = action.state.0;
+        let range = self.transitions.symbolic().row_range(row);
+        let names = || {
+            (
+                self.state_names[state].clone(),
+                self.action_names[self.row_action_name[row]].clone(),
+            )
+        };
+        if probabilities.len() != range.len() || rewards.len() != range.len() {
+            let (state, action) = names();
+            return Err(MdpError::OutcomeCount {
+                state,
+                action,
+                expected: range.len(),
+                probabilities: probabilities.len(),
+                rewards: rewards.len(),
+            });
+        }
+        for (outcome, (&p, &r)) in probabilities.iter().zip(rewards).enumerate() {
+            if !(p.is_finite() && p >= 0.0) {
+                let (state, action) = names();
+                return Err(MdpError::BadProbability {
+                    state,
+                    action,
+                    outcome,
+                    value: p,
+                });
+            }
+            if !r.is_finite() {
+                let (state, action) = names();
+                return Err(MdpError::BadReward {
+                    state,
+                    action,
+                    outcome,
+                    value: r,
+                });
+            }
+        }
+        // The same arithmetic, in the same order, as `normalise_row`.
+        let sum: f64 = probabilities.iter().sum();
+        if !sum.is_finite() {
+            let (state, action) = names();
+            return Err(MdpError::RowSumOverflow { state, action });
+        }
+        if sum == 0.0 {
+            let (state, action) = names();
+            return Err(MdpError::ZeroSumRow { state, action });
+        }
+        let divide = match normalization {
+            Normalization::Strict => {
+                if (sum - 1.0).abs() > STRICT_ROW_SUM_TOLERANCE {
+                    let (state, action) = names();
+                    return Err(MdpError::RowSumNotOne { state, action, sum });
+                }
+                false
+            }
+            Normalization::Normalize => sum != 1.0,
+        };
+        let values = &mut self.transitions.val_mut()[range.clone()];
+        let mut new_transition = false;
+        for (value, &p) in values.iter_mut().zip(probabilities) {
+            let p = if divide { p / sum } else { p };
+            new_transition |= *value <= 0.0 && p > 0.0;
+            *value = p;
+        }
+        self.rewards[range.clone()].copy_from_slice(rewards);
+        let values = &self.transitions.val()[range.clone()];
+        self.expected_rewards[row] = values
+            .iter()
+            .zip(&self.rewards[range])
+            .map(|(p, r)| p * r)
+            .sum();
+        self.touch(state);
+        if new_transition {
+            self.redo_order();
         }
         Ok(())
     }

@@ -157,6 +157,19 @@ pub struct Solution {
     pub last_span: f64,
     /// The previous value vector, kept so repeated solves allocate nothing.
     scratch: Vec<f64>,
+    /// Which MDP, at which revision and γ, an exact backward-induction pass produced these
+    /// values from; what [`resolve_into`] may start from.
+    basis: Option<Basis>,
+    /// Per state, whether a next state's value changed in this pass ([`resolve_into`]).
+    stale: Vec<bool>,
+}
+
+/// The MDP and parameters a backward-induction [`Solution`] is exact for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Basis {
+    mdp: u64,
+    revision: u64,
+    gamma: f64,
 }
 
 impl Solution {
@@ -201,6 +214,7 @@ pub fn solve_into(
         other => other,
     };
     let n = mdp.num_states();
+    solution.basis = None;
     solution.values.clear();
     solution.values.resize(n, 0.0);
     solution.policy.clear();
@@ -231,7 +245,76 @@ pub fn solve_into(
     }
     if solver != Solver::BackwardInduction {
         kernel.greedy(gamma, &solution.values, &mut solution.policy);
+    } else {
+        solution.basis = Some(Basis {
+            mdp: mdp.id(),
+            revision: mdp.revision(),
+            gamma,
+        });
     }
+    Ok(())
+}
+
+/// [`solve_into`] that, when `solution` is the backward-induction result for an earlier
+/// revision of the same MDP with the same γ (and the MDP is still acyclic), recomputes only the
+/// states whose actions were updated in place since ([`Mdp::set_outcomes`],
+/// [`Mdp::set_outcome_values`], [`Mdp::set_action_enabled`]) and the states before them whose
+/// next states' values changed. Each state's value is the same function of its rows and its
+/// successors' values as in a full pass, so the result is bit for bit that of [`solve_into`].
+/// In every other case it is [`solve_into`].
+///
+/// `solution` must be as the previous solve left it: values or policy edited by the caller
+/// would be taken as exact.
+pub fn resolve_into(
+    mdp: &Mdp,
+    options: &SolveOptions,
+    solution: &mut Solution,
+) -> Result<(), SolveError> {
+    let incremental = matches!(options.solver, Solver::Auto | Solver::BackwardInduction)
+        && mdp.is_acyclic()
+        && options.epsilon.is_finite()
+        && options.epsilon > 0.0
+        && solution.values.len() == mdp.num_states()
+        && solution.policy.len() == mdp.num_states()
+        && solution.basis.is_some_and(|basis| {
+            basis.mdp == mdp.id()
+                && basis.gamma == options.gamma
+                && basis.revision <= mdp.revision()
+        });
+    let Some(basis) = solution.basis.filter(|_| incremental) else {
+        return solve_into(mdp, options, solution);
+    };
+    let kernel = Kernel::new(mdp);
+    let gamma = options.gamma;
+    let n = mdp.num_states();
+    solution.stale.clear();
+    solution.stale.resize(n, false);
+    // Successors come first in the order, so a state is visited after every change it sees.
+    for &s in mdp.reverse_topological_order() {
+        if !(solution.stale[s] || mdp.state_changed(s) > basis.revision) {
+            continue;
+        }
+        let old = solution.values[s];
+        let (value, action) = match kernel.best(s, gamma, &solution.values) {
+            Some((q, index)) => (q, Some(action_id(s, index))),
+            None => (0.0, None),
+        };
+        solution.values[s] = value;
+        solution.policy[s] = action;
+        if value.to_bits() != old.to_bits() {
+            for &p in mdp.predecessors(s) {
+                solution.stale[p] = true;
+            }
+        }
+    }
+    solution.solver = Solver::BackwardInduction;
+    solution.iterations = 1;
+    solution.converged = true;
+    solution.last_span = 0.0;
+    solution.basis = Some(Basis {
+        revision: mdp.revision(),
+        ..basis
+    });
     Ok(())
 }
 

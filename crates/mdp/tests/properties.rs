@@ -2,8 +2,8 @@
 
 use mdp::generate::TmmShape;
 use mdp::{
-    Mdp, MdpBuilder, Normalization, Outcome, Solution, SolveError, SolveOptions, Solver,
-    bellman_residual, solve,
+    Mdp, MdpBuilder, MdpError, Normalization, Outcome, Solution, SolveError, SolveOptions, Solver,
+    bellman_residual, resolve_into, solve,
 };
 use proptest::prelude::*;
 
@@ -189,6 +189,121 @@ proptest! {
             }
         }
     }
+}
+
+/// One in-place update: a row (modulo the row count), new weights and rewards for its pattern
+/// (cycled to its length; weight 0 makes a transition impossible), and whether to toggle the
+/// row's action on or off instead.
+type Update = (usize, Vec<f64>, Vec<f64>, bool);
+
+fn updates() -> impl Strategy<Value = Vec<Update>> {
+    let weight = prop_oneof![Just(0.0), 0.01f64..5.0];
+    let update = (
+        0usize..64,
+        prop::collection::vec(weight, 1..5),
+        prop::collection::vec(-10.0f64..10.0, 1..5),
+        prop::bool::weighted(0.2),
+    );
+    prop::collection::vec(update, 1..16)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// `set_outcome_values` stores what `set_outcomes` stores, and `resolve_into` after any
+    /// sequence of in-place updates gives bit for bit the values and policy of a full solve.
+    #[test]
+    fn in_place_updates_and_incremental_solves_are_exact(
+        spec in spec(true),
+        updates in updates(),
+        gamma in 0.5f64..=1.0,
+    ) {
+        let mut mdp = spec.build(|_, _| 1.0);
+        let rows: Vec<_> = mdp.states().flat_map(|s| mdp.actions_of(s)).collect();
+        prop_assume!(!rows.is_empty());
+        let options = SolveOptions { gamma, ..options(Solver::Auto) };
+        let mut kept = Solution::default();
+        resolve_into(&mdp, &options, &mut kept).unwrap();
+        for (row, weights, rewards, toggle) in updates {
+            let action = rows[row % rows.len()];
+            if toggle {
+                let enabled = mdp.is_action_enabled(action);
+                mdp.set_action_enabled(action, !enabled).unwrap();
+            } else {
+                let pattern: Vec<_> = mdp.outcomes(action).map(|o| o.to).collect();
+                let p: Vec<f64> = (0..pattern.len()).map(|k| weights[k % weights.len()]).collect();
+                let r: Vec<f64> = (0..pattern.len()).map(|k| rewards[k % rewards.len()]).collect();
+                let mut reference = mdp.clone();
+                let mut outcomes: Vec<Outcome> = pattern
+                    .iter()
+                    .zip(p.iter().zip(&r))
+                    .map(|(&to, (&probability, &reward))| Outcome { to, probability, reward })
+                    .rev()
+                    .collect();
+                let by_outcomes = reference.set_outcomes(action, &mut outcomes, Normalization::Normalize);
+                let before: Vec<_> = mdp.outcomes(action).collect();
+                let by_values = mdp.set_outcome_values(action, &p, &r, Normalization::Normalize);
+                match (by_outcomes, by_values) {
+                    (Ok(()), Ok(())) => {
+                        prop_assert_eq!(mdp.transition_matrix().val(), reference.transition_matrix().val());
+                        prop_assert_eq!(mdp.reward_matrix().val(), reference.reward_matrix().val());
+                        prop_assert_eq!(mdp.expected_rewards(), reference.expected_rewards());
+                        prop_assert_eq!(mdp.reverse_topological_order(), reference.reverse_topological_order());
+                    }
+                    (Err(MdpError::ZeroSumRow { .. }), Err(MdpError::ZeroSumRow { .. })) => {
+                        prop_assert_eq!(mdp.outcomes(action).collect::<Vec<_>>(), before);
+                    }
+                    other => prop_assert!(false, "{:?}", other),
+                }
+            }
+            resolve_into(&mdp, &options, &mut kept).unwrap();
+            let full = solve(&mdp, &options).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&kept.values), bits(&full.values));
+            prop_assert_eq!(&kept.policy, &full.policy);
+            prop_assert_eq!(kept.solver, full.solver);
+        }
+    }
+}
+
+#[test]
+fn resolve_into_starts_afresh_for_another_mdp_gamma_or_a_cycle() {
+    let acyclic = TmmShape::acyclic(40, 3).build().unwrap();
+    let mut other = acyclic.clone();
+    let first = other
+        .states()
+        .flat_map(|s| other.actions_of(s))
+        .next()
+        .unwrap();
+    other.set_action_enabled(first, false).unwrap();
+    let cyclic = TmmShape::cyclic(40, 4).build().unwrap();
+    let mut kept = Solution::default();
+    for (mdp, gamma) in [
+        (&acyclic, 0.95),
+        (&other, 0.95),
+        (&acyclic, 0.95),
+        (&acyclic, 0.8),
+        (&cyclic, 0.95),
+        (&acyclic, 0.95),
+    ] {
+        let options = SolveOptions {
+            gamma,
+            ..options(Solver::Auto)
+        };
+        resolve_into(mdp, &options, &mut kept).unwrap();
+        let full = solve(mdp, &options).unwrap();
+        assert_eq!(kept.values, full.values);
+        assert_eq!(kept.policy, full.policy);
+        assert_eq!(kept.solver, full.solver);
+    }
+    let bad = SolveOptions {
+        gamma: 2.0,
+        ..options(Solver::Auto)
+    };
+    assert_eq!(
+        resolve_into(&acyclic, &bad, &mut kept).unwrap_err(),
+        SolveError::BadGamma(2.0)
+    );
 }
 
 #[test]
