@@ -1,13 +1,21 @@
-//! SelectPossibleTaskPath: one Dijkstra call against one MDP call (build, solve, extract with
-//! the paper's rule), and the MDP construction alone, on a TMM of the paper's size (10 task
-//! vertices, 14 task edges × 7 PR2 options) and on one 100 times larger, both part way through
-//! planning (some edges solved with probabilities, some failed for a while, some infeasible).
+//! SelectPossibleTaskPath: one Dijkstra call against one MDP call (update, solve, extract with
+//! the paper's rule), on a TMM of the paper's size (10 task vertices, 14 task edges × 7 PR2
+//! options) and on one 100 times larger, both part way through planning (some edges solved with
+//! probabilities, some failed for a while, some infeasible).
+//!
+//! The planner's calls (`select_dijkstra`, `select_mdp_kept`) are measured as Algorithm 1 makes
+//! them: before every call one edge's record changes, an attempt of Δt on the next edge (round
+//! robin) that is neither infeasible nor solved, and every eighth time a plan on it too. Both
+//! selectors pay for the same record change. Every batch starts from the same records (restored
+//! outside the timing). The MDP built afresh per call and `build_mdp` alone are measured on the
+//! unchanged TMM.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use stamp_core::problem::{DijkstraParameters, MdpParameters};
 use stamp_core::select::{self, Extraction};
 use std::hint::black_box;
-use tmm_graph::{DijkstraCosts, GroupCatalog, TaskGraph, TaskGraphBuilder, Tmm};
+use std::time::{Duration, Instant};
+use tmm_graph::{DijkstraCosts, EdgeId, GroupCatalog, TaskGraph, TaskGraphBuilder, Tmm};
 
 /// A layered DAG: a chain v0 → v1 → … → v(n−1) (so every vertex reaches the goal) plus forward
 /// edges 2–5 vertices long chosen by a fixed linear congruential sequence until `edges` exist.
@@ -40,6 +48,12 @@ fn layered(vertices: usize, edges: usize) -> TaskGraph<()> {
 fn in_progress(vertices: usize, edges: usize) -> Tmm<()> {
     let mut tmm = Tmm::with_all_options(layered(vertices, edges), GroupCatalog::pr2())
         .expect("PR2 options are valid");
+    fill_records(&mut tmm);
+    tmm
+}
+
+/// The records of [`in_progress`], on a TMM without records.
+fn fill_records(tmm: &mut Tmm<()>) {
     let ids: Vec<_> = tmm.edge_ids().collect();
     for (k, id) in ids.into_iter().enumerate() {
         match k % 6 {
@@ -58,7 +72,84 @@ fn in_progress(vertices: usize, edges: usize) -> Tmm<()> {
             _ => {}
         }
     }
-    tmm
+}
+
+/// Algorithm 1's record changes between two calls, from the records of [`in_progress`].
+struct Planning {
+    tmm: Tmm<()>,
+    /// Edges neither infeasible nor solved, in id order.
+    open: Vec<EdgeId>,
+    initial_open: Vec<EdgeId>,
+    step: usize,
+}
+
+impl Planning {
+    const DT: f64 = 0.5;
+
+    fn new(vertices: usize, edges: usize) -> Self {
+        let tmm = in_progress(vertices, edges);
+        let open: Vec<EdgeId> = tmm
+            .edges()
+            .filter(|(_, e)| !e.record().infeasible && !e.record().solved)
+            .map(|(id, _)| id)
+            .collect();
+        Self {
+            tmm,
+            initial_open: open.clone(),
+            open,
+            step: 0,
+        }
+    }
+
+    /// Calls per batch: plans close an eighth of them, so at most a quarter of the open edges.
+    fn batch(&self) -> u64 {
+        2 * self.initial_open.len() as u64
+    }
+
+    /// Back to the records of [`in_progress`].
+    fn restart(&mut self) {
+        self.tmm.reset_records();
+        fill_records(&mut self.tmm);
+        self.open.clone_from(&self.initial_open);
+        self.step = 0;
+    }
+
+    /// One slice of planning on one edge.
+    fn advance(&mut self) {
+        let k = self.step % self.open.len();
+        let edge = self.open[k];
+        self.tmm.record_attempt(edge, Self::DT).expect("valid time");
+        if self.step % 8 == 7 {
+            let p = 0.1 + 0.8 * ((self.step / 8) % 9) as f64 / 8.0;
+            self.tmm.record_plan(edge, p, 3.0).expect("valid plan");
+            self.open.swap_remove(k);
+        }
+        self.step += 1;
+    }
+}
+
+/// Times `iterations` calls of `call`, each after one [`Planning::advance`], in batches that
+/// start from the same records; after each restart one call catches up, untimed.
+fn time_planning(
+    planning: &mut Planning,
+    iterations: u64,
+    mut call: impl FnMut(&Tmm<()>),
+) -> Duration {
+    let mut total = Duration::ZERO;
+    let mut done = 0;
+    while done < iterations {
+        planning.restart();
+        call(&planning.tmm);
+        let batch = planning.batch().min(iterations - done);
+        let started = Instant::now();
+        for _ in 0..batch {
+            planning.advance();
+            call(black_box(&planning.tmm));
+        }
+        total += started.elapsed();
+        done += batch;
+    }
+    total
 }
 
 /// m(e) per option as the paper's priors: 0.99 arm only, 0.90 base only, 0.75 both.
@@ -94,24 +185,27 @@ fn bench(c: &mut Criterion) {
                 .expect("the MDP solves")
                 .is_some()
         );
+        let mut planning = Planning::new(vertices, edges);
         c.bench_function(&format!("select_dijkstra/{label}"), |b| {
-            b.iter(|| select::dijkstra_task_path(black_box(&tmm), black_box(&costs)))
-        });
-        c.bench_function(&format!("select_mdp/{label}"), |b| {
-            b.iter(|| {
-                select::mdp_task_path(
-                    black_box(&tmm),
-                    black_box(&priors),
-                    &params,
-                    Extraction::Paper,
-                )
+            b.iter_custom(|iterations| {
+                time_planning(&mut planning, iterations, |tmm| {
+                    black_box(select::dijkstra_task_path(tmm, &costs));
+                })
             })
         });
         // The planner's call: the MDP kept between calls, updated in place and re-solved.
         let mut selector = select::MdpSelector::new();
-        c.bench_function(&format!("select_mdp_reused/{label}"), |b| {
+        c.bench_function(&format!("select_mdp_kept/{label}"), |b| {
+            b.iter_custom(|iterations| {
+                time_planning(&mut planning, iterations, |tmm| {
+                    let path = selector.select(tmm, &priors, &params, Extraction::Paper);
+                    black_box(path.expect("the MDP solves"));
+                })
+            })
+        });
+        c.bench_function(&format!("select_mdp_fresh/{label}"), |b| {
             b.iter(|| {
-                selector.select(
+                select::mdp_task_path(
                     black_box(&tmm),
                     black_box(&priors),
                     &params,

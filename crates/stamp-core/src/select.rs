@@ -23,7 +23,7 @@
 
 use crate::problem::MdpParameters;
 use mdp::{ActionId, Mdp, MdpBuilder, Normalization, Outcome, SolveOptions, Solver, StateId};
-use tmm_graph::{DijkstraCosts, EdgeId, Tmm, VertexId};
+use tmm_graph::{DijkstraCosts, EdgeId, Revision, TaskEdgeId, Tmm, VertexId};
 
 /// How a path is read off the MDP's policy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,6 +96,77 @@ struct RowDraft {
     enabled: bool,
 }
 
+/// What the parallel edges of one task edge out of a vertex tell Eq. 3: the pair-level `sol`
+/// and best `p`.
+#[derive(Debug, Clone, Copy)]
+struct PairFacts {
+    task_edge: TaskEdgeId,
+    to: VertexId,
+    solved: bool,
+    best: f64,
+}
+
+/// The pair facts of every task edge out of `v`, in out-edge order, into `pairs`.
+fn pair_facts<G>(tmm: &Tmm<G>, v: VertexId, pairs: &mut Vec<PairFacts>) {
+    let graph = tmm.task_graph();
+    pairs.clear();
+    for &t in graph.out_edges(v).unwrap_or_default() {
+        let to = graph.edge(t).expect("out-edges are edges").to;
+        let (mut solved, mut best) = (false, 0.0f64);
+        for o in 0..tmm.options().len() {
+            let edge = tmm
+                .edge_for(t, o)
+                .expect("every task edge has every option");
+            let r = tmm.edge(edge).expect("edge of the TMM").record();
+            solved |= r.solved;
+            best = best.max(r.best_probability.unwrap_or(0.0));
+        }
+        pairs.push(PairFacts {
+            task_edge: t,
+            to,
+            solved,
+            best,
+        });
+    }
+}
+
+/// Eq. 1 and 3 for option `o` at the vertex whose pairs are given: calls `outcome(k, T, R)` for
+/// the k-th out-edge, in out-edge order, and returns the Fail mass Σ (1 − T). A missing prior
+/// is NaN, which the MDP refuses as a probability.
+fn option_outcomes<G>(
+    tmm: &Tmm<G>,
+    pairs: &[PairFacts],
+    o: usize,
+    priors: &[f64],
+    params: &MdpParameters,
+    mut outcome: impl FnMut(usize, f64, f64),
+) -> f64 {
+    let dim = tmm.options()[o].dim(tmm.catalog()) as f64;
+    let full_dim = tmm.max_dimension() as f64;
+    let prior = priors.get(o).copied().unwrap_or(f64::NAN);
+    let mut fail_mass = 0.0;
+    for (k, pair) in pairs.iter().enumerate() {
+        let edge = tmm
+            .edge_for(pair.task_edge, o)
+            .expect("every task edge has every option");
+        let probability = edge_transition(tmm, edge, prior, params);
+        fail_mass += 1.0 - probability;
+        // Eq. 3 with the pair-level facts (see `transition_reward`).
+        let reward = if pair.solved {
+            let d = if pair.best > params.p_c {
+                full_dim - dim
+            } else {
+                dim
+            };
+            reward_r0(pair.best, params) * d
+        } else {
+            -params.xi * dim
+        };
+        outcome(k, probability, reward);
+    }
+    fail_mass
+}
+
 /// Computes every row of Eq. 1–3 into `rows` (buffers reused): per non-goal vertex one row per
 /// option, then a dead-end row. The rows are the same every call; only numbers and `enabled`
 /// change. An option whose every edge from the vertex is known infeasible is disabled: it could
@@ -104,9 +175,6 @@ struct RowDraft {
 fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mut Vec<RowDraft>) {
     let graph = tmm.task_graph();
     let fail = graph.vertex_count();
-    let options = tmm.options();
-    let catalog = tmm.catalog();
-    let full_dim = tmm.max_dimension() as f64;
     let mut used = 0;
     let mut next_row = |rows: &mut Vec<RowDraft>, vertex: usize, option: Option<usize>| {
         if used == rows.len() {
@@ -119,47 +187,19 @@ fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mu
         row.outcomes.clear();
         used - 1
     };
-    // Per out-edge of the current vertex: (task edge, target, pair solved, pair best p).
     let mut pairs = Vec::new();
     for v in graph.vertex_ids() {
         if graph.is_goal(v) {
             continue;
         }
-        pairs.clear();
-        for &t in graph.out_edges(v).unwrap_or_default() {
-            let to = graph.edge(t).expect("out-edges are edges").to;
-            let (mut solved, mut best) = (false, 0.0f64);
-            for o in 0..options.len() {
-                let edge = tmm
-                    .edge_for(t, o)
-                    .expect("every task edge has every option");
-                let r = tmm.edge(edge).expect("edge of the TMM").record();
-                solved |= r.solved;
-                best = best.max(r.best_probability.unwrap_or(0.0));
-            }
-            pairs.push((t, to, solved, best));
-        }
+        pair_facts(tmm, v, &mut pairs);
         let mut any = false;
-        for (o, option) in options.iter().enumerate() {
+        for o in 0..tmm.options().len() {
             let index = next_row(rows, v.index(), Some(o));
             let row = &mut rows[index];
-            let dim = option.dim(catalog) as f64;
-            let mut fail_mass = 0.0;
-            for &(t, to, pair_solved, p) in &pairs {
-                let edge = tmm
-                    .edge_for(t, o)
-                    .expect("every task edge has every option");
-                let probability = edge_transition(tmm, edge, priors[o], params);
-                fail_mass += 1.0 - probability;
-                // Eq. 3 with the pair-level facts (see `transition_reward`).
-                let reward = if pair_solved {
-                    let d = if p > params.p_c { full_dim - dim } else { dim };
-                    reward_r0(p, params) * d
-                } else {
-                    -params.xi * dim
-                };
-                row.outcomes.push((to.index(), probability, reward));
-            }
+            let fail_mass = option_outcomes(tmm, &pairs, o, priors, params, |k, p, r| {
+                row.outcomes.push((pairs[k].to.index(), p, r));
+            });
             row.enabled = row
                 .outcomes
                 .iter()
@@ -238,24 +278,256 @@ pub enum SelectError {
     /// The MDP could not be solved.
     #[error("solving the MDP: {0}")]
     Solve(#[from] mdp::SolveError),
+    /// The priors m(e) are not one per planning option.
+    #[error("{found} priors m(e) given for {expected} planning options")]
+    Priors {
+        /// Number of planning options.
+        expected: usize,
+        /// Number of priors given.
+        found: usize,
+    },
 }
 
-/// Which vertex and option a row stands for: the MDP's shape, row by row.
-type RowShape = (usize, Option<usize>);
+/// A task edge out of a vertex as its MDP rows see it: the task edge and its target, in the
+/// rows' column order (ascending target; Fail, the last state, comes after them).
+#[derive(Debug, Clone, Copy)]
+struct Column {
+    task_edge: TaskEdgeId,
+    to: VertexId,
+}
+
+/// The MDP kept for one TMM, with what maps its rows and columns back to the TMM and what it
+/// was last brought up to date with.
+#[derive(Debug)]
+struct Kept {
+    model: TmmMdp,
+    /// Per row, in vertex order (options, then the dead end): its action.
+    actions: Vec<ActionId>,
+    /// Per vertex `v`: its first row; a goal has none (`first_row[v] == first_row[v + 1]`).
+    first_row: Vec<usize>,
+    /// Per vertex `v`: `columns[column_start[v]..column_start[v + 1]]` are its out-edges.
+    column_start: Vec<usize>,
+    columns: Vec<Column>,
+    /// Per vertex, per out-edge in out-edge order: its column.
+    column_of: Vec<usize>,
+    revision: Revision,
+    priors: Vec<f64>,
+    params: MdpParameters,
+}
+
+impl Kept {
+    fn new<G>(
+        tmm: &Tmm<G>,
+        rows: &[RowDraft],
+        priors: &[f64],
+        params: &MdpParameters,
+    ) -> Result<Self, mdp::MdpError> {
+        let (model, actions) = build_from_rows(tmm, rows)?;
+        let graph = tmm.task_graph();
+        let n = graph.vertex_count();
+        let mut first_row = Vec::with_capacity(n + 1);
+        let mut column_start = Vec::with_capacity(n + 1);
+        let mut columns = Vec::new();
+        let mut column_of = Vec::new();
+        let mut next_row = 0;
+        for v in graph.vertex_ids() {
+            first_row.push(next_row);
+            column_start.push(columns.len());
+            let out = graph.out_edges(v).unwrap_or_default();
+            let start = columns.len();
+            columns.extend(out.iter().map(|&t| Column {
+                task_edge: t,
+                to: graph.edge(t).expect("out-edges are edges").to,
+            }));
+            // The MDP stores a row's outcomes by next state; a task edge's target is unique.
+            columns[start..].sort_by_key(|c| c.to.index());
+            column_of.extend(out.iter().map(|&t| {
+                start
+                    + columns[start..]
+                        .iter()
+                        .position(|c| c.task_edge == t)
+                        .expect("every out-edge has a column")
+            }));
+            if !graph.is_goal(v) {
+                next_row += tmm.options().len() + 1;
+            }
+        }
+        first_row.push(next_row);
+        column_start.push(columns.len());
+        Ok(Self {
+            model,
+            actions,
+            first_row,
+            column_start,
+            columns,
+            column_of,
+            revision: tmm.revision(),
+            priors: priors.to_vec(),
+            params: *params,
+        })
+    }
+
+    /// Rewrites the rows of non-goal vertex `v` from the TMM's records (Eq. 1–3, as
+    /// [`draft_rows`]), in place.
+    fn rewrite<G>(
+        &mut self,
+        tmm: &Tmm<G>,
+        v: VertexId,
+        buffers: &mut Buffers,
+    ) -> Result<(), mdp::MdpError> {
+        let (start, end) = (
+            self.column_start[v.index()],
+            self.column_start[v.index() + 1],
+        );
+        let degree = end - start;
+        pair_facts(tmm, v, &mut buffers.pairs);
+        buffers.probabilities.resize(degree + 1, 0.0);
+        buffers.rewards.resize(degree + 1, 0.0);
+        let first = self.first_row[v.index()];
+        let options = tmm.options().len();
+        let mut any = false;
+        for o in 0..options {
+            let (probabilities, rewards) = (&mut buffers.probabilities, &mut buffers.rewards);
+            let column_of = &self.column_of[start..end];
+            let mut enabled = false;
+            let fail_mass = option_outcomes(
+                tmm,
+                &buffers.pairs,
+                o,
+                &self.priors,
+                &self.params,
+                |k, p, r| {
+                    probabilities[column_of[k] - start] = p;
+                    rewards[column_of[k] - start] = r;
+                    enabled |= p > 0.0;
+                },
+            );
+            probabilities[degree] = fail_mass;
+            rewards[degree] = self.params.fail_reward;
+            let action = self.actions[first + o];
+            self.model.mdp.set_outcome_values(
+                action,
+                probabilities,
+                rewards,
+                Normalization::Normalize,
+            )?;
+            self.model.mdp.set_action_enabled(action, enabled)?;
+            any |= enabled;
+        }
+        // The dead end's only outcome, Fail with certainty, never changes.
+        self.model
+            .mdp
+            .set_action_enabled(self.actions[first + options], !any)
+    }
+
+    /// Brings the MDP up to date: the rows of the vertices whose out-edges changed since the
+    /// last update, or of every vertex if the TMM cannot say.
+    fn update<G>(&mut self, tmm: &Tmm<G>, buffers: &mut Buffers) -> Result<(), mdp::MdpError> {
+        let graph = tmm.task_graph();
+        buffers.dirty.clear();
+        match tmm.changes_since(self.revision) {
+            Some(edges) => {
+                buffers.is_dirty.resize(graph.vertex_count(), false);
+                for &e in edges {
+                    let from = tmm.endpoints(e).expect("logged edges exist").0;
+                    if !buffers.is_dirty[from.index()] {
+                        buffers.is_dirty[from.index()] = true;
+                        buffers.dirty.push(from);
+                    }
+                }
+                for &v in &buffers.dirty {
+                    buffers.is_dirty[v.index()] = false;
+                }
+            }
+            None => buffers.dirty.extend(graph.vertex_ids()),
+        }
+        let mut dirty = std::mem::take(&mut buffers.dirty);
+        let result = dirty
+            .iter()
+            .filter(|&&v| !graph.is_goal(v))
+            .try_for_each(|&v| self.rewrite(tmm, v, buffers));
+        dirty.clear();
+        buffers.dirty = dirty;
+        result?;
+        self.revision = tmm.revision();
+        Ok(())
+    }
+
+    /// Reads the path off the policy (see the module documentation).
+    fn extract<G>(
+        &self,
+        tmm: &Tmm<G>,
+        solution: &mdp::Solution,
+        params: &MdpParameters,
+        extraction: Extraction,
+    ) -> Option<Vec<EdgeId>> {
+        let model = &self.model;
+        let mut path = Vec::new();
+        let mut s = tmm.root();
+        for _ in 0..tmm.vertex_count() {
+            if tmm.is_goal(s) {
+                return Some(path);
+            }
+            let state = model.mdp.state(s.index())?;
+            let action = solution.action(state)?;
+            let option = model.action_option[model.mdp.row_of(action)]?;
+            let columns = &self.columns[self.column_start[s.index()]..];
+            // (score, task edge, next vertex); ties go to the task edge declared first.
+            let mut best: Option<(f64, TaskEdgeId, VertexId)> = None;
+            for (column, outcome) in columns.iter().zip(model.mdp.outcomes(action)) {
+                // Only possible successors: an edge found infeasible has T = 0 and is no
+                // transition (with negative rewards its T·R = 0 would otherwise beat every real
+                // successor). Fail, the last column, has no entry in `columns`.
+                if outcome.to == model.fail || outcome.probability <= 0.0 {
+                    continue;
+                }
+                let score = match extraction {
+                    Extraction::Paper => outcome.probability * outcome.reward,
+                    Extraction::Lookahead => {
+                        outcome.probability
+                            * (outcome.reward + params.gamma * solution.value(outcome.to))
+                    }
+                };
+                if best.is_none_or(|(b, t, _)| {
+                    score > b || (score == b && column.task_edge.index() < t.index())
+                }) {
+                    best = Some((score, column.task_edge, column.to));
+                }
+            }
+            let (_, task_edge, next) = best?;
+            path.push(tmm.edge_for(task_edge, option)?);
+            s = next;
+        }
+        tmm.is_goal(s).then_some(path)
+    }
+}
+
+/// Buffers reused from call to call.
+#[derive(Debug, Default)]
+struct Buffers {
+    rows: Vec<RowDraft>,
+    pairs: Vec<PairFacts>,
+    probabilities: Vec<f64>,
+    rewards: Vec<f64>,
+    dirty: Vec<VertexId>,
+    is_dirty: Vec<bool>,
+}
 
 /// SelectPossibleTaskPath with the MDP, keeping the MDP between calls of one run.
 ///
-/// Between two calls the TMM's records change the MDP's numbers and which options are
-/// available, never its rows: the first call builds the MDP, later ones update every row in place
-/// ([`mdp::Mdp::set_outcomes`], [`mdp::Mdp::set_action_enabled`]) and re-solve into the same
-/// buffers, so a call costs microseconds and allocates nothing. Results are the same as a fresh
-/// [`build_mdp`] every time.
+/// Algorithm 1 changes the records of one edge per iteration, and the MDP's rows (one per
+/// vertex and option) never change, only their numbers and which options are available. The
+/// first call builds the MDP; later ones ask the TMM which edges changed
+/// ([`Tmm::changes_since`]), rewrite in place only the rows of those edges' source vertices
+/// ([`mdp::Mdp::set_outcome_values`]: an edge's record feeds its own row's T and, through the
+/// pair-level `sol` and `p`, R in every option's row of that vertex), and re-solve only the
+/// states those rows affect ([`mdp::resolve_into`]). A different TMM, other priors or other
+/// parameters rebuild it. Results are bit for bit those of a fresh [`build_mdp`] every time.
 #[derive(Debug, Default)]
 pub struct MdpSelector {
-    rows: Vec<RowDraft>,
-    cached: Option<(TmmMdp, Vec<ActionId>, Vec<RowShape>)>,
+    cached: Option<Kept>,
     solution: mdp::Solution,
-    scratch: Vec<Outcome>,
+    buffers: Buffers,
 }
 
 impl MdpSelector {
@@ -266,7 +538,12 @@ impl MdpSelector {
 
     /// The MDP of the last call, if any.
     pub fn model(&self) -> Option<&TmmMdp> {
-        self.cached.as_ref().map(|(model, _, _)| model)
+        self.cached.as_ref().map(|kept| &kept.model)
+    }
+
+    /// The solution of the MDP of the last call (empty before the first).
+    pub fn solution(&self) -> &mdp::Solution {
+        &self.solution
     }
 
     /// The TMM edges of the extracted path, root to goal, or `None` when the policy leads into a
@@ -278,47 +555,37 @@ impl MdpSelector {
         params: &MdpParameters,
         extraction: Extraction,
     ) -> Result<Option<Vec<EdgeId>>, SelectError> {
-        draft_rows(tmm, priors, params, &mut self.rows);
-        let same_shape = self.cached.as_ref().is_some_and(|(_, _, shape)| {
-            shape.len() == self.rows.len()
-                && shape
-                    .iter()
-                    .zip(&self.rows)
-                    .all(|(&(v, o), r)| v == r.vertex && o == r.option)
+        if priors.len() != tmm.options().len() {
+            return Err(SelectError::Priors {
+                expected: tmm.options().len(),
+                found: priors.len(),
+            });
+        }
+        // Revisions name their TMM instance, so another TMM (or a clone) is never taken for ours.
+        let reusable = self.cached.as_ref().is_some_and(|kept| {
+            kept.revision.is_of(tmm) && kept.priors == priors && kept.params == *params
         });
-        if same_shape {
-            let (model, actions, _) = self.cached.as_mut().expect("checked above");
-            for (row, &action) in self.rows.iter().zip(actions.iter()) {
-                self.scratch.clear();
-                self.scratch
-                    .extend(
-                        row.outcomes
-                            .iter()
-                            .map(|&(to, probability, reward)| Outcome {
-                                to: model.mdp.state(to).expect("drafted states exist"),
-                                probability,
-                                reward,
-                            }),
-                    );
-                model
-                    .mdp
-                    .set_outcomes(action, &mut self.scratch, Normalization::Normalize)?;
-                model.mdp.set_action_enabled(action, row.enabled)?;
+        if reusable {
+            let kept = self.cached.as_mut().expect("checked above");
+            if let Err(err) = kept.update(tmm, &mut self.buffers) {
+                // Half-updated rows must not be taken for up to date.
+                self.cached = None;
+                return Err(err.into());
             }
         } else {
-            let (model, actions) = build_from_rows(tmm, &self.rows)?;
-            let shape = self.rows.iter().map(|r| (r.vertex, r.option)).collect();
-            self.cached = Some((model, actions, shape));
+            self.cached = None;
+            draft_rows(tmm, priors, params, &mut self.buffers.rows);
+            self.cached = Some(Kept::new(tmm, &self.buffers.rows, priors, params)?);
         }
-        let (model, _, _) = self.cached.as_ref().expect("built above");
+        let kept = self.cached.as_ref().expect("built above");
         let options = SolveOptions {
             gamma: params.gamma,
             epsilon: params.epsilon,
             max_iterations: 100_000,
             solver: Solver::Auto,
         };
-        mdp::solve_into(&model.mdp, &options, &mut self.solution)?;
-        Ok(extract_path(tmm, model, &self.solution, params, extraction))
+        mdp::resolve_into(&kept.model.mdp, &options, &mut self.solution)?;
+        Ok(kept.extract(tmm, &self.solution, params, extraction))
     }
 }
 
@@ -333,70 +600,6 @@ pub fn mdp_task_path<G>(
     MdpSelector::new().select(tmm, priors, params, extraction)
 }
 
-fn extract_path<G>(
-    tmm: &Tmm<G>,
-    model: &TmmMdp,
-    solution: &mdp::Solution,
-    params: &MdpParameters,
-    extraction: Extraction,
-) -> Option<Vec<EdgeId>> {
-    let graph = tmm.task_graph();
-    let mut path = Vec::new();
-    let mut s = tmm.root();
-    for _ in 0..graph.vertex_count() {
-        if graph.is_goal(s) {
-            return Some(path);
-        }
-        let state = model
-            .mdp
-            .state(s.index())
-            .expect("every vertex is an MDP state");
-        let action = solution.action(state)?;
-        let option = model.action_option[model.mdp.row_of(action)]?;
-        // (score, task edge, next vertex); ties go to the task edge declared first.
-        let mut best: Option<(f64, usize, VertexId)> = None;
-        for outcome in model.mdp.outcomes(action) {
-            // Only possible successors: an edge found infeasible has T = 0 and is no transition
-            // (with negative rewards its T·R = 0 would otherwise beat every real successor).
-            if outcome.to == model.fail || outcome.probability <= 0.0 {
-                continue;
-            }
-            let to = vertex_at(tmm, outcome.to.index());
-            let task_edge = graph
-                .find_edge(s, to)
-                .expect("MDP outcomes follow task edges")
-                .index();
-            let score = match extraction {
-                Extraction::Paper => outcome.probability * outcome.reward,
-                Extraction::Lookahead => {
-                    outcome.probability
-                        * (outcome.reward + params.gamma * solution.value(outcome.to))
-                }
-            };
-            if best.is_none_or(|(b, t, _)| score > b || (score == b && task_edge < t)) {
-                best = Some((score, task_edge, to));
-            }
-        }
-        let (_, _, next) = best?;
-        let task_edge = graph
-            .find_edge(s, next)
-            .expect("MDP outcomes follow task edges");
-        path.push(
-            tmm.edge_for(task_edge, option)
-                .expect("every task edge has every option"),
-        );
-        s = next;
-    }
-    graph.is_goal(s).then_some(path)
-}
-
-fn vertex_at<G>(tmm: &Tmm<G>, index: usize) -> VertexId {
-    tmm.task_graph()
-        .vertex_ids()
-        .nth(index)
-        .expect("MDP states below Fail are TMM vertices")
-}
-
 /// SelectPossibleTaskPath with Dijkstra over the documented edge costs.
 pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Vec<EdgeId>> {
     tmm_graph::dijkstra_task_path(tmm, costs).map(|p| p.edges().to_vec())
@@ -405,6 +608,7 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
     use tmm_graph::{GroupCatalog, TaskGraph};
 
     fn paper() -> MdpParameters {
@@ -583,6 +787,145 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The kept MDP and its solution equal a fresh build and solve, bit for bit.
+    fn assert_same_as_fresh(selector: &MdpSelector, tmm: &Tmm<()>, pri: &[f64], p: &MdpParameters) {
+        let kept = &selector.model().unwrap().mdp;
+        let new = build_mdp(tmm, pri, p).unwrap().mdp;
+        assert_eq!(kept.enabled_rows(), new.enabled_rows());
+        assert_eq!(kept.expected_rewards(), new.expected_rewards());
+        assert_eq!(
+            kept.transition_matrix().val(),
+            new.transition_matrix().val()
+        );
+        assert_eq!(kept.reward_matrix().val(), new.reward_matrix().val());
+        let options = SolveOptions {
+            gamma: p.gamma,
+            epsilon: p.epsilon,
+            max_iterations: 100_000,
+            solver: Solver::Auto,
+        };
+        let fresh = mdp::solve(&new, &options).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&selector.solution().values), bits(&fresh.values));
+        assert_eq!(selector.solution().policy, fresh.policy);
+    }
+
+    /// A layered task graph: a chain v0 → … → v(n−1) plus the given forward edges.
+    fn layered(vertices: usize, extra: &[(usize, usize)]) -> Tmm<()> {
+        let mut b = TaskGraph::builder();
+        for v in 0..vertices {
+            b.add_vertex(format!("v{v}"), ());
+        }
+        for v in 1..vertices {
+            b.add_edge(format!("v{}", v - 1), format!("v{v}"));
+        }
+        let mut seen = Vec::new();
+        for &(from, skip) in extra {
+            let from = from % (vertices - 1);
+            let to = (from + 2 + skip).min(vertices - 1);
+            if to > from + 1 && !seen.contains(&(from, to)) {
+                seen.push((from, to));
+                b.add_edge(format!("v{from}"), format!("v{to}"));
+            }
+        }
+        b.root("v0").goal(format!("v{}", vertices - 1));
+        Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap()
+    }
+
+    /// One step of a random run: an edge (modulo the edge count) and what happens to it.
+    #[derive(Debug, Clone)]
+    enum Change {
+        Attempt(usize, f64),
+        Plan(usize, f64, f64),
+        Infeasible(usize),
+        /// Proposes a path after the changes so far.
+        Select,
+        /// Starts over (every record cleared).
+        Reset,
+        /// Continues on a clone of the TMM.
+        Clone,
+    }
+
+    fn change() -> impl Strategy<Value = Change> {
+        prop_oneof![
+            6 => (0usize..1000, 0.0f64..3.0).prop_map(|(e, t)| Change::Attempt(e, t)),
+            3 => (0usize..1000, 0.0f64..=1.0, 0.0f64..20.0).prop_map(|(e, p, l)| Change::Plan(e, p, l)),
+            2 => (0usize..1000).prop_map(Change::Infeasible),
+            6 => Just(Change::Select),
+            1 => Just(Change::Reset),
+            1 => Just(Change::Clone),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Through any sequence of record changes, with proposals in between, the kept MDP, its
+        /// solution and the proposed paths equal those of a fresh build.
+        #[test]
+        fn the_kept_mdp_equals_a_fresh_build_through_random_record_changes(
+            vertices in 3usize..9,
+            extra in prop::collection::vec((0usize..8, 0usize..4), 0..8),
+            changes in prop::collection::vec(change(), 1..60),
+        ) {
+            let mut tmm = layered(vertices, &extra);
+            let pri = priors(&tmm);
+            let p = paper();
+            let mut selector = MdpSelector::new();
+            let edges = tmm.edge_count();
+            for (step, change) in changes.into_iter().chain([Change::Select]).enumerate() {
+                match change {
+                    Change::Attempt(e, t) => tmm.record_attempt(tmm.edge_ids().nth(e % edges).unwrap(), t).unwrap(),
+                    Change::Plan(e, pr, l) => tmm.record_plan(tmm.edge_ids().nth(e % edges).unwrap(), pr, l).unwrap(),
+                    Change::Infeasible(e) => tmm.mark_infeasible(tmm.edge_ids().nth(e % edges).unwrap()).unwrap(),
+                    Change::Reset => tmm.reset_records(),
+                    Change::Clone => tmm = tmm.clone(),
+                    Change::Select => {
+                        for extraction in [Extraction::Paper, Extraction::Lookahead] {
+                            let kept = selector.select(&tmm, &pri, &p, extraction).unwrap();
+                            let fresh = mdp_task_path(&tmm, &pri, &p, extraction).unwrap();
+                            prop_assert_eq!(kept, fresh, "step {}", step);
+                            assert_same_as_fresh(&selector, &tmm, &pri, &p);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn other_tmms_priors_and_parameters_rebuild_the_kept_mdp() {
+        let mut selector = MdpSelector::new();
+        let mut p = paper();
+        let mut a = motivating();
+        let b = layered(6, &[(0, 1), (2, 0)]);
+        let (pri_a, pri_b) = (priors(&a), priors(&b));
+        for round in 0..3 {
+            a.record_attempt(a.edge_ids().nth(round).unwrap(), 1.0)
+                .unwrap();
+            for (tmm, pri) in [(&a, &pri_a), (&b, &pri_b)] {
+                let kept = selector.select(tmm, pri, &p, Extraction::Paper).unwrap();
+                assert_eq!(
+                    kept,
+                    mdp_task_path(tmm, pri, &p, Extraction::Paper).unwrap()
+                );
+                assert_same_as_fresh(&selector, tmm, pri, &p);
+            }
+            p.h *= 0.5;
+        }
+        let mut other = pri_a.clone();
+        other[0] = 0.5;
+        selector.select(&a, &other, &p, Extraction::Paper).unwrap();
+        assert_same_as_fresh(&selector, &a, &other, &p);
+        assert!(matches!(
+            selector.select(&a, &other[..3], &p, Extraction::Paper),
+            Err(SelectError::Priors {
+                expected: 7,
+                found: 3
+            })
+        ));
     }
 
     #[test]
