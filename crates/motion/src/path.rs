@@ -22,6 +22,10 @@ pub struct InvalidSegment {
     pub fraction: f64,
 }
 
+/// Extra passes of vertex reduction and of shortcutting in one [`SpaceInformation::simplify`]
+/// round while they keep succeeding (OMPL: 5).
+pub const SIMPLIFY_REPEATS: usize = 5;
+
 /// OMPL `PathSimplifier` parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimplifySettings {
@@ -185,11 +189,18 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
             let max_index = states.len() - 1;
             let range = 1 + (states.len() as f64 * settings.range_ratio + 0.5).floor() as usize;
             let p1 = rng.random_range(0..=max_index);
-            let p2 = rng.random_range(p1.saturating_sub(range)..=(p1 + range).min(max_index));
-            let (lo, hi) = (p1.min(p2), p1.max(p2));
-            if hi - lo < 2 {
-                continue;
+            let mut p2 = rng.random_range(p1.saturating_sub(range)..=(p1 + range).min(max_index));
+            // As OMPL: a pair too close to drop anything is widened to two apart, not wasted.
+            if p1.abs_diff(p2) < 2 {
+                if p1 + 1 < max_index {
+                    p2 = p1 + 2;
+                } else if p1 > 1 {
+                    p2 = p1 - 2;
+                } else {
+                    continue;
+                }
             }
+            let (lo, hi) = (p1.min(p2), p1.max(p2));
             if self.check_motion(&states[lo], &states[hi]) {
                 states.drain(lo + 1..hi);
                 changed = true;
@@ -306,16 +317,32 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         changed
     }
 
-    /// Vertex reduction, shortcutting and vertex reduction again, repeated while the path gets
-    /// shorter (at most `rounds` times). Every new segment is validated at the planning resolution.
+    /// OMPL's `PathSimplifier::simplify` order, repeated while the path changes (at most `rounds`
+    /// times): vertex reduction, up to [`SIMPLIFY_REPEATS`] more reductions while they succeed,
+    /// then shortcutting, repeated up to [`SIMPLIFY_REPEATS`] more times while it succeeds (each
+    /// pass tries as many shortcuts as the path has states, so a long detour needs several
+    /// passes). Every new segment is validated at the planning resolution.
     pub fn simplify(&mut self, path: &mut Vec<Vec<f64>>, rng: &mut dyn Rng, rounds: usize) {
         let settings = SimplifySettings::default();
         let mut sub = self.project_path(path);
         let mut changed_any = false;
         for _ in 0..rounds {
-            let mut changed = self.reduce_vertices_sub(&mut sub, rng, &settings);
-            changed |= self.shortcut_sub(&mut sub, rng, &settings);
-            changed |= self.reduce_vertices_sub(&mut sub, rng, &settings);
+            let mut more = self.reduce_vertices_sub(&mut sub, rng, &settings);
+            let mut changed = more;
+            for _ in 0..SIMPLIFY_REPEATS {
+                if !more {
+                    break;
+                }
+                more = self.reduce_vertices_sub(&mut sub, rng, &settings);
+                changed |= more;
+            }
+            for _ in 0..=SIMPLIFY_REPEATS {
+                let shortened = self.shortcut_sub(&mut sub, rng, &settings);
+                changed |= shortened;
+                if !shortened {
+                    break;
+                }
+            }
             changed_any |= changed;
             if !changed {
                 break;
@@ -323,6 +350,111 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         }
         if changed_any {
             *path = self.embed_path(&sub);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::space::RealVectorSpace;
+    use crate::validity::ValidityFn;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    type Free = ValidityFn<fn(&[f64]) -> bool>;
+
+    fn plane(valid: fn(&[f64]) -> bool) -> SpaceInformation<RealVectorSpace, Free> {
+        let space = RealVectorSpace::bounded(&[(-10.0, 10.0), (-10.0, 10.0)]).expect("valid");
+        SpaceInformation::new(
+            Subspace::full(space),
+            ValidityFn(valid),
+            vec![0.0, 0.0],
+            0.001,
+        )
+        .expect("valid problem")
+    }
+
+    /// A detour: out along a zig-zag far from the straight line and back.
+    fn detour() -> Vec<Vec<f64>> {
+        let mut path = vec![vec![0.0, 0.0]];
+        for i in 1..40 {
+            let x = 8.0 * f64::from(i) / 40.0;
+            let y = if i % 2 == 0 { 6.0 } else { 5.0 };
+            path.push(vec![x, y]);
+        }
+        path.push(vec![8.0, 0.0]);
+        path
+    }
+
+    #[test]
+    fn adjacent_picks_are_widened_so_one_step_always_reduces_four_states() {
+        let mut si = plane(|_| true);
+        let settings = SimplifySettings {
+            max_steps: 1,
+            ..SimplifySettings::default()
+        };
+        // Every first pick of four states has a partner two apart, so one attempt always drops a
+        // state (OMPL wastes only the middle pick of three states).
+        for seed in 0..20 {
+            let mut path = vec![
+                vec![0.0, 0.0],
+                vec![1.0, 1.0],
+                vec![2.0, 0.0],
+                vec![3.0, 1.0],
+            ];
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            assert!(
+                si.reduce_vertices(&mut path, &mut rng, &settings),
+                "seed {seed}"
+            );
+            assert!(path.len() < 4, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn simplify_straightens_a_long_detour_in_free_space() {
+        let mut si = plane(|_| true);
+        for seed in 0..5 {
+            let mut path = detour();
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            si.simplify(&mut path, &mut rng, 5);
+            let length = si.path_length(&path);
+            assert!(length < 8.0 + 1e-6, "seed {seed}: length {length}");
+            assert_eq!(path.first(), Some(&vec![0.0, 0.0]));
+            assert_eq!(path.last(), Some(&vec![8.0, 0.0]));
+        }
+    }
+
+    #[test]
+    fn simplify_keeps_paths_valid_around_an_obstacle() {
+        // A wall x ∈ [3, 5], y < 4: the detour must stay above it.
+        let mut si = plane(|s| !((3.0..=5.0).contains(&s[0]) && s[1] < 4.0));
+        for seed in 0..5 {
+            let mut path = detour();
+            let before = si.path_length(&path);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            si.simplify(&mut path, &mut rng, 5);
+            let after = si.path_length(&path);
+            assert!(after < 0.7 * before, "seed {seed}: {before} -> {after}");
+            let resolution = si.resolution();
+            si.check_path(&path, resolution).expect("still valid");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(16))]
+        #[test]
+        fn simplify_never_lengthens_and_keeps_end_points(seed in 0u64..1000) {
+            let mut si = plane(|s| !((3.0..=5.0).contains(&s[0]) && s[1] < 4.0));
+            let mut path = detour();
+            let before = si.path_length(&path);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            si.simplify(&mut path, &mut rng, 5);
+            proptest::prop_assert!(si.path_length(&path) <= before + 1e-9);
+            proptest::prop_assert_eq!(path.first(), Some(&vec![0.0, 0.0]));
+            proptest::prop_assert_eq!(path.last(), Some(&vec![8.0, 0.0]));
+            proptest::prop_assert!(si.check_path(&path, si.resolution()).is_ok());
         }
     }
 }
