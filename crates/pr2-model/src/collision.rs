@@ -11,10 +11,12 @@
 use crate::error::ModelError;
 use crate::fk::LinkPoses;
 use crate::mesh::{candidate_paths, read_stl};
-use crate::model::{JointKind, LoadOptions, MissingMesh, RobotModel, urdf_pose};
+use crate::model::{
+    BASE_DOF, JointKind, JointValue, LoadOptions, MissingMesh, RobotModel, urdf_pose,
+};
 use crate::srdf::Srdf;
 use crate::urdf::UrdfDocument;
-use motion::geometry::pose_from_isometry;
+use motion::geometry::{aabb_from_f64, aabb_to_f64, pose_from_isometry};
 use motion::scene::CollisionScene;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
@@ -103,29 +105,72 @@ pub struct CollisionModel {
     pub(crate) pairs: Vec<(usize, usize)>,
     /// Link pairs with geometry that are skipped, and why.
     pub(crate) skipped: Vec<((usize, usize), PairSkipReason)>,
+    /// Per shape, its AABB in its own frame.
+    pub(crate) local_aabbs: Vec<Aabb>,
+    /// Per link, a box in the link frame around all its shapes (`None` without geometry).
+    pub(crate) link_boxes: Vec<Option<LinkBox>>,
+    /// Links with geometry, in link order.
+    pub(crate) geometry_links: Vec<usize>,
 }
 
-/// Scratch space for collision checks: link poses (the forward-kinematics cache) and world poses
-/// and bounding boxes of every shape. One per thread.
+/// An axis-aligned box in a link's frame enclosing the link's shapes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LinkBox {
+    center: Vector3<f64>,
+    half: Vector3<f64>,
+}
+
+/// Slack (m) added to every bound before it may rule a contact out: far above the f32 rounding
+/// of shape poses (about 1 µm at 10 m) and parry's contact tolerance, far below any clearance
+/// that matters, so a bound never drops a contact the exact test would find.
+const BOUND_MARGIN: f64 = 1e-3;
+
+/// [`BOUND_MARGIN`] plus f32 rounding at `magnitude` metres from the origin.
+fn bound_margin(magnitude: f64) -> f64 {
+    BOUND_MARGIN + 1e-6 * magnitude
+}
+
+/// Scratch space for collision checks: link poses (the forward-kinematics cache), and world
+/// bounds and poses of links and shapes, each recomputed only after its link moved. One per
+/// thread.
 #[derive(Debug, Clone)]
 pub struct CollisionWorkspace {
     links: LinkPoses,
     shape_poses: Vec<Pose>,
     shape_aabbs: Vec<Aabb>,
+    /// Per link, the world AABB of its [`LinkBox`] (with margin).
+    link_aabbs: Vec<Aabb>,
+    /// Per link: `link_aabbs` is out of date.
+    link_aabb_stale: Vec<bool>,
+    /// Per link: its shapes' poses and AABBs are out of date.
+    shapes_stale: Vec<bool>,
+    /// Obstacle AABBs overlapping the bounds of the links being checked.
+    candidates: Vec<Aabb>,
 }
 
-/// The part of the collision checks affected by a set of state variables: the links they move,
-/// and the self-collision pairs with at least one moved link.
+/// The part of the collision checks affected by a set of state variables: the links they move
+/// (checked against the scene) and the self-collision pairs whose relative pose they change.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CollisionSubset {
     /// Links moved by the variables.
     pub moved_links: Vec<usize>,
-    /// Shapes to pose: those of moved links and of their pair partners.
-    pub(crate) posed_shapes: Vec<usize>,
-    /// Shapes tested against the scene: those of moved links.
-    pub(crate) scene_shapes: Vec<usize>,
-    /// Self-collision pairs touching a moved link.
+    /// Moved links with geometry: those tested against the scene.
+    pub(crate) scene_links: Vec<usize>,
+    /// Self-collision pairs with a moving joint on the kinematic path between the two links.
     pub(crate) pairs: Vec<(usize, usize)>,
+}
+
+impl CollisionSubset {
+    /// The self-collision pairs this subset checks: those whose relative pose the variables
+    /// change (each `(a, b)` with `a < b`).
+    pub fn checked_pairs(&self) -> &[(usize, usize)] {
+        &self.pairs
+    }
+
+    /// The links this subset tests against the scene (moved links with geometry).
+    pub fn scene_links(&self) -> &[usize] {
+        &self.scene_links
+    }
 }
 
 impl CollisionModel {
@@ -311,11 +356,22 @@ impl CollisionModel {
         let with_geometry: Vec<usize> = (0..model.links.len())
             .filter(|&l| link_shapes[l].0 < link_shapes[l].1)
             .collect();
+        let local_aabbs: Vec<Aabb> = shapes
+            .iter()
+            .map(|s| s.shape.compute_local_aabb())
+            .collect();
+        let link_boxes = link_shapes
+            .iter()
+            .map(|&(start, end)| link_box(&shapes[start..end]))
+            .collect();
         let mut collision = CollisionModel {
             shapes,
             link_shapes,
             pairs: Vec::new(),
             skipped: Vec::new(),
+            local_aabbs,
+            link_boxes,
+            geometry_links: with_geometry.clone(),
         };
         let mut candidates = Vec::new();
         for (k, &a) in with_geometry.iter().enumerate() {
@@ -332,11 +388,10 @@ impl CollisionModel {
         }
         if options.disable_default_collisions {
             let mut workspace = CollisionWorkspace::for_collision(model, &collision);
-            let state = model.default_state();
-            model.fk(&state, &mut workspace.links)?;
-            collision.pose_shapes(&mut workspace, 0..collision.shapes.len());
+            // A fresh workspace marks every link out of date, so poses are all it needs.
+            model.fk(&model.default_state(), &mut workspace.links)?;
             for pair in candidates {
-                if collision.pair_collides(pair, &workspace) {
+                if collision.pair_collides(pair, &mut workspace) {
                     collision.skipped.push((pair, PairSkipReason::Default));
                 } else {
                     collision.pairs.push(pair);
@@ -348,20 +403,55 @@ impl CollisionModel {
         Ok((collision, warnings))
     }
 
-    fn pose_shapes(
-        &self,
-        workspace: &mut CollisionWorkspace,
-        shapes: impl IntoIterator<Item = usize>,
-    ) {
-        for s in shapes {
-            let shape = &self.shapes[s];
-            let pose = pose_from_isometry(&(workspace.links.poses()[shape.link] * shape.offset));
-            workspace.shape_aabbs[s] = shape.shape.compute_aabb(&pose);
+    /// World AABB of link `link`'s box (with margin), recomputed only after the link moved.
+    fn link_aabb(&self, link: usize, workspace: &mut CollisionWorkspace) -> Aabb {
+        if workspace.link_aabb_stale[link] {
+            workspace.link_aabb_stale[link] = false;
+            workspace.link_aabbs[link] = match &self.link_boxes[link] {
+                Some(b) => {
+                    let pose = &workspace.links.poses()[link];
+                    let center = pose.rotation * b.center + pose.translation.vector;
+                    let turn = pose.rotation.to_rotation_matrix();
+                    let half =
+                        turn.matrix().abs() * b.half + Vector3::repeat(bound_margin(center.amax()));
+                    let (lo, hi) = (center - half, center + half);
+                    aabb_from_f64([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z])
+                }
+                None => Aabb::new_invalid(),
+            };
+        }
+        workspace.link_aabbs[link]
+    }
+
+    /// Poses link `link`'s shapes and their AABBs, only after the link moved.
+    fn pose_link_shapes(&self, link: usize, workspace: &mut CollisionWorkspace) {
+        if !workspace.shapes_stale[link] {
+            return;
+        }
+        workspace.shapes_stale[link] = false;
+        let link_pose = workspace.links.poses()[link];
+        let (start, end) = self.link_shapes[link];
+        for s in start..end {
+            let pose = pose_from_isometry(&(link_pose * self.shapes[s].offset));
+            // The local box turned into the world: exact for boxes, and no support-map queries.
+            let aabb = self.local_aabbs[s].transform_by(&pose);
+            let margin =
+                Vector::splat(bound_margin(f64::from(aabb.center().abs().max_element())) as f32);
+            workspace.shape_aabbs[s] = Aabb::new(aabb.mins - margin, aabb.maxs + margin);
             workspace.shape_poses[s] = pose;
         }
     }
 
-    fn pair_collides(&self, (a, b): (usize, usize), workspace: &CollisionWorkspace) -> bool {
+    /// Whether links `a` and `b` intersect: their boxes first, then shape AABBs, then parry.
+    fn pair_collides(&self, (a, b): (usize, usize), workspace: &mut CollisionWorkspace) -> bool {
+        if !self
+            .link_aabb(a, workspace)
+            .intersects(&self.link_aabb(b, workspace))
+        {
+            return false;
+        }
+        self.pose_link_shapes(a, workspace);
+        self.pose_link_shapes(b, workspace);
         let (a0, a1) = self.link_shapes[a];
         let (b0, b1) = self.link_shapes[b];
         (a0..a1).any(|sa| {
@@ -379,17 +469,70 @@ impl CollisionModel {
         })
     }
 
+    /// Whether any shape of `links` intersects the scene. The union of the links' boxes goes
+    /// through the scene's BVH once; only when it meets an obstacle are the obstacles it meets
+    /// gathered and each link's box, then each shape's AABB, tested against them before parry.
     fn scene_collides(
         &self,
-        shapes: impl IntoIterator<Item = usize>,
-        workspace: &CollisionWorkspace,
+        links: &[usize],
+        workspace: &mut CollisionWorkspace,
         scene: &CollisionScene,
     ) -> bool {
-        shapes.into_iter().any(|s| {
-            scene.aabb_may_intersect(&workspace.shape_aabbs[s])
-                && scene.intersects(self.shapes[s].shape.as_ref(), &workspace.shape_poses[s])
-        })
+        let Some((&first, rest)) = links.split_first() else {
+            return false;
+        };
+        let mut bounds = self.link_aabb(first, workspace);
+        for &link in rest {
+            bounds.merge(&self.link_aabb(link, workspace));
+        }
+        if !scene.aabb_may_intersect(&bounds) {
+            return false;
+        }
+        let mut candidates = std::mem::take(&mut workspace.candidates);
+        candidates.clear();
+        candidates.extend(
+            (0..scene.obstacles().len())
+                .filter_map(|i| scene.obstacle_aabb(i))
+                .filter(|aabb| aabb.intersects(&bounds)),
+        );
+        let near = |aabb: &Aabb| candidates.iter().any(|c| c.intersects(aabb));
+        let hit = links.iter().any(|&link| {
+            if !near(&workspace.link_aabbs[link]) {
+                return false;
+            }
+            self.pose_link_shapes(link, workspace);
+            let (start, end) = self.link_shapes[link];
+            (start..end).any(|s| {
+                near(&workspace.shape_aabbs[s])
+                    && scene.intersects(self.shapes[s].shape.as_ref(), &workspace.shape_poses[s])
+            })
+        });
+        workspace.candidates = candidates;
+        hit
     }
+
+    fn self_collides(&self, pairs: &[(usize, usize)], workspace: &mut CollisionWorkspace) -> bool {
+        pairs
+            .iter()
+            .any(|&pair| self.pair_collides(pair, workspace))
+    }
+}
+
+/// The box in the link frame around `shapes` (all of one link), `None` for no shapes.
+fn link_box(shapes: &[LinkShape]) -> Option<LinkBox> {
+    let mut bounds: Option<Aabb> = None;
+    for shape in shapes {
+        let aabb = shape.shape.compute_aabb(&pose_from_isometry(&shape.offset));
+        bounds = Some(bounds.map_or(aabb, |b| b.merged(&aabb)));
+    }
+    bounds.map(|b| {
+        let (lo, hi) = aabb_to_f64(&b);
+        let (lo, hi) = (Vector3::from(lo), Vector3::from(hi));
+        LinkBox {
+            center: (lo + hi) / 2.0,
+            half: (hi - lo) / 2.0,
+        }
+    })
 }
 
 fn mesh_hull(path: &Path, scale: [f64; 3], link: &str) -> Result<SharedShape, ModelError> {
@@ -434,16 +577,47 @@ fn mesh_hull(path: &Path, scale: [f64; 3], link: &str) -> Result<SharedShape, Mo
 
 impl CollisionWorkspace {
     fn for_collision(model: &RobotModel, collision: &CollisionModel) -> Self {
+        let links = model.links.len();
         Self {
             links: LinkPoses::new(model),
             shape_poses: vec![Pose::IDENTITY; collision.shapes.len()],
             shape_aabbs: vec![Aabb::new_invalid(); collision.shapes.len()],
+            link_aabbs: vec![Aabb::new_invalid(); links],
+            link_aabb_stale: vec![true; links],
+            shapes_stale: vec![true; links],
+            candidates: Vec::new(),
         }
     }
 
     /// Link poses of the last checked state.
     pub fn link_poses(&self) -> &LinkPoses {
         &self.links
+    }
+
+    /// Whether this workspace was made for `model`'s links and shapes.
+    fn fits(&self, model: &RobotModel) -> bool {
+        self.shape_poses.len() == model.collision.shapes.len()
+            && self.link_aabbs.len() == model.links.len()
+            && self.links.poses().len() == model.links.len()
+    }
+
+    /// Brings the link poses up to `state` (a full state of finite values), marking every link
+    /// that moved so its bounds and shapes are recomputed when next needed.
+    fn update(&mut self, model: &RobotModel, state: &[f64]) -> Result<(), ModelError> {
+        if !self.fits(model) {
+            *self = model.collision_workspace();
+        }
+        let Self {
+            links,
+            link_aabb_stale,
+            shapes_stale,
+            ..
+        } = self;
+        model.fk_update_marking(state, links, |link| {
+            link_aabb_stale[link] = true;
+            shapes_stale[link] = true;
+        })?;
+        Ok(())
     }
 }
 
@@ -458,23 +632,10 @@ impl RobotModel {
         CollisionWorkspace::for_collision(self, &self.collision)
     }
 
-    /// Poses every link and shape for `state`; false when the state is malformed (wrong length,
-    /// non-finite values), which every check then treats as a collision.
+    /// Brings `workspace` to `state`; false when the state is malformed (wrong length, non-finite
+    /// values), which every check then treats as a collision.
     fn pose_all(&self, state: &[f64], workspace: &mut CollisionWorkspace) -> bool {
-        if state.iter().any(|v| !v.is_finite())
-            || self.fk_update(state, &mut workspace.links).is_err()
-        {
-            return false;
-        }
-        if workspace.shape_poses.len() != self.collision.shapes.len() {
-            *workspace = self.collision_workspace();
-            if self.fk(state, &mut workspace.links).is_err() {
-                return false;
-            }
-        }
-        self.collision
-            .pose_shapes(workspace, 0..self.collision.shapes.len());
-        true
+        !state.iter().any(|v| !v.is_finite()) && workspace.update(self, state).is_ok()
     }
 
     /// Whether any two checked links intersect at `state`. Malformed states count as colliding.
@@ -492,9 +653,7 @@ impl RobotModel {
             return true;
         }
         self.collision
-            .pairs
-            .iter()
-            .any(|&pair| self.collision.pair_collides(pair, workspace))
+            .self_collides(&self.collision.pairs, workspace)
     }
 
     /// The first checked link pair (by name) that intersects at `state`, for diagnostics.
@@ -506,7 +665,7 @@ impl RobotModel {
         self.collision
             .pairs
             .iter()
-            .find(|&&pair| self.collision.pair_collides(pair, &workspace))
+            .find(|&&pair| self.collision.pair_collides(pair, &mut workspace))
             .map(|&(a, b)| (self.links[a].name.clone(), self.links[b].name.clone()))
     }
 
@@ -526,7 +685,7 @@ impl RobotModel {
             return true;
         }
         self.collision
-            .scene_collides(0..self.collision.shapes.len(), workspace, scene)
+            .scene_collides(&self.collision.geometry_links, workspace, scene)
     }
 
     /// Whether `state` is within limits, collision-free against `scene` and free of
@@ -543,51 +702,84 @@ impl RobotModel {
         scene: &CollisionScene,
         workspace: &mut CollisionWorkspace,
     ) -> bool {
-        if self.check_state(state).is_err() || !self.pose_all(state, workspace) {
+        if !self.state_in_limits(state) || workspace.update(self, state).is_err() {
             return false;
         }
         let collision = &self.collision;
-        !collision.scene_collides(0..collision.shapes.len(), workspace, scene)
-            && !collision
-                .pairs
-                .iter()
-                .any(|&pair| collision.pair_collides(pair, workspace))
+        !collision.scene_collides(&collision.geometry_links, workspace, scene)
+            && !collision.self_collides(&collision.pairs, workspace)
     }
 
     /// The checks that variables `variables` (state indices) can affect: for planning in a
     /// subspace whose other joints stay at values already known to be valid.
+    ///
+    /// The scene part keeps the links whose world pose the variables change. The self-collision
+    /// part keeps a pair only when a joint driven by one of the variables lies on the kinematic
+    /// path between the two links (below their lowest common ancestor): otherwise their relative
+    /// pose, and so their contact, is the one already validated. Moving the base alone keeps no
+    /// pair; moving an arm keeps the arm against the rest and its own links across moving joints.
     pub fn collision_subset(&self, variables: &[usize]) -> CollisionSubset {
         let moved_links = self.links_moved_by(variables);
-        let moved = |l: usize| moved_links.binary_search(&l).is_ok();
+        let own_joint_moves: Vec<bool> = (0..self.links.len())
+            .map(|l| self.link_joint_moved_by(l, variables))
+            .collect();
         let pairs: Vec<(usize, usize)> = self
             .collision
             .pairs
             .iter()
             .copied()
-            .filter(|&(a, b)| moved(a) || moved(b))
+            .filter(|&(a, b)| self.path_has_moving_joint(a, b, &own_joint_moves))
             .collect();
-        let shapes_of = |l: usize| {
-            let (start, end) = self.collision.link_shapes[l];
-            start..end
-        };
-        let scene_shapes: Vec<usize> = moved_links.iter().flat_map(|&l| shapes_of(l)).collect();
-        let mut posed_shapes = scene_shapes.clone();
-        for &(a, b) in &pairs {
-            posed_shapes.extend(shapes_of(a).chain(shapes_of(b)));
-        }
-        posed_shapes.sort_unstable();
-        posed_shapes.dedup();
+        let scene_links = moved_links
+            .iter()
+            .copied()
+            .filter(|&l| self.collision.link_boxes[l].is_some())
+            .collect();
         CollisionSubset {
             moved_links,
-            posed_shapes,
-            scene_shapes,
+            scene_links,
             pairs,
         }
     }
 
-    /// [`RobotModel::is_state_valid_with`] restricted to `subset`: checks only the shapes of
-    /// moved links against the scene and only pairs touching a moved link. Sound when the
-    /// variables outside the subset hold values whose own checks already passed.
+    /// Whether link `link`'s own joint (the base, for the base link) is driven by `variables`.
+    fn link_joint_moved_by(&self, link: usize, variables: &[usize]) -> bool {
+        if link == self.base.link {
+            return variables.iter().any(|&v| v < BASE_DOF);
+        }
+        self.links[link]
+            .parent_joint
+            .is_some_and(|j| match self.joints[j].value {
+                JointValue::Variable(v) | JointValue::Mimic { variable: v, .. } => {
+                    variables.contains(&v)
+                }
+                JointValue::Fixed => false,
+            })
+    }
+
+    /// Whether a link flagged in `own_joint_moves` lies on the path from `a` or `b` up to (not
+    /// including) their lowest common ancestor.
+    fn path_has_moving_joint(&self, a: usize, b: usize, own_joint_moves: &[bool]) -> bool {
+        // Depth-first order puts every ancestor before its descendants, so the larger index is
+        // never the ancestor of the other: step it up until the two meet.
+        let (mut a, mut b) = (a, b);
+        while a != b {
+            let lower = if a > b { &mut a } else { &mut b };
+            if own_joint_moves[*lower] {
+                return true;
+            }
+            match self.links[*lower].parent {
+                Some(parent) => *lower = parent,
+                // Two roots cannot happen in a loaded model; treat it as moving, to stay safe.
+                None => return true,
+            }
+        }
+        false
+    }
+
+    /// [`RobotModel::is_state_valid_with`] restricted to `subset`: checks only the moved links
+    /// against the scene and only pairs whose relative pose the subset's variables change. Sound
+    /// when the variables outside the subset hold values at which the full check passed.
     pub fn is_state_valid_subset(
         &self,
         state: &[f64],
@@ -595,19 +787,12 @@ impl RobotModel {
         subset: &CollisionSubset,
         workspace: &mut CollisionWorkspace,
     ) -> bool {
-        if self.check_state(state).is_err()
-            || workspace.shape_poses.len() != self.collision.shapes.len()
-            || self.fk_update(state, &mut workspace.links).is_err()
-        {
+        if !self.state_in_limits(state) || workspace.update(self, state).is_err() {
             return false;
         }
         let collision = &self.collision;
-        collision.pose_shapes(workspace, subset.posed_shapes.iter().copied());
-        !collision.scene_collides(subset.scene_shapes.iter().copied(), workspace, scene)
-            && !subset
-                .pairs
-                .iter()
-                .any(|&pair| collision.pair_collides(pair, workspace))
+        !collision.scene_collides(&subset.scene_links, workspace, scene)
+            && !collision.self_collides(&subset.pairs, workspace)
     }
 }
 
@@ -706,6 +891,308 @@ mod tests {
         assert!(model.in_collision_with_scene(&state, &scene));
         state[5] = 10.0;
         assert!(!model.is_state_valid(&state, &scene), "out of limits");
+    }
+
+    /// The checks as they were before any bound: every shape posed, every checked pair and
+    /// every shape against the scene through parry, nothing skipped.
+    fn reference_valid(model: &RobotModel, state: &[f64], scene: &CollisionScene) -> bool {
+        if model.check_state(state).is_err() {
+            return false;
+        }
+        let mut poses = LinkPoses::new(model);
+        model.fk(state, &mut poses).expect("fk");
+        let c = model.collision();
+        let posed: Vec<Pose> = c
+            .shapes
+            .iter()
+            .map(|s| pose_from_isometry(&(poses.poses()[s.link] * s.offset)))
+            .collect();
+        let scene_hit = c
+            .shapes
+            .iter()
+            .zip(&posed)
+            .any(|(s, p)| scene.intersects(s.shape.as_ref(), p));
+        let self_hit = c.pairs.iter().any(|&(a, b)| {
+            let (a0, a1) = c.link_shapes[a];
+            let (b0, b1) = c.link_shapes[b];
+            (a0..a1).any(|sa| {
+                (b0..b1).any(|sb| {
+                    query::intersection_test(
+                        &posed[sa],
+                        c.shapes[sa].shape.as_ref(),
+                        &posed[sb],
+                        c.shapes[sb].shape.as_ref(),
+                    )
+                    .map_or(true, |r| r.intersecting)
+                })
+            })
+        });
+        !scene_hit && !self_hit
+    }
+
+    /// Furniture around the origin, close enough for arms and base to reach.
+    fn cluttered() -> CollisionScene {
+        CollisionScene::new(vec![
+            Obstacle::axis_aligned_box("desk", [0.9, 0.0, 0.36], [0.3, 0.6, 0.36]),
+            Obstacle::axis_aligned_box("shelf", [0.0, -0.95, 0.9], [0.5, 0.15, 0.9]),
+            Obstacle::axis_aligned_box("wall", [-1.1, 0.0, 1.0], [0.05, 2.0, 1.0]),
+            Obstacle {
+                name: "pillar".into(),
+                shape: motion::scene::ObstacleShape::Cylinder {
+                    radius: 0.15,
+                    half_height: 1.2,
+                },
+                pose: Isometry3::translation(0.2, 0.9, 1.2),
+            },
+        ])
+        .expect("scene")
+    }
+
+    /// A state from fractions in [0, 1): limits spanned, unbounded joints in [-π, π), the base
+    /// within 0.5 m of the origin.
+    fn state_from(model: &RobotModel, fractions: &[f64]) -> Vec<f64> {
+        use std::f64::consts::PI;
+        model
+            .variables()
+            .iter()
+            .zip(fractions.iter().cycle())
+            .enumerate()
+            .map(|(i, (variable, &f))| match (i, variable.bounds) {
+                (0 | 1, _) => f - 0.5,
+                (_, Some(b)) => b.lower + f * (b.upper - b.lower),
+                (_, None) => -PI + 2.0 * PI * f,
+            })
+            .collect()
+    }
+
+    /// The planning options (every non-empty set of base, left arm, right arm) and two more
+    /// subsets: the torso with the head, and the left arm with the torso.
+    fn subsets(model: &RobotModel) -> Vec<Vec<usize>> {
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let planning = [group("base"), group("left_arm"), group("right_arm")];
+        let mut out: Vec<Vec<usize>> = (1..8u32)
+            .map(|mask| {
+                (0..3)
+                    .filter(|g| mask & (1 << g) != 0)
+                    .flat_map(|g| planning[g].clone())
+                    .collect()
+            })
+            .collect();
+        let torso = model.joint_index("torso_lift_joint").expect("torso");
+        let head = model.joint_index("head_pan_joint").expect("head");
+        out.push(vec![torso, head]);
+        out.push([group("left_arm"), vec![torso]].concat());
+        out
+    }
+
+    /// Outcome counts of [`check_subset_against_full`].
+    #[derive(Debug, Default)]
+    struct Agreement {
+        valid_starts: usize,
+        valid_targets: usize,
+        invalid_targets: usize,
+    }
+
+    /// From `start`, moves the subset's variables to each of `targets` (fractions); asserts that
+    /// the full check equals the unbounded reference everywhere and, when the start is valid,
+    /// that the subset check equals the full check.
+    fn check_subset_against_full(
+        model: &RobotModel,
+        scene: &CollisionScene,
+        variables: &[usize],
+        start: &[f64],
+        targets: &[Vec<f64>],
+        tally: &mut Agreement,
+    ) -> Result<(), String> {
+        let subset = model.collision_subset(variables);
+        let mut full_workspace = model.collision_workspace();
+        let mut subset_workspace = model.collision_workspace();
+        let start_valid = model.is_state_valid_with(start, scene, &mut full_workspace);
+        if start_valid != reference_valid(model, start, scene) {
+            return Err(format!(
+                "full check differs from the reference at {start:?}"
+            ));
+        }
+        if !start_valid {
+            return Ok(());
+        }
+        tally.valid_starts += 1;
+        // Planners check their start first; the workspace then follows the targets.
+        if !model.is_state_valid_subset(start, scene, &subset, &mut subset_workspace) {
+            return Err(format!("subset rejects the valid start {start:?}"));
+        }
+        for target in targets {
+            let drawn = state_from(model, target);
+            let mut state = start.to_vec();
+            for &v in variables {
+                state[v] = drawn[v];
+            }
+            let full = model.is_state_valid_with(&state, scene, &mut full_workspace);
+            if full != reference_valid(model, &state, scene) {
+                return Err(format!(
+                    "full check differs from the reference at {state:?}"
+                ));
+            }
+            let partial =
+                model.is_state_valid_subset(&state, scene, &subset, &mut subset_workspace);
+            if partial != full {
+                return Err(format!(
+                    "subset {variables:?} says {partial}, full says {full} at {state:?}"
+                ));
+            }
+            if full {
+                tally.valid_targets += 1;
+            } else {
+                tally.invalid_targets += 1;
+            }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn base_subset_keeps_no_pair_and_arm_subsets_only_pairs_across_their_joints() {
+        let model = RobotModel::pr2();
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let base = model.collision_subset(&group("base"));
+        assert!(base.checked_pairs().is_empty());
+        assert_eq!(base.scene_links(), model.collision().geometry_links);
+        let name = |l: usize| model.links()[l].name.as_str();
+        for (arm, prefix, other) in [("left_arm", "l_", "r_"), ("right_arm", "r_", "l_")] {
+            let subset = model.collision_subset(&group(arm));
+            assert!(!subset.checked_pairs().is_empty());
+            for &(a, b) in subset.checked_pairs() {
+                assert!(
+                    name(a).starts_with(prefix) || name(b).starts_with(prefix),
+                    "{} {}",
+                    name(a),
+                    name(b)
+                );
+            }
+            // Every checked pair touching the arm and no other is kept.
+            let touching: Vec<(usize, usize)> = model
+                .collision()
+                .checked_pairs()
+                .iter()
+                .copied()
+                .filter(|&(a, b)| {
+                    let ours = |l| name(l).starts_with(prefix);
+                    ours(a) != ours(b)
+                })
+                .collect();
+            assert!(touching.iter().all(|p| subset.checked_pairs().contains(p)));
+            assert!(
+                subset
+                    .checked_pairs()
+                    .iter()
+                    .all(|&(a, b)| !(name(a).starts_with(other) && name(b).starts_with(other)))
+            );
+            // Adding the base adds no pair: it moves the whole robot rigidly.
+            let with_base = model.collision_subset(&[group("base"), group(arm)].concat());
+            assert_eq!(with_base.checked_pairs(), subset.checked_pairs());
+            assert_eq!(with_base.scene_links(), base.scene_links());
+        }
+        // A wrist joint only separates the hand from the rest.
+        let wrist = model.joint_index("l_wrist_roll_joint").expect("joint");
+        let subset = model.collision_subset(&[wrist]);
+        assert!(subset.checked_pairs().iter().all(|&(a, b)| {
+            [name(a), name(b)].contains(&"l_wrist_roll_link")
+                || [name(a), name(b)].contains(&"l_gripper_palm_link")
+        }));
+    }
+
+    #[test]
+    fn subset_and_full_checks_agree_with_the_reference_on_a_fixed_sample() {
+        let model = RobotModel::pr2();
+        let scene = cluttered();
+        let subsets = subsets(&model);
+        // splitmix64: a fixed stream, no dependency.
+        let mut seed = 0x5eed_u64;
+        let mut next = move || {
+            seed = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = seed;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let dim = model.state_dim();
+        let mut tally = Agreement::default();
+        for round in 0..400 {
+            let start = state_from(&model, &(0..dim).map(|_| next()).collect::<Vec<_>>());
+            let targets: Vec<Vec<f64>> =
+                (0..8).map(|_| (0..dim).map(|_| next()).collect()).collect();
+            let variables = &subsets[round % subsets.len()];
+            check_subset_against_full(&model, &scene, variables, &start, &targets, &mut tally)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        // Not vacuous: many valid starts, and targets of both kinds.
+        assert!(tally.valid_starts > 40, "{tally:?}");
+        assert!(tally.valid_targets > 100, "{tally:?}");
+        assert!(tally.invalid_targets > 100, "{tally:?}");
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn subset_validity_equals_full_validity_when_the_held_part_is_valid(
+            start in proptest::collection::vec(0.0f64..1.0, 20),
+            targets in proptest::collection::vec(proptest::collection::vec(0.0f64..1.0, 20), 1..6),
+            which in 0usize..9,
+        ) {
+            let model = RobotModel::pr2();
+            let scene = cluttered();
+            let subsets = subsets(&model);
+            let start = state_from(&model, &start);
+            let mut tally = Agreement::default();
+            let outcome = check_subset_against_full(
+                &model, &scene, &subsets[which % subsets.len()], &start, &targets, &mut tally,
+            );
+            proptest::prop_assert!(outcome.is_ok(), "{:?}", outcome);
+        }
+    }
+
+    #[test]
+    fn contact_is_found_at_the_same_step_with_and_without_bounds() {
+        // Drive the base and swing an arm towards obstacles in 0.1 mm steps: the first colliding
+        // step must be the reference's, so no bound hides a contact.
+        let model = RobotModel::pr2();
+        let scene = cluttered();
+        let mut workspace = model.collision_workspace();
+        let base = model.collision_subset(&model.group("base").expect("base").variables);
+        let mut subset_workspace = model.collision_workspace();
+        let mut state = model.default_state();
+        model
+            .apply_named_pose(&mut state, "left_arm", "tuck")
+            .expect("pose");
+        model
+            .apply_named_pose(&mut state, "right_arm", "tuck")
+            .expect("pose");
+        let mut switches = 0;
+        let mut last = true;
+        for step in 0..6000 {
+            state[0] = 0.1 + f64::from(step) * 1e-4;
+            let full = model.is_state_valid_with(&state, &scene, &mut workspace);
+            assert_eq!(full, reference_valid(&model, &state, &scene), "step {step}");
+            let partial = model.is_state_valid_subset(&state, &scene, &base, &mut subset_workspace);
+            assert_eq!(partial, full, "step {step}");
+            switches += usize::from(full != last);
+            last = full;
+        }
+        assert_eq!(switches, 1, "the base reaches the desk once");
+        let pan = model.joint_index("r_shoulder_pan_joint").expect("joint");
+        let arm = model.collision_subset(&model.group("right_arm").expect("arm").variables);
+        let mut state = model.default_state();
+        state[1] = -0.2;
+        let mut switches = 0;
+        let mut last = true;
+        for step in 0..5000 {
+            state[pan] = -2.1 + f64::from(step) * 4e-4;
+            let full = model.is_state_valid_with(&state, &scene, &mut workspace);
+            assert_eq!(full, reference_valid(&model, &state, &scene), "step {step}");
+            let partial = model.is_state_valid_subset(&state, &scene, &arm, &mut subset_workspace);
+            assert_eq!(partial, full, "step {step}");
+            switches += usize::from(full != last);
+            last = full;
+        }
+        assert!(switches >= 1, "the arm sweeps into the shelf");
     }
 
     #[test]

@@ -10,6 +10,9 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkPoses {
     poses: Vec<Isometry3<f64>>,
+    /// Each link's pose in its parent's frame: reused while its own joint keeps its value, so a
+    /// moved base or shoulder costs one product per link below it, not a joint transform.
+    local: Vec<Isometry3<f64>>,
     state: Vec<f64>,
     computed: bool,
 }
@@ -19,6 +22,7 @@ impl LinkPoses {
     pub fn new(model: &RobotModel) -> Self {
         Self {
             poses: vec![Isometry3::identity(); model.links().len()],
+            local: vec![Isometry3::identity(); model.links().len()],
             state: vec![0.0; model.state_dim()],
             computed: false,
         }
@@ -54,30 +58,40 @@ impl RobotModel {
         }
     }
 
-    /// Pose of link `i` in the world given its parent's world pose.
-    fn link_pose(&self, i: usize, parent_pose: &Isometry3<f64>, state: &[f64]) -> Isometry3<f64> {
-        let link = &self.links[i];
+    /// Pose of link `i` in its parent's frame (the root's in the world).
+    fn local_pose(&self, i: usize, state: &[f64]) -> Isometry3<f64> {
         if i == self.base.link {
             let planar = Isometry3::from_parts(
                 Translation3::new(state[0], state[1], 0.0),
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), state[2]),
             );
-            return parent_pose * self.base.origin * planar;
+            return self.base.origin * planar;
         }
-        let Some(j) = link.parent_joint else {
+        let Some(j) = self.links[i].parent_joint else {
             return Isometry3::identity();
         };
         let joint = &self.joints[j];
         let q = Self::joint_value(joint.value, state);
         match joint.kind {
             JointKind::Revolute | JointKind::Continuous => {
-                parent_pose * joint.origin * UnitQuaternion::from_axis_angle(&joint.axis, q)
+                joint.origin * UnitQuaternion::from_axis_angle(&joint.axis, q)
             }
-            JointKind::Prismatic => {
-                parent_pose * joint.origin * Translation3::from(joint.axis.into_inner() * q)
-            }
-            JointKind::Fixed | JointKind::Planar => parent_pose * joint.origin,
+            JointKind::Prismatic => joint.origin * Translation3::from(joint.axis.into_inner() * q),
+            JointKind::Fixed | JointKind::Planar => joint.origin,
         }
+    }
+
+    /// Whether link `i`'s own joint (or the base, for the base link) differs between two states.
+    fn own_joint_changed(&self, i: usize, a: &[f64], b: &[f64]) -> bool {
+        if i == self.base.link {
+            return a[..BASE_DOF] != b[..BASE_DOF];
+        }
+        self.links[i]
+            .parent_joint
+            .is_some_and(|j| match self.joints[j].value {
+                JointValue::Variable(v) | JointValue::Mimic { variable: v, .. } => a[v] != b[v],
+                JointValue::Fixed => false,
+            })
     }
 
     /// Computes every link's world pose for a full `state` (see [`RobotModel`] for its layout).
@@ -88,10 +102,11 @@ impl RobotModel {
             *out = LinkPoses::new(self);
         }
         for i in 0..self.links.len() {
-            let parent = self.links[i]
-                .parent
-                .map_or(Isometry3::identity(), |p| out.poses[p]);
-            out.poses[i] = self.link_pose(i, &parent, state);
+            out.local[i] = self.local_pose(i, state);
+            out.poses[i] = match self.links[i].parent {
+                Some(p) => out.poses[p] * out.local[i],
+                None => out.local[i],
+            };
         }
         out.state.copy_from_slice(state);
         out.computed = true;
@@ -101,41 +116,43 @@ impl RobotModel {
     /// Like [`RobotModel::fk`], but recomputes only the links below joints whose values differ
     /// from the state `poses` was last computed for. Returns how many links were recomputed.
     pub fn fk_update(&self, state: &[f64], poses: &mut LinkPoses) -> Result<usize, ModelError> {
+        self.fk_update_marking(state, poses, |_| ())
+    }
+
+    /// [`RobotModel::fk_update`], calling `recomputed(link)` for every link whose pose it
+    /// recomputes (every link after a full computation).
+    pub(crate) fn fk_update_marking(
+        &self,
+        state: &[f64],
+        poses: &mut LinkPoses,
+        mut recomputed: impl FnMut(usize),
+    ) -> Result<usize, ModelError> {
         self.check_length(state)?;
         if !poses.computed || poses.poses.len() != self.links.len() {
             self.fk(state, poses)?;
+            (0..self.links.len()).for_each(recomputed);
             return Ok(self.links.len());
         }
         // Links are in depth-first order, so a dirty subtree is a contiguous range; ranges nest,
         // hence one running end suffices.
         let mut dirty_until = 0;
-        let mut recomputed = 0;
+        let mut count = 0;
         for i in 0..self.links.len() {
-            let changed = if i == self.base.link {
-                state[..BASE_DOF] != poses.state[..BASE_DOF]
-            } else {
-                self.links[i]
-                    .parent_joint
-                    .is_some_and(|j| match self.joints[j].value {
-                        JointValue::Variable(v) | JointValue::Mimic { variable: v, .. } => {
-                            state[v] != poses.state[v]
-                        }
-                        JointValue::Fixed => false,
-                    })
-            };
-            if changed {
+            if self.own_joint_changed(i, state, &poses.state) {
                 dirty_until = dirty_until.max(self.links[i].subtree_end);
+                poses.local[i] = self.local_pose(i, state);
             }
             if i < dirty_until {
-                let parent = self.links[i]
-                    .parent
-                    .map_or(Isometry3::identity(), |p| poses.poses[p]);
-                poses.poses[i] = self.link_pose(i, &parent, state);
-                recomputed += 1;
+                poses.poses[i] = match self.links[i].parent {
+                    Some(p) => poses.poses[p] * poses.local[i],
+                    None => poses.local[i],
+                };
+                recomputed(i);
+                count += 1;
             }
         }
         poses.state.copy_from_slice(state);
-        Ok(recomputed)
+        Ok(count)
     }
 
     /// World pose of one link for `state` (computes all links; use [`RobotModel::fk`] in loops).
@@ -296,10 +313,9 @@ mod tests {
             model.fk_update(&state, &mut poses).expect("fk");
             let mut full = LinkPoses::new(&model);
             model.fk(&state, &mut full).expect("fk");
-            for (a, b) in poses.poses().iter().zip(full.poses()) {
-                prop_assert!((a.translation.vector - b.translation.vector).norm() < 1e-12);
-                prop_assert!(a.rotation.angle_to(&b.rotation) < 1e-9);
-            }
+            // Bit for bit: both compose the same cached joint transforms in the same order, so a
+            // check never depends on which states came before it.
+            prop_assert_eq!(poses.poses(), full.poses());
         }
     }
 }

@@ -939,6 +939,15 @@ impl RobotModel {
         Ok(())
     }
 
+    /// Whether `state` passes [`RobotModel::check_state`], without building the error (the
+    /// validity checks' hot path).
+    pub fn state_in_limits(&self, state: &[f64]) -> bool {
+        state.len() == self.variables.len()
+            && self.variables.iter().zip(state).all(|(variable, &value)| {
+                value.is_finite() && variable.bounds.is_none_or(|b| b.contains(value))
+            })
+    }
+
     /// Links whose pose depends on any of the given state variables (a joint moves its child's
     /// whole subtree; the base variables move every link below the base link). Sorted.
     pub fn links_moved_by(&self, variables: &[usize]) -> Vec<usize> {
