@@ -97,17 +97,25 @@ struct RowDraft {
 }
 
 /// What the parallel edges of one task edge out of a vertex tell Eq. 3: the pair-level `sol`
-/// and best `p`.
+/// and best `p`, and R⁰(p) (the same for every option).
 #[derive(Debug, Clone, Copy)]
 struct PairFacts {
     task_edge: TaskEdgeId,
     to: VertexId,
     solved: bool,
     best: f64,
+    r0: f64,
+}
+
+impl PairFacts {
+    /// Whether Eq. 3 reads the same from both.
+    fn same_rewards(&self, other: &PairFacts) -> bool {
+        self.solved == other.solved && self.best.to_bits() == other.best.to_bits()
+    }
 }
 
 /// The pair facts of every task edge out of `v`, in out-edge order, into `pairs`.
-fn pair_facts<G>(tmm: &Tmm<G>, v: VertexId, pairs: &mut Vec<PairFacts>) {
+fn pair_facts<G>(tmm: &Tmm<G>, v: VertexId, params: &MdpParameters, pairs: &mut Vec<PairFacts>) {
     let graph = tmm.task_graph();
     pairs.clear();
     for &t in graph.out_edges(v).unwrap_or_default() {
@@ -121,28 +129,41 @@ fn pair_facts<G>(tmm: &Tmm<G>, v: VertexId, pairs: &mut Vec<PairFacts>) {
             solved |= r.solved;
             best = best.max(r.best_probability.unwrap_or(0.0));
         }
+        let r0 = if solved { reward_r0(best, params) } else { 0.0 };
         pairs.push(PairFacts {
             task_edge: t,
             to,
             solved,
             best,
+            r0,
         });
     }
 }
 
-/// Eq. 1 and 3 for option `o` at the vertex whose pairs are given: calls `outcome(k, T, R)` for
-/// the k-th out-edge, in out-edge order, and returns the Fail mass Σ (1 − T). A missing prior
-/// is NaN, which the MDP refuses as a probability.
+/// dim(a) per option and dim(X), as Eq. 3 uses them.
+fn dimensions<G>(tmm: &Tmm<G>) -> (Vec<f64>, f64) {
+    let catalog = tmm.catalog();
+    let dims = tmm
+        .options()
+        .iter()
+        .map(|o| o.dim(catalog) as f64)
+        .collect();
+    (dims, tmm.max_dimension() as f64)
+}
+
+/// Eq. 1 and 3 for option `o` (of dimension `dim`, in a space of dimension `full_dim`) at the
+/// vertex whose pairs are given: calls `outcome(k, T, R)` for the k-th out-edge, in out-edge
+/// order, and returns the Fail mass Σ (1 − T). A missing prior is NaN, which the MDP refuses as
+/// a probability.
 fn option_outcomes<G>(
     tmm: &Tmm<G>,
     pairs: &[PairFacts],
     o: usize,
+    (dim, full_dim): (f64, f64),
     priors: &[f64],
     params: &MdpParameters,
     mut outcome: impl FnMut(usize, f64, f64),
 ) -> f64 {
-    let dim = tmm.options()[o].dim(tmm.catalog()) as f64;
-    let full_dim = tmm.max_dimension() as f64;
     let prior = priors.get(o).copied().unwrap_or(f64::NAN);
     let mut fail_mass = 0.0;
     for (k, pair) in pairs.iter().enumerate() {
@@ -158,7 +179,7 @@ fn option_outcomes<G>(
             } else {
                 dim
             };
-            reward_r0(pair.best, params) * d
+            pair.r0 * d
         } else {
             -params.xi * dim
         };
@@ -188,16 +209,18 @@ fn draft_rows<G>(tmm: &Tmm<G>, priors: &[f64], params: &MdpParameters, rows: &mu
         used - 1
     };
     let mut pairs = Vec::new();
+    let (dims, full_dim) = dimensions(tmm);
     for v in graph.vertex_ids() {
         if graph.is_goal(v) {
             continue;
         }
-        pair_facts(tmm, v, &mut pairs);
+        pair_facts(tmm, v, params, &mut pairs);
         let mut any = false;
         for o in 0..tmm.options().len() {
             let index = next_row(rows, v.index(), Some(o));
             let row = &mut rows[index];
-            let fail_mass = option_outcomes(tmm, &pairs, o, priors, params, |k, p, r| {
+            let dims = (dims[o], full_dim);
+            let fail_mass = option_outcomes(tmm, &pairs, o, dims, priors, params, |k, p, r| {
                 row.outcomes.push((pairs[k].to.index(), p, r));
             });
             row.enabled = row
@@ -308,8 +331,12 @@ struct Kept {
     /// Per vertex `v`: `columns[column_start[v]..column_start[v + 1]]` are its out-edges.
     column_start: Vec<usize>,
     columns: Vec<Column>,
-    /// Per vertex, per out-edge in out-edge order: its column.
+    /// Per vertex, per out-edge in out-edge order (same ranges as `columns`): its column.
     column_of: Vec<usize>,
+    /// Per vertex, per out-edge in out-edge order: the pair facts the rows were written with.
+    pairs: Vec<PairFacts>,
+    dims: Vec<f64>,
+    full_dim: f64,
     revision: Revision,
     priors: Vec<f64>,
     params: MdpParameters,
@@ -329,6 +356,8 @@ impl Kept {
         let mut column_start = Vec::with_capacity(n + 1);
         let mut columns = Vec::new();
         let mut column_of = Vec::new();
+        let mut pairs = Vec::new();
+        let mut vertex_pairs = Vec::new();
         let mut next_row = 0;
         for v in graph.vertex_ids() {
             first_row.push(next_row);
@@ -348,12 +377,15 @@ impl Kept {
                         .position(|c| c.task_edge == t)
                         .expect("every out-edge has a column")
             }));
+            pair_facts(tmm, v, params, &mut vertex_pairs);
+            pairs.extend_from_slice(&vertex_pairs);
             if !graph.is_goal(v) {
                 next_row += tmm.options().len() + 1;
             }
         }
         first_row.push(next_row);
         column_start.push(columns.len());
+        let (dims, full_dim) = dimensions(tmm);
         Ok(Self {
             model,
             actions,
@@ -361,18 +393,23 @@ impl Kept {
             column_start,
             columns,
             column_of,
+            pairs,
+            dims,
+            full_dim,
             revision: tmm.revision(),
             priors: priors.to_vec(),
             params: *params,
         })
     }
 
-    /// Rewrites the rows of non-goal vertex `v` from the TMM's records (Eq. 1–3, as
-    /// [`draft_rows`]), in place.
+    /// Rewrites rows of non-goal vertex `v` from the TMM's records (Eq. 1–3, as
+    /// [`draft_rows`]), in place: every option's row if `all` or if the pair facts changed (R
+    /// reads them in every row), else only the rows marked in `buffers.row_dirty`.
     fn rewrite<G>(
         &mut self,
         tmm: &Tmm<G>,
         v: VertexId,
+        all: bool,
         buffers: &mut Buffers,
     ) -> Result<(), mdp::MdpError> {
         let (start, end) = (
@@ -380,20 +417,34 @@ impl Kept {
             self.column_start[v.index() + 1],
         );
         let degree = end - start;
-        pair_facts(tmm, v, &mut buffers.pairs);
+        pair_facts(tmm, v, &self.params, &mut buffers.pairs);
+        let kept_pairs = &mut self.pairs[start..end];
+        let all = all
+            || !kept_pairs
+                .iter()
+                .zip(&buffers.pairs)
+                .all(|(a, b)| a.same_rewards(b));
+        kept_pairs.copy_from_slice(&buffers.pairs);
         buffers.probabilities.resize(degree + 1, 0.0);
         buffers.rewards.resize(degree + 1, 0.0);
         let first = self.first_row[v.index()];
         let options = tmm.options().len();
         let mut any = false;
         for o in 0..options {
+            let action = self.actions[first + o];
+            if !(all || buffers.row_dirty[first + o]) {
+                any |= self.model.mdp.is_action_enabled(action);
+                continue;
+            }
             let (probabilities, rewards) = (&mut buffers.probabilities, &mut buffers.rewards);
             let column_of = &self.column_of[start..end];
             let mut enabled = false;
+            let dims = (self.dims[o], self.full_dim);
             let fail_mass = option_outcomes(
                 tmm,
                 &buffers.pairs,
                 o,
+                dims,
                 &self.priors,
                 &self.params,
                 |k, p, r| {
@@ -404,7 +455,6 @@ impl Kept {
             );
             probabilities[degree] = fail_mass;
             rewards[degree] = self.params.fail_reward;
-            let action = self.actions[first + o];
             self.model.mdp.set_outcome_values(
                 action,
                 probabilities,
@@ -420,33 +470,46 @@ impl Kept {
             .set_action_enabled(self.actions[first + options], !any)
     }
 
-    /// Brings the MDP up to date: the rows of the vertices whose out-edges changed since the
-    /// last update, or of every vertex if the TMM cannot say.
+    /// Brings the MDP up to date: the rows of the edges that changed since the last update (and
+    /// every row of their source vertex if a pair's `sol` or `p` changed), or every row if the
+    /// TMM cannot say which edges changed.
     fn update<G>(&mut self, tmm: &Tmm<G>, buffers: &mut Buffers) -> Result<(), mdp::MdpError> {
         let graph = tmm.task_graph();
-        buffers.dirty.clear();
-        match tmm.changes_since(self.revision) {
+        let mut dirty = std::mem::take(&mut buffers.dirty);
+        dirty.clear();
+        let changes = tmm.changes_since(self.revision);
+        let all = changes.is_none();
+        match changes {
             Some(edges) => {
                 buffers.is_dirty.resize(graph.vertex_count(), false);
+                buffers.row_dirty.resize(self.actions.len(), false);
                 for &e in edges {
-                    let from = tmm.endpoints(e).expect("logged edges exist").0;
-                    if !buffers.is_dirty[from.index()] {
-                        buffers.is_dirty[from.index()] = true;
-                        buffers.dirty.push(from);
+                    let edge = tmm.edge(e).expect("logged edges exist");
+                    // A goal is terminal: its edges feed no row.
+                    if graph.is_goal(edge.from()) {
+                        continue;
                     }
-                }
-                for &v in &buffers.dirty {
-                    buffers.is_dirty[v.index()] = false;
+                    let from = edge.from().index();
+                    if !buffers.is_dirty[from] {
+                        buffers.is_dirty[from] = true;
+                        dirty.push(edge.from());
+                    }
+                    buffers.row_dirty[self.first_row[from] + edge.option_index()] = true;
                 }
             }
-            None => buffers.dirty.extend(graph.vertex_ids()),
+            None => dirty.extend(graph.vertex_ids().filter(|&v| !graph.is_goal(v))),
         }
-        let mut dirty = std::mem::take(&mut buffers.dirty);
-        let result = dirty
-            .iter()
-            .filter(|&&v| !graph.is_goal(v))
-            .try_for_each(|&v| self.rewrite(tmm, v, buffers));
-        dirty.clear();
+        let mut result = Ok(());
+        for &v in &dirty {
+            if result.is_ok() {
+                result = self.rewrite(tmm, v, all, buffers);
+            }
+            if !all {
+                buffers.is_dirty[v.index()] = false;
+                let rows = self.first_row[v.index()]..self.first_row[v.index() + 1];
+                buffers.row_dirty[rows].fill(false);
+            }
+        }
         buffers.dirty = dirty;
         result?;
         self.revision = tmm.revision();
@@ -462,7 +525,7 @@ impl Kept {
         extraction: Extraction,
     ) -> Option<Vec<EdgeId>> {
         let model = &self.model;
-        let mut path = Vec::new();
+        let mut path = Vec::with_capacity(8);
         let mut s = tmm.root();
         for _ in 0..tmm.vertex_count() {
             if tmm.is_goal(s) {
@@ -511,6 +574,8 @@ struct Buffers {
     rewards: Vec<f64>,
     dirty: Vec<VertexId>,
     is_dirty: Vec<bool>,
+    /// Per row: whether one of its edges changed.
+    row_dirty: Vec<bool>,
 }
 
 /// SelectPossibleTaskPath with the MDP, keeping the MDP between calls of one run.
