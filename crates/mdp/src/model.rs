@@ -1184,6 +1184,72 @@ mod tests {
     }
 
     #[test]
+    fn set_outcome_values_checks_counts_and_numbers_and_counts_updates() {
+        let mut mdp = two_step(0.25, 0.25).unwrap();
+        let s = mdp.state_id("s").unwrap();
+        let action = mdp.action_id(s, "go").unwrap();
+        let before: Vec<_> = mdp.outcomes(action).collect();
+        assert!(matches!(
+            mdp.set_outcome_values(action, &[1.0, 1.0], &[0.0; 3], Normalization::Normalize),
+            Err(MdpError::OutcomeCount {
+                expected: 3,
+                probabilities: 2,
+                rewards: 3,
+                ..
+            })
+        ));
+        assert!(matches!(
+            mdp.set_outcome_values(
+                action,
+                &[1.0, -1.0, 1.0],
+                &[0.0; 3],
+                Normalization::Normalize
+            ),
+            Err(MdpError::BadProbability { outcome: 1, .. })
+        ));
+        assert!(matches!(
+            mdp.set_outcome_values(
+                action,
+                &[1.0; 3],
+                &[0.0, 0.0, f64::NAN],
+                Normalization::Normalize
+            ),
+            Err(MdpError::BadReward { outcome: 2, .. })
+        ));
+        assert!(matches!(
+            mdp.set_outcome_values(action, &[0.0; 3], &[0.0; 3], Normalization::Normalize),
+            Err(MdpError::ZeroSumRow { .. })
+        ));
+        assert!(matches!(
+            mdp.set_outcome_values(action, &[0.5; 3], &[0.0; 3], Normalization::Strict),
+            Err(MdpError::RowSumNotOne { .. })
+        ));
+        assert_eq!(mdp.outcomes(action).collect::<Vec<_>>(), before);
+        assert_eq!(mdp.revision(), 0);
+        // Columns are m, g, f (ascending state index): the same row as a fresh build.
+        mdp.set_outcome_values(
+            action,
+            &[0.0, 1.5, 0.5],
+            &[-1.0, 5.0, -10.0],
+            Normalization::Normalize,
+        )
+        .unwrap();
+        let fresh = two_step(1.5, 0.0).unwrap();
+        let a2 = fresh.action_id(fresh.state_id("s").unwrap(), "go").unwrap();
+        assert_eq!(
+            mdp.outcomes(action).collect::<Vec<_>>(),
+            fresh.outcomes(a2).collect::<Vec<_>>()
+        );
+        assert_eq!(mdp.expected_reward(action), fresh.expected_reward(a2));
+        assert_eq!(mdp.revision(), 1);
+        // Enabling an enabled action changes nothing and is not counted.
+        mdp.set_action_enabled(action, true).unwrap();
+        assert_eq!(mdp.revision(), 1);
+        mdp.set_action_enabled(action, false).unwrap();
+        assert_eq!(mdp.revision(), 2);
+    }
+
+    #[test]
     fn disabled_actions_are_never_chosen() {
         let mut b = MdpBuilder::new();
         let s = b.add_state("s", false).unwrap();
