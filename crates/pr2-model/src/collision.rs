@@ -20,7 +20,7 @@ use motion::geometry::{aabb_from_f64, aabb_to_f64, pose_from_isometry};
 use motion::scene::CollisionScene;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
-use parry3d::math::{Pose, Vector};
+use parry3d::math::{Mat3, Pose, Vector};
 use parry3d::query;
 use parry3d::shape::SharedShape;
 use std::collections::HashMap;
@@ -410,10 +410,10 @@ impl CollisionModel {
             workspace.link_aabbs[link] = match &self.link_boxes[link] {
                 Some(b) => {
                     let pose = &workspace.links.poses()[link];
-                    let center = pose.rotation * b.center + pose.translation.vector;
-                    let turn = pose.rotation.to_rotation_matrix();
-                    let half =
-                        turn.matrix().abs() * b.half + Vector3::repeat(bound_margin(center.amax()));
+                    // One rotation matrix serves the centre and the extents.
+                    let turn = *pose.rotation.to_rotation_matrix().matrix();
+                    let center = turn * b.center + pose.translation.vector;
+                    let half = turn.abs() * b.half + Vector3::repeat(bound_margin(center.amax()));
                     let (lo, hi) = (center - half, center + half);
                     aabb_from_f64([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z])
                 }
@@ -450,13 +450,20 @@ impl CollisionModel {
         {
             return false;
         }
+        self.shapes_collide((a, b), workspace)
+    }
+
+    /// Whether any shape of link `a` intersects one of link `b`: shape AABBs, then parry.
+    fn shapes_collide(&self, (a, b): (usize, usize), workspace: &mut CollisionWorkspace) -> bool {
         self.pose_link_shapes(a, workspace);
         self.pose_link_shapes(b, workspace);
         let (a0, a1) = self.link_shapes[a];
         let (b0, b1) = self.link_shapes[b];
         (a0..a1).any(|sa| {
             (b0..b1).any(|sb| {
+                let (pa, pb) = (&workspace.shape_poses[sa], &workspace.shape_poses[sb]);
                 workspace.shape_aabbs[sa].intersects(&workspace.shape_aabbs[sb])
+                    && !boxes_apart(&self.local_aabbs[sa], pa, &self.local_aabbs[sb], pb)
                     && query::intersection_test(
                         &workspace.shape_poses[sa],
                         self.shapes[sa].shape.as_ref(),
@@ -511,11 +518,65 @@ impl CollisionModel {
         hit
     }
 
+    /// Whether any of `pairs` intersects.
     fn self_collides(&self, pairs: &[(usize, usize)], workspace: &mut CollisionWorkspace) -> bool {
-        pairs
-            .iter()
-            .any(|&pair| self.pair_collides(pair, workspace))
+        if pairs.is_empty() {
+            return false;
+        }
+        // Bring every link box up to date once (only moved links recompute), so the pair loop
+        // below is a bare box comparison for the many pairs that are far apart.
+        for &link in &self.geometry_links {
+            self.link_aabb(link, workspace);
+        }
+        pairs.iter().any(|&(a, b)| {
+            workspace.link_aabbs[a].intersects(&workspace.link_aabbs[b])
+                && self.shapes_collide((a, b), workspace)
+        })
     }
+}
+
+/// Whether the boxes `a` at `pa` and `b` at `pb` (shape-frame AABBs, so oriented boxes around
+/// the shapes) are more than the bound margin apart along one of the separating-axis test's 15
+/// axes: a proof, far cheaper than GJK, that the shapes inside do not touch. Near-parallel
+/// edges give degenerate cross axes, which never prove anything, so the answer stays safe.
+fn boxes_apart(a: &Aabb, pa: &Pose, b: &Aabb, pb: &Pose) -> bool {
+    let ra = Mat3::from_quat(pa.rotation);
+    let rb = Mat3::from_quat(pb.rotation);
+    let (ca, cb) = (pa * a.center(), pb * b.center());
+    let (ea, eb) = (a.half_extents(), b.half_extents());
+    let magnitude = ca.abs().max_element().max(cb.abs().max_element());
+    let margin = bound_margin(f64::from(magnitude)) as f32;
+    // r[i][j] = a_i · b_j and t in a's frame, as columns of glam's column-major matrices.
+    let r = ra.transpose() * rb;
+    let t = ra.transpose() * (cb - ca);
+    let at = |i: usize, j: usize| r.col(j)[i];
+    let abs = |i: usize, j: usize| at(i, j).abs();
+    for i in 0..3 {
+        let rb_i = eb.x * abs(i, 0) + eb.y * abs(i, 1) + eb.z * abs(i, 2);
+        if t[i].abs() > ea[i] + rb_i + margin {
+            return true;
+        }
+    }
+    for j in 0..3 {
+        let ra_j = ea.x * abs(0, j) + ea.y * abs(1, j) + ea.z * abs(2, j);
+        let d = t.x * at(0, j) + t.y * at(1, j) + t.z * at(2, j);
+        if d.abs() > ra_j + eb[j] + margin {
+            return true;
+        }
+    }
+    for i in 0..3 {
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        for j in 0..3 {
+            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+            let ra = ea[i1] * abs(i2, j) + ea[i2] * abs(i1, j);
+            let rb = eb[j1] * abs(i, j2) + eb[j2] * abs(i, j1);
+            let d = t[i2] * at(i1, j) - t[i1] * at(i2, j);
+            if d.abs() > ra + rb + margin {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// The box in the link frame around `shapes` (all of one link), `None` for no shapes.
@@ -896,6 +957,17 @@ mod tests {
     /// The checks as they were before any bound: every shape posed, every checked pair and
     /// every shape against the scene through parry, nothing skipped.
     fn reference_valid(model: &RobotModel, state: &[f64], scene: &CollisionScene) -> bool {
+        reference_check(model, state, scene, false)
+    }
+
+    /// [`reference_valid`]; with `confirmed`, a contact parry reports counts only when parry's
+    /// distance confirms it (GJK reports contacts between convex hulls a few mm apart).
+    fn reference_check(
+        model: &RobotModel,
+        state: &[f64],
+        scene: &CollisionScene,
+        confirmed: bool,
+    ) -> bool {
         if model.check_state(state).is_err() {
             return false;
         }
@@ -907,11 +979,10 @@ mod tests {
             .iter()
             .map(|s| pose_from_isometry(&(poses.poses()[s.link] * s.offset)))
             .collect();
-        let scene_hit = c
-            .shapes
-            .iter()
-            .zip(&posed)
-            .any(|(s, p)| scene.intersects(s.shape.as_ref(), p));
+        let scene_hit = c.shapes.iter().zip(&posed).any(|(s, p)| {
+            scene.intersects(s.shape.as_ref(), p)
+                && (!confirmed || scene.distance(s.shape.as_ref(), p) <= 1e-5)
+        });
         let self_hit = c.pairs.iter().any(|&(a, b)| {
             let (a0, a1) = c.link_shapes[a];
             let (b0, b1) = c.link_shapes[b];
@@ -924,6 +995,14 @@ mod tests {
                         c.shapes[sb].shape.as_ref(),
                     )
                     .map_or(true, |r| r.intersecting)
+                        && (!confirmed
+                            || query::distance(
+                                &posed[sa],
+                                c.shapes[sa].shape.as_ref(),
+                                &posed[sb],
+                                c.shapes[sb].shape.as_ref(),
+                            )
+                            .map_or(true, |d| d.distance <= 1e-5))
                 })
             })
         });
@@ -996,6 +1075,10 @@ mod tests {
     /// From `start`, moves the subset's variables to each of `targets` (fractions); asserts that
     /// the full check equals the unbounded reference everywhere and, when the start is valid,
     /// that the subset check equals the full check.
+    ///
+    /// With `exact` false (meshes, where GJK reports contacts between hulls that are apart), the
+    /// full check need only lie between the reference and the confirmed reference, and the
+    /// subset may accept where the full check's only contacts are such unconfirmed ones.
     fn check_subset_against_full(
         model: &RobotModel,
         scene: &CollisionScene,
@@ -1003,12 +1086,21 @@ mod tests {
         start: &[f64],
         targets: &[Vec<f64>],
         tally: &mut Agreement,
+        exact: bool,
     ) -> Result<(), String> {
+        let agrees = |full: bool, state: &[f64]| {
+            if exact {
+                full == reference_valid(model, state, scene)
+            } else {
+                (!full || reference_check(model, state, scene, true))
+                    && (full || !reference_valid(model, state, scene))
+            }
+        };
         let subset = model.collision_subset(variables);
         let mut full_workspace = model.collision_workspace();
         let mut subset_workspace = model.collision_workspace();
         let start_valid = model.is_state_valid_with(start, scene, &mut full_workspace);
-        if start_valid != reference_valid(model, start, scene) {
+        if !agrees(start_valid, start) {
             return Err(format!(
                 "full check differs from the reference at {start:?}"
             ));
@@ -1028,14 +1120,15 @@ mod tests {
                 state[v] = drawn[v];
             }
             let full = model.is_state_valid_with(&state, scene, &mut full_workspace);
-            if full != reference_valid(model, &state, scene) {
+            if !agrees(full, &state) {
                 return Err(format!(
                     "full check differs from the reference at {state:?}"
                 ));
             }
             let partial =
                 model.is_state_valid_subset(&state, scene, &subset, &mut subset_workspace);
-            if partial != full {
+            let excused = !exact && partial && reference_check(model, &state, scene, true);
+            if partial != full && !excused {
                 return Err(format!(
                     "subset {variables:?} says {partial}, full says {full} at {state:?}"
                 ));
@@ -1100,11 +1193,17 @@ mod tests {
         }));
     }
 
-    #[test]
-    fn subset_and_full_checks_agree_with_the_reference_on_a_fixed_sample() {
-        let model = RobotModel::pr2();
-        let scene = cluttered();
-        let subsets = subsets(&model);
+    /// [`check_subset_against_full`] over `rounds` fixed pseudo-random starts (`spread` of the
+    /// way from the default state to a random one), 8 random targets each, cycling through
+    /// [`subsets`].
+    fn fixed_sample(
+        model: &RobotModel,
+        scene: &CollisionScene,
+        rounds: usize,
+        spread: f64,
+        exact: bool,
+    ) -> Agreement {
+        let subsets = subsets(model);
         // splitmix64: a fixed stream, no dependency.
         let mut seed = 0x5eed_u64;
         let mut next = move || {
@@ -1116,18 +1215,58 @@ mod tests {
         };
         let dim = model.state_dim();
         let mut tally = Agreement::default();
-        for round in 0..400 {
-            let start = state_from(&model, &(0..dim).map(|_| next()).collect::<Vec<_>>());
+        for round in 0..rounds {
+            let drawn = state_from(model, &(0..dim).map(|_| next()).collect::<Vec<_>>());
+            // Starts between the default state and the drawn one, by `spread`.
+            let start: Vec<f64> = model
+                .default_state()
+                .iter()
+                .zip(&drawn)
+                .map(|(d, r)| d + spread * (r - d))
+                .collect();
             let targets: Vec<Vec<f64>> =
                 (0..8).map(|_| (0..dim).map(|_| next()).collect()).collect();
             let variables = &subsets[round % subsets.len()];
-            check_subset_against_full(&model, &scene, variables, &start, &targets, &mut tally)
+            check_subset_against_full(model, scene, variables, &start, &targets, &mut tally, exact)
                 .unwrap_or_else(|e| panic!("{e}"));
         }
+        tally
+    }
+
+    #[test]
+    fn subset_and_full_checks_agree_with_the_reference_on_a_fixed_sample() {
+        let tally = fixed_sample(&RobotModel::pr2(), &cluttered(), 400, 1.0, true);
         // Not vacuous: many valid starts, and targets of both kinds.
         assert!(tally.valid_starts > 40, "{tally:?}");
         assert!(tally.valid_targets > 100, "{tally:?}");
         assert!(tally.invalid_targets > 100, "{tally:?}");
+    }
+
+    #[test]
+    fn real_pr2_subset_and_full_checks_agree_with_the_reference() {
+        // The real description (convex hulls of its meshes), when STAMP_REAL_PR2 names it.
+        let Some(dir) = std::env::var_os("STAMP_REAL_PR2").map(PathBuf::from) else {
+            return;
+        };
+        let options = LoadOptions {
+            package_paths: vec![dir.clone()],
+            missing_mesh: MissingMesh::WarnAndUsePrimitive,
+            ..LoadOptions::default()
+        };
+        let real = RobotModel::from_urdf_file(
+            &dir.join("urdf/robot.urdf"),
+            Some(&dir.join("srdf/robot.srdf")),
+            &options,
+        )
+        .expect("real PR2 loads");
+        // Random states of the real arms mostly collide (fingers, grippers): start nearer the
+        // default state.
+        let tally = fixed_sample(&real, &cluttered(), 300, 0.3, false);
+        assert!(tally.valid_starts >= 5, "{tally:?}");
+        assert!(tally.valid_targets >= 10, "{tally:?}");
+        assert!(tally.invalid_targets >= 10, "{tally:?}");
+        let base = real.collision_subset(&real.group("base").expect("base").variables);
+        assert!(base.checked_pairs().is_empty());
     }
 
     proptest::proptest! {
@@ -1143,9 +1282,34 @@ mod tests {
             let start = state_from(&model, &start);
             let mut tally = Agreement::default();
             let outcome = check_subset_against_full(
-                &model, &scene, &subsets[which % subsets.len()], &start, &targets, &mut tally,
+                &model, &scene, &subsets[which % subsets.len()], &start, &targets, &mut tally, true,
             );
             proptest::prop_assert!(outcome.is_ok(), "{:?}", outcome);
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn boxes_proven_apart_never_touch(
+            half_a in proptest::array::uniform3(0.01f32..0.5),
+            half_b in proptest::array::uniform3(0.01f32..0.5),
+            at in proptest::array::uniform3(-1.0f32..1.0),
+            turn_a in proptest::array::uniform3(-3.2f32..3.2),
+            turn_b in proptest::array::uniform3(-3.2f32..3.2),
+        ) {
+            use parry3d::math::Rotation;
+            use parry3d::shape::Cuboid;
+            let (a, b) = (Cuboid::new(Vector::from(half_a)), Cuboid::new(Vector::from(half_b)));
+            let pa = Pose::from_parts(Vector::ZERO, Rotation::from_scaled_axis(Vector::from(turn_a)));
+            let pb = Pose::from_parts(Vector::from(at), Rotation::from_scaled_axis(Vector::from(turn_b)));
+            let touching = query::intersection_test(&pa, &a, &pb, &b).map_or(true, |r| r.intersecting);
+            let local = |c: &Cuboid| Aabb::from_half_extents(Vector::ZERO, c.half_extents);
+            let apart = boxes_apart(&local(&a), &pa, &local(&b), &pb);
+            proptest::prop_assert!(!(apart && touching));
+            // The test is exact for boxes up to the margin: well-separated boxes are proven apart.
+            let grown = (Cuboid::new(a.half_extents + 0.01), Cuboid::new(b.half_extents + 0.01));
+            let near = query::intersection_test(&pa, &grown.0, &pb, &grown.1).map_or(true, |r| r.intersecting);
+            proptest::prop_assert!(near || apart);
         }
     }
 

@@ -95,7 +95,7 @@ pub fn office() -> CollisionScene {
 /// Where the robot stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Spot {
-    /// In the open, over a metre from everything.
+    /// In the aisle between the desks, over a metre from everything.
     Free,
     /// Facing a desk 0.1 m short of touching it: the broad phase overlaps the desk.
     Near,
@@ -125,7 +125,7 @@ pub fn state(model: &RobotModel, spot: Spot) -> Vec<f64> {
         state[v] = value;
     }
     let base = match spot {
-        Spot::Free => [3.0, 8.3, 0.3],
+        Spot::Free => [7.7, 5.0, 0.3],
         // Facing desks-1a (front edge y = 3.0); 0.1 m further on the right gripper touches it.
         Spot::Near => [4.6, 2.45, std::f64::consts::FRAC_PI_2],
     };
