@@ -16,6 +16,10 @@
 //! - [`Solver::BackwardInduction`]: one exact pass, for acyclic MDPs (any γ ∈ (0, 1]);
 //! - [`Solver::Auto`]: backward induction when acyclic, value iteration otherwise.
 //!
+//! A planner that keeps one MDP and changes a few rows between solves updates them in place
+//! ([`Mdp::set_outcome_values`], [`Mdp::set_action_enabled`]) and re-solves with
+//! [`resolve_into`], which recomputes only the states those rows affect, with the same result.
+//!
 //! Iterative solvers stop when span(V_k − V_{k−1}) < ε(1 − γ)/γ, at an exact fixed point, or at
 //! the iteration cap, and say which. Greedy policies break ties towards the lowest action index
 //! (the order actions were added to their state).

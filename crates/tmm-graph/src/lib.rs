@@ -23,6 +23,8 @@
 //!   ([`Tmm::pair_solved`], [`Tmm::pair_best_probability`]) aggregate over parallel edges, as the
 //!   paper's reward needs. An edge reported infeasible from a start (a fixed joint group violates
 //!   the target's constraint) is not a found plan and never makes a pair solved.
+//!   Every record update is logged: [`Tmm::changes_since`] a [`Revision`] lists the edges
+//!   updated since, so derived data (a selector's MDP) can be updated for those edges only.
 //! - [`dijkstra_task_path`]: the cheapest root-to-goal path under [`DijkstraCosts`].
 //! - [`Tmm::choose_alternative`]: SelectEdge's randomised choice of another option for the same
 //!   pair, with probability ∝ 1/dim.
