@@ -423,18 +423,31 @@ impl StateSpace for RealVectorSpace {
                 .sum::<f64>()
                 .sqrt();
         }
-        (0..self.bounds.len())
-            .map(|i| {
-                let d = self.difference(i, a[i], b[i]);
+        // Zipped rather than indexed: no bounds checks in the nearest-neighbour scan's hot loop.
+        a.iter()
+            .zip(b)
+            .zip(self.bounds.iter().zip(&self.continuous))
+            .map(|((&x, &y), (bounds, &continuous))| {
+                let d = if continuous {
+                    circular_difference(x, y, bounds.width())
+                } else {
+                    y - x
+                };
                 d * d
             })
             .sum::<f64>()
             .sqrt()
     }
     fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
-        for i in 0..self.bounds.len() {
+        if !self.any_continuous {
+            for ((o, &x), &y) in out.iter_mut().zip(a).zip(b) {
+                *o = x + (y - x) * t;
+            }
+            return;
+        }
+        for (i, o) in out.iter_mut().enumerate().take(self.bounds.len()) {
             let v = a[i] + self.difference(i, a[i], b[i]) * t;
-            out[i] = if self.continuous[i] {
+            *o = if self.continuous[i] {
                 wrap_into(v, self.bounds[i].low, self.bounds[i].width())
             } else {
                 v
