@@ -158,6 +158,8 @@ pub struct CollisionSubset {
     pub(crate) scene_links: Vec<usize>,
     /// Self-collision pairs with a moving joint on the kinematic path between the two links.
     pub(crate) pairs: Vec<(usize, usize)>,
+    /// Links of the model it was made for: a subset of another model is never used.
+    pub(crate) link_count: usize,
 }
 
 impl CollisionSubset {
@@ -800,6 +802,7 @@ impl RobotModel {
             moved_links,
             scene_links,
             pairs,
+            link_count: self.links.len(),
         }
     }
 
@@ -848,7 +851,11 @@ impl RobotModel {
         subset: &CollisionSubset,
         workspace: &mut CollisionWorkspace,
     ) -> bool {
-        if !self.state_in_limits(state) || workspace.update(self, state).is_err() {
+        // A subset made for another model could index outside this one: never valid.
+        if subset.link_count != self.links.len()
+            || !self.state_in_limits(state)
+            || workspace.update(self, state).is_err()
+        {
             return false;
         }
         let collision = &self.collision;
@@ -1311,6 +1318,63 @@ mod tests {
             let near = query::intersection_test(&pa, &grown.0, &pb, &grown.1).map_or(true, |r| r.intersecting);
             proptest::prop_assert!(near || apart);
         }
+    }
+
+    #[test]
+    fn one_workspace_serves_mixed_checks_and_foreign_subsets_are_invalid() {
+        let model = RobotModel::pr2();
+        let scene = cluttered();
+        let subsets = subsets(&model);
+        let mut shared = model.collision_workspace();
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for round in 0..300 {
+            let fractions: Vec<f64> = (0..model.state_dim()).map(|_| next()).collect();
+            let state = state_from(&model, &fractions);
+            let subset = model.collision_subset(&subsets[round % subsets.len()]);
+            // The shared workspace, used by every kind of check in turn, answers as fresh ones.
+            assert_eq!(
+                model.is_state_valid_with(&state, &scene, &mut shared),
+                model.is_state_valid(&state, &scene)
+            );
+            assert_eq!(
+                model.is_state_valid_subset(&state, &scene, &subset, &mut shared),
+                model.is_state_valid_subset(
+                    &state,
+                    &scene,
+                    &subset,
+                    &mut model.collision_workspace()
+                )
+            );
+            assert_eq!(
+                model.in_self_collision_with(&state, &mut shared),
+                model.in_self_collision(&state)
+            );
+        }
+        let other = RobotModel::from_urdf_str(
+            r#"<robot name="o"><link name="a"><collision><geometry><sphere radius="0.1"/></geometry></collision></link></robot>"#,
+            None,
+            &LoadOptions::default(),
+        )
+        .expect("loads");
+        let foreign = model.collision_subset(&[0, 1, 2]);
+        let empty = CollisionScene::new(Vec::new()).expect("scene");
+        assert!(!other.is_state_valid_subset(
+            &other.default_state(),
+            &empty,
+            &foreign,
+            &mut model.collision_workspace()
+        ));
+        // A workspace of another model is rebuilt rather than misread.
+        assert!(other.is_state_valid_subset(
+            &other.default_state(),
+            &empty,
+            &other.collision_subset(&[0]),
+            &mut model.collision_workspace()
+        ));
     }
 
     #[test]
