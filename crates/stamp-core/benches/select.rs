@@ -5,9 +5,9 @@
 //!
 //! The planner's calls (`select_dijkstra`, `select_mdp_kept`) are measured as Algorithm 1 makes
 //! them: before every call one edge's record changes, an attempt of Δt on the next edge (round
-//! robin) that is neither infeasible nor solved, and every eighth time a plan on it too. Both
-//! selectors pay for the same record change. Every batch starts from the same records (restored
-//! outside the timing). The MDP built afresh per call and `build_mdp` alone are measured on the
+//! robin over the whole TMM) that is neither infeasible nor solved, and every eighth time a plan
+//! on it too. Both selectors pay for the same record change. Every batch starts from the same
+//! records (restored outside the timing). The MDP built afresh per call and `build_mdp` alone are measured on the
 //! unchanged TMM.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -106,12 +106,13 @@ impl Planning {
         2 * self.initial_open.len() as u64
     }
 
-    /// Back to the records of [`in_progress`].
+    /// Back to the records of [`in_progress`]. The round robin goes on where it was: short
+    /// batches would otherwise only ever plan the first edges (near the root, where a change
+    /// reaches the fewest states).
     fn restart(&mut self) {
         self.tmm.reset_records();
         fill_records(&mut self.tmm);
         self.open.clone_from(&self.initial_open);
-        self.step = 0;
     }
 
     /// One slice of planning on one edge.
