@@ -140,6 +140,17 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         self.resolution
     }
 
+    /// Changes the motion-validation resolution (fraction of the maximum extent), for example to
+    /// simplify a path at a finer resolution than it was planned at.
+    pub fn set_resolution(&mut self, resolution: f64) -> Result<(), PlanError> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(PlanError::InvalidResolution { value: resolution });
+        }
+        self.resolution = resolution;
+        self.validator = MotionValidator::new(self.subspace.space(), resolution);
+        Ok(())
+    }
+
     /// Length of the longest motion checked without an interior state.
     pub fn longest_valid_segment(&self) -> f64 {
         self.validator.longest_valid_segment()
@@ -191,5 +202,42 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         let mut full = self.start.clone();
         self.subspace.embed(sub, &mut full);
         full
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::space::RealVectorSpace;
+    use crate::validity::ValidityFn;
+
+    /// A wall 0.05 thick at x = 5.3 on the segment from x = 0 to x = 10.
+    fn thin_wall(s: &[f64]) -> bool {
+        !(5.3..=5.35).contains(&s[0])
+    }
+
+    #[test]
+    fn a_finer_resolution_finds_what_a_coarse_one_steps_over() {
+        let space = RealVectorSpace::bounded(&[(0.0, 10.0), (0.0, 1.0)]).expect("valid bounds");
+        let mut si = SpaceInformation::new(
+            Subspace::full(space),
+            ValidityFn(thin_wall as fn(&[f64]) -> bool),
+            vec![0.0, 0.5],
+            0.1,
+        )
+        .expect("valid problem");
+        let (a, b) = ([0.0, 0.5], [10.0, 0.5]);
+        // Steps of about 1.0 (0.1 × extent) check x = 5 and 6, stepping over the wall.
+        assert!(si.check_motion(&a, &b));
+        si.set_resolution(0.001).expect("valid resolution");
+        assert_eq!(si.resolution(), 0.001);
+        assert!(!si.check_motion(&a, &b));
+        for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                si.set_resolution(bad),
+                Err(PlanError::InvalidResolution { .. })
+            ));
+        }
+        assert_eq!(si.resolution(), 0.001, "a rejected value changes nothing");
     }
 }
