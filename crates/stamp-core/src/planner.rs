@@ -482,30 +482,43 @@ impl<'p> Run<'p> {
                 });
             }
         };
-        let Some(mut path) = path else {
+        let Some(path) = path else {
             return Ok(false);
         };
+        // RecordSolution keeps only plans that survive the final check (full collision checks at
+        // the validation resolution): discrete motion checks can step over a thin collision.
+        // Shortcuts hug obstacles, so the plan is simplified at that resolution too, and the
+        // planner's own path is the fallback when the simplified one still fails.
+        let fine = self.problem.parameters.resolution / crate::validate::VALIDATION_REFINEMENT;
+        let full = RobotValidity::new(self.problem.robot.clone(), self.problem.scene.clone(), None);
+        let passes = |path: &[Vec<f64>], planner: &EdgePlanner| {
+            motion::check_path(planner.space_information().subspace(), &full, path, fine).is_ok()
+        };
+        let mut candidates = Vec::with_capacity(2);
         if self.problem.parameters.simplify && path.len() > 2 {
             let started = Instant::now();
             let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ ((edge.index() as u64) << 32));
-            planner
-                .space_information_mut()
-                .simplify(&mut path, &mut rng, 5);
-            let elapsed = started.elapsed();
-            self.motion_time += elapsed;
+            let mut simplified = path.clone();
+            let si = planner.space_information_mut();
+            let planning = si.resolution();
+            si.set_resolution(fine)
+                .and_then(|()| {
+                    si.simplify(&mut simplified, &mut rng, 5);
+                    si.set_resolution(planning)
+                })
+                .expect("the problem's resolution was validated");
+            self.motion_time += started.elapsed();
+            candidates.push(simplified);
         }
-        // RecordSolution keeps only plans that survive the final check (full collision checks at
-        // the validation resolution): discrete motion checks can step over a thin collision.
-        let fine = self.problem.parameters.resolution / crate::validate::VALIDATION_REFINEMENT;
-        let full = RobotValidity::new(self.problem.robot.clone(), self.problem.scene.clone(), None);
-        if motion::check_path(planner.space_information().subspace(), &full, &path, fine).is_err() {
+        candidates.push(path);
+        let Some(path) = candidates.into_iter().find(|p| passes(p, planner)) else {
             if std::env::var_os("STAMP_TRACE").is_some() {
                 eprintln!("  plan rejected at the validation resolution: {label}");
             }
             // A fresh planner (new seed) takes over this (edge, start) on the next slice.
             self.attempts.remove(&attempt_key);
             return Ok(false);
-        }
+        };
         let length = planner.space_information().path_length(&path);
         let probability =
             uncertainty::plan_probability(&self.problem.map, path.iter().map(|s| [s[0], s[1]]))
