@@ -1381,18 +1381,11 @@ mod tests {
     fn contact_is_found_at_the_same_step_with_and_without_bounds() {
         // Drive the base and swing an arm towards obstacles in 0.1 mm steps: the first colliding
         // step must be the reference's, so no bound hides a contact.
-        let model = RobotModel::pr2();
+        let (model, mut state) = pr2_tucked();
         let scene = cluttered();
         let mut workspace = model.collision_workspace();
         let base = model.collision_subset(&model.group("base").expect("base").variables);
         let mut subset_workspace = model.collision_workspace();
-        let mut state = model.default_state();
-        model
-            .apply_named_pose(&mut state, "left_arm", "tuck")
-            .expect("pose");
-        model
-            .apply_named_pose(&mut state, "right_arm", "tuck")
-            .expect("pose");
         let mut switches = 0;
         let mut last = true;
         for step in 0..6000 {
