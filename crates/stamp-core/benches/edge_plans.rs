@@ -16,7 +16,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use stamp_core::Problem;
 use stamp_core::planner::{EdgeGoal, RobotValidity, option_subspace};
-use stamp_core::region::TaskRegion;
+use stamp_core::region::{GroupLayout, TaskRegion};
 use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -38,6 +38,7 @@ struct Case {
     moving_groups: Vec<usize>,
     start: Vec<f64>,
     goal: TaskRegion,
+    layouts: Arc<Vec<GroupLayout>>,
 }
 
 struct Plan {
@@ -88,6 +89,8 @@ fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
         })
         .collect();
     let dimension = problem.initial_state.len();
+    // Shared by every planner, as in a run.
+    let layouts = Arc::new(problem.layouts.clone());
     let mut out = Vec::new();
     for &TaskEdge { from, to } in graph.edges() {
         let target = graph.payload(to).expect("vertex of the graph");
@@ -118,6 +121,7 @@ fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
                 moving_groups: vec![g],
                 start: start.clone(),
                 goal,
+                layouts: layouts.clone(),
             });
         }
     }
@@ -134,7 +138,7 @@ fn plan(problem: &Problem, case: &Case, seed: u64) -> Plan {
     );
     let goal = EdgeGoal::new(
         case.goal.clone(),
-        Arc::new(problem.layouts.clone()),
+        case.layouts.clone(),
         case.moving_groups.clone(),
     );
     let p = &problem.parameters;

@@ -501,12 +501,10 @@ impl<'p> Run<'p> {
             let mut simplified = path.clone();
             let si = planner.space_information_mut();
             let planning = si.resolution();
-            si.set_resolution(fine)
-                .and_then(|()| {
-                    si.simplify(&mut simplified, &mut rng, 5);
-                    si.set_resolution(planning)
-                })
-                .expect("the problem's resolution was validated");
+            let validated = "the problem's resolution was validated";
+            si.set_resolution(fine).expect(validated);
+            si.simplify(&mut simplified, &mut rng, 5);
+            si.set_resolution(planning).expect(validated);
             self.motion_time += started.elapsed();
             candidates.push(simplified);
         }

@@ -60,15 +60,34 @@ pub fn transition_reward<G>(
     option_dim: usize,
     params: &MdpParameters,
 ) -> f64 {
-    let dim = option_dim as f64;
-    if tmm.pair_solved(from, to) {
-        let p = tmm.pair_best_probability(from, to).unwrap_or(0.0);
-        let d = if p > params.p_c {
-            tmm.max_dimension() as f64 - dim
+    let solved = tmm.pair_solved(from, to);
+    let best = tmm.pair_best_probability(from, to).unwrap_or(0.0);
+    let r0 = if solved { reward_r0(best, params) } else { 0.0 };
+    pair_reward(
+        solved,
+        best,
+        r0,
+        (option_dim as f64, tmm.max_dimension() as f64),
+        params,
+    )
+}
+
+/// Eq. 3 from the pair-level facts: R⁰(p) · d if the pair is solved (d = dim(X) − dim(a) if
+/// p > P_C, else dim(a)), −ξ · dim(a) otherwise. `r0` is R⁰(best), computed once per pair.
+fn pair_reward(
+    solved: bool,
+    best: f64,
+    r0: f64,
+    (dim, full_dim): (f64, f64),
+    params: &MdpParameters,
+) -> f64 {
+    if solved {
+        let d = if best > params.p_c {
+            full_dim - dim
         } else {
             dim
         };
-        reward_r0(p, params) * d
+        r0 * d
     } else {
         -params.xi * dim
     }
@@ -172,17 +191,7 @@ fn option_outcomes<G>(
             .expect("every task edge has every option");
         let probability = edge_transition(tmm, edge, prior, params);
         fail_mass += 1.0 - probability;
-        // Eq. 3 with the pair-level facts (see `transition_reward`).
-        let reward = if pair.solved {
-            let d = if pair.best > params.p_c {
-                full_dim - dim
-            } else {
-                dim
-            };
-            pair.r0 * d
-        } else {
-            -params.xi * dim
-        };
+        let reward = pair_reward(pair.solved, pair.best, pair.r0, (dim, full_dim), params);
         outcome(k, probability, reward);
     }
     fail_mass
