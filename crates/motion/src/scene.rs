@@ -14,7 +14,7 @@ use parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d::query;
 use parry3d::shape::{Cuboid, Cylinder, Shape};
 
-use crate::geometry::{aabb_gap, pose_from_isometry};
+use crate::geometry::{OrientedBox, aabb_gap, pose_from_isometry};
 
 /// The geometry of an obstacle, in its own frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,6 +94,8 @@ pub struct CollisionScene {
     obstacles: Vec<Obstacle>,
     shapes: Vec<Arc<dyn Shape>>,
     poses: Vec<Pose>,
+    /// The world box of each box obstacle, for the cuboid fast path.
+    boxes: Vec<Option<OrientedBox>>,
     aabbs: Vec<Aabb>,
     bvh: Bvh,
 }
@@ -125,6 +127,7 @@ impl CollisionScene {
         let mut shapes: Vec<Arc<dyn Shape>> = Vec::with_capacity(obstacles.len());
         let mut poses = Vec::with_capacity(obstacles.len());
         let mut aabbs = Vec::with_capacity(obstacles.len());
+        let mut boxes = Vec::with_capacity(obstacles.len());
         for (index, obstacle) in obstacles.iter().enumerate() {
             let name = obstacle.name.as_str();
             let iso = &obstacle.pose;
@@ -162,6 +165,11 @@ impl CollisionScene {
                 }
             };
             aabbs.push(shape.compute_aabb(&pose));
+            boxes.push(
+                shape
+                    .as_cuboid()
+                    .map(|c| OrientedBox::from_cuboid(c, &pose)),
+            );
             shapes.push(shape);
             poses.push(pose);
         }
@@ -170,6 +178,7 @@ impl CollisionScene {
             obstacles,
             shapes,
             poses,
+            boxes,
             aabbs,
             bvh,
         })
@@ -210,19 +219,39 @@ impl CollisionScene {
         .unwrap_or(true)
     }
 
-    /// Whether `shape` at `pose` intersects any obstacle.
-    pub fn intersects(&self, shape: &dyn Shape, pose: &Pose) -> bool {
-        let aabb = shape.compute_aabb(pose);
+    /// Whether `hit` holds for any obstacle whose AABB overlaps `aabb`.
+    fn any_candidate(&self, aabb: &Aabb, mut hit: impl FnMut(usize) -> bool) -> bool {
         if self.aabbs.len() <= FLAT_SCAN_MAX {
             return self
                 .aabbs
                 .iter()
                 .enumerate()
-                .any(|(leaf, b)| b.intersects(&aabb) && self.pair_intersects(leaf, shape, pose));
+                .any(|(leaf, b)| b.intersects(aabb) && hit(leaf));
         }
-        self.bvh
-            .intersect_aabb(&aabb)
-            .any(|leaf| self.pair_intersects(leaf as usize, shape, pose))
+        self.bvh.intersect_aabb(aabb).any(|leaf| hit(leaf as usize))
+    }
+
+    /// Whether `shape` at `pose` intersects any obstacle. Cuboids take [`Self::intersects_box`].
+    pub fn intersects(&self, shape: &dyn Shape, pose: &Pose) -> bool {
+        if let Some(cuboid) = shape.as_cuboid() {
+            return self.intersects_box(&OrientedBox::from_cuboid(cuboid, pose));
+        }
+        self.any_candidate(&shape.compute_aabb(pose), |leaf| {
+            self.pair_intersects(leaf, shape, pose)
+        })
+    }
+
+    /// Whether the box intersects any obstacle: box obstacles by the separating-axis test (parry's
+    /// answer, several times cheaper than its shape dispatch), others through parry.
+    pub fn intersects_box(&self, query_box: &OrientedBox) -> bool {
+        let mut as_parry = None;
+        self.any_candidate(&query_box.aabb(), |leaf| match &self.boxes[leaf] {
+            Some(obstacle) => query_box.intersects(obstacle),
+            None => {
+                let (cuboid, pose) = as_parry.get_or_insert_with(|| query_box.to_cuboid());
+                self.pair_intersects(leaf, &*cuboid, pose)
+            }
+        })
     }
 
     /// Whether any of the posed shapes intersects any obstacle; stops at the first hit.
@@ -345,6 +374,46 @@ mod tests {
         assert!(!scene.aabb_may_intersect(&far));
         let near = crate::geometry::aabb_from_f64([-0.1, 1.9, 0.0], [0.1, 2.1, 0.1]);
         assert!(scene.aabb_may_intersect(&near));
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn cuboid_queries_agree_with_parry_on_every_obstacle(
+            half in proptest::array::uniform3(0.02f32..0.6),
+            centre in proptest::array::uniform3(-1.0f64..3.0),
+            angles in proptest::array::uniform3(-3.2f64..3.2),
+        ) {
+            let mut obstacles = office().obstacles().to_vec();
+            obstacles.push(Obstacle {
+                name: "tilted".into(),
+                shape: ObstacleShape::Box { half_extents: [0.4, 0.1, 0.3] },
+                pose: Isometry3::new(
+                    nalgebra::Vector3::new(1.0, 1.0, 0.8),
+                    nalgebra::Vector3::new(0.4, -0.3, 0.9),
+                ),
+            });
+            let scene = CollisionScene::new(obstacles).expect("valid scene");
+            let cuboid = Cuboid::new(Vector::from(half));
+            let pose = pose_from_isometry(&Isometry3::new(
+                nalgebra::Vector3::from(centre),
+                nalgebra::Vector3::from(angles),
+            ));
+            let parry_hits = (0..scene.shapes.len()).any(|i| {
+                query::intersection_test(&pose, &cuboid, &scene.poses[i], scene.shapes[i].as_ref())
+                    .expect("supported")
+                    .intersecting
+            });
+            if scene.intersects(&cuboid, &pose) != parry_hits {
+                let depth = (0..scene.shapes.len())
+                    .filter_map(|i| {
+                        query::contact(&pose, &cuboid, &scene.poses[i], scene.shapes[i].as_ref(), 1.0)
+                            .expect("supported")
+                    })
+                    .map(|c| c.dist.abs())
+                    .fold(f32::INFINITY, f32::min);
+                proptest::prop_assert!(depth < 1e-5, "disagreement {depth} m from touching");
+            }
+        }
     }
 
     #[test]

@@ -16,7 +16,9 @@ use crate::model::{
 };
 use crate::srdf::Srdf;
 use crate::urdf::UrdfDocument;
-use motion::geometry::{aabb_from_f64, aabb_to_f64, pose_from_isometry};
+use motion::geometry::{
+    OrientedBox, aabb_from_f64, aabb_to_f64, oriented_boxes_separated, pose_from_isometry,
+};
 use motion::scene::CollisionScene;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
@@ -542,43 +544,19 @@ impl CollisionModel {
 /// axes: a proof, far cheaper than GJK, that the shapes inside do not touch. Near-parallel
 /// edges give degenerate cross axes, which never prove anything, so the answer stays safe.
 fn boxes_apart(a: &Aabb, pa: &Pose, b: &Aabb, pb: &Pose) -> bool {
-    let ra = Mat3::from_quat(pa.rotation);
-    let rb = Mat3::from_quat(pb.rotation);
-    let (ca, cb) = (pa * a.center(), pb * b.center());
-    let (ea, eb) = (a.half_extents(), b.half_extents());
-    let magnitude = ca.abs().max_element().max(cb.abs().max_element());
+    let oriented = |bounds: &Aabb, pose: &Pose| OrientedBox {
+        center: pose * bounds.center(),
+        axes: Mat3::from_quat(pose.rotation),
+        half_extents: bounds.half_extents(),
+    };
+    let (oa, ob) = (oriented(a, pa), oriented(b, pb));
+    let magnitude = oa
+        .center
+        .abs()
+        .max_element()
+        .max(ob.center.abs().max_element());
     let margin = bound_margin(f64::from(magnitude)) as f32;
-    // r[i][j] = a_i · b_j and t in a's frame, as columns of glam's column-major matrices.
-    let r = ra.transpose() * rb;
-    let t = ra.transpose() * (cb - ca);
-    let at = |i: usize, j: usize| r.col(j)[i];
-    let abs = |i: usize, j: usize| at(i, j).abs();
-    for i in 0..3 {
-        let rb_i = eb.x * abs(i, 0) + eb.y * abs(i, 1) + eb.z * abs(i, 2);
-        if t[i].abs() > ea[i] + rb_i + margin {
-            return true;
-        }
-    }
-    for j in 0..3 {
-        let ra_j = ea.x * abs(0, j) + ea.y * abs(1, j) + ea.z * abs(2, j);
-        let d = t.x * at(0, j) + t.y * at(1, j) + t.z * at(2, j);
-        if d.abs() > ra_j + eb[j] + margin {
-            return true;
-        }
-    }
-    for i in 0..3 {
-        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
-        for j in 0..3 {
-            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
-            let ra = ea[i1] * abs(i2, j) + ea[i2] * abs(i1, j);
-            let rb = eb[j1] * abs(i, j2) + eb[j2] * abs(i, j1);
-            let d = t[i2] * at(i1, j) - t[i1] * at(i2, j);
-            if d.abs() > ra + rb + margin {
-                return true;
-            }
-        }
-    }
-    false
+    oriented_boxes_separated(&oa, &ob, margin)
 }
 
 /// The box in the link frame around `shapes` (all of one link), `None` for no shapes.

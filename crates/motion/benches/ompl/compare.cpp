@@ -13,6 +13,12 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/broadphase/default_broadphase_callbacks.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,6 +33,7 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 static bool stock_segments = false;
+static bool agree = false;
 
 // ---- geometry: fixtures/mod.rs `Rect`, `rect_hits_aabb`, `rects_overlap` ----------------------
 
@@ -110,6 +117,106 @@ static std::vector<Box> shelves_boxes() {
 
 static const double BASE_HALF_SIDE = 0.334;
 static const unsigned JOINTS = 7;
+
+// ---- FCL twins of the parry checkers: fixtures/mod.rs `BaseChecker`, `PlanarChain` ------------
+//
+// What an OMPL user with FCL writes: the scene's boxes in a dynamic AABB tree, the robot's boxes as
+// collision objects posed per state, `fcl::collide` for the link pairs two or more apart, then the
+// manager against each link with early exit. Same 3-D boxes, poses and test order as the parry
+// checkers (walls 2 m high centred at z = 1, shelf boards 0.6 m at z = 0, base box 0.5 m
+// half-height at z = 0.5, arm mounted at z = 0.8).
+
+struct Box3 { double cx, cy, cz, hx, hy, hz; };
+
+static std::vector<Box3> walls_3d(const std::vector<Box> &boxes, double cz, double hz) {
+    std::vector<Box3> out;
+    for (const Box &b : boxes)
+        out.push_back({(b.x0 + b.x1) / 2, (b.y0 + b.y1) / 2, cz, (b.x1 - b.x0) / 2, (b.y1 - b.y0) / 2, hz});
+    return out;
+}
+
+class FclScene {
+public:
+    explicit FclScene(const std::vector<Box3> &boxes) {
+        for (const Box3 &b : boxes) {
+            auto shape = std::make_shared<fcl::Boxd>(2 * b.hx, 2 * b.hy, 2 * b.hz);
+            fcl::Transform3d tf = fcl::Transform3d::Identity();
+            tf.translation() = fcl::Vector3d(b.cx, b.cy, b.cz);
+            objects_.push_back(std::make_unique<fcl::CollisionObjectd>(shape, tf));
+            objects_.back()->computeAABB();
+        }
+        std::vector<fcl::CollisionObjectd *> raw;
+        for (auto &o : objects_) raw.push_back(o.get());
+        manager_.registerObjects(raw);
+        manager_.setup();
+    }
+    bool collides(fcl::CollisionObjectd *robot_part) const {
+        fcl::DefaultCollisionData<double> data;
+        manager_.collide(robot_part, &data, fcl::DefaultCollisionFunction<double>);
+        return data.result.isCollision();
+    }
+
+private:
+    std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects_;
+    mutable fcl::DynamicAABBTreeCollisionManagerd manager_;
+};
+
+static fcl::Transform3d planar_pose(double x, double y, double th, double z) {
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = fcl::Vector3d(x, y, z);
+    tf.linear() = Eigen::AngleAxisd(th, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return tf;
+}
+
+struct FclBase {
+    const FclScene *scene;
+    std::unique_ptr<fcl::CollisionObjectd> body;
+    explicit FclBase(const FclScene *scene)
+        : scene(scene),
+          body(std::make_unique<fcl::CollisionObjectd>(
+              std::make_shared<fcl::Boxd>(2 * BASE_HALF_SIDE, 2 * BASE_HALF_SIDE, 1.0))) {}
+    bool valid(double x, double y, double th) const {
+        body->setTransform(planar_pose(x, y, th, 0.5));
+        body->computeAABB();
+        return !scene->collides(body.get());
+    }
+};
+
+struct FclChain {
+    const FclScene *scene;
+    double link_length;
+    std::vector<std::unique_ptr<fcl::CollisionObjectd>> links;
+    FclChain(const FclScene *scene, unsigned joints, double link_length, double half_width)
+        : scene(scene), link_length(link_length) {
+        auto shape = std::make_shared<fcl::Boxd>(link_length, 2 * half_width, 2 * half_width);
+        for (unsigned i = 0; i < joints; ++i) links.push_back(std::make_unique<fcl::CollisionObjectd>(shape));
+    }
+    bool collides(const fcl::Transform3d &mount, const double *q) const {
+        fcl::Transform3d frame = mount;
+        for (size_t i = 0; i < links.size(); ++i) {
+            frame = frame * Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ());
+            links[i]->setTransform(frame * Eigen::Translation3d(link_length / 2, 0, 0));
+            links[i]->computeAABB();
+            frame = frame * Eigen::Translation3d(link_length, 0, 0);
+        }
+        fcl::CollisionRequestd request;
+        for (size_t i = 0; i < links.size(); ++i)
+            for (size_t j = i + 2; j < links.size(); ++j) {
+                fcl::CollisionResultd result;
+                if (fcl::collide(links[i].get(), links[j].get(), request, result) > 0) return true;
+            }
+        for (auto &l : links)
+            if (scene->collides(l.get())) return true;
+        return false;
+    }
+};
+
+static bool fcl_mobile_arm_valid(const FclBase &base, const FclChain &arm, double x, double y,
+                                 double th, const double *q) {
+    if (!base.valid(x, y, th)) return false;
+    fcl::Transform3d mount = planar_pose(x, y, th, 0.8) * Eigen::Translation3d(BASE_HALF_SIDE - 0.05, 0, 0);
+    return !arm.collides(mount, q);
+}
 
 // ---- state spaces with the crate's metrics ----------------------------------------------------
 
@@ -323,6 +430,35 @@ static std::vector<Problem> problems() {
                        b->setXY(10, 1.5); b->setYaw(0);
                        set_values(c->components[1], std::vector<double>(JOINTS, 0.0));
                    }});
+
+    // The parry problems' FCL twins (names of the crate's parry benches).
+    static const FclScene office_fcl(walls_3d(office, 1.0, 1.0)), shelves_fcl(walls_3d(shelves, 0.0, 0.3));
+    static const FclBase base_fcl(&office_fcl);
+    static const FclChain shelf_chain_fcl(&shelves_fcl, JOINTS, 0.25, 0.03), arm_fcl(&office_fcl, JOINTS, 0.15, 0.03);
+    const size_t analytic = out.size();
+    for (size_t i = 0; i < analytic; ++i) {
+        Problem p = out[i];
+        p.name = p.name.substr(0, p.name.size() - 4);  // drop "_sat"
+        out.push_back(p);
+    }
+    out[analytic].valid = [](const ob::State *st) {
+        auto *s = st->as<ob::SE2StateSpace::StateType>();
+        return base_fcl.valid(s->getX(), s->getY(), s->getYaw());
+    };
+    out[analytic + 1].valid = [](const ob::State *st) {
+        const double *q = st->as<ob::RealVectorStateSpace::StateType>()->values;
+        return !shelf_chain_fcl.collides(fcl::Transform3d::Identity(), q);
+    };
+    out[analytic + 2].valid = [](const ob::State *st) {
+        const double *q = st->as<ob::RealVectorStateSpace::StateType>()->values;
+        return fcl_mobile_arm_valid(base_fcl, arm_fcl, 1, 1, 0, q);
+    };
+    out[analytic + 3].valid = [](const ob::State *st) {
+        auto *c = st->as<ob::CompoundState>();
+        auto *b = c->as<ob::SE2StateSpace::StateType>(0);
+        const double *q = c->as<ob::RealVectorStateSpace::StateType>(1)->values;
+        return fcl_mobile_arm_valid(base_fcl, arm_fcl, b->getX(), b->getY(), b->getYaw(), q);
+    };
     return out;
 }
 
@@ -331,10 +467,33 @@ int main(int argc, char **argv) {
     std::vector<std::string> only;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--stock-segments") == 0) stock_segments = true;
+        else if (std::strcmp(argv[i], "--agree") == 0) agree = true;
         else only.emplace_back(argv[i]);
     }
+    std::vector<Problem> all = problems();
+    if (agree) {
+        // Each FCL checker against its analytic twin (exact here) on random states.
+        ompl::RNG::setSeed(7);
+        for (size_t i = 0; i < all.size() / 2; ++i) {
+            const Problem &sat = all[i], &fcl_twin = all[i + all.size() / 2];
+            auto sampler = sat.space->allocStateSampler();
+            ob::State *st = sat.space->allocState();
+            int disagree = 0, invalid = 0;
+            const int samples = 4000;
+            for (int k = 0; k < samples; ++k) {
+                sampler->sampleUniform(st);
+                bool a = sat.valid(st), b = fcl_twin.valid(st);
+                disagree += a != b;
+                invalid += !a;
+            }
+            sat.space->freeState(st);
+            std::printf("%20s vs %-16s: %d of %d states disagree (%d invalid)\n", sat.name.c_str(),
+                        fcl_twin.name.c_str(), disagree, samples, invalid);
+        }
+        return 0;
+    }
     const int runs = 30;
-    for (Problem &p : problems()) {
+    for (Problem &p : all) {
         if (!only.empty() && std::find(only.begin(), only.end(), p.name) == only.end()) continue;
         std::vector<double> times;
         std::vector<long> plan_checks;
