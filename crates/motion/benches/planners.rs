@@ -1,8 +1,9 @@
 //! Plan-time benchmarks on the fixture suite: SE(2) office, 7-joint chain between shelves,
-//! 10-D mobile arm, and an arm-only plan in the office, each with a parry checker and (`_sat`) the
-//! analytic 2-D checker shared with the OMPL comparison in `benches/ompl/`. Each measured plan uses
-//! a fresh seed. A summary (median plan time, validity checks per second, memory) is printed to
-//! stderr.
+//! 10-D mobile arm, and an arm-only plan in the office, each with a 3-D checker on the crate's
+//! `CollisionScene` (the OMPL comparison in `benches/ompl/` gives it FCL twins) and (`_sat`) the
+//! analytic 2-D checker shared with that comparison. Each measured plan uses a fresh seed. A
+//! summary (median plan time, validity checks per second, memory) is printed to stderr; a filter
+//! that matches no benchmark (`-- nomatch`) prints only the summary.
 
 #[path = "fixtures/mod.rs"]
 mod fixtures;

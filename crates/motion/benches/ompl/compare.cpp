@@ -1,6 +1,8 @@
 // OMPL 1.5 RRT-Connect on the problems of crates/motion/benches/planners.rs, with the same analytic
 // checkers as its `_sat` variants (same arithmetic, same test order), the same bounds, starts,
-// goals (tolerance 1e-6), resolutions and default range, seeds 1000-1029.
+// goals (tolerance 1e-6), resolutions and default range, seeds 1000-1029; and the same problems
+// with FCL checkers, as an OMPL user with FCL would write them, under the names of the crate's
+// parry benches. `--agree` compares each FCL checker with its analytic twin and exits.
 //
 // The state spaces reproduce the crate's metrics exactly, including its segment count for motion
 // validation, n = ceil(d / (resolution * extent)) over the whole space. Stock OMPL compounds
