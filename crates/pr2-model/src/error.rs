@@ -220,7 +220,7 @@ pub enum ModelError {
         actual: usize,
     },
     /// A joint value is NaN, infinite, or outside its limits.
-    #[error("joint '{joint}' value {value} is outside its limits [{lower}, {upper}]")]
+    #[error("joint '{joint}' value {} is outside its limits [{lower}, {upper}]", readable(.value))]
     OutOfLimits {
         /// The joint.
         joint: String,
@@ -239,4 +239,35 @@ pub enum ModelError {
         /// What is wrong.
         problem: &'static str,
     },
+}
+
+/// A user's number for a message: plain notation, scientific when plain would be unreadable
+/// (`1e300`, not three hundred digits).
+fn readable(v: &f64) -> String {
+    if v.is_finite() && *v != 0.0 && !(1e-6..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn out_of_limits_writes_huge_and_tiny_values_readably() {
+        let error = |value| ModelError::OutOfLimits {
+            joint: "l_elbow_flex_joint".into(),
+            value,
+            lower: -2.3213,
+            upper: 0.0,
+        };
+        assert_eq!(
+            error(1e300).to_string(),
+            "joint 'l_elbow_flex_joint' value 1e300 is outside its limits [-2.3213, 0]"
+        );
+        assert!(error(0.5).to_string().contains("value 0.5 is"));
+        assert!(error(f64::NAN).to_string().contains("value NaN is"));
+    }
 }

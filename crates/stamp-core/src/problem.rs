@@ -597,6 +597,36 @@ fn finite_all(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
 
+/// Why `values` cannot set group `group` (whose variable `k` is named `name(k)`), if they cannot:
+/// a wrong count, or the first value that is not a finite number.
+fn group_values_problem(
+    group: &str,
+    expected: usize,
+    values: &[f64],
+    name: impl Fn(usize) -> String,
+) -> Option<String> {
+    if values.len() != expected {
+        return Some(format!(
+            "group '{group}' needs {expected} finite values, got {}",
+            values.len()
+        ));
+    }
+    let (k, v) = values.iter().enumerate().find(|(_, v)| !v.is_finite())?;
+    Some(format!(
+        "group '{group}' needs {expected} finite values, but {} is {v}",
+        name(k)
+    ))
+}
+
+/// A user's number for a message: plain notation, scientific when plain would be unreadable.
+fn readable(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-6..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, ProblemError> {
     let b = raw.bounds.get_ref();
     if !finite_all(&[b.x[0], b.x[1], b.y[0], b.y[1]]) || b.x[0] >= b.x[1] || b.y[0] >= b.y[1] {
@@ -843,15 +873,11 @@ fn resolve_initial(
                     ));
                 }
             };
-            if values.len() != group.variables.len() || !finite_all(&values) {
-                return Err(src.invalid(
-                    span,
-                    &key,
-                    format!(
-                        "group '{name}' needs {} finite values",
-                        group.variables.len()
-                    ),
-                ));
+            let variable = |k: usize| robot.variables()[group.variables[k]].name.clone();
+            if let Some(problem) =
+                group_values_problem(name, group.variables.len(), &values, variable)
+            {
+                return Err(src.invalid(span, &key, problem));
             }
             for (&i, v) in group.variables.iter().zip(values) {
                 state[i] = v;
@@ -1013,20 +1039,19 @@ fn resolve_constraint(
         (None, Some(values)) => values,
         _ => return Err(invalid("give exactly one of pose or values".into())),
     };
-    if values.len() != layout.variables.len() || !finite_all(&values) {
-        return Err(invalid(format!(
-            "group '{}' needs {} finite values, got {}",
-            layout.name,
-            layout.variables.len(),
-            values.len()
-        )));
+    let variable = |k: usize| robot.variables()[layout.variables[k]].name.clone();
+    if let Some(problem) =
+        group_values_problem(&layout.name, layout.variables.len(), &values, variable)
+    {
+        return Err(invalid(problem));
     }
     for (k, &v) in values.iter().enumerate() {
         let [lo, hi] = layout.bounds[k];
         if !layout.wraps[k] && (v < lo - 1e-9 || v > hi + 1e-9) {
             let name = &robot.variables()[layout.variables[k]].name;
             return Err(invalid(format!(
-                "{name} = {v} is outside its limits [{lo}, {hi}]"
+                "{name} = {} is outside its limits [{lo}, {hi}]",
+                readable(v)
             )));
         }
     }

@@ -136,6 +136,23 @@ const CASES: &[Case] = &[
         ],
     },
     Case {
+        what: "a joint value that is not a number",
+        from: "values = [0.8, 0.0, 0.0, -1.0, 0.0, -0.5, 0.0]",
+        to: "values = [0.8, nan, 0.0, -1.0, 0.0, -0.5, 0.0]",
+        line_of: "left_arm = { values",
+        contains: &[
+            "task.vertices[0] (r1).left_arm:",
+            "needs 7 finite values, but l_shoulder_lift_joint is NaN",
+        ],
+    },
+    Case {
+        what: "a huge joint value, written readably",
+        from: "values = [0.8, 0.0, 0.0, -1.0, 0.0, -0.5, 0.0]",
+        to: "values = [0.8, 0.0, 0.0, 1e300, 0.0, -0.5, 0.0]",
+        line_of: "left_arm = { values",
+        contains: &["l_elbow_flex_joint = 1e300 is outside its limits"],
+    },
+    Case {
         what: "initial values of the wrong length",
         from: "left_arm = \"untuck\", right_arm",
         to: "left_arm = [0.0, 0.0], right_arm",
