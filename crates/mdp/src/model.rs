@@ -1123,6 +1123,16 @@ mod tests {
         }
     }
 
+    /// `action` of `mdp` has the outcomes and expected reward of `s`'s "go" in `fresh`.
+    fn assert_row_as_built(mdp: &Mdp, action: ActionId, fresh: Mdp) {
+        let built = fresh.action_id(fresh.state_id("s").unwrap(), "go").unwrap();
+        assert_eq!(
+            mdp.outcomes(action).collect::<Vec<_>>(),
+            fresh.outcomes(built).collect::<Vec<_>>()
+        );
+        assert_eq!(mdp.expected_reward(action), fresh.expected_reward(built));
+    }
+
     fn two_step(p_goal: f64, p_mid: f64) -> Result<Mdp, MdpError> {
         let mut b = MdpBuilder::new();
         let s = b.add_state("s", false)?;
@@ -1160,13 +1170,7 @@ mod tests {
         ];
         mdp.set_outcomes(action, &mut new, Normalization::Normalize)
             .unwrap();
-        let fresh = two_step(1.5, 0.0).unwrap();
-        let a2 = fresh.action_id(fresh.state_id("s").unwrap(), "go").unwrap();
-        assert_eq!(
-            mdp.outcomes(action).collect::<Vec<_>>(),
-            fresh.outcomes(a2).collect::<Vec<_>>()
-        );
-        assert_eq!(mdp.expected_reward(action), fresh.expected_reward(a2));
+        assert_row_as_built(&mdp, action, two_step(1.5, 0.0).unwrap());
         // The transition to m was impossible and becomes possible again: order and values follow.
         let mut back = vec![
             outcome(g, 0.25, 5.0),
@@ -1234,13 +1238,7 @@ mod tests {
             Normalization::Normalize,
         )
         .unwrap();
-        let fresh = two_step(1.5, 0.0).unwrap();
-        let a2 = fresh.action_id(fresh.state_id("s").unwrap(), "go").unwrap();
-        assert_eq!(
-            mdp.outcomes(action).collect::<Vec<_>>(),
-            fresh.outcomes(a2).collect::<Vec<_>>()
-        );
-        assert_eq!(mdp.expected_reward(action), fresh.expected_reward(a2));
+        assert_row_as_built(&mdp, action, two_step(1.5, 0.0).unwrap());
         assert_eq!(mdp.revision(), 1);
         // Enabling an enabled action changes nothing and is not counted.
         mdp.set_action_enabled(action, true).unwrap();
