@@ -65,6 +65,7 @@ pub fn run_one(
         max_time: None,
         seed: Some(seed),
         iterations,
+        records: None,
     };
     stamp_core::solve(problem, &overrides)
         .map_err(|e| format!("{} (run {run}, seed {seed}): {e}", problem.path.display()))

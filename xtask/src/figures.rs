@@ -61,6 +61,7 @@ pub fn selector_label(selector: SelectorKind) -> &'static str {
     match selector {
         SelectorKind::Dijkstra => "Dij.",
         SelectorKind::Mdp => "MDP",
+        SelectorKind::MdpPaper => "MDP-P",
         SelectorKind::MdpLookahead => "MDP-LA",
     }
 }
@@ -70,6 +71,7 @@ pub fn selector_colour(selector: SelectorKind) -> Colour {
     match selector {
         SelectorKind::Dijkstra => Colour::DIJKSTRA,
         SelectorKind::Mdp => Colour::MDP,
+        SelectorKind::MdpPaper => Colour::MDP_PAPER,
         SelectorKind::MdpLookahead => Colour::MDP_LOOKAHEAD,
     }
 }

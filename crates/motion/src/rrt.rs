@@ -255,8 +255,9 @@ impl<S: StateSpace, V: StateValidityChecker, G: GoalRegion> RrtConnect<S, V, G> 
     /// Plans within `budget`, continuing from the trees of earlier calls. Once a path is found,
     /// later calls return it at once.
     ///
-    /// Fails only when the goal tree is empty and `goal_sample_attempts` samples in this call gave
-    /// no valid goal state (or the region's sample count is exhausted).
+    /// Fails only when the goal tree is empty and no valid goal state was drawn: with an
+    /// iteration budget after `goal_sample_attempts` samples, with a time budget once the time is
+    /// up (it keeps drawing until then), and at once when the region's sample count is exhausted.
     pub fn solve(&mut self, budget: Budget) -> Result<PlanOutcome, PlanError> {
         if self.solution.is_some() {
             return Ok(self.outcome());
@@ -291,9 +292,21 @@ impl<S: StateSpace, V: StateValidityChecker, G: GoalRegion> RrtConnect<S, V, G> 
                 };
                 self.add_goal_sample(attempts);
                 if self.goal_tree.len() == 0 {
-                    return Err(PlanError::GoalSamplingFailed {
-                        attempts: self.goal_samples,
-                    });
+                    // Under a time budget keep drawing, as OMPL's planners wait on the goal
+                    // sampler until the termination condition: ending the slice at once would
+                    // charge a few microseconds for a slice of Δt and keep a caller that
+                    // weighs edges by time spent coming back to this one.
+                    let exhausted = self.goal_samples >= self.goal.max_sample_count();
+                    let out_of_budget = match budget {
+                        Budget::Iterations(_) => true,
+                        Budget::Time(limit) => started.elapsed() >= limit,
+                    };
+                    if exhausted || out_of_budget {
+                        return Err(PlanError::GoalSamplingFailed {
+                            attempts: self.goal_samples,
+                        });
+                    }
+                    continue;
                 }
             }
             if self.iterate() {

@@ -485,3 +485,40 @@ fn analytic_checkers_agree_with_parry() {
     let arm = MobileArmSatChecker::new(7);
     assert!(arm.is_valid(&mobile_arm_start(7)) && arm.is_valid(&mobile_arm_goal(7)));
 }
+
+#[test]
+fn a_time_budget_keeps_drawing_goal_samples_until_one_is_valid() {
+    // A sampler that yields a valid goal only on its 250th draw: one batch of 100 attempts
+    // (what an iteration budget allows) fails, a time budget goes on drawing and plans.
+    let make = || {
+        let draws = std::sync::atomic::AtomicU32::new(0);
+        GoalFn::new(
+            |s: &[f64]| (s[0] - 10.0).abs() < 1e-9 && (s[1] - 5.0).abs() < 1e-9,
+            move |_: &mut dyn rand::Rng, s: &mut [f64]| {
+                let n = draws.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                s.copy_from_slice(&[10.0, 5.0, 0.0]);
+                n >= 250
+            },
+        )
+    };
+    let planner = |goal| {
+        RrtConnect::new(
+            Subspace::full(office_space()),
+            BaseChecker::new(Arc::new(office_scene())),
+            goal,
+            OFFICE_START.to_vec(),
+            settings(5),
+        )
+        .expect("valid")
+    };
+    assert_eq!(
+        planner(make()).solve(Budget::Iterations(1_000)),
+        Err(PlanError::GoalSamplingFailed { attempts: 100 })
+    );
+    let mut timed = planner(make());
+    let outcome = timed
+        .solve(Budget::Time(std::time::Duration::from_secs(30)))
+        .expect("a goal is drawn within the slice");
+    assert!(outcome.path.is_some());
+    assert!(outcome.statistics.goal_samples >= 250);
+}

@@ -12,6 +12,7 @@ pub fn selector_colour(selector: SelectorKind) -> Colour {
     match selector {
         SelectorKind::Dijkstra => Colour::DIJKSTRA,
         SelectorKind::Mdp => Colour::MDP,
+        SelectorKind::MdpPaper => Colour::MDP_PAPER,
         SelectorKind::MdpLookahead => Colour::MDP_LOOKAHEAD,
     }
 }

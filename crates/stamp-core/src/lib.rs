@@ -13,5 +13,5 @@ pub mod select;
 pub mod validate;
 
 pub use planner::{RunOverrides, solve};
-pub use problem::{Parameters, Problem, ProblemError};
+pub use problem::{Parameters, Problem, ProblemError, RecordsMode};
 pub use report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};

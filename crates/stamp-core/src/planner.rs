@@ -23,7 +23,7 @@
 //! deterministic budget mode every slice counts Δt nominal towards t in Eq. 1, the Dijkstra cost
 //! and MaxT; measured times are reported as metrics only.
 
-use crate::problem::{BudgetMode, Problem};
+use crate::problem::{BudgetMode, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
 use crate::select::{self, Extraction, MdpSelector};
@@ -38,7 +38,7 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use tmm_graph::{DijkstraCosts, EdgeId, PlanningOption, Tmm};
+use tmm_graph::{DijkstraCosts, EdgeId, EdgeRecord, PlanningOption, Tmm, TmmError, VertexId};
 
 /// Validity of full PR2 states: joint limits, the static scene and self-collision, through the
 /// robot model. Planning in a subspace checks only what the moving joints can affect.
@@ -142,6 +142,110 @@ fn key(state: &[f64]) -> StateKey {
     state.iter().map(|v| v.to_bits()).collect()
 }
 
+/// One thing learnt by planning an edge from a start state.
+#[derive(Debug, Clone, Copy)]
+enum Note {
+    /// A slice of this much time (in budget units) without a plan.
+    Attempt(f64),
+    /// A plan of this probability and length.
+    Plan(f64, f64),
+    /// The goal set is empty from this start.
+    Infeasible,
+}
+
+impl Note {
+    fn apply(self, record: &mut EdgeRecord) -> Result<(), tmm_graph::RecordError> {
+        match self {
+            Note::Attempt(time) => record.record_attempt(time),
+            Note::Plan(p, length) => record.record_plan(p, length),
+            Note::Infeasible => {
+                record.mark_infeasible();
+                Ok(())
+            }
+        }
+    }
+}
+
+/// What planning each edge from each start state has shown, and which of it the TMM shows.
+struct RecordBook {
+    mode: RecordsMode,
+    /// Per (edge, start state): what planning that edge from that start has shown.
+    by_start: HashMap<(EdgeId, StateKey), EdgeRecord>,
+    /// Per vertex, with [`RecordsMode::Chain`]: the start state whose records its out-edges
+    /// show, the state the last walk along recorded plans reached there.
+    stance: Vec<Option<StateKey>>,
+}
+
+impl RecordBook {
+    fn new(mode: RecordsMode, vertices: usize) -> Self {
+        Self {
+            mode,
+            by_start: HashMap::new(),
+            stance: vec![None; vertices],
+        }
+    }
+
+    /// Records what planning `edge` from `start` showed: in the edge's record from that start
+    /// and, as the mode says, in the TMM (added to the edge's one record, or shown if the
+    /// chain stands at `start`).
+    fn note<G>(
+        &mut self,
+        tmm: &mut Tmm<G>,
+        edge: EdgeId,
+        start: &StateKey,
+        what: Note,
+    ) -> Result<(), RunError> {
+        let record = self.by_start.entry((edge, start.clone())).or_default();
+        what.apply(record).map_err(|source| TmmError::Record {
+            edge: edge.index(),
+            source,
+        })?;
+        let record = *record;
+        match self.mode {
+            RecordsMode::Aggregate => match what {
+                Note::Attempt(time) => tmm.record_attempt(edge, time)?,
+                Note::Plan(p, length) => tmm.record_plan(edge, p, length)?,
+                Note::Infeasible => tmm.mark_infeasible(edge)?,
+            },
+            RecordsMode::Chain => {
+                let from = tmm.endpoints(edge).expect("edge of the TMM").0;
+                if self.stance[from.index()].as_ref() == Some(start) {
+                    tmm.set_record(edge, record)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// With [`RecordsMode::Chain`]: makes `v`'s out-edges show their records from `state`
+    /// (nothing known where nothing was tried), so that the selectors judge the edges out of
+    /// `v` from where the chain of plans stands there.
+    fn stand<G>(&mut self, tmm: &mut Tmm<G>, v: VertexId, state: &[f64]) -> Result<(), RunError> {
+        if self.mode == RecordsMode::Aggregate {
+            return Ok(());
+        }
+        let k = key(state);
+        if self.stance[v.index()].as_ref() == Some(&k) {
+            return Ok(());
+        }
+        let out: Vec<EdgeId> = tmm.out_edges(v).expect("vertex of the TMM").collect();
+        for e in out {
+            let record = self.by_start.get(&(e, k.clone())).copied();
+            tmm.set_record(e, record.unwrap_or_default())?;
+        }
+        self.stance[v.index()] = Some(k);
+        Ok(())
+    }
+}
+
+/// Where walking a proposed task path along recorded plans ends.
+enum Walk {
+    /// Every edge has a plan: the TMM edges whose plans chain from the initial state.
+    Complete(Vec<EdgeId>),
+    /// The first edge without a plan from the state reached, with that state.
+    Gap(EdgeId, Vec<f64>),
+}
+
 /// Why a run could not be carried out (never "no solution", which is a normal outcome).
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -177,6 +281,8 @@ pub struct RunOverrides {
     pub seed: Option<u64>,
     /// Deterministic budget: planner iterations per slice.
     pub iterations: Option<u64>,
+    /// Which records the selectors read.
+    pub records: Option<RecordsMode>,
 }
 
 /// One run of Algorithm 1 on a problem.
@@ -195,6 +301,11 @@ pub struct Run<'p> {
     dijkstra: DijkstraCosts,
     mdp: MdpSelector,
     attempts: HashMap<(EdgeId, StateKey), Attempt>,
+    book: RecordBook,
+    /// With [`RecordsMode::Chain`]: the most probable complete chain of plans a walk found
+    /// while its proposal explored, with its (prob, −length): returned if no proposal is
+    /// accepted by MaxT.
+    fallback: Option<((f64, f64), Vec<EdgeId>)>,
     rng: ChaCha8Rng,
     metrics: Metrics,
     /// Budget consumed, in the unit of the budget mode (seconds or nominal slices × Δt).
@@ -246,6 +357,7 @@ impl<'p> Run<'p> {
                 .iterations
                 .map(BudgetMode::Iterations)
                 .unwrap_or(p.budget),
+            book: RecordBook::new(overrides.records.unwrap_or(p.records), tmm.vertex_count()),
             tmm,
             priors,
             subspaces,
@@ -254,6 +366,7 @@ impl<'p> Run<'p> {
             dijkstra,
             mdp: MdpSelector::new(),
             attempts: HashMap::new(),
+            fallback: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
             metrics: Metrics {
                 time: 0.0,
@@ -298,11 +411,14 @@ impl<'p> Run<'p> {
                     }
                 }
             }
-            let Some((edge, start)) = self.select_edge_from_path(&path) else {
+            let (edge, start) = match self.select_edge_from_path(&path)? {
                 // HaveSolution: every edge of the proposed path has a plan, chained from the
                 // initial state. ExtractSolution returns that chain.
-                solution_chain = Some(path);
-                break;
+                Walk::Complete(chain) => {
+                    solution_chain = Some(chain);
+                    break;
+                }
+                Walk::Gap(edge, start) => (edge, start),
             };
             // The retry is a slice of its own: it too must fit in MaxT.
             if !self.motion_plan(edge, &start)?
@@ -322,6 +438,16 @@ impl<'p> Run<'p> {
                 stalled = 0;
             }
         }
+        // Anytime: a run that found a complete chain but accepted no proposal returns the best
+        // chain found, not nothing.
+        if solution_chain.is_none()
+            && let Some((_, chain)) = self.fallback.take()
+        {
+            if std::env::var_os("STAMP_TRACE").is_some() {
+                eprintln!("no proposal accepted by MaxT: returning the best complete chain");
+            }
+            solution_chain = Some(chain);
+        }
         self.finish(solution_chain)
     }
 
@@ -338,6 +464,11 @@ impl<'p> Run<'p> {
         let path = match self.selector {
             SelectorKind::Dijkstra => select::dijkstra_task_path(&self.tmm, &self.dijkstra),
             SelectorKind::Mdp => {
+                let params = select::with_dominant_fail(&self.tmm, params);
+                self.mdp
+                    .select(&self.tmm, &self.priors, &params, Extraction::Contribution)?
+            }
+            SelectorKind::MdpPaper => {
                 self.mdp
                     .select(&self.tmm, &self.priors, params, Extraction::Paper)?
             }
@@ -358,17 +489,79 @@ impl<'p> Run<'p> {
         }
     }
 
-    /// Walks P along recorded plans from the initial state; the first edge without a plan from
-    /// the state reached, with that state.
-    fn select_edge_from_path(&self, path: &[EdgeId]) -> Option<(EdgeId, Vec<f64>)> {
+    /// Walks P along recorded plans from the initial state, to the first edge without a plan
+    /// from the state reached. With [`RecordsMode::Chain`] every vertex passed shows the
+    /// records from the state reached there, and progress comes first: where P asks for a new
+    /// plan across a vertex pair that another option's plan already crosses from that state
+    /// (P explores for a better plan), the walk goes on along the most probable such plan to
+    /// the next pair that no plan crosses, and plans that one. Only when the chain so reaches
+    /// a goal is the first exploring edge planned, and the chain is kept as the run's fallback.
+    fn select_edge_from_path(&mut self, path: &[EdgeId]) -> Result<Walk, RunError> {
         let mut state = self.problem.initial_state.clone();
+        let root = self.tmm.root();
+        self.book.stand(&mut self.tmm, root, &state)?;
+        let mut chain = Vec::with_capacity(path.len());
+        let mut exploring = None;
         for &edge in path {
-            match self.plan_of(edge, &state) {
-                Some(plan) => state = plan.states.last().expect("plans are non-empty").clone(),
-                None => return Some((edge, state)),
+            let used = if self.plan_of(edge, &state).is_some() {
+                edge
+            } else if let Some(other) = self.crossing(edge, &state) {
+                exploring.get_or_insert_with(|| (edge, state.clone()));
+                other
+            } else {
+                return Ok(Walk::Gap(edge, state));
+            };
+            let plan = self.plan_of(used, &state).expect("crossings have plans");
+            state = plan.states.last().expect("plans are non-empty").clone();
+            chain.push(used);
+            let (_, to) = self.tmm.endpoints(used).expect("edge of the TMM");
+            self.book.stand(&mut self.tmm, to, &state)?;
+        }
+        match exploring {
+            Some((edge, start)) => {
+                self.offer_fallback(chain);
+                Ok(Walk::Gap(edge, start))
+            }
+            None => Ok(Walk::Complete(chain)),
+        }
+    }
+
+    /// With [`RecordsMode::Chain`], the most probable plan from `state` of another option of
+    /// `edge`'s vertex pair (the first declared on ties).
+    fn crossing(&self, edge: EdgeId, state: &[f64]) -> Option<EdgeId> {
+        if self.book.mode == RecordsMode::Aggregate {
+            return None;
+        }
+        let mut best: Option<(f64, EdgeId)> = None;
+        for other in self.tmm.alternative_edges(edge).into_iter().flatten() {
+            if let Some(plan) = self.plan_of(other, state)
+                && best.is_none_or(|(p, _)| plan.probability > p)
+            {
+                best = Some((plan.probability, other));
             }
         }
-        None
+        best.map(|(_, e)| e)
+    }
+
+    /// Keeps `chain` (complete, from the initial state) as the fallback if it is more probable
+    /// (by the reported `prob`) than the one kept, or as probable and shorter.
+    fn offer_fallback(&mut self, chain: Vec<EdgeId>) {
+        let mut state = self.problem.initial_state.clone();
+        let mut plans = Vec::with_capacity(chain.len());
+        for &edge in &chain {
+            let plan = self
+                .plan_of(edge, &state)
+                .expect("complete chains have plans");
+            plans.push((plan.probability, plan.length));
+            state = plan.states.last().expect("plans are non-empty").clone();
+        }
+        let score = (
+            chain_probability(&plans),
+            -plans.iter().map(|p| p.1).sum::<f64>(),
+        );
+        if self.fallback.as_ref().is_none_or(|(best, _)| score > *best) {
+            self.fallback = Some((score, chain));
+        }
     }
 
     /// SelectEdge: another option for the same vertex pair, ∝ 1/dim, skipping options already
@@ -417,7 +610,8 @@ impl<'p> Run<'p> {
                 .clone();
             let moving = &self.moving_groups[option];
             if !region.reachable_from(&self.layouts, moving, start) {
-                self.tmm.mark_infeasible(edge)?;
+                self.book
+                    .note(&mut self.tmm, edge, &attempt_key.1, Note::Infeasible)?;
                 self.attempts.insert(attempt_key, Attempt::Infeasible);
                 return Ok(false);
             }
@@ -469,7 +663,8 @@ impl<'p> Run<'p> {
             BudgetMode::Iterations(_) => slice,
         };
         self.time_spent += charged;
-        self.tmm.record_attempt(edge, charged)?;
+        self.book
+            .note(&mut self.tmm, edge, &attempt_key.1, Note::Attempt(charged))?;
         let path = match outcome {
             Ok(outcome) => outcome.path,
             // No valid goal sample yet (e.g. most of the region is blocked): a failed slice; the
@@ -528,7 +723,12 @@ impl<'p> Run<'p> {
             length,
         });
         self.metrics.plans_found += 1;
-        self.tmm.record_plan(edge, probability, length)?;
+        self.book.note(
+            &mut self.tmm,
+            edge,
+            &attempt_key.1,
+            Note::Plan(probability, length),
+        )?;
         Ok(true)
     }
 
@@ -549,25 +749,13 @@ impl<'p> Run<'p> {
             None => None,
         };
         if let Some(solution) = &solution {
-            let total: f64 = solution.edges.iter().map(|e| e.length).sum();
-            let weighted: Vec<(uncertainty::Probability, f64)> = solution
+            let plans: Vec<(f64, f64)> = solution
                 .edges
                 .iter()
-                .filter_map(|e| {
-                    uncertainty::Probability::new(e.probability)
-                        .ok()
-                        .map(|p| (p, e.length))
-                })
+                .map(|e| (e.probability, e.length))
                 .collect();
-            self.metrics.length = Some(total);
-            self.metrics.prob = Some(match uncertainty::solution_probability(&weighted) {
-                Ok(p) => p.get(),
-                // Zero total length: every plan is a single state; take the plain mean.
-                _ => {
-                    solution.edges.iter().map(|e| e.probability).sum::<f64>()
-                        / solution.edges.len().max(1) as f64
-                }
-            });
+            self.metrics.length = Some(plans.iter().map(|p| p.1).sum());
+            self.metrics.prob = Some(chain_probability(&plans));
         }
         Ok(RunReport {
             selector: self.selector,
@@ -620,6 +808,19 @@ impl<'p> Run<'p> {
                 self.subspaces[self.tmm.edge(e).expect("edge of the TMM").option_index()].clone()
             })
             .collect()
+    }
+}
+
+/// The `prob` of a chain of plans given as (probability, length): the length-weighted mean of
+/// the plans' probabilities, or the plain mean if every plan has length zero.
+fn chain_probability(plans: &[(f64, f64)]) -> f64 {
+    let weighted: Vec<(uncertainty::Probability, f64)> = plans
+        .iter()
+        .filter_map(|&(p, length)| uncertainty::Probability::new(p).ok().map(|p| (p, length)))
+        .collect();
+    match uncertainty::solution_probability(&weighted) {
+        Ok(p) => p.get(),
+        _ => plans.iter().map(|p| p.0).sum::<f64>() / plans.len().max(1) as f64,
     }
 }
 

@@ -177,6 +177,49 @@ pub enum BudgetMode {
     Iterations(u64),
 }
 
+/// Which records of planning the task-path selectors read, and how a chain of plans crosses a
+/// vertex pair. Plans are found per (TMM edge, start state); the two differ in what a TMM edge's
+/// record means when it was planned from several start states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RecordsMode {
+    /// Each TMM edge shows its record from the state where the chain of plans from the initial
+    /// state currently stands at the edge's source vertex (fresh if never planned from there),
+    /// and a chain crosses a vertex pair by the proposed option's plan or, failing that, by
+    /// another option's plan from that state. The selectors never see a plan they cannot chain
+    /// as "solved", so time spent failing from the chain's state always counts in Eq. 1.
+    #[default]
+    Chain,
+    /// The paper's letter: one record per TMM edge, aggregated over every start state, and a
+    /// chain follows the proposed TMM edges exactly. A plan found from one start makes the edge
+    /// solved for every start, which can stall the MDP on an edge whose plan does not start
+    /// where the chain arrives.
+    Aggregate,
+}
+
+impl RecordsMode {
+    /// Every mode, in documentation order.
+    pub const ALL: [RecordsMode; 2] = [Self::Chain, Self::Aggregate];
+
+    /// The name used in problem files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Chain => "chain",
+            Self::Aggregate => "aggregate",
+        }
+    }
+
+    /// The mode of a name, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+impl std::fmt::Display for RecordsMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Parameters of Algorithm 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameters {
@@ -190,6 +233,8 @@ pub struct Parameters {
     pub seed: u64,
     /// Slice budget mode.
     pub budget: BudgetMode,
+    /// Which records the selectors read.
+    pub records: RecordsMode,
     /// Motion-validation resolution, as a fraction of each space's maximum extent.
     pub resolution: f64,
     /// RRT-Connect range as a fraction of each space's maximum extent.
@@ -210,6 +255,7 @@ impl Default for Parameters {
             max_time: 60.0,
             seed: 1,
             budget: BudgetMode::WallClock,
+            records: RecordsMode::Chain,
             resolution: 0.01,
             range_fraction: 0.2,
             simplify: true,
@@ -410,6 +456,7 @@ impl RawTarget {
 #[serde(deny_unknown_fields)]
 struct RawParameters {
     selector: Option<Spanned<String>>,
+    records: Option<Spanned<String>>,
     dt: Option<Spanned<f64>>,
     max_time: Option<Spanned<f64>>,
     seed: Option<u64>,
@@ -1070,12 +1117,24 @@ fn resolve_parameters(src: &Source<'_>, raw: &RawParameters) -> Result<Parameter
     let mut p = Parameters::default();
     if let Some(s) = &raw.selector {
         p.selector = SelectorKind::from_name(s.get_ref()).ok_or_else(|| {
+            let names: Vec<&str> = SelectorKind::ALL.iter().map(|k| k.name()).collect();
             src.invalid(
                 s.span(),
                 "parameters.selector",
+                format!("unknown selector '{}' ({})", s.get_ref(), names.join(", ")),
+            )
+        })?;
+    }
+    if let Some(r) = &raw.records {
+        p.records = RecordsMode::from_name(r.get_ref()).ok_or_else(|| {
+            let names: Vec<&str> = RecordsMode::ALL.iter().map(|m| m.name()).collect();
+            src.invalid(
+                r.span(),
+                "parameters.records",
                 format!(
-                    "unknown selector '{}' (dijkstra, mdp, mdp-lookahead)",
-                    s.get_ref()
+                    "unknown records mode '{}' ({})",
+                    r.get_ref(),
+                    names.join(", ")
                 ),
             )
         })?;

@@ -10,21 +10,30 @@ use serde::Serialize;
 pub enum SelectorKind {
     /// Dijkstra over edge costs, the earlier TMM work (the paper's "Dij." rows).
     Dijkstra,
-    /// The paper's MDP (Eq. 1–3), solved exactly, path extracted by argmax T·R (the "MDP" rows).
+    /// The MDP of Eq. 1–3 with Fail made its worst outcome, solved exactly, the path read off by
+    /// each successor's contribution to the chosen action's value (see `select`): the default.
     Mdp,
-    /// The same MDP, path extracted by argmax T·(R + γV): a named variant, never the default.
+    /// The paper's MDP as written (Fail rewarded −10000), path extracted by argmax T·R.
+    MdpPaper,
+    /// The paper's MDP, path extracted by argmax T·(R + γV): a named variant.
     MdpLookahead,
 }
 
 impl SelectorKind {
     /// Every selector, in a stable order.
-    pub const ALL: [SelectorKind; 3] = [Self::Dijkstra, Self::Mdp, Self::MdpLookahead];
+    pub const ALL: [SelectorKind; 4] = [
+        Self::Dijkstra,
+        Self::Mdp,
+        Self::MdpPaper,
+        Self::MdpLookahead,
+    ];
 
     /// The name used on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
             Self::Dijkstra => "dijkstra",
             Self::Mdp => "mdp",
+            Self::MdpPaper => "mdp-paper",
             Self::MdpLookahead => "mdp-lookahead",
         }
     }

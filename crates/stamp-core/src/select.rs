@@ -32,11 +32,61 @@ pub enum Extraction {
     Paper,
     /// argmax T·(R + γV): the successor that is best in expectation, not only immediately.
     Lookahead,
+    /// argmax T·(R + γV(s') − R_Fail): the successor that contributes most to the chosen
+    /// action's advantage over failing, Q(s, a) − R_Fail = Σ_{s'} T·(R + γV(s') − R_Fail).
+    /// With Fail dominant ([`with_dominant_fail`]) every term is ≥ 0, so among successors of equal promise the
+    /// one more likely to be reached wins, and an edge that keeps failing loses its place as
+    /// its T falls. The other two rules multiply T by a number that is usually negative and so
+    /// prefer the edge that has failed longest.
+    Contribution,
 }
 
 /// R⁰(p) = β · (1 / (1 + e^{−α (p − P_C)}) − ½).
 pub fn reward_r0(p: f64, params: &MdpParameters) -> f64 {
     params.beta * (1.0 / (1.0 + (-params.alpha * (p - params.p_c)).exp()) - 0.5)
+}
+
+/// The parameters of the default MDP selector: Eq. 1 and Eq. 3 as the paper's, with Fail made
+/// dominant. R(s, a, Fail) = −K with K = 10⁶ · L · R_max, where L is the most edges of any
+/// task path and R_max ≥ |R| for every transition reward Eq. 3 can give
+/// ([`largest_transition_reward`]), and γ = 1.
+///
+/// So a run of the MDP that fails is worth less than one that reaches a goal, whatever rewards
+/// it collected on the way (at most L · R_max), and the policy maximises first the chance of
+/// reaching a goal, the product of Eq. 1's T along the way (m(e) · p for a plan of probability
+/// p, m(e) · h / (1 + t) for an edge without one), and between paths whose chances agree to
+/// about 10⁻⁶ the rewards of Eq. 3. γ = 1 is exact on the acyclic MDP, and needed: with γ < 1 a
+/// run that fails later is charged less than one that fails now.
+///
+/// Why: with the paper's R(s, a, Fail) = −10000, a vertex pair solved only by dark plans has
+/// R⁰(p) · dim(a) down to −8400, so that a success can be worth less than Fail. The policy then
+/// prefers the option most likely to fail, and Eq. 1's time term works backwards: the longer an
+/// edge fails, the lower its T and the more it is proposed. A bright plan's reward collected
+/// before a hopeless continuation has the same effect; so has the discount.
+pub fn with_dominant_fail<G>(tmm: &Tmm<G>, params: &MdpParameters) -> MdpParameters {
+    let graph = tmm.task_graph();
+    let mut depth = vec![0usize; graph.vertex_count()];
+    for &v in graph.topological_order() {
+        for &w in graph.successors(v).unwrap_or_default() {
+            depth[w.index()] = depth[w.index()].max(depth[v.index()] + 1);
+        }
+    }
+    let longest = depth.iter().copied().max().unwrap_or(0).max(1) as f64;
+    let largest = largest_transition_reward(params, tmm.max_dimension());
+    MdpParameters {
+        fail_reward: params.fail_reward.min(-1e6 * longest * largest.max(1.0)),
+        gamma: 1.0,
+        ..*params
+    }
+}
+
+/// The largest |R| Eq. 3 can give a transition into a task vertex: |R⁰(p)| · dim(X) at p = 0 or
+/// p = 1, or ξ · dim(X) without a plan.
+pub fn largest_transition_reward(params: &MdpParameters, full_dim: usize) -> f64 {
+    let r0 = reward_r0(0.0, params)
+        .abs()
+        .max(reward_r0(1.0, params).abs());
+    r0.max(params.xi) * full_dim as f64
 }
 
 /// T(s, Space(e), s') of Eq. 1 for one edge, before normalisation.
@@ -553,12 +603,11 @@ impl Kept {
                 if outcome.to == model.fail || outcome.probability <= 0.0 {
                     continue;
                 }
+                let future = outcome.reward + params.gamma * solution.value(outcome.to);
                 let score = match extraction {
                     Extraction::Paper => outcome.probability * outcome.reward,
-                    Extraction::Lookahead => {
-                        outcome.probability
-                            * (outcome.reward + params.gamma * solution.value(outcome.to))
-                    }
+                    Extraction::Lookahead => outcome.probability * future,
+                    Extraction::Contribution => outcome.probability * (future - params.fail_reward),
                 };
                 if best.is_none_or(|(b, t, _)| {
                     score > b || (score == b && column.task_edge.index() < t.index())
@@ -1011,5 +1060,187 @@ mod tests {
             .unwrap();
         let last = tmm.endpoints(*path.last().unwrap()).unwrap().1;
         assert!(tmm.is_goal(last));
+    }
+
+    /// The default MDP's parameters: Fail made the worst outcome.
+    fn worst_fail(tmm: &Tmm<()>) -> MdpParameters {
+        with_dominant_fail(tmm, &paper())
+    }
+
+    /// What planning an edge will show, for a simulated Algorithm 1.
+    #[derive(Debug, Clone, Copy)]
+    enum Oracle {
+        /// Never a plan.
+        Impossible,
+        /// Infeasible at once (a held group violates the target).
+        Infeasible,
+        /// A plan of this probability after this many failed slices.
+        Solvable(u32, f64),
+    }
+
+    fn oracle() -> impl Strategy<Value = Oracle> {
+        prop_oneof![
+            3 => Just(Oracle::Impossible),
+            1 => Just(Oracle::Infeasible),
+            4 => (0u32..6, 0.05f64..=1.0).prop_map(|(k, p)| Oracle::Solvable(k, p)),
+        ]
+    }
+
+    /// Which selector a simulated run uses: Dijkstra, or the MDP with an extraction rule and
+    /// whether Fail is made the worst outcome. The default MDP (Fail the worst) also walks as
+    /// Algorithm 1 does with chain records: progress first, and the best complete chain at the
+    /// end if no proposal was accepted.
+    #[derive(Debug, Clone, Copy)]
+    enum Sim {
+        Dijkstra,
+        Mdp(Extraction, bool),
+    }
+
+    /// Algorithm 1 on records alone: propose, plan one edge for one slice of 0.5 as `oracles`
+    /// say; the slices until a proposed path has a plan on every edge (or, for the default MDP,
+    /// `limit` if a chain of plans reached a goal by then), or `None` within `limit` slices.
+    fn simulate(tmm: &mut Tmm<()>, oracles: &[Oracle], sim: Sim, limit: usize) -> Option<usize> {
+        let pri = priors(tmm);
+        let default = matches!(sim, Sim::Mdp(_, true));
+        let params = if default { worst_fail(tmm) } else { paper() };
+        let mut selector = MdpSelector::new();
+        let mut fallback = false;
+        for slice in 0..limit {
+            let path = match sim {
+                Sim::Dijkstra => dijkstra_task_path(tmm, &DijkstraCosts::default()),
+                Sim::Mdp(extraction, _) => selector.select(tmm, &pri, &params, extraction).unwrap(),
+            };
+            let path = path?;
+            let open = |e: &EdgeId| !tmm.edge(*e).unwrap().record().solved;
+            let crossed = |e: &EdgeId| {
+                let (from, to) = tmm.endpoints(*e).unwrap();
+                default && tmm.pair_solved(from, to)
+            };
+            let gap = match path.iter().find(|e| open(e) && !crossed(e)) {
+                Some(&gap) => gap,
+                None => match path.iter().find(|e| open(e)) {
+                    Some(&exploring) => {
+                        fallback = true;
+                        exploring
+                    }
+                    None => return Some(slice),
+                },
+            };
+            let record = *tmm.edge(gap).unwrap().record();
+            match oracles[gap.index() % oracles.len()] {
+                Oracle::Infeasible => tmm.mark_infeasible(gap).unwrap(),
+                Oracle::Solvable(k, p) if record.attempts >= k => {
+                    tmm.record_attempt(gap, 0.5).unwrap();
+                    tmm.record_plan(gap, p, 1.0).unwrap();
+                }
+                _ => tmm.record_attempt(gap, 0.5).unwrap(),
+            }
+        }
+        fallback.then_some(limit)
+    }
+
+    /// The shape of `tuck-a`: a pair whose only plan is dark makes every option's success on it
+    /// worth R⁰(p)·dim(a) ≈ −480·dim(a), less than the paper's Fail after a discounted future.
+    fn dark_pair_tmm() -> (Tmm<()>, EdgeId) {
+        let mut tmm = layered(5, &[]);
+        let dark = edge(&tmm, "v1", "v2", "base+left_arm+right_arm");
+        tmm.record_plan(edge(&tmm, "v0", "v1", "base"), 1.0, 5.0)
+            .unwrap();
+        tmm.record_plan(dark, 0.16, 5.0).unwrap();
+        let failing = edge(&tmm, "v1", "v2", "base+left_arm");
+        (tmm, failing)
+    }
+
+    #[test]
+    fn with_the_papers_fail_reward_a_success_can_be_worth_less_than_failing() {
+        let (tmm, _) = dark_pair_tmm();
+        let pri = priors(&tmm);
+        for (params, worse_than_fail) in [(paper(), true), (worst_fail(&tmm), false)] {
+            let model = build_mdp(&tmm, &pri, &params).unwrap();
+            let options = SolveOptions {
+                gamma: params.gamma,
+                ..SolveOptions::default()
+            };
+            let solution = mdp::solve(&model.mdp, &options).unwrap();
+            let v1 = model.mdp.state_id("v1").unwrap();
+            let v2 = model.mdp.state_id("v2").unwrap();
+            let action = model.mdp.action_id(v1, "base+left_arm").unwrap();
+            let success = model.mdp.outcomes(action).find(|o| o.to == v2).unwrap();
+            let worth = success.reward + params.gamma * solution.value(v2);
+            assert_eq!(worth < params.fail_reward, worse_than_fail, "{worth}");
+        }
+    }
+
+    #[test]
+    fn the_papers_mdp_stalls_where_dijkstra_and_the_default_complete() {
+        // A chain of five vertices where one option per pair is solvable, and only dark (0.05):
+        // the paper's MDP settles on an option that never plans, since its failing is worth
+        // more than a dark success; Dijkstra and the default MDP try the others.
+        use Oracle::*;
+        let oracles = [
+            Impossible,
+            Impossible,
+            Impossible,
+            Solvable(0, 0.05),
+            Impossible,
+        ];
+        let tmm = layered(5, &[]);
+        let run = |sim| simulate(&mut tmm.clone(), &oracles, sim, 400);
+        assert!(run(Sim::Dijkstra).is_some());
+        assert!(run(Sim::Mdp(Extraction::Contribution, true)).is_some());
+        assert_eq!(run(Sim::Mdp(Extraction::Paper, false)), None);
+    }
+
+    #[test]
+    fn with_dominant_fail_changes_only_the_fail_reward_and_gamma() {
+        let p = paper();
+        let tmm = layered(5, &[(0, 1)]);
+        let dominant = with_dominant_fail(&tmm, &p);
+        // Four edges on the longest task path; R⁰(0) · 17 is the largest |R|.
+        let largest = reward_r0(0.0, &p).abs() * 17.0;
+        assert!((largest_transition_reward(&p, 17) - largest).abs() < 1e-9);
+        assert!((dominant.fail_reward + 1e6 * 4.0 * largest).abs() < 1e-3);
+        // Any failing run (at most 4 · largest collected) is below any successful one.
+        assert!(dominant.fail_reward + 4.0 * largest < -4.0 * largest);
+        assert_eq!(dominant.gamma, 1.0);
+        let restored = MdpParameters {
+            fail_reward: p.fail_reward,
+            gamma: p.gamma,
+            ..dominant
+        };
+        assert_eq!(restored, p);
+        // A fail reward already lower is kept.
+        let deep = MdpParameters {
+            fail_reward: -1e15,
+            ..p
+        };
+        assert_eq!(with_dominant_fail(&tmm, &deep).fail_reward, -1e15);
+    }
+
+    proptest! {
+        // A fixed seed: the same cases on every run.
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(12),
+            ..ProptestConfig::default()
+        })]
+
+        /// Algorithm 1 with the default MDP selector completes whenever it does with Dijkstra,
+        /// on random layered task graphs with edges that are impossible, infeasible, or solvable
+        /// after a few slices.
+        #[test]
+        fn the_default_mdp_completes_whenever_dijkstra_does(
+            vertices in 3usize..8,
+            extra in prop::collection::vec((0usize..8, 0usize..4), 0..6),
+            oracles in prop::collection::vec(oracle(), 1..64),
+        ) {
+            const LIMIT: usize = 400;
+            let mut tmm = layered(vertices, &extra);
+            let dijkstra = simulate(&mut tmm.clone(), &oracles, Sim::Dijkstra, LIMIT);
+            let mdp = simulate(&mut tmm, &oracles, Sim::Mdp(Extraction::Contribution, true), LIMIT);
+            if dijkstra.is_some() {
+                prop_assert!(mdp.is_some(), "Dijkstra in {dijkstra:?} slices, the MDP not in {LIMIT}");
+            }
+        }
     }
 }

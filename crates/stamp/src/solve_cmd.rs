@@ -2,7 +2,7 @@
 
 use crate::error::CliError;
 use clap::Args;
-use stamp_core::{Problem, RunOverrides, RunReport, SelectorKind};
+use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
 use std::path::PathBuf;
 
 /// Arguments of `stamp solve`.
@@ -10,7 +10,8 @@ use std::path::PathBuf;
 pub struct SolveArgs {
     /// The problem file (TOML, see docs/problem-format.md).
     problem: PathBuf,
-    /// Task-path selector: mdp (the paper's), dijkstra (the earlier TMM work) or mdp-lookahead.
+    /// Task-path selector: mdp (the default), dijkstra (the earlier TMM work), mdp-paper (the
+    /// paper's MDP as written) or mdp-lookahead.
     #[arg(long, value_parser = parse_selector)]
     selector: Option<SelectorKind>,
     /// Δt: seconds of motion planning per slice (nominal with --iterations).
@@ -25,6 +26,11 @@ pub struct SolveArgs {
     /// Deterministic budget: N planner iterations per slice instead of Δt of wall-clock time.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     iterations: Option<u64>,
+    /// Records the selectors read: chain (each edge as planned from where the chain of plans
+    /// stands; the default) or aggregate (one record per edge over all start states, the
+    /// paper's letter).
+    #[arg(long, value_name = "MODE", value_parser = parse_records)]
+    records: Option<RecordsMode>,
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
@@ -34,8 +40,23 @@ pub struct SolveArgs {
 }
 
 fn parse_selector(s: &str) -> Result<SelectorKind, String> {
-    SelectorKind::from_name(s)
-        .ok_or_else(|| format!("unknown selector '{s}' (expected mdp, dijkstra or mdp-lookahead)"))
+    SelectorKind::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = SelectorKind::ALL.iter().map(|k| k.name()).collect();
+        format!(
+            "unknown selector '{s}' (expected one of {})",
+            names.join(", ")
+        )
+    })
+}
+
+fn parse_records(s: &str) -> Result<RecordsMode, String> {
+    RecordsMode::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = RecordsMode::ALL.iter().map(|m| m.name()).collect();
+        format!(
+            "unknown records mode '{s}' (expected {})",
+            names.join(" or ")
+        )
+    })
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {
@@ -62,6 +83,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         max_time: args.max_time,
         seed: args.seed,
         iterations: args.iterations,
+        records: args.records,
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;

@@ -67,7 +67,9 @@ pub enum RecordError {
 
 /// What the planner has learnt about one TMM edge so far.
 ///
-/// Plans are found per start state by the caller; this record aggregates over all of them.
+/// Plans are found per start state by the caller; this record aggregates over all of them, or
+/// is the one the caller shows for the start state that currently applies
+/// ([`Tmm::set_record`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EdgeRecord {
     /// Total planning time spent on the edge, in the caller's unit (seconds, or deterministic
@@ -623,6 +625,19 @@ impl<G> Tmm<G> {
         Ok(())
     }
 
+    /// Replaces edge `id`'s record with `record`, for callers that keep records of their own
+    /// (e.g. per start state) and show the TMM the one that currently applies. Logged as a
+    /// change only if the record differs, so a selector that reads the log redoes no work for
+    /// a record put back unchanged.
+    pub fn set_record(&mut self, id: EdgeId, record: EdgeRecord) -> Result<(), TmmError> {
+        let current = self.record_mut(id)?;
+        if *current != record {
+            *current = record;
+            self.changes.push(id);
+        }
+        Ok(())
+    }
+
     /// Clears every edge's record, as before any planning. Earlier revisions become unknown to
     /// [`Tmm::changes_since`].
     pub fn reset_records(&mut self) {
@@ -901,5 +916,27 @@ mod tests {
         let recent = tmm.revision();
         tmm.record_attempt(EdgeId(4), 0.1).unwrap();
         assert_eq!(tmm.changes_since(recent), Some(&[EdgeId(4)][..]));
+    }
+
+    #[test]
+    fn set_record_replaces_a_record_and_logs_only_a_change() {
+        let mut tmm = motivating();
+        let start = tmm.revision();
+        let mut shown = EdgeRecord::default();
+        shown.record_plan(0.7, 2.0).unwrap();
+        tmm.set_record(EdgeId(3), shown).unwrap();
+        assert_eq!(*tmm.edge(EdgeId(3)).unwrap().record(), shown);
+        // Putting back the same record is no change.
+        let middle = tmm.revision();
+        tmm.set_record(EdgeId(3), shown).unwrap();
+        assert_eq!(tmm.changes_since(middle), Some(&[][..]));
+        // A fresh record replaces a solved one: records shown can go back.
+        tmm.set_record(EdgeId(3), EdgeRecord::default()).unwrap();
+        assert!(!tmm.edge(EdgeId(3)).unwrap().record().solved);
+        assert_eq!(tmm.changes_since(start), Some(&[EdgeId(3), EdgeId(3)][..]));
+        assert!(matches!(
+            tmm.set_record(EdgeId(99), shown),
+            Err(TmmError::UnknownEdge { index: 99, .. })
+        ));
     }
 }
