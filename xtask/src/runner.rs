@@ -241,6 +241,7 @@ pub(crate) mod tests {
                 length: solution.map(|s| s.0),
                 prob: solution.map(|s| s.1),
                 slices: 4,
+                fallback: false,
                 edges_tried: 3,
                 plans_found: 2,
                 selections: 2,

@@ -375,6 +375,7 @@ impl<'p> Run<'p> {
                 length: None,
                 prob: None,
                 slices: 0,
+                fallback: false,
                 edges_tried: 0,
                 plans_found: 0,
                 selections: 0,
@@ -395,7 +396,7 @@ impl<'p> Run<'p> {
         let mut stalled = 0u32;
         let mut solution_chain = None;
         while self.time_spent < self.max_time {
-            let before = (self.time_spent, self.tmm_marks());
+            let before = self.progress();
             let Some(path) = self.select_possible_task_path()? else {
                 if std::env::var_os("STAMP_TRACE").is_some() {
                     eprintln!("no task path proposed at time {}", self.time_spent);
@@ -427,9 +428,9 @@ impl<'p> Run<'p> {
             {
                 self.motion_plan(next, &start)?;
             }
-            // Nothing changed (every option of the proposed pair known infeasible from here):
-            // the next proposal would be the same, so give up after a few tries.
-            if before == (self.time_spent, self.tmm_marks()) {
+            // Nothing learnt (every option of the proposed pair known infeasible from here): the
+            // next proposal would be the same, so give up after a few tries.
+            if before == self.progress() {
                 stalled += 1;
                 if stalled > 64 {
                     break;
@@ -447,15 +448,20 @@ impl<'p> Run<'p> {
                 eprintln!("no proposal accepted by MaxT: returning the best complete chain");
             }
             solution_chain = Some(chain);
+            self.metrics.fallback = true;
         }
         self.finish(solution_chain)
     }
 
-    fn tmm_marks(&self) -> usize {
-        self.tmm
-            .edges()
-            .filter(|(_, e)| e.record().infeasible || e.record().solved)
-            .count()
+    /// What only grows while a run learns something: budget spent, (edge, start) pairs tried
+    /// (an infeasible start is one), plans found. The records the TMM shows are no measure: with
+    /// [`RecordsMode::Chain`] they change with the chain's stance alone.
+    fn progress(&self) -> (f64, usize, u64) {
+        (
+            self.time_spent,
+            self.attempts.len(),
+            self.metrics.plans_found,
+        )
     }
 
     fn select_possible_task_path(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {

@@ -66,6 +66,9 @@ pub struct Metrics {
     pub prob: Option<f64>,
     /// Motion-planning slices run (calls of TMM-MotionPlan, including SelectEdge retries).
     pub slices: u64,
+    /// Whether the solution is the best complete chain of plans found, returned at MaxT
+    /// because the selector accepted no proposal, rather than an accepted proposal.
+    pub fallback: bool,
     /// Distinct TMM edges that were planned at least once (or found infeasible).
     pub edges_tried: u64,
     /// Motion plans found and recorded.

@@ -157,5 +157,8 @@ fn readable(problem: &Problem, report: &RunReport) -> String {
         "slices {}   edges tried {}   plans found {}   selections {}",
         m.slices, m.edges_tried, m.plans_found, m.selections
     );
+    if m.fallback {
+        out.push_str("no proposal accepted by MaxT: the best complete chain of plans found\n");
+    }
     out
 }

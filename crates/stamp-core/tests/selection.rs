@@ -1,0 +1,86 @@
+//! Task selection that never stalls, end to end on the real PR2 under the deterministic budget:
+//! problems of the shapes on which the paper's MDP ran to MaxT without a plan (tuck poses, a
+//! vertex pair solved only by dark plans) and scored below Dijkstra (a layered task graph).
+
+use stamp_core::{Problem, RunOverrides, RunReport, SelectorKind, solve};
+use std::path::{Path, PathBuf};
+
+/// The budget the shapes were seen to fail with.
+const ITERATIONS: u64 = 1000;
+const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
+
+fn problem(name: &str) -> Problem {
+    let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/tests")
+        .join(name);
+    Problem::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn run(problem: &Problem, selector: SelectorKind, seed: u64) -> RunReport {
+    let overrides = RunOverrides {
+        selector: Some(selector),
+        seed: Some(seed),
+        iterations: Some(ITERATIONS),
+        ..RunOverrides::default()
+    };
+    solve(problem, &overrides).unwrap_or_else(|e| panic!("{selector} seed {seed}: {e}"))
+}
+
+/// Solved by a proposal the selector accepted, not by the fallback at MaxT.
+fn accepted(report: &RunReport) -> bool {
+    report.solution.is_some() && !report.metrics.fallback
+}
+
+#[test]
+fn the_default_selector_solves_the_tuck_shapes_for_every_seed() {
+    for name in ["tuck-band.toml", "tuck-walls.toml"] {
+        let problem = problem(name);
+        for seed in SEEDS {
+            let report = run(&problem, problem.parameters.selector, seed);
+            assert!(
+                accepted(&report),
+                "{name} seed {seed}: {:?}",
+                report.metrics
+            );
+            // Well before MaxT (120 slices of Δt = 0.5 s).
+            assert!(report.metrics.slices < 60, "{name} seed {seed}");
+        }
+    }
+}
+
+#[test]
+fn the_papers_mdp_accepts_no_proposal_on_a_tuck_shape() {
+    // What the default avoids: the paper's MDP keeps proposing an option that cannot plan.
+    let problem = problem("tuck-walls.toml");
+    let report = run(&problem, SelectorKind::MdpPaper, 1);
+    assert!(!accepted(&report), "{:?}", report.metrics);
+}
+
+fn mean_and_spread(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, variance.sqrt())
+}
+
+#[test]
+fn on_a_layered_task_graph_the_default_is_not_below_dijkstra() {
+    let problem = problem("layers-disks.toml");
+    let probs = |selector| -> Vec<f64> {
+        SEEDS
+            .iter()
+            .map(|&seed| {
+                let report = run(&problem, selector, seed);
+                assert!(accepted(&report), "{selector} seed {seed}");
+                report.metrics.prob.expect("solved")
+            })
+            .collect()
+    };
+    let (mdp, mdp_spread) = mean_and_spread(&probs(SelectorKind::Mdp));
+    let (dijkstra, dijkstra_spread) = mean_and_spread(&probs(SelectorKind::Dijkstra));
+    let spread = mdp_spread.max(dijkstra_spread);
+    assert!(
+        mdp >= dijkstra - spread,
+        "MDP {mdp:.3} ± {mdp_spread:.3}, Dijkstra {dijkstra:.3} ± {dijkstra_spread:.3}"
+    );
+}
