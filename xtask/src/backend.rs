@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-use stamp_core::{Problem, RunOverrides, RunReport, SelectorKind};
+use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
 
 use crate::figures::{EnvFigureData, MapRaster, RegionOutline};
 use crate::runner::{Backend, Env, Job};
@@ -16,9 +16,18 @@ use crate::runner::{Backend, Env, Job};
 #[derive(Debug, Default)]
 pub struct StampCore {
     problems: Mutex<HashMap<PathBuf, Arc<Problem>>>,
+    records: Option<RecordsMode>,
 }
 
 impl StampCore {
+    /// A backend whose runs read `records` (`None`: each problem's own).
+    pub fn new(records: Option<RecordsMode>) -> Self {
+        Self {
+            records,
+            ..Self::default()
+        }
+    }
+
     fn problem(&self, env: &Env) -> Result<Arc<Problem>, String> {
         let mut cache = self.problems.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(problem) = cache.get(&env.problem) {
@@ -39,7 +48,7 @@ impl Backend for StampCore {
             job.selector,
             job.run,
             job.seed,
-            job.iterations,
+            (job.iterations, self.records),
         )
     }
 
@@ -50,14 +59,15 @@ impl Backend for StampCore {
 
 /// One run of Algorithm 1 on `problem` with slice length `dt` (seconds), `selector`, `seed`, and
 /// `iterations` planner iterations per slice when given (deterministic budget), otherwise
-/// wall-clock slices. `run` is the run's number within its group, for messages.
+/// wall-clock slices, and `records` when given. `run` is the run's number within its group,
+/// for messages.
 pub fn run_one(
     problem: &Problem,
     dt: f64,
     selector: SelectorKind,
     run: u32,
     seed: u64,
-    iterations: Option<u64>,
+    (iterations, records): (Option<u64>, Option<RecordsMode>),
 ) -> Result<RunReport, String> {
     let overrides = RunOverrides {
         selector: Some(selector),
@@ -65,7 +75,7 @@ pub fn run_one(
         max_time: None,
         seed: Some(seed),
         iterations,
-        records: None,
+        records,
     };
     stamp_core::solve(problem, &overrides)
         .map_err(|e| format!("{} (run {run}, seed {seed}): {e}", problem.path.display()))

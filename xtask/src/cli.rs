@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
-use stamp_core::SelectorKind;
+use stamp_core::{RecordsMode, SelectorKind};
 
 use crate::paper::DEFAULT_ENVS;
 use crate::repro::ReproError;
@@ -27,6 +27,12 @@ pub struct Cli {
 pub enum Command {
     /// Runs the paper's experiment and writes Tables I–IV, a CSV of every run and the figures.
     Repro(ReproArgs),
+    /// Writes generated problem files of a family (office, layers), deterministic from a seed.
+    Generate(crate::generate::GenerateArgs),
+    /// Runs every problem × selector × run and summarises solved %, prob, length, time, slices.
+    Sweep(crate::sweep::SweepArgs),
+    /// Joins the outputs of sharded sweeps into one table.
+    Merge(crate::sweep::MergeArgs),
 }
 
 /// Runs used by `--quick` unless `--runs` is given.
@@ -76,6 +82,10 @@ pub struct ReproArgs {
     /// Fail unless MDP's mean prob exceeds Dij.'s on `motivating` (the paper's headline).
     #[arg(long)]
     pub check_headline: bool,
+    /// Records the selectors read: chain or aggregate (the paper's letter; with
+    /// `--selector mdp-paper`, the paper's algorithm as written) [default: each problem's].
+    #[arg(long, value_name = "MODE", value_parser = parse_records)]
+    pub records: Option<RecordsMode>,
     /// Directory holding ENV/problem.toml [default: WORKSPACE/fixtures].
     #[arg(long, value_name = "DIR")]
     pub fixtures: Option<PathBuf>,
@@ -111,6 +121,16 @@ fn parse_env_name(text: &str) -> Result<String, String> {
     }
 }
 
+fn parse_records(text: &str) -> Result<RecordsMode, String> {
+    RecordsMode::from_name(text).ok_or_else(|| {
+        let names: Vec<&str> = RecordsMode::ALL.iter().map(|m| m.name()).collect();
+        format!(
+            "unknown records mode {text:?}; expected one of {}",
+            names.join(", ")
+        )
+    })
+}
+
 fn parse_selector(text: &str) -> Result<SelectorKind, String> {
     SelectorKind::from_name(text).ok_or_else(|| {
         let names: Vec<&str> = SelectorKind::ALL.iter().map(|s| s.name()).collect();
@@ -142,6 +162,8 @@ pub struct ReproPlan {
     pub out: PathBuf,
     /// Whether to enforce the headline on `motivating`.
     pub check_headline: bool,
+    /// Records the selectors read, if not each problem's.
+    pub records: Option<RecordsMode>,
 }
 
 fn dedup<T: PartialEq + Clone>(items: &[T]) -> Vec<T> {
@@ -243,6 +265,7 @@ impl ReproArgs {
             json: self.json.clone(),
             out,
             check_headline: self.check_headline,
+            records: self.records,
         })
     }
 }
@@ -258,6 +281,7 @@ mod tests {
             .collect();
         Cli::try_parse_from(full).map(|cli| match cli.command {
             Command::Repro(args) => args,
+            other => panic!("`xtask repro` parsed as {other:?}"),
         })
     }
 

@@ -62,6 +62,7 @@ pub fn selector_label(selector: SelectorKind) -> &'static str {
         SelectorKind::Dijkstra => "Dij.",
         SelectorKind::Mdp => "MDP",
         SelectorKind::MdpPaper => "MDP-P",
+        SelectorKind::MdpDominant => "MDP-D",
         SelectorKind::MdpLookahead => "MDP-LA",
     }
 }
@@ -72,6 +73,7 @@ pub fn selector_colour(selector: SelectorKind) -> Colour {
         SelectorKind::Dijkstra => Colour::DIJKSTRA,
         SelectorKind::Mdp => Colour::MDP,
         SelectorKind::MdpPaper => Colour::MDP_PAPER,
+        SelectorKind::MdpDominant => Colour::MDP_DOMINANT,
         SelectorKind::MdpLookahead => Colour::MDP_LOOKAHEAD,
     }
 }

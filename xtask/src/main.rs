@@ -8,12 +8,14 @@
 mod backend;
 mod cli;
 mod figures;
+mod generate;
 mod outputs;
 mod paper;
 mod repro;
 mod runner;
 mod seed;
 mod stats;
+mod sweep;
 mod tables;
 
 use std::process::ExitCode;
@@ -24,18 +26,32 @@ use crate::cli::{Cli, Command, workspace_root};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    match cli.command {
         Command::Repro(args) => {
             let cores = std::thread::available_parallelism().map_or(1, usize::from);
-            args.resolve(&workspace_root(), cores)
-                .and_then(|plan| repro::run(&plan, &backend::StampCore::default()))
+            let result = args
+                .resolve(&workspace_root(), cores)
+                .and_then(|plan| repro::run(&plan, &backend::StampCore::new(plan.records)));
+            exit(result.map_err(|e| (e.exit_code(), e.to_string())))
         }
-    };
+        Command::Generate(args) => {
+            exit(generate::run(&args).map_err(|e| (e.exit_code(), e.to_string())))
+        }
+        Command::Sweep(args) => exit(sweep::run(&args).map_err(|e| (e.exit_code(), e.to_string()))),
+        Command::Merge(args) => {
+            exit(sweep::merge(&args).map_err(|e| (e.exit_code(), e.to_string())))
+        }
+    }
+}
+
+/// Prints the error of a chore, if any, and turns its exit code (2 bad input, 1 otherwise) into
+/// the process's.
+fn exit(result: Result<(), (u8, String)>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(error) => {
-            eprintln!("error: {error}");
-            ExitCode::from(error.exit_code())
+        Err((code, message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(code)
         }
     }
 }

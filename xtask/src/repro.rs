@@ -383,6 +383,7 @@ mod tests {
             json,
             out,
             check_headline: true,
+            records: None,
         }
     }
 

@@ -158,6 +158,8 @@ impl Colour {
     pub const MDP_LOOKAHEAD: Colour = Colour::rgb(0x1a, 0x9a, 0x3a);
     /// The paper's MDP as written (purple).
     pub const MDP_PAPER: Colour = Colour::rgb(0x7b, 0x3f, 0xa0);
+    /// The MDP with Fail dominant (amber).
+    pub const MDP_DOMINANT: Colour = Colour::rgb(0xc8, 0x8a, 0x00);
     /// The outline colour of task regions.
     pub const REGION: Colour = Colour::rgb(0x00, 0x8a, 0x9a);
 

@@ -13,6 +13,7 @@ pub fn selector_colour(selector: SelectorKind) -> Colour {
         SelectorKind::Dijkstra => Colour::DIJKSTRA,
         SelectorKind::Mdp => Colour::MDP,
         SelectorKind::MdpPaper => Colour::MDP_PAPER,
+        SelectorKind::MdpDominant => Colour::MDP_DOMINANT,
         SelectorKind::MdpLookahead => Colour::MDP_LOOKAHEAD,
     }
 }

@@ -142,6 +142,12 @@ fn key(state: &[f64]) -> StateKey {
     state.iter().map(|v| v.to_bits()).collect()
 }
 
+/// Proposals in a row without a new plan after which [`SelectorKind::Mdp`] proposes with Fail
+/// dominant (until the next plan): the paper's MDP can prefer an option that keeps failing, or
+/// one known infeasible from where the chain stands (see [`select::with_dominant_fail`]), and a
+/// bound on how long it may do so makes the run give way within that many proposals.
+pub const STALL_PROPOSALS: u32 = 8;
+
 /// One thing learnt by planning an edge from a start state.
 #[derive(Debug, Clone, Copy)]
 enum Note {
@@ -300,6 +306,9 @@ pub struct Run<'p> {
     layouts: Arc<Vec<GroupLayout>>,
     dijkstra: DijkstraCosts,
     mdp: MdpSelector,
+    mdp_dominant: MdpSelector,
+    /// Proposals in a row that led to no plan (the stall guard of [`SelectorKind::Mdp`]).
+    proposals_without_plan: u32,
     attempts: HashMap<(EdgeId, StateKey), Attempt>,
     book: RecordBook,
     /// With [`RecordsMode::Chain`]: the most probable complete chain of plans a walk found
@@ -365,6 +374,8 @@ impl<'p> Run<'p> {
             layouts: Arc::new(problem.layouts.clone()),
             dijkstra,
             mdp: MdpSelector::new(),
+            mdp_dominant: MdpSelector::new(),
+            proposals_without_plan: 0,
             attempts: HashMap::new(),
             fallback: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -397,6 +408,7 @@ impl<'p> Run<'p> {
         let mut solution_chain = None;
         while self.time_spent < self.max_time {
             let before = self.progress();
+            self.proposals_without_plan += 1;
             let Some(path) = self.select_possible_task_path()? else {
                 if std::env::var_os("STAMP_TRACE").is_some() {
                     eprintln!("no task path proposed at time {}", self.time_spent);
@@ -467,14 +479,12 @@ impl<'p> Run<'p> {
     fn select_possible_task_path(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
         let started = Instant::now();
         let params = &self.problem.parameters.mdp;
+        let guarded = self.proposals_without_plan >= STALL_PROPOSALS;
         let path = match self.selector {
             SelectorKind::Dijkstra => select::dijkstra_task_path(&self.tmm, &self.dijkstra),
-            SelectorKind::Mdp => {
-                let params = select::with_dominant_fail(&self.tmm, params);
-                self.mdp
-                    .select(&self.tmm, &self.priors, &params, Extraction::Contribution)?
-            }
-            SelectorKind::MdpPaper => {
+            SelectorKind::MdpDominant => self.select_dominant()?,
+            SelectorKind::Mdp if guarded => self.select_dominant()?,
+            SelectorKind::Mdp | SelectorKind::MdpPaper => {
                 self.mdp
                     .select(&self.tmm, &self.priors, params, Extraction::Paper)?
             }
@@ -486,6 +496,15 @@ impl<'p> Run<'p> {
         self.select_time += started.elapsed();
         self.metrics.selections += 1;
         Ok(path)
+    }
+
+    /// A proposal of the MDP with Fail dominant, kept apart from the paper's so that switching
+    /// between the two rebuilds neither.
+    fn select_dominant(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
+        let params = select::with_dominant_fail(&self.tmm, &self.problem.parameters.mdp);
+        Ok(self
+            .mdp_dominant
+            .select(&self.tmm, &self.priors, &params, Extraction::Contribution)?)
     }
 
     fn plan_of(&self, edge: EdgeId, start: &[f64]) -> Option<&RecordedPlan> {
@@ -729,6 +748,7 @@ impl<'p> Run<'p> {
             length,
         });
         self.metrics.plans_found += 1;
+        self.proposals_without_plan = 0;
         self.book.note(
             &mut self.tmm,
             edge,

@@ -180,7 +180,8 @@ pub enum BudgetMode {
 /// Which records of planning the task-path selectors read, and how a chain of plans crosses a
 /// vertex pair. Plans are found per (TMM edge, start state); the two differ in what a TMM edge's
 /// record means when it was planned from several start states.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum RecordsMode {
     /// Each TMM edge shows its record from the state where the chain of plans from the initial
     /// state currently stands at the edge's source vertex (fresh if never planned from there),

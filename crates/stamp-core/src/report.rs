@@ -10,21 +10,27 @@ use serde::Serialize;
 pub enum SelectorKind {
     /// Dijkstra over edge costs, the earlier TMM work (the paper's "Dij." rows).
     Dijkstra,
-    /// The MDP of Eq. 1–3 with Fail made its worst outcome, solved exactly, the path read off by
-    /// each successor's contribution to the chosen action's value (see `select`): the default.
+    /// The paper's MDP (Eq. 1–3, path by argmax T·R) with a stall guard: after
+    /// [`crate::planner::STALL_PROPOSALS`] proposals in a row without a new plan, proposals come from
+    /// the MDP with Fail dominant ([`SelectorKind::MdpDominant`]) until a plan is found. The
+    /// default.
     Mdp,
     /// The paper's MDP as written (Fail rewarded −10000), path extracted by argmax T·R.
     MdpPaper,
+    /// The MDP of Eq. 1–3 with Fail dominant (the chance of reaching a goal first, rewards
+    /// second; see `select::with_dominant_fail`), path by each successor's contribution.
+    MdpDominant,
     /// The paper's MDP, path extracted by argmax T·(R + γV): a named variant.
     MdpLookahead,
 }
 
 impl SelectorKind {
     /// Every selector, in a stable order.
-    pub const ALL: [SelectorKind; 4] = [
+    pub const ALL: [SelectorKind; 5] = [
         Self::Dijkstra,
         Self::Mdp,
         Self::MdpPaper,
+        Self::MdpDominant,
         Self::MdpLookahead,
     ];
 
@@ -34,6 +40,7 @@ impl SelectorKind {
             Self::Dijkstra => "dijkstra",
             Self::Mdp => "mdp",
             Self::MdpPaper => "mdp-paper",
+            Self::MdpDominant => "mdp-dominant",
             Self::MdpLookahead => "mdp-lookahead",
         }
     }

@@ -46,6 +46,12 @@ pub fn reward_r0(p: f64, params: &MdpParameters) -> f64 {
     params.beta * (1.0 / (1.0 + (-params.alpha * (p - params.p_c)).exp()) - 0.5)
 }
 
+/// How many times the largest total reward of a task path Fail costs in the default MDP: enough
+/// that rewards collected before a hopeless continuation never outweigh a real chance of
+/// reaching a goal (a finite multiple is always beaten by some small enough chance; with 10⁶,
+/// chances above about 10⁻⁶ win).
+const DOMINANCE: f64 = 1e6;
+
 /// The parameters of the default MDP selector: Eq. 1 and Eq. 3 as the paper's, with Fail made
 /// dominant. R(s, a, Fail) = −K with K = 10⁶ · L · R_max, where L is the most edges of any
 /// task path and R_max ≥ |R| for every transition reward Eq. 3 can give
@@ -74,7 +80,9 @@ pub fn with_dominant_fail<G>(tmm: &Tmm<G>, params: &MdpParameters) -> MdpParamet
     let longest = depth.iter().copied().max().unwrap_or(0).max(1) as f64;
     let largest = largest_transition_reward(params, tmm.max_dimension());
     MdpParameters {
-        fail_reward: params.fail_reward.min(-1e6 * longest * largest.max(1.0)),
+        fail_reward: params
+            .fail_reward
+            .min(-DOMINANCE * longest * largest.max(1.0)),
         gamma: 1.0,
         ..*params
     }
@@ -1086,35 +1094,52 @@ mod tests {
         ]
     }
 
-    /// Which selector a simulated run uses: Dijkstra, or the MDP with an extraction rule and
-    /// whether Fail is made the worst outcome. The default MDP (Fail the worst) also walks as
-    /// Algorithm 1 does with chain records: progress first, and the best complete chain at the
-    /// end if no proposal was accepted.
-    #[derive(Debug, Clone, Copy)]
+    /// Which selector a simulated run uses, as the planner runs them.
+    #[derive(Debug, Clone, Copy, PartialEq)]
     enum Sim {
         Dijkstra,
-        Mdp(Extraction, bool),
+        /// The paper's MDP and extraction.
+        Paper,
+        /// Fail dominant, path by contribution.
+        Dominant,
+        /// The paper's until `STALL_SLICES` slices in a row found no plan, then Fail dominant
+        /// until one does (the planner's `mdp`).
+        Guarded,
     }
 
-    /// Algorithm 1 on records alone: propose, plan one edge for one slice of 0.5 as `oracles`
-    /// say; the slices until a proposed path has a plan on every edge (or, for the default MDP,
-    /// `limit` if a chain of plans reached a goal by then), or `None` within `limit` slices.
+    /// The planner's stall guard, mirrored: proposals in a row without a plan before the
+    /// guarded MDP proposes with Fail dominant (here every proposal plans one slice).
+    const STALL_SLICES: u32 = crate::planner::STALL_PROPOSALS;
+
+    /// Algorithm 1 on records alone, with chain records' progress-first walk: propose, plan the
+    /// first edge whose pair has no plan (or, if every pair has one, the first edge without a
+    /// plan) for one slice of 0.5 as `oracles` say. The slices until a proposed path has a plan
+    /// on every edge, `limit` if only a chain with other options' plans reached a goal (the
+    /// fallback), or `None`.
     fn simulate(tmm: &mut Tmm<()>, oracles: &[Oracle], sim: Sim, limit: usize) -> Option<usize> {
         let pri = priors(tmm);
-        let default = matches!(sim, Sim::Mdp(_, true));
-        let params = if default { worst_fail(tmm) } else { paper() };
-        let mut selector = MdpSelector::new();
-        let mut fallback = false;
+        let (mut paper_mdp, mut dominant_mdp) = (MdpSelector::new(), MdpSelector::new());
+        let dominant = worst_fail(tmm);
+        let (mut fallback, mut without_plan) = (false, 0);
         for slice in 0..limit {
+            let guarded = without_plan >= STALL_SLICES;
             let path = match sim {
-                Sim::Dijkstra => dijkstra_task_path(tmm, &DijkstraCosts::default()),
-                Sim::Mdp(extraction, _) => selector.select(tmm, &pri, &params, extraction).unwrap(),
-            };
-            let path = path?;
+                Sim::Dijkstra => Ok(dijkstra_task_path(tmm, &DijkstraCosts::default())),
+                Sim::Dominant => {
+                    dominant_mdp.select(tmm, &pri, &dominant, Extraction::Contribution)
+                }
+                Sim::Guarded if guarded => {
+                    dominant_mdp.select(tmm, &pri, &dominant, Extraction::Contribution)
+                }
+                Sim::Paper | Sim::Guarded => {
+                    paper_mdp.select(tmm, &pri, &paper(), Extraction::Paper)
+                }
+            }
+            .unwrap()?;
             let open = |e: &EdgeId| !tmm.edge(*e).unwrap().record().solved;
             let crossed = |e: &EdgeId| {
                 let (from, to) = tmm.endpoints(*e).unwrap();
-                default && tmm.pair_solved(from, to)
+                tmm.pair_solved(from, to)
             };
             let gap = match path.iter().find(|e| open(e) && !crossed(e)) {
                 Some(&gap) => gap,
@@ -1127,11 +1152,13 @@ mod tests {
                 },
             };
             let record = *tmm.edge(gap).unwrap().record();
+            without_plan += 1;
             match oracles[gap.index() % oracles.len()] {
                 Oracle::Infeasible => tmm.mark_infeasible(gap).unwrap(),
                 Oracle::Solvable(k, p) if record.attempts >= k => {
                     tmm.record_attempt(gap, 0.5).unwrap();
                     tmm.record_plan(gap, p, 1.0).unwrap();
+                    without_plan = 0;
                 }
                 _ => tmm.record_attempt(gap, 0.5).unwrap(),
             }
@@ -1172,10 +1199,10 @@ mod tests {
     }
 
     #[test]
-    fn the_papers_mdp_stalls_where_dijkstra_and_the_default_complete() {
+    fn on_a_chain_of_dark_pairs_the_papers_mdp_accepts_no_proposal() {
         // A chain of five vertices where one option per pair is solvable, and only dark (0.05):
-        // the paper's MDP settles on an option that never plans, since its failing is worth
-        // more than a dark success; Dijkstra and the default MDP try the others.
+        // the paper's MDP settles on options that never plan, since failing is worth more
+        // than a dark success, and never accepts a proposal; Dijkstra does.
         use Oracle::*;
         let oracles = [
             Impossible,
@@ -1186,9 +1213,14 @@ mod tests {
         ];
         let tmm = layered(5, &[]);
         let run = |sim| simulate(&mut tmm.clone(), &oracles, sim, 400);
-        assert!(run(Sim::Dijkstra).is_some());
-        assert!(run(Sim::Mdp(Extraction::Contribution, true)).is_some());
-        assert_eq!(run(Sim::Mdp(Extraction::Paper, false)), None);
+        let accepted = |slices: Option<usize>| slices.is_some_and(|n| n < 400);
+        assert!(accepted(run(Sim::Dijkstra)));
+        // Every option but one per pair is impossible and that one dark, so the MDPs explore
+        // long; the chain of dark plans is there by the end all the same.
+        assert!(run(Sim::Guarded).is_some());
+        assert!(run(Sim::Dominant).is_some());
+        // Only the fallback: a chain of other options' plans, no proposal accepted.
+        assert_eq!(run(Sim::Paper), Some(400));
     }
 
     #[test]
@@ -1225,7 +1257,8 @@ mod tests {
             ..ProptestConfig::default()
         })]
 
-        /// Algorithm 1 with the default MDP selector completes whenever it does with Dijkstra,
+        /// Algorithm 1 with the default MDP selector (and with Fail dominant throughout)
+        /// completes whenever it does with Dijkstra,
         /// on random layered task graphs with edges that are impossible, infeasible, or solvable
         /// after a few slices.
         #[test]
@@ -1235,11 +1268,16 @@ mod tests {
             oracles in prop::collection::vec(oracle(), 1..64),
         ) {
             const LIMIT: usize = 400;
-            let mut tmm = layered(vertices, &extra);
+            let tmm = layered(vertices, &extra);
             let dijkstra = simulate(&mut tmm.clone(), &oracles, Sim::Dijkstra, LIMIT);
-            let mdp = simulate(&mut tmm, &oracles, Sim::Mdp(Extraction::Contribution, true), LIMIT);
-            if dijkstra.is_some() {
-                prop_assert!(mdp.is_some(), "Dijkstra in {dijkstra:?} slices, the MDP not in {LIMIT}");
+            if dijkstra.is_some_and(|n| n < LIMIT) {
+                for sim in [Sim::Dominant, Sim::Guarded] {
+                    let mdp = simulate(&mut tmm.clone(), &oracles, sim, LIMIT);
+                    prop_assert!(
+                        mdp.is_some_and(|n| n < LIMIT),
+                        "Dijkstra in {dijkstra:?} slices, {sim:?} not in {LIMIT}"
+                    );
+                }
             }
         }
     }
