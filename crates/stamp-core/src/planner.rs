@@ -19,9 +19,18 @@
 //! solved direct edge.
 //!
 //! An edge whose goal set is empty from x (a group it does not move violates the target vertex's
-//! constraint) is reported infeasible at once, without spending time (DESIGN §2.2). In the
+//! constraint) is reported infeasible at once, without spending time. In the
 //! deterministic budget mode every slice counts Δt nominal towards t in Eq. 1, the Dijkstra cost
 //! and MaxT; measured times are reported as metrics only.
+//!
+//! So that no selector stalls where another completes (docs/stamp-core.md, "Task selection that
+//! never stalls"): with [`RecordsMode::Chain`] (the default) each TMM edge shows the selectors
+//! its record from the state where the chain of plans stands at its source, the walk along P
+//! plans the first pair no plan crosses before exploring a better plan for one that is crossed,
+//! and a run that accepted no proposal by MaxT returns the best complete chain it found; the
+//! default MDP selector proposes with Fail dominant after [`STALL_PROPOSALS`] proposals in a row
+//! without a plan. [`RecordsMode::Aggregate`] with [`SelectorKind::MdpPaper`] is the paper's
+//! letter.
 
 use crate::problem::{BudgetMode, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};

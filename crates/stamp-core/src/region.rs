@@ -4,7 +4,7 @@
 //! heading free or within an interval), any other group to a joint configuration within a
 //! tolerance. Unconstrained groups may take any value. Q(v) can be tested and sampled; for a TMM
 //! edge that moves only some groups, [`TaskRegion::reachable_from`] says whether the goal set
-//! Q(v) ∩ {fixed groups keep their start values} is non-empty (DESIGN §2.2).
+//! Q(v) ∩ {fixed groups keep their start values} is non-empty.
 
 use rand::RngExt;
 use std::f64::consts::PI;

@@ -1,11 +1,11 @@
 //! SelectPossibleTaskPath: Dijkstra (the earlier TMM work) or the MDP of Section III.
 //!
-//! The MDP is built from the TMM's records exactly as Eq. 1–3 (DESIGN §2.6):
+//! The MDP is built from the TMM's records exactly as Eq. 1–3:
 //!
 //! ```text
 //! S = V_M ∪ {Fail}, A = planning options; goals and Fail absorbing (value 0)
 //! T(s, a, s')   = m(e) · (p if sol(e) else h / (1 + t(e)))         for e = (s, s'), Space(e) = a
-//!               = 0 if e was found infeasible from its start (DESIGN §2.2)
+//!               = 0 if e was found infeasible from its start
 //! T(s, a, Fail) = Σ_{e from s in a} (1 − T(s, a, s'))   — then every row is normalised
 //! R(s, a, Fail) = fail_reward (−10000)
 //! R(s, a, s')   = R⁰(p) · d   if sol(s, s')  with d = dim(X) − dim(a) if p > P_C else dim(a)

@@ -70,6 +70,9 @@ pub struct SweepArgs {
     /// Also write the per problem × selector means as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Exit with status 1 unless every finished run found a solution (for CI gates).
+    #[arg(long)]
+    pub require_solved: bool,
     /// Output directory, created if absent [default: WORKSPACE/target/sweep].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -139,6 +142,14 @@ pub enum SweepError {
     /// An output could not be serialised.
     #[error("JSON output: {0}")]
     Json(#[from] serde_json::Error),
+    /// `--require-solved` and some runs found no solution (their outputs are written).
+    #[error("{unsolved} of {runs} runs found no solution")]
+    Unsolved {
+        /// Runs without a solution.
+        unsolved: usize,
+        /// Finished runs.
+        runs: usize,
+    },
     /// Some runs ended in an error; the outputs hold the others.
     #[error("{} failed; the first: {}", plural(failures.len(), "run"), failures.first().map_or_else(String::new, describe_failure))]
     Runs {
@@ -382,7 +393,12 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
         Ok::<_, SweepError>(run_plan(&plan, &solve))
     })?;
     plan.manifest.failures = failures;
-    finish(&plan.out, plan.json.as_deref(), &plan.manifest, rows)
+    let (runs, unsolved) = (rows.len(), rows.iter().filter(|r| !r.solved).count());
+    finish(&plan.out, plan.json.as_deref(), &plan.manifest, rows)?;
+    if args.require_solved && unsolved > 0 {
+        return Err(SweepError::Unsolved { unsolved, runs });
+    }
+    Ok(())
 }
 
 /// Runs `cargo xtask merge`.
