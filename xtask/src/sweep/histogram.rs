@@ -21,7 +21,7 @@ const PLOT: [f64; 4] = [56.0, 64.0, 620.0, 320.0];
 /// Baseline of the legend row, between the title and the plot.
 const LEGEND_Y: f64 = 50.0;
 /// Approximate advance of a 12-pixel character, for spacing legend entries.
-const CHAR_WIDTH: f64 = 7.0;
+const CHAR_WIDTH: f64 = 7.8;
 /// The tallest bar fills this share of the plot's height, so it stays clear of the frame.
 const HEADROOM: f64 = 0.92;
 
@@ -127,11 +127,23 @@ fn bars(svg: &mut String, counts: &[(SelectorKind, [usize; BINS])], max_count: u
     }
 }
 
+/// The number of problems every selector was compared on, if it is the same for all.
+fn common_count(counts: &[(SelectorKind, [usize; BINS])]) -> Option<usize> {
+    let mut totals = counts.iter().map(|(_, bins)| bins.iter().sum::<usize>());
+    let first = totals.next()?;
+    totals.all(|n| n == first).then_some(first)
+}
+
 fn legend(svg: &mut String, counts: &[(SelectorKind, [usize; BINS])]) {
     let mut x = PLOT[0];
+    // One count for all goes in the title, keeping the legend to one row.
+    let common = common_count(counts);
     for (selector, bins) in counts {
         let problems: usize = bins.iter().sum();
-        let label = format!("{selector} ({problems} problems)");
+        let label = match common {
+            Some(_) => selector.to_string(),
+            None => format!("{selector} (n = {problems})"),
+        };
         let _ = writeln!(
             svg,
             "<rect x=\"{x}\" y=\"{}\" width=\"12\" height=\"12\" fill=\"{}\"/>\
@@ -151,8 +163,9 @@ pub fn prob_diff_svg(summary: &Summary) -> String {
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{WIDTH}\" height=\"{HEIGHT}\" \
          viewBox=\"0 0 {WIDTH} {HEIGHT}\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n\
          <rect width=\"{WIDTH}\" height=\"{HEIGHT}\" fill=\"#fff\"/>\n\
-         <text x=\"{}\" y=\"26\" font-size=\"15\" text-anchor=\"middle\">Per-problem mean prob difference to Dijkstra</text>\n",
-        WIDTH / 2.0
+         <text x=\"{}\" y=\"26\" font-size=\"15\" text-anchor=\"middle\">Per-problem mean prob difference to Dijkstra{}</text>\n",
+        WIDTH / 2.0,
+        common_count(&counts).map_or(String::new(), |n| format!(" ({n} problems)")),
     );
     let max_count = counts
         .iter()
@@ -223,7 +236,7 @@ mod tests {
             1,
             "{svg}"
         );
-        assert!(svg.contains("mdp (2 problems)"));
+        assert!(svg.contains("difference to Dijkstra (2 problems)"));
     }
 
     #[test]
