@@ -61,7 +61,7 @@ pub struct ReproArgs {
     #[arg(long = "env", value_name = "NAME", value_parser = parse_env_name)]
     pub envs: Vec<String>,
     /// Task-path selector: dijkstra, mdp or mdp-lookahead (repeatable) [default: dijkstra, mdp].
-    #[arg(long = "selector", value_name = "NAME", value_parser = parse_selector)]
+    #[arg(long = "selector", value_name = "NAME", value_parser = SelectorKind::parse)]
     pub selectors: Vec<SelectorKind>,
     /// Worker threads [default: the number of cores].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
@@ -84,7 +84,7 @@ pub struct ReproArgs {
     pub check_headline: bool,
     /// Records the selectors read: chain or aggregate (the paper's letter; with
     /// `--selector mdp-paper`, the paper's algorithm as written) [default: each problem's].
-    #[arg(long, value_name = "MODE", value_parser = parse_records)]
+    #[arg(long, value_name = "MODE", value_parser = RecordsMode::parse)]
     pub records: Option<RecordsMode>,
     /// Directory holding ENV/problem.toml [default: WORKSPACE/fixtures].
     #[arg(long, value_name = "DIR")]
@@ -119,26 +119,6 @@ fn parse_env_name(text: &str) -> Result<String, String> {
             "environment {text:?} must be a fixture directory name (letters, digits, - _ .)"
         ))
     }
-}
-
-fn parse_records(text: &str) -> Result<RecordsMode, String> {
-    RecordsMode::from_name(text).ok_or_else(|| {
-        let names: Vec<&str> = RecordsMode::ALL.iter().map(|m| m.name()).collect();
-        format!(
-            "unknown records mode {text:?}; expected one of {}",
-            names.join(", ")
-        )
-    })
-}
-
-fn parse_selector(text: &str) -> Result<SelectorKind, String> {
-    SelectorKind::from_name(text).ok_or_else(|| {
-        let names: Vec<&str> = SelectorKind::ALL.iter().map(|s| s.name()).collect();
-        format!(
-            "unknown selector {text:?}; expected one of {}",
-            names.join(", ")
-        )
-    })
 }
 
 /// Everything a reproduction needs, with defaults applied.

@@ -11,7 +11,7 @@ use crate::stats::GroupStats;
 pub const CSV_HEADER: &str = "env,dt,selector,run,seed,solved,time,mem,pct,length,prob,slices,edges_tried,plans_found,selections";
 
 /// Quotes a CSV field when it holds a separator, quote or line break (RFC 4180).
-fn csv_field(text: &str) -> String {
+pub fn csv_field(text: &str) -> String {
     if text.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", text.replace('"', "\"\""))
     } else {
@@ -19,7 +19,8 @@ fn csv_field(text: &str) -> String {
     }
 }
 
-fn optional(value: Option<f64>) -> String {
+/// An optional number as a CSV field: empty when absent.
+pub fn optional(value: Option<f64>) -> String {
     value.map_or(String::new(), |v| v.to_string())
 }
 

@@ -213,6 +213,17 @@ impl RecordsMode {
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.name() == name)
     }
+
+    /// Parses a name, or says which names there are.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
+            format!(
+                "unknown records mode '{name}' (expected one of {})",
+                names.join(", ")
+            )
+        })
+    }
 }
 
 impl std::fmt::Display for RecordsMode {
@@ -1117,28 +1128,12 @@ fn resolve_constraint(
 fn resolve_parameters(src: &Source<'_>, raw: &RawParameters) -> Result<Parameters, ProblemError> {
     let mut p = Parameters::default();
     if let Some(s) = &raw.selector {
-        p.selector = SelectorKind::from_name(s.get_ref()).ok_or_else(|| {
-            let names: Vec<&str> = SelectorKind::ALL.iter().map(|k| k.name()).collect();
-            src.invalid(
-                s.span(),
-                "parameters.selector",
-                format!("unknown selector '{}' ({})", s.get_ref(), names.join(", ")),
-            )
-        })?;
+        p.selector = SelectorKind::parse(s.get_ref())
+            .map_err(|message| src.invalid(s.span(), "parameters.selector", message))?;
     }
     if let Some(r) = &raw.records {
-        p.records = RecordsMode::from_name(r.get_ref()).ok_or_else(|| {
-            let names: Vec<&str> = RecordsMode::ALL.iter().map(|m| m.name()).collect();
-            src.invalid(
-                r.span(),
-                "parameters.records",
-                format!(
-                    "unknown records mode '{}' ({})",
-                    r.get_ref(),
-                    names.join(", ")
-                ),
-            )
-        })?;
+        p.records = RecordsMode::parse(r.get_ref())
+            .map_err(|message| src.invalid(r.span(), "parameters.records", message))?;
     }
     let positive =
         |v: &Option<Spanned<f64>>, key: &str, target: &mut f64| -> Result<(), ProblemError> {

@@ -49,6 +49,18 @@ impl SelectorKind {
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|s| s.name() == name)
     }
+
+    /// Parses a name, or says which names there are: the one message every command line and
+    /// problem file gives.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|s| s.name()).collect();
+            format!(
+                "unknown selector '{name}' (expected one of {})",
+                names.join(", ")
+            )
+        })
+    }
 }
 
 impl std::fmt::Display for SelectorKind {

@@ -12,7 +12,7 @@ pub struct SolveArgs {
     problem: PathBuf,
     /// Task-path selector: mdp (the default), dijkstra (the earlier TMM work), mdp-paper (the
     /// paper's MDP as written) or mdp-lookahead.
-    #[arg(long, value_parser = parse_selector)]
+    #[arg(long, value_parser = SelectorKind::parse)]
     selector: Option<SelectorKind>,
     /// Δt: seconds of motion planning per slice (nominal with --iterations).
     #[arg(long, value_name = "S", value_parser = parse_positive)]
@@ -29,7 +29,7 @@ pub struct SolveArgs {
     /// Records the selectors read: chain (each edge as planned from where the chain of plans
     /// stands; the default) or aggregate (one record per edge over all start states, the
     /// paper's letter).
-    #[arg(long, value_name = "MODE", value_parser = parse_records)]
+    #[arg(long, value_name = "MODE", value_parser = RecordsMode::parse)]
     records: Option<RecordsMode>,
     /// Print the report as JSON.
     #[arg(long)]
@@ -37,26 +37,6 @@ pub struct SolveArgs {
     /// Draw the map, obstacles, task regions and the base path to this SVG file.
     #[arg(long, value_name = "OUT")]
     svg: Option<PathBuf>,
-}
-
-fn parse_selector(s: &str) -> Result<SelectorKind, String> {
-    SelectorKind::from_name(s).ok_or_else(|| {
-        let names: Vec<&str> = SelectorKind::ALL.iter().map(|k| k.name()).collect();
-        format!(
-            "unknown selector '{s}' (expected one of {})",
-            names.join(", ")
-        )
-    })
-}
-
-fn parse_records(s: &str) -> Result<RecordsMode, String> {
-    RecordsMode::from_name(s).ok_or_else(|| {
-        let names: Vec<&str> = RecordsMode::ALL.iter().map(|m| m.name()).collect();
-        format!(
-            "unknown records mode '{s}' (expected {})",
-            names.join(" or ")
-        )
-    })
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {

@@ -43,7 +43,7 @@ pub struct SweepArgs {
     #[arg(required = true, value_name = "DIR_OR_FILE")]
     pub inputs: Vec<PathBuf>,
     /// Task-path selector, e.g. dijkstra or mdp (repeatable) [default: every selector].
-    #[arg(long = "selector", value_name = "NAME", value_parser = parse_selector)]
+    #[arg(long = "selector", value_name = "NAME", value_parser = SelectorKind::parse)]
     pub selectors: Vec<SelectorKind>,
     /// Runs per problem and selector; run r uses seed r + 1 [default: 10].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
@@ -59,7 +59,7 @@ pub struct SweepArgs {
     pub max_time: Option<f64>,
     /// Records the selectors read: chain or aggregate (the paper's letter) [default: each
     /// problem's].
-    #[arg(long, value_name = "MODE", value_parser = parse_records)]
+    #[arg(long, value_name = "MODE", value_parser = RecordsMode::parse)]
     pub records: Option<RecordsMode>,
     /// Worker threads [default: the number of cores].
     #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..))]
@@ -90,26 +90,6 @@ pub struct MergeArgs {
     /// Also write the per problem × selector means as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-}
-
-fn parse_selector(text: &str) -> Result<SelectorKind, String> {
-    SelectorKind::from_name(text).ok_or_else(|| {
-        let names: Vec<&str> = SelectorKind::ALL.iter().map(|s| s.name()).collect();
-        format!(
-            "unknown selector {text:?}; expected one of {}",
-            names.join(", ")
-        )
-    })
-}
-
-fn parse_records(text: &str) -> Result<RecordsMode, String> {
-    RecordsMode::from_name(text).ok_or_else(|| {
-        let names: Vec<&str> = RecordsMode::ALL.iter().map(|m| m.name()).collect();
-        format!(
-            "unknown records mode {text:?}; expected one of {}",
-            names.join(", ")
-        )
-    })
 }
 
 fn parse_seconds(text: &str) -> Result<f64, String> {

@@ -8,8 +8,8 @@ use serde::Serialize;
 use stamp_core::SelectorKind;
 
 use super::manifest::{Budget, Manifest};
-use super::rows::csv_field;
 use super::summary::{BETTER_MARGIN, Difference, Group, NOT_WORSE_MARGIN, Overall, Summary};
+use crate::outputs::csv_field;
 use crate::stats::Estimate;
 
 /// What `problem` says in the overall rows of `summary.csv`.

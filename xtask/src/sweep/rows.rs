@@ -7,6 +7,9 @@ use std::fmt::Write as _;
 
 use stamp_core::{RunReport, SelectorKind};
 
+use crate::outputs::csv_field;
+use crate::outputs::optional;
+
 /// The columns of `runs.csv`, in order.
 pub const HEADER: &str = "problem,selector,run,seed,solved,prob,length,time,slices,pct,mem,edges_tried,plans_found,selections,fallback";
 
@@ -74,19 +77,6 @@ impl RunRow {
     pub fn key(&self) -> (&str, SelectorKind, u32) {
         (&self.problem, self.selector, self.run)
     }
-}
-
-/// Quotes a CSV field when it holds a separator or quote (RFC 4180).
-pub fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
-}
-
-fn optional(value: Option<f64>) -> String {
-    value.map_or(String::new(), |v| v.to_string())
 }
 
 /// The whole file: the header, then one line per row in the given order.
