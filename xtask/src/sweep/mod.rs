@@ -4,7 +4,7 @@
 //! writes, into its output directory, `runs.csv` (every run), `sweep.json` (the settings, the
 //! shard, the failed runs), `summary.csv`, `summary.md` and `prob-diff.svg`. `--shard I/N`
 //! runs a deterministic share of the work list ([`shard`]); `merge` joins the shards' outputs
-//! into exactly what the unsharded sweep writes ([`merge`]). The statistics are in [`summary`];
+//! into exactly what the unsharded sweep writes ([`mod@merge`]). The statistics are in [`summary`];
 //! the user-facing description is `docs/sweeps.md`.
 
 mod execute;
