@@ -5,6 +5,7 @@
 //! The harness knows the planner only through [`runner::Backend`]: statistics, tables,
 //! outputs and figures work on plain [`stamp_core::RunReport`]s.
 
+mod atomic;
 mod backend;
 mod cli;
 mod figures;

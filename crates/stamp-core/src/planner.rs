@@ -32,7 +32,7 @@
 //! without a plan. [`RecordsMode::Aggregate`] with [`SelectorKind::MdpPaper`] is the paper's
 //! letter.
 
-use crate::problem::{BudgetMode, Problem, RecordsMode};
+use crate::problem::{BudgetMode, MdpParameters, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
 use crate::select::{self, Extraction, MdpSelector};
@@ -184,7 +184,8 @@ impl Note {
 /// What planning each edge from each start state has shown, and which of it the TMM shows.
 struct RecordBook {
     mode: RecordsMode,
-    /// Per (edge, start state): what planning that edge from that start has shown.
+    /// Per (edge, start state), with [`RecordsMode::Chain`]: what planning that edge from that
+    /// start has shown.
     by_start: HashMap<(EdgeId, StateKey), EdgeRecord>,
     /// Per vertex, with [`RecordsMode::Chain`]: the start state whose records its out-edges
     /// show, the state the last walk along recorded plans reached there.
@@ -210,24 +211,23 @@ impl RecordBook {
         start: &StateKey,
         what: Note,
     ) -> Result<(), RunError> {
+        if self.mode == RecordsMode::Aggregate {
+            match what {
+                Note::Attempt(time) => tmm.record_attempt(edge, time)?,
+                Note::Plan(p, length) => tmm.record_plan(edge, p, length)?,
+                Note::Infeasible => tmm.mark_infeasible(edge)?,
+            }
+            return Ok(());
+        }
         let record = self.by_start.entry((edge, start.clone())).or_default();
         what.apply(record).map_err(|source| TmmError::Record {
             edge: edge.index(),
             source,
         })?;
         let record = *record;
-        match self.mode {
-            RecordsMode::Aggregate => match what {
-                Note::Attempt(time) => tmm.record_attempt(edge, time)?,
-                Note::Plan(p, length) => tmm.record_plan(edge, p, length)?,
-                Note::Infeasible => tmm.mark_infeasible(edge)?,
-            },
-            RecordsMode::Chain => {
-                let from = tmm.endpoints(edge).expect("edge of the TMM").0;
-                if self.stance[from.index()].as_ref() == Some(start) {
-                    tmm.set_record(edge, record)?;
-                }
-            }
+        let from = tmm.endpoints(edge).expect("edge of the TMM").0;
+        if self.stance[from.index()].as_ref() == Some(start) {
+            tmm.set_record(edge, record)?;
         }
         Ok(())
     }
@@ -316,6 +316,8 @@ pub struct Run<'p> {
     dijkstra: DijkstraCosts,
     mdp: MdpSelector,
     mdp_dominant: MdpSelector,
+    /// The MDP constants with Fail dominant, from the task graph's longest path: once per run.
+    dominant_params: MdpParameters,
     /// Proposals in a row that led to no plan (the stall guard of [`SelectorKind::Mdp`]).
     proposals_without_plan: u32,
     attempts: HashMap<(EdgeId, StateKey), Attempt>,
@@ -365,6 +367,7 @@ impl<'p> Run<'p> {
         )
         .expect("problem parameters were validated");
         let seed = overrides.seed.unwrap_or(p.seed);
+        let dominant_params = select::with_dominant_fail(&tmm, &p.mdp);
         Ok(Self {
             problem,
             selector: overrides.selector.unwrap_or(p.selector),
@@ -384,6 +387,7 @@ impl<'p> Run<'p> {
             dijkstra,
             mdp: MdpSelector::new(),
             mdp_dominant: MdpSelector::new(),
+            dominant_params,
             proposals_without_plan: 0,
             attempts: HashMap::new(),
             fallback: None,
@@ -510,10 +514,12 @@ impl<'p> Run<'p> {
     /// A proposal of the MDP with Fail dominant, kept apart from the paper's so that switching
     /// between the two rebuilds neither.
     fn select_dominant(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
-        let params = select::with_dominant_fail(&self.tmm, &self.problem.parameters.mdp);
-        Ok(self
-            .mdp_dominant
-            .select(&self.tmm, &self.priors, &params, Extraction::Contribution)?)
+        Ok(self.mdp_dominant.select(
+            &self.tmm,
+            &self.priors,
+            &self.dominant_params,
+            Extraction::Contribution,
+        )?)
     }
 
     fn plan_of(&self, edge: EdgeId, start: &[f64]) -> Option<&RecordedPlan> {

@@ -1070,8 +1070,8 @@ mod tests {
         assert!(tmm.is_goal(last));
     }
 
-    /// The default MDP's parameters: Fail made the worst outcome.
-    fn worst_fail(tmm: &Tmm<()>) -> MdpParameters {
+    /// The MDP constants with Fail dominant.
+    fn dominant_params(tmm: &Tmm<()>) -> MdpParameters {
         with_dominant_fail(tmm, &paper())
     }
 
@@ -1102,14 +1102,10 @@ mod tests {
         Paper,
         /// Fail dominant, path by contribution.
         Dominant,
-        /// The paper's until `STALL_SLICES` slices in a row found no plan, then Fail dominant
-        /// until one does (the planner's `mdp`).
+        /// The paper's until `STALL_PROPOSALS` proposals in a row found no plan (here every
+        /// proposal plans one slice), then Fail dominant until one does (the planner's `mdp`).
         Guarded,
     }
-
-    /// The planner's stall guard, mirrored: proposals in a row without a plan before the
-    /// guarded MDP proposes with Fail dominant (here every proposal plans one slice).
-    const STALL_SLICES: u32 = crate::planner::STALL_PROPOSALS;
 
     /// Algorithm 1 on records alone, with chain records' progress-first walk: propose, plan the
     /// first edge whose pair has no plan (or, if every pair has one, the first edge without a
@@ -1119,10 +1115,10 @@ mod tests {
     fn simulate(tmm: &mut Tmm<()>, oracles: &[Oracle], sim: Sim, limit: usize) -> Option<usize> {
         let pri = priors(tmm);
         let (mut paper_mdp, mut dominant_mdp) = (MdpSelector::new(), MdpSelector::new());
-        let dominant = worst_fail(tmm);
+        let dominant = dominant_params(tmm);
         let (mut fallback, mut without_plan) = (false, 0);
         for slice in 0..limit {
-            let guarded = without_plan >= STALL_SLICES;
+            let guarded = without_plan >= crate::planner::STALL_PROPOSALS;
             let path = match sim {
                 Sim::Dijkstra => Ok(dijkstra_task_path(tmm, &DijkstraCosts::default())),
                 Sim::Dominant => {
@@ -1182,7 +1178,7 @@ mod tests {
     fn with_the_papers_fail_reward_a_success_can_be_worth_less_than_failing() {
         let (tmm, _) = dark_pair_tmm();
         let pri = priors(&tmm);
-        for (params, worse_than_fail) in [(paper(), true), (worst_fail(&tmm), false)] {
+        for (params, worse_than_fail) in [(paper(), true), (dominant_params(&tmm), false)] {
             let model = build_mdp(&tmm, &pri, &params).unwrap();
             let options = SolveOptions {
                 gamma: params.gamma,

@@ -304,8 +304,8 @@ fn check_loads(path: &Path, text: &str) -> Result<(), GenerateError> {
         })
 }
 
-/// Refuses before writing anything if any file in the way is foreign, then writes each file
-/// atomically.
+/// Refuses before writing anything if any file in the way is foreign, then writes the files
+/// atomically (all of them in full before any replaces an old one).
 fn write_all(out: &Path, files: &[(PathBuf, String)]) -> Result<(), GenerateError> {
     let io_error = |path: &Path| {
         let path = path.to_path_buf();
@@ -317,10 +317,16 @@ fn write_all(out: &Path, files: &[(PathBuf, String)]) -> Result<(), GenerateErro
         }
     }
     std::fs::create_dir_all(out).map_err(io_error(out))?;
+    let mut staged = crate::atomic::Staged::default();
     for (path, text) in files {
-        output::write_atomic(path, text).map_err(io_error(path))?;
+        staged
+            .write(path, text.as_bytes())
+            .map_err(|(path, source)| GenerateError::Io { path, source })?;
     }
-    Ok(())
+    staged
+        .commit()
+        .map(|_| ())
+        .map_err(|(path, source)| GenerateError::Io { path, source })
 }
 
 #[cfg(test)]

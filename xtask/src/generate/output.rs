@@ -1,9 +1,9 @@
-//! The header every generated file starts with, the check that a file about to be replaced is
-//! one of ours, and atomic writes.
+//! The header every generated file starts with, and the check that a file about to be replaced
+//! is one of ours.
 
 use std::fs;
-use std::io::{self, Read, Write};
-use std::path::{Path, PathBuf};
+use std::io::{self, Read};
+use std::path::Path;
 
 /// The first line of every generated file starts with this; a file that does not is never
 /// overwritten.
@@ -66,32 +66,6 @@ pub fn is_replaceable(path: &Path) -> io::Result<bool> {
     Ok(start[..read] == *MARKER.as_bytes())
 }
 
-/// Writes `text` to `path` through a temporary file in the same directory and a rename, so that
-/// an interrupted run leaves either the old file or the new one, never a truncated one.
-pub fn write_atomic(path: &Path, text: &str) -> io::Result<()> {
-    let tmp = temp_path(path);
-    let result = (|| {
-        let mut file = fs::File::create(&tmp)?;
-        file.write_all(text.as_bytes())?;
-        file.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        // Best effort: the temporary file is ours and useless now.
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// `DIR/.NAME.tmp-PID`: hidden, and distinct between concurrent runs.
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,7 +79,11 @@ mod tests {
         assert!(!is_replaceable(&path).unwrap());
         fs::write(&path, "# Gen").unwrap();
         assert!(!is_replaceable(&path).unwrap());
-        write_atomic(&path, &format!("{MARKER}; etc\n")).unwrap();
+        let mut staged = crate::atomic::Staged::default();
+        staged
+            .write(&path, format!("{MARKER}; etc\n").as_bytes())
+            .unwrap();
+        staged.commit().unwrap();
         assert!(is_replaceable(&path).unwrap());
         assert!(!is_replaceable(dir.path()).unwrap());
         let leftovers: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();

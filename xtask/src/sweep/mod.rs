@@ -12,7 +12,6 @@ mod histogram;
 mod inputs;
 mod manifest;
 mod merge;
-mod output;
 mod report;
 mod rows;
 mod shard;
@@ -29,9 +28,9 @@ use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
 
 use self::inputs::ProblemFile;
 use self::manifest::{Budget, FORMAT, Manifest, ProblemEntry, RunFailure, Settings};
-use self::output::Staged;
 use self::rows::RunRow;
 use self::shard::{JobKey, Shard, parse_shard, share};
+use crate::atomic::Staged;
 
 /// Runs per problem and selector unless `--runs` is given.
 pub const DEFAULT_RUNS: u32 = 10;

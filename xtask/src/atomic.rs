@@ -1,7 +1,7 @@
-//! Atomic output: every file is first written in full to a temporary file beside it, and only
-//! when all of them are written are they renamed over the old ones. An interrupted sweep or
-//! merge therefore never leaves a truncated file, nor half its new files beside the old ones'
-//! others (short of dying between two renames).
+//! Atomic output for every chore that writes files: each file is first written in full to a
+//! temporary file beside it, and only when all of them are written are they renamed over the old
+//! ones. An interrupted sweep, merge or generation therefore never leaves a truncated file, nor
+//! half its new files beside the old ones' others (short of dying between two renames).
 
 use std::fs::File;
 use std::io::Write as _;
