@@ -6,6 +6,7 @@
 //! which only exist for a solution.
 
 use stamp_core::SelectorKind;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use crate::runner::RunRecord;
 
@@ -40,40 +41,15 @@ impl Estimate {
     }
 }
 
-/// Two-sided 95% quantiles t₀.₉₇₅(df) of Student's t for df = 1..=30 (standard tables).
-const T_975: [f64; 30] = [
-    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-    2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-    2.052, 2.048, 2.045, 2.042,
-];
-
-/// Tabulated t₀.₉₇₅ beyond 30 degrees of freedom, as (df, t); the last is the normal limit.
-const T_975_TAIL: [(f64, f64); 4] = [
-    (40.0, 2.021),
-    (60.0, 2.000),
-    (120.0, 1.980),
-    (f64::INFINITY, 1.960),
-];
-
-/// t₀.₉₇₅ with `df` degrees of freedom (≥ 1); past 30, interpolated linearly in 1/df.
+/// t₀.₉₇₅ with `df` degrees of freedom (≥ 1), Student's t quantile from `statrs`; infinite for
+/// `df = 0`, where a sample of one has no spread to estimate.
 pub fn t_975(df: usize) -> f64 {
     if df == 0 {
         return f64::INFINITY;
     }
-    if df <= T_975.len() {
-        return T_975[df - 1];
-    }
-    let inv = 1.0 / df as f64;
-    let mut lower = (30.0, T_975[29]);
-    for upper in T_975_TAIL {
-        if (df as f64) <= upper.0 {
-            let (inv_lo, inv_hi) = (1.0 / lower.0, 1.0 / upper.0);
-            let w = (inv - inv_hi) / (inv_lo - inv_hi);
-            return upper.1 + w * (lower.1 - upper.1);
-        }
-        lower = upper;
-    }
-    1.960
+    StudentsT::new(0.0, 1.0, df as f64)
+        .expect("a positive number of degrees of freedom is a valid Student's t")
+        .inverse_cdf(0.975)
 }
 
 /// Everything the tables say about one (environment, Δt, selector) group.
@@ -146,7 +122,7 @@ mod tests {
         let e = Estimate::of(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap();
         assert_eq!(e.n, 8);
         assert!((e.mean - 5.0).abs() < 1e-12);
-        let expected = 2.365 * (32.0f64 / 7.0 / 8.0).sqrt();
+        let expected = t_975(7) * (32.0f64 / 7.0 / 8.0).sqrt();
         assert!((e.half_width.unwrap() - expected).abs() < 1e-12);
     }
 
@@ -168,18 +144,22 @@ mod tests {
     }
 
     #[test]
-    fn t_quantiles_follow_the_table_and_decrease_to_the_normal_limit() {
-        assert_eq!(t_975(1), 12.706);
-        assert_eq!(t_975(29), 2.045);
-        assert_eq!(t_975(40), 2.021);
-        assert_eq!(t_975(120), 1.980);
-        let t50 = t_975(50);
-        assert!(t50 < 2.021 && t50 > 2.000, "{t50}");
+    fn t_quantiles_match_the_published_table_and_decrease_to_the_normal_limit() {
+        // Standard tables, three decimals.
+        for (df, t) in [
+            (1, 12.706),
+            (7, 2.365),
+            (29, 2.045),
+            (40, 2.021),
+            (120, 1.980),
+        ] {
+            assert!((t_975(df) - t).abs() < 5e-4, "df {df}: {}", t_975(df));
+        }
         assert!((t_975(1_000_000) - 1.960).abs() < 1e-3);
         let mut previous = f64::INFINITY;
         for df in 1..500 {
             let t = t_975(df);
-            assert!(t <= previous, "df {df}");
+            assert!(t < previous, "df {df}");
             previous = t;
         }
     }
