@@ -1,8 +1,8 @@
 //! Solvers and MDP assembly on TMM-shaped MDPs (7 actions per state, ~9 transitions per state).
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use mdp::generate::TmmShape;
-use mdp::{Mdp, MdpBuilder, Normalization, Outcome, Solution, SolveOptions, Solver, solve_into};
+use mdp::testing::TmmShape;
+use mdp::{Mdp, MdpBuilder, Normalization, Outcome, SolveOptions, Solver, SolverWorkspace};
 use std::hint::black_box;
 
 const SIZES: [usize; 5] = [10, 100, 200, 10_000, 100_000];
@@ -93,9 +93,14 @@ fn solvers(c: &mut Criterion) {
                     solver,
                     ..SolveOptions::default()
                 };
-                let mut solution = Solution::default();
+                let mut workspace = SolverWorkspace::new();
                 group.bench_function(BenchmarkId::new(solver.name(), n), |b| {
-                    b.iter(|| solve_into(black_box(&mdp), &options, &mut solution).unwrap())
+                    b.iter(|| {
+                        workspace
+                            .solve(black_box(&mdp), &options)
+                            .map(|solution| solution.values[0])
+                            .unwrap()
+                    })
                 });
             }
         }

@@ -6,7 +6,7 @@
 //! toolboxes without absorbing states need) and `OUT_DIR/rewards.csv` (`from,action,expected
 //! reward`), then prints the time of value iteration (γ = 0.95, ε = 0.01) and of `auto`.
 
-use mdp::generate::{PR2_OPTIONS, TmmShape};
+use mdp::testing::{PR2_OPTIONS, TmmShape};
 use mdp::{SolveOptions, Solver, solve};
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -66,9 +66,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::write(format!("{out_dir}/rewards.csv"), rewards)?;
     println!(
         "{} states, {} actions, {} transitions, acyclic: {}, built in {:.1} ms",
-        mdp.num_states(),
-        mdp.num_actions(),
-        mdp.num_transitions(),
+        mdp.state_count(),
+        mdp.action_count(),
+        mdp.transition_count(),
         mdp.is_acyclic(),
         build_seconds * 1e3
     );

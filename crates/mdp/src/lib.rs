@@ -16,26 +16,36 @@
 //! - [`Solver::BackwardInduction`]: one exact pass, for acyclic MDPs (any γ ∈ (0, 1]);
 //! - [`Solver::Auto`]: backward induction when acyclic, value iteration otherwise.
 //!
-//! A planner that keeps one MDP and changes a few rows between solves updates them in place
-//! ([`Mdp::set_outcome_values`], [`Mdp::set_action_enabled`]) and re-solves with
-//! [`resolve_into`], which recomputes only the states those rows affect, with the same result.
+//! [`solve`] returns an [`MdpSolution`]. A caller that solves again and again keeps a
+//! [`SolverWorkspace`] (the last solution and the solvers' scratch), so repeated solves allocate
+//! nothing. A planner that keeps one MDP and changes a few rows between solves updates them in
+//! place ([`Mdp::set_outcome_values`], [`Mdp::set_action_enabled`]) and re-solves with
+//! [`SolverWorkspace::resolve`], which recomputes only the states those rows affect, with the
+//! same result.
 //!
 //! Iterative solvers stop when span(V_k − V_{k−1}) < ε(1 − γ)/γ, at an exact fixed point, or at
 //! the iteration cap, and say which. Greedy policies break ties towards the lowest action index
 //! (the order actions were added to their state).
 //!
 //! This crate deliberately knows no robots, no task graphs and no file formats: building an MDP
-//! from a task motion multigraph, and reading one from JSON, happen in the crates above it.
+//! from a task motion multigraph, and reading one from JSON, happen in the crates above it. The
+//! `testing` module (tests, or the `testing` feature) holds shared fixtures only.
 
 mod model;
 mod solve;
 
-pub mod generate;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
+
+/// The faer version this crate is built on: [`Mdp::transition_matrix`] and
+/// [`Mdp::reward_matrix`] return its sparse matrix views, so a caller reads them with these
+/// types rather than a faer of its own that would have to match.
+pub use faer;
 
 pub use model::{
     ActionId, Mdp, MdpBuilder, MdpError, Normalization, Outcome, STRICT_ROW_SUM_TOLERANCE, StateId,
 };
 pub use solve::{
-    Solution, SolveError, SolveOptions, Solver, UnknownSolver, bellman_residual, greedy_policy,
-    resolve_into, solve, solve_into,
+    MdpSolution, SolveError, SolveOptions, Solver, SolverWorkspace, UnknownSolver,
+    bellman_residual, greedy_policy, solve,
 };

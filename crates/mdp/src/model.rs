@@ -284,7 +284,7 @@ impl MdpBuilder {
     }
 
     /// How many states have been added.
-    pub fn num_states(&self) -> usize {
+    pub fn state_count(&self) -> usize {
         self.state_names.len()
     }
 
@@ -380,8 +380,8 @@ impl MdpBuilder {
     /// action names are unique per state, and each action's probabilities are normalised or
     /// checked according to `normalization`.
     pub fn build(self, normalization: Normalization) -> Result<Mdp, MdpError> {
-        let num_states = self.state_names.len();
-        if num_states == 0 {
+        let state_count = self.state_names.len();
+        if state_count == 0 {
             return Err(MdpError::NoStates);
         }
         for (index, (&terminal, &actions)) in self
@@ -399,16 +399,16 @@ impl MdpBuilder {
         }
 
         // Group actions by state (counting sort, stable within a state).
-        let mut state_rows = Vec::with_capacity(num_states + 1);
+        let mut state_rows = Vec::with_capacity(state_count + 1);
         state_rows.push(0);
         let mut total = 0;
         for &count in &self.actions_per_state {
             total += count;
             state_rows.push(total);
         }
-        let num_rows = self.pending.len();
-        let mut next_slot = state_rows[..num_states].to_vec();
-        let mut row_order = vec![0; num_rows];
+        let row_count = self.pending.len();
+        let mut next_slot = state_rows[..state_count].to_vec();
+        let mut row_order = vec![0; row_count];
         for (pending_index, action) in self.pending.iter().enumerate() {
             row_order[next_slot[action.state]] = pending_index;
             next_slot[action.state] += 1;
@@ -427,13 +427,13 @@ impl MdpBuilder {
             last_state_with_name[action.name] = action.state;
         }
 
-        let mut row_ptr = Vec::with_capacity(num_rows + 1);
+        let mut row_ptr = Vec::with_capacity(row_count + 1);
         row_ptr.push(0);
         let mut col_idx = Vec::with_capacity(self.outcomes.len());
         let mut probabilities = Vec::with_capacity(self.outcomes.len());
         let mut rewards = Vec::with_capacity(self.outcomes.len());
-        let mut expected_rewards = Vec::with_capacity(num_rows);
-        let mut row_action_name = Vec::with_capacity(num_rows);
+        let mut expected_rewards = Vec::with_capacity(row_count);
+        let mut row_action_name = Vec::with_capacity(row_count);
         let mut scratch: Vec<Outcome> = Vec::new();
         for &pending_index in &row_order {
             let action = self.pending[pending_index];
@@ -455,7 +455,7 @@ impl MdpBuilder {
         }
 
         let symbolic =
-            SymbolicSparseRowMat::new_checked(num_rows, num_states, row_ptr, None, col_idx);
+            SymbolicSparseRowMat::new_checked(row_count, state_count, row_ptr, None, col_idx);
         let transitions = SparseRowMat::new(symbolic, probabilities);
         let terminal = self.terminal;
         let (sweep_order, cycle) = depth_first_order(&transitions, &state_rows);
@@ -472,12 +472,12 @@ impl MdpBuilder {
             expected_rewards,
             sweep_order,
             cycle,
-            enabled: vec![true; num_rows],
+            enabled: vec![true; row_count],
             predecessor_ptr,
             predecessors,
             id: next_mdp_id(),
             revision: 0,
-            state_changed: vec![0; num_states],
+            state_changed: vec![0; state_count],
         })
     }
 }
@@ -488,14 +488,14 @@ fn predecessor_lists(
     transitions: &SparseRowMat<usize, f64>,
     state_rows: &[usize],
 ) -> (Vec<usize>, Vec<usize>) {
-    let num_states = state_rows.len() - 1;
+    let state_count = state_rows.len() - 1;
     let row_ptr = transitions.symbolic().row_ptr();
     let col_idx = transitions.symbolic().col_idx();
     let edges = |s: usize| &col_idx[row_ptr[state_rows[s]]..row_ptr[state_rows[s + 1]]];
     // `last[t] == s` once s is counted as a predecessor of t: a state's rows share next states.
-    let mut last = vec![usize::MAX; num_states];
-    let mut ptr = vec![0; num_states + 1];
-    for s in 0..num_states {
+    let mut last = vec![usize::MAX; state_count];
+    let mut ptr = vec![0; state_count + 1];
+    for s in 0..state_count {
         for &t in edges(s) {
             if last[t] != s {
                 last[t] = s;
@@ -503,13 +503,13 @@ fn predecessor_lists(
             }
         }
     }
-    for t in 0..num_states {
+    for t in 0..state_count {
         ptr[t + 1] += ptr[t];
     }
-    let mut next = ptr[..num_states].to_vec();
-    let mut list = vec![0; ptr[num_states]];
+    let mut next = ptr[..state_count].to_vec();
+    let mut list = vec![0; ptr[state_count]];
     last.fill(usize::MAX);
-    for s in 0..num_states {
+    for s in 0..state_count {
         for &t in edges(s) {
             if last[t] != s {
                 last[t] = s;
@@ -594,18 +594,18 @@ fn depth_first_order(
     const WHITE: u8 = 0;
     const GREY: u8 = 1;
     const BLACK: u8 = 2;
-    let num_states = state_rows.len() - 1;
+    let state_count = state_rows.len() - 1;
     let row_ptr = transitions.symbolic().row_ptr();
     let col_idx = transitions.symbolic().col_idx();
     let probabilities = transitions.val();
     // A state's transitions are contiguous: rows state_rows[s]..state_rows[s + 1].
     let edges = |s: usize| row_ptr[state_rows[s]]..row_ptr[state_rows[s + 1]];
 
-    let mut colour = vec![WHITE; num_states];
-    let mut order = Vec::with_capacity(num_states);
+    let mut colour = vec![WHITE; state_count];
+    let mut order = Vec::with_capacity(state_count);
     let mut cycle = None;
     let mut stack: Vec<(usize, Range<usize>)> = Vec::new();
-    for root in 0..num_states {
+    for root in 0..state_count {
         if colour[root] != WHITE {
             continue;
         }
@@ -945,28 +945,28 @@ impl Mdp {
     }
 
     /// Number of states.
-    pub fn num_states(&self) -> usize {
+    pub fn state_count(&self) -> usize {
         self.state_names.len()
     }
 
     /// Number of (state, action) pairs, i.e. rows.
-    pub fn num_actions(&self) -> usize {
+    pub fn action_count(&self) -> usize {
         self.row_action_name.len()
     }
 
     /// Number of stored transitions (non-zero pattern entries), after merging repeats.
-    pub fn num_transitions(&self) -> usize {
+    pub fn transition_count(&self) -> usize {
         self.rewards.len()
     }
 
     /// All states, in index order.
     pub fn states(&self) -> impl ExactSizeIterator<Item = StateId> + use<> {
-        (0..self.num_states()).map(StateId)
+        (0..self.state_count()).map(StateId)
     }
 
     /// The state with this index, if there is one.
     pub fn state(&self, index: usize) -> Option<StateId> {
-        (index < self.num_states()).then_some(StateId(index))
+        (index < self.state_count()).then_some(StateId(index))
     }
 
     /// The state with this name.
@@ -1301,7 +1301,7 @@ mod tests {
             .unwrap();
         let c = b.add_action(root, "c", [outcome(goal, 0.5, 2.0)]).unwrap();
         let mdp = b.build(Normalization::Normalize).unwrap();
-        assert_eq!(mdp.num_actions(), 3);
+        assert_eq!(mdp.action_count(), 3);
         assert_eq!(mdp.actions_of(root).collect::<Vec<_>>(), vec![a, c]);
         assert_eq!(mdp.action_name(c), "c");
         assert_eq!(mdp.row_of(a), 0);
@@ -1337,7 +1337,7 @@ mod tests {
             mdp.outcomes(a).collect::<Vec<_>>(),
             vec![outcome(t, 1.0, 3.0)]
         );
-        assert_eq!(mdp.num_transitions(), 1);
+        assert_eq!(mdp.transition_count(), 1);
     }
 
     #[test]

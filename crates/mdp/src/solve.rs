@@ -139,9 +139,9 @@ pub enum SolveError {
     },
 }
 
-/// The result of [`solve`].
-#[derive(Clone, Debug, Default)]
-pub struct Solution {
+/// The result of a solve: values, greedy policy and how the solver got there.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MdpSolution {
     /// V(s) per state index; 0 for terminal states.
     pub values: Vec<f64>,
     /// Greedy action per state with respect to `values` (ties go to the lowest action index);
@@ -155,24 +155,9 @@ pub struct Solution {
     pub solver: Solver,
     /// span(V_k − V_{k−1}) of the last iteration; 0 for backward induction.
     pub last_span: f64,
-    /// The previous value vector, kept so repeated solves allocate nothing.
-    scratch: Vec<f64>,
-    /// Which MDP, at which revision and γ, an exact backward-induction pass produced these
-    /// values from; what [`resolve_into`] may start from.
-    basis: Option<Basis>,
-    /// Per state, whether a next state's value changed in this pass ([`resolve_into`]).
-    stale: Vec<bool>,
 }
 
-/// The MDP and parameters a backward-induction [`Solution`] is exact for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Basis {
-    mdp: u64,
-    revision: u64,
-    gamma: f64,
-}
-
-impl Solution {
+impl MdpSolution {
     /// The greedy action of a state, if it is not terminal.
     pub fn action(&self, state: StateId) -> Option<ActionId> {
         self.policy.get(state.index()).copied().flatten()
@@ -184,138 +169,176 @@ impl Solution {
     }
 }
 
+/// What a caller keeps between solves: the last [`MdpSolution`], the solvers' scratch vectors,
+/// and which MDP revision and γ that solution is exact for. Solving again through the same
+/// workspace allocates nothing once its vectors are large enough, and
+/// [`SolverWorkspace::resolve`] recomputes only what in-place updates changed.
+///
+/// The solution lives inside the workspace so that the record of what it is exact for cannot be
+/// paired with another one.
+#[derive(Clone, Debug, Default)]
+pub struct SolverWorkspace {
+    /// The last solve's result (partial if that solve failed).
+    solution: MdpSolution,
+    /// The previous value vector of value and policy iteration.
+    previous: Vec<f64>,
+    /// Which MDP, at which revision and γ, an exact backward-induction pass produced
+    /// `solution` from; what [`SolverWorkspace::resolve`] may start from.
+    basis: Option<Basis>,
+    /// Per state, whether a next state's value changed in this pass ([`SolverWorkspace::resolve`]).
+    stale: Vec<bool>,
+}
+
+/// The MDP and parameters a backward-induction solution is exact for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Basis {
+    mdp: u64,
+    revision: u64,
+    gamma: f64,
+}
+
 /// Solves an MDP, maximising expected discounted reward.
 ///
 /// Terminal states have value 0. Iterative solvers start from V = 0 and stop when
 /// span(V_k − V_{k−1}) < ε(1 − γ)/γ, or when an iteration changes nothing at all (an exact fixed
 /// point, which is how γ = 1 can converge), or at `max_iterations` with `converged = false`.
-pub fn solve(mdp: &Mdp, options: &SolveOptions) -> Result<Solution, SolveError> {
-    let mut solution = Solution::default();
-    solve_into(mdp, options, &mut solution)?;
-    Ok(solution)
+pub fn solve(mdp: &Mdp, options: &SolveOptions) -> Result<MdpSolution, SolveError> {
+    let mut workspace = SolverWorkspace::new();
+    workspace.solve(mdp, options)?;
+    Ok(workspace.into_solution())
 }
 
-/// [`solve`], reusing the buffers of a previous solution (no allocation once they are big enough).
-pub fn solve_into(
-    mdp: &Mdp,
-    options: &SolveOptions,
-    solution: &mut Solution,
-) -> Result<(), SolveError> {
-    let gamma = options.gamma;
-    if !(gamma > 0.0 && gamma <= 1.0) {
-        return Err(SolveError::BadGamma(gamma));
+impl SolverWorkspace {
+    /// An empty workspace; its solution is empty until the first solve.
+    pub fn new() -> Self {
+        Self::default()
     }
-    if !(options.epsilon.is_finite() && options.epsilon > 0.0) {
-        return Err(SolveError::BadEpsilon(options.epsilon));
-    }
-    let solver = match options.solver {
-        Solver::Auto if mdp.is_acyclic() => Solver::BackwardInduction,
-        Solver::Auto => Solver::ValueIteration,
-        other => other,
-    };
-    let n = mdp.num_states();
-    solution.basis = None;
-    solution.values.clear();
-    solution.values.resize(n, 0.0);
-    solution.policy.clear();
-    solution.policy.resize(n, None);
-    solution.solver = solver;
-    solution.iterations = 0;
-    solution.converged = false;
-    solution.last_span = f64::INFINITY;
-    let threshold = options.epsilon * (1.0 - gamma) / gamma;
-    let kernel = Kernel::new(mdp);
-    match solver {
-        Solver::BackwardInduction => backward_induction(mdp, &kernel, gamma, solution)?,
-        Solver::ValueIteration => {
-            jacobi_value_iteration(&kernel, gamma, threshold, options.max_iterations, solution)?
-        }
-        Solver::GaussSeidel => gauss_seidel_value_iteration(
-            mdp,
-            &kernel,
-            gamma,
-            threshold,
-            options.max_iterations,
-            solution,
-        )?,
-        Solver::PolicyIteration => {
-            policy_iteration(mdp, &kernel, gamma, options.max_iterations, solution)?
-        }
-        Solver::Auto => unreachable!("Auto was resolved above"),
-    }
-    if solver != Solver::BackwardInduction {
-        kernel.greedy(gamma, &solution.values, &mut solution.policy);
-    } else {
-        solution.basis = Some(Basis {
-            mdp: mdp.id(),
-            revision: mdp.revision(),
-            gamma,
-        });
-    }
-    Ok(())
-}
 
-/// [`solve_into`] that, when `solution` is the backward-induction result for an earlier
-/// revision of the same MDP with the same γ (and the MDP is still acyclic), recomputes only the
-/// states whose actions were updated in place since ([`Mdp::set_outcomes`],
-/// [`Mdp::set_outcome_values`], [`Mdp::set_action_enabled`]) and the states before them whose
-/// next states' values changed. Each state's value is the same function of its rows and its
-/// successors' values as in a full pass, so the result is bit for bit that of [`solve_into`].
-/// In every other case it is [`solve_into`].
-///
-/// `solution` must be as the previous solve left it: values or policy edited by the caller
-/// would be taken as exact.
-pub fn resolve_into(
-    mdp: &Mdp,
-    options: &SolveOptions,
-    solution: &mut Solution,
-) -> Result<(), SolveError> {
-    let incremental = matches!(options.solver, Solver::Auto | Solver::BackwardInduction)
-        && mdp.is_acyclic()
-        && options.epsilon.is_finite()
-        && options.epsilon > 0.0
-        && solution.values.len() == mdp.num_states()
-        && solution.policy.len() == mdp.num_states()
-        && solution.basis.is_some_and(|basis| {
-            basis.mdp == mdp.id()
-                && basis.gamma == options.gamma
-                && basis.revision <= mdp.revision()
-        });
-    let Some(basis) = solution.basis.filter(|_| incremental) else {
-        return solve_into(mdp, options, solution);
-    };
-    let kernel = Kernel::new(mdp);
-    let gamma = options.gamma;
-    let n = mdp.num_states();
-    solution.stale.clear();
-    solution.stale.resize(n, false);
-    // Successors come first in the order, so a state is visited after every change it sees.
-    for &s in mdp.reverse_topological_order() {
-        if !(solution.stale[s] || mdp.state_changed(s) > basis.revision) {
-            continue;
+    /// The last solve's result (empty before the first; partial after a failed solve).
+    pub fn solution(&self) -> &MdpSolution {
+        &self.solution
+    }
+
+    /// The last solve's result, giving up the scratch vectors.
+    pub fn into_solution(self) -> MdpSolution {
+        self.solution
+    }
+
+    /// [`solve`], reusing this workspace's vectors (no allocation once they are big enough).
+    pub fn solve(&mut self, mdp: &Mdp, options: &SolveOptions) -> Result<&MdpSolution, SolveError> {
+        let gamma = options.gamma;
+        if !(gamma > 0.0 && gamma <= 1.0) {
+            return Err(SolveError::BadGamma(gamma));
         }
-        let old = solution.values[s];
-        let (value, action) = match kernel.best(s, gamma, &solution.values) {
-            Some((q, index)) => (q, Some(action_id(s, index))),
-            None => (0.0, None),
+        if !(options.epsilon.is_finite() && options.epsilon > 0.0) {
+            return Err(SolveError::BadEpsilon(options.epsilon));
+        }
+        let solver = match options.solver {
+            Solver::Auto if mdp.is_acyclic() => Solver::BackwardInduction,
+            Solver::Auto => Solver::ValueIteration,
+            other => other,
         };
-        solution.values[s] = value;
-        solution.policy[s] = action;
-        if value.to_bits() != old.to_bits() {
-            for &p in mdp.predecessors(s) {
-                solution.stale[p] = true;
+        let n = mdp.state_count();
+        self.basis = None;
+        let solution = &mut self.solution;
+        solution.values.clear();
+        solution.values.resize(n, 0.0);
+        solution.policy.clear();
+        solution.policy.resize(n, None);
+        solution.solver = solver;
+        solution.iterations = 0;
+        solution.converged = false;
+        solution.last_span = f64::INFINITY;
+        let threshold = options.epsilon * (1.0 - gamma) / gamma;
+        let cap = options.max_iterations;
+        let kernel = Kernel::new(mdp);
+        let previous = &mut self.previous;
+        match solver {
+            Solver::BackwardInduction => backward_induction(mdp, &kernel, gamma, solution)?,
+            Solver::ValueIteration => {
+                jacobi_value_iteration(&kernel, gamma, threshold, cap, solution, previous)?
+            }
+            Solver::GaussSeidel => {
+                gauss_seidel_value_iteration(mdp, &kernel, gamma, threshold, cap, solution)?
+            }
+            Solver::PolicyIteration => {
+                policy_iteration(mdp, &kernel, gamma, cap, solution, previous)?
+            }
+            Solver::Auto => unreachable!("Auto was resolved above"),
+        }
+        if solver != Solver::BackwardInduction {
+            kernel.greedy(gamma, &solution.values, &mut solution.policy);
+        } else {
+            self.basis = Some(Basis {
+                mdp: mdp.id(),
+                revision: mdp.revision(),
+                gamma,
+            });
+        }
+        Ok(&self.solution)
+    }
+
+    /// [`SolverWorkspace::solve`] that, when the workspace holds the backward-induction result
+    /// for an earlier revision of the same MDP with the same γ (and the MDP is still acyclic),
+    /// recomputes only the states whose actions were updated in place since
+    /// ([`Mdp::set_outcomes`], [`Mdp::set_outcome_values`], [`Mdp::set_action_enabled`]) and the
+    /// states before them whose next states' values changed. Each state's value is the same
+    /// function of its rows and its successors' values as in a full pass, so the result is bit
+    /// for bit that of [`SolverWorkspace::solve`]. In every other case it is
+    /// [`SolverWorkspace::solve`].
+    pub fn resolve(
+        &mut self,
+        mdp: &Mdp,
+        options: &SolveOptions,
+    ) -> Result<&MdpSolution, SolveError> {
+        let n = mdp.state_count();
+        let incremental = matches!(options.solver, Solver::Auto | Solver::BackwardInduction)
+            && mdp.is_acyclic()
+            && options.epsilon.is_finite()
+            && options.epsilon > 0.0
+            && self.solution.values.len() == n
+            && self.solution.policy.len() == n
+            && self.basis.is_some_and(|basis| {
+                basis.mdp == mdp.id()
+                    && basis.gamma == options.gamma
+                    && basis.revision <= mdp.revision()
+            });
+        let Some(basis) = self.basis.filter(|_| incremental) else {
+            return self.solve(mdp, options);
+        };
+        let kernel = Kernel::new(mdp);
+        let gamma = options.gamma;
+        let (solution, stale) = (&mut self.solution, &mut self.stale);
+        stale.clear();
+        stale.resize(n, false);
+        // Successors come first in the order, so a state is visited after every change it sees.
+        for &s in mdp.reverse_topological_order() {
+            if !(stale[s] || mdp.state_changed(s) > basis.revision) {
+                continue;
+            }
+            let old = solution.values[s];
+            let (value, action) = match kernel.best(s, gamma, &solution.values) {
+                Some((q, index)) => (q, Some(action_id(s, index))),
+                None => (0.0, None),
+            };
+            solution.values[s] = value;
+            solution.policy[s] = action;
+            if value.to_bits() != old.to_bits() {
+                for &p in mdp.predecessors(s) {
+                    stale[p] = true;
+                }
             }
         }
+        solution.solver = Solver::BackwardInduction;
+        solution.iterations = 1;
+        solution.converged = true;
+        solution.last_span = 0.0;
+        self.basis = Some(Basis {
+            revision: mdp.revision(),
+            ..basis
+        });
+        Ok(&self.solution)
     }
-    solution.solver = Solver::BackwardInduction;
-    solution.iterations = 1;
-    solution.converged = true;
-    solution.last_span = 0.0;
-    solution.basis = Some(Basis {
-        revision: mdp.revision(),
-        ..basis
-    });
-    Ok(())
 }
 
 /// The greedy policy for given values: per non-terminal state the action maximising
@@ -326,7 +349,7 @@ pub fn greedy_policy(
     gamma: f64,
 ) -> Result<Vec<Option<ActionId>>, SolveError> {
     check_length(mdp, values)?;
-    let mut policy = vec![None; mdp.num_states()];
+    let mut policy = vec![None; mdp.state_count()];
     Kernel::new(mdp).greedy(gamma, values, &mut policy);
     Ok(policy)
 }
@@ -336,7 +359,7 @@ pub fn greedy_policy(
 pub fn bellman_residual(mdp: &Mdp, values: &[f64], gamma: f64) -> Result<f64, SolveError> {
     check_length(mdp, values)?;
     let kernel = Kernel::new(mdp);
-    let residual = (0..mdp.num_states())
+    let residual = (0..mdp.state_count())
         .map(|s| {
             let backed_up = kernel.best(s, gamma, values).map_or(0.0, |(q, _)| q);
             (backed_up - values[s]).abs()
@@ -346,11 +369,11 @@ pub fn bellman_residual(mdp: &Mdp, values: &[f64], gamma: f64) -> Result<f64, So
 }
 
 fn check_length(mdp: &Mdp, values: &[f64]) -> Result<(), SolveError> {
-    if values.len() == mdp.num_states() {
+    if values.len() == mdp.state_count() {
         Ok(())
     } else {
         Err(SolveError::ValuesLength {
-            expected: mdp.num_states(),
+            expected: mdp.state_count(),
             found: values.len(),
         })
     }
@@ -461,7 +484,7 @@ impl Change {
     }
 
     /// Records the sweep in `solution`; true if iteration should stop.
-    fn finish(self, threshold: f64, solution: &mut Solution) -> Result<bool, SolveError> {
+    fn finish(self, threshold: f64, solution: &mut MdpSolution) -> Result<bool, SolveError> {
         solution.iterations += 1;
         if !(self.min.is_finite() && self.max.is_finite()) {
             return Err(SolveError::Diverged {
@@ -480,7 +503,7 @@ fn backward_induction(
     mdp: &Mdp,
     kernel: &Kernel<'_>,
     gamma: f64,
-    solution: &mut Solution,
+    solution: &mut MdpSolution,
 ) -> Result<(), SolveError> {
     if let Some(cycle) = mdp.cycle() {
         let first = cycle[0];
@@ -513,15 +536,16 @@ fn jacobi_value_iteration(
     gamma: f64,
     threshold: f64,
     max_iterations: usize,
-    solution: &mut Solution,
+    solution: &mut MdpSolution,
+    previous: &mut Vec<f64>,
 ) -> Result<(), SolveError> {
     let n = solution.values.len();
-    solution.scratch.clear();
-    solution.scratch.resize(n, 0.0);
+    previous.clear();
+    previous.resize(n, 0.0);
     while solution.iterations < max_iterations {
-        // scratch holds V_{k−1}; values receives V_k.
-        std::mem::swap(&mut solution.values, &mut solution.scratch);
-        let (current, previous) = (&mut solution.values, &solution.scratch);
+        // `previous` holds V_{k−1}; values receives V_k.
+        std::mem::swap(&mut solution.values, previous);
+        let (current, previous) = (&mut solution.values, &*previous);
         let mut change = Change::new();
         for (s, value) in current.iter_mut().enumerate() {
             let new = kernel.best(s, gamma, previous).map_or(0.0, |(q, _)| q);
@@ -541,7 +565,7 @@ fn gauss_seidel_value_iteration(
     gamma: f64,
     threshold: f64,
     max_iterations: usize,
-    solution: &mut Solution,
+    solution: &mut MdpSolution,
 ) -> Result<(), SolveError> {
     let order = mdp.reverse_topological_order();
     while solution.iterations < max_iterations {
@@ -564,9 +588,10 @@ fn policy_iteration(
     kernel: &Kernel<'_>,
     gamma: f64,
     max_iterations: usize,
-    solution: &mut Solution,
+    solution: &mut MdpSolution,
+    previous: &mut Vec<f64>,
 ) -> Result<(), SolveError> {
-    let n = mdp.num_states();
+    let n = mdp.state_count();
     // Start greedy with respect to V = 0, i.e. the best expected immediate reward.
     kernel.greedy(gamma, &solution.values, &mut solution.policy);
     let mut rows: Vec<Option<usize>> = solution
@@ -574,12 +599,12 @@ fn policy_iteration(
         .iter()
         .map(|action| action.map(|a| mdp.row_of(a)))
         .collect();
-    let mut triplets = Vec::with_capacity(n + mdp.num_transitions());
-    solution.scratch.clear();
-    solution.scratch.resize(n, 0.0);
+    let mut triplets = Vec::with_capacity(n + mdp.transition_count());
+    previous.clear();
+    previous.resize(n, 0.0);
     while solution.iterations < max_iterations {
         solution.iterations += 1;
-        std::mem::swap(&mut solution.values, &mut solution.scratch);
+        std::mem::swap(&mut solution.values, previous);
         evaluate_policy(
             kernel,
             gamma,
@@ -589,7 +614,7 @@ fn policy_iteration(
             solution.iterations,
         )?;
         let mut change = Change::new();
-        for (new, old) in solution.values.iter().zip(&solution.scratch) {
+        for (new, old) in solution.values.iter().zip(previous.iter()) {
             change.add(new - old);
         }
         solution.last_span = change.max - change.min;
@@ -900,24 +925,41 @@ mod tests {
     }
 
     #[test]
-    fn solve_into_reuses_buffers_and_matches_solve() {
+    fn a_reused_workspace_matches_fresh_solves() {
         let small = detour();
         let big = stay_or_leave(1.0);
-        let mut reused = Solution::default();
+        let mut workspace = SolverWorkspace::new();
         for mdp in [&big, &small, &big] {
             for solver in Solver::ALL {
                 let fresh = solve(mdp, &options(solver));
-                let again = solve_into(mdp, &options(solver), &mut reused);
+                let again = workspace.solve(mdp, &options(solver));
                 match fresh {
-                    Ok(fresh) => {
-                        again.unwrap();
-                        assert_eq!(fresh.values, reused.values);
-                        assert_eq!(fresh.policy, reused.policy);
-                        assert_eq!(fresh.iterations, reused.iterations);
-                    }
+                    Ok(fresh) => assert_eq!(&fresh, again.unwrap(), "{solver}"),
                     Err(err) => assert_eq!(again.unwrap_err(), err),
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_failed_solve_leaves_nothing_to_resolve_from() {
+        let mdp = detour();
+        let mut workspace = SolverWorkspace::new();
+        workspace.solve(&mdp, &options(Solver::Auto)).unwrap();
+        assert!(workspace.basis.is_some());
+        // A cyclic MDP refused by backward induction clears the basis: the values in the
+        // workspace are no longer those of `mdp`.
+        let cyclic = stay_or_leave(1.0);
+        assert!(
+            workspace
+                .solve(&cyclic, &options(Solver::BackwardInduction))
+                .is_err()
+        );
+        assert_eq!(workspace.basis, None);
+        let again = workspace
+            .resolve(&mdp, &options(Solver::Auto))
+            .unwrap()
+            .clone();
+        assert_eq!(again, solve(&mdp, &options(Solver::Auto)).unwrap());
     }
 }

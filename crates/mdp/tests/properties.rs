@@ -1,9 +1,9 @@
 //! Invariants of normalisation and of the solvers on random MDPs.
 
-use mdp::generate::TmmShape;
+use mdp::testing::TmmShape;
 use mdp::{
-    Mdp, MdpBuilder, MdpError, Normalization, Outcome, Solution, SolveError, SolveOptions, Solver,
-    bellman_residual, resolve_into, solve,
+    Mdp, MdpBuilder, MdpError, MdpSolution, Normalization, Outcome, SolveError, SolveOptions,
+    Solver, SolverWorkspace, bellman_residual, solve,
 };
 use proptest::prelude::*;
 
@@ -78,7 +78,13 @@ fn row_sums(mdp: &Mdp) -> Vec<f64> {
 }
 
 /// Values within `tolerance`, and each policy's action optimal up to `tolerance` (ties allowed).
-fn assert_agree(mdp: &Mdp, reference: &Solution, other: &Solution, gamma: f64, tolerance: f64) {
+fn assert_agree(
+    mdp: &Mdp,
+    reference: &MdpSolution,
+    other: &MdpSolution,
+    gamma: f64,
+    tolerance: f64,
+) {
     for s in mdp.states() {
         let (a, b) = (reference.value(s), other.value(s));
         assert!(
@@ -210,7 +216,7 @@ fn updates() -> impl Strategy<Value = Vec<Update>> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
-    /// `set_outcome_values` stores what `set_outcomes` stores, and `resolve_into` after any
+    /// `set_outcome_values` stores what `set_outcomes` stores, and `resolve` after any
     /// sequence of in-place updates gives bit for bit the values and policy of a full solve.
     #[test]
     fn in_place_updates_and_incremental_solves_are_exact(
@@ -222,8 +228,8 @@ proptest! {
         let rows: Vec<_> = mdp.states().flat_map(|s| mdp.actions_of(s)).collect();
         prop_assume!(!rows.is_empty());
         let options = SolveOptions { gamma, ..options(Solver::Auto) };
-        let mut kept = Solution::default();
-        resolve_into(&mdp, &options, &mut kept).unwrap();
+        let mut workspace = SolverWorkspace::new();
+        workspace.resolve(&mdp, &options).unwrap();
         for (row, weights, rewards, toggle) in updates {
             let action = rows[row % rows.len()];
             if toggle {
@@ -256,7 +262,7 @@ proptest! {
                     other => prop_assert!(false, "{:?}", other),
                 }
             }
-            resolve_into(&mdp, &options, &mut kept).unwrap();
+            let kept = workspace.resolve(&mdp, &options).unwrap();
             let full = solve(&mdp, &options).unwrap();
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             prop_assert_eq!(bits(&kept.values), bits(&full.values));
@@ -267,7 +273,7 @@ proptest! {
 }
 
 #[test]
-fn resolve_into_starts_afresh_for_another_mdp_gamma_or_a_cycle() {
+fn resolve_starts_afresh_for_another_mdp_gamma_or_a_cycle() {
     let acyclic = TmmShape::acyclic(40, 3).build().unwrap();
     let mut other = acyclic.clone();
     let first = other
@@ -277,7 +283,7 @@ fn resolve_into_starts_afresh_for_another_mdp_gamma_or_a_cycle() {
         .unwrap();
     other.set_action_enabled(first, false).unwrap();
     let cyclic = TmmShape::cyclic(40, 4).build().unwrap();
-    let mut kept = Solution::default();
+    let mut workspace = SolverWorkspace::new();
     for (mdp, gamma) in [
         (&acyclic, 0.95),
         (&other, 0.95),
@@ -290,7 +296,7 @@ fn resolve_into_starts_afresh_for_another_mdp_gamma_or_a_cycle() {
             gamma,
             ..options(Solver::Auto)
         };
-        resolve_into(mdp, &options, &mut kept).unwrap();
+        let kept = workspace.resolve(mdp, &options).unwrap();
         let full = solve(mdp, &options).unwrap();
         assert_eq!(kept.values, full.values);
         assert_eq!(kept.policy, full.policy);
@@ -301,7 +307,7 @@ fn resolve_into_starts_afresh_for_another_mdp_gamma_or_a_cycle() {
         ..options(Solver::Auto)
     };
     assert_eq!(
-        resolve_into(&acyclic, &bad, &mut kept).unwrap_err(),
+        workspace.resolve(&acyclic, &bad).unwrap_err(),
         SolveError::BadGamma(2.0)
     );
 }

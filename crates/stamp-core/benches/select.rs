@@ -15,38 +15,13 @@ use stamp_core::problem::{DijkstraParameters, MdpParameters};
 use stamp_core::select::{self, Extraction};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
-use tmm_graph::{DijkstraCosts, EdgeId, GroupCatalog, TaskGraph, TaskGraphBuilder, Tmm};
-
-/// A layered DAG: a chain v0 → v1 → … → v(n−1) (so every vertex reaches the goal) plus forward
-/// edges 2–5 vertices long chosen by a fixed linear congruential sequence until `edges` exist.
-fn layered(vertices: usize, edges: usize) -> TaskGraph<()> {
-    let mut builder = TaskGraphBuilder::new();
-    for v in 0..vertices {
-        builder.add_vertex(format!("v{v}"), ());
-    }
-    let mut pairs: Vec<(usize, usize)> = (1..vertices).map(|v| (v - 1, v)).collect();
-    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
-    while pairs.len() < edges {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        let from = (state >> 33) as usize % (vertices - 1);
-        let to = (from + 2 + (state >> 13) as usize % 4).min(vertices - 1);
-        if to > from + 1 && !pairs.contains(&(from, to)) {
-            pairs.push((from, to));
-        }
-    }
-    for (from, to) in pairs {
-        builder.add_edge(format!("v{from}"), format!("v{to}"));
-    }
-    builder.root("v0").goal(format!("v{}", vertices - 1));
-    builder.build().expect("the layered graph is valid")
-}
+use tmm_graph::testing::{layered, paper_priors, pr2_catalog};
+use tmm_graph::{DijkstraCosts, EdgeId, Tmm};
 
 /// The TMM with mixed records: per edge, in turn, untried, solved (probability 0.1–0.9),
 /// failed for a while, infeasible, untried, failed briefly.
 fn in_progress(vertices: usize, edges: usize) -> Tmm<()> {
-    let mut tmm = Tmm::with_all_options(layered(vertices, edges), GroupCatalog::pr2())
+    let mut tmm = Tmm::with_all_options(layered(vertices, edges), pr2_catalog())
         .expect("PR2 options are valid");
     fill_records(&mut tmm);
     tmm
@@ -153,23 +128,6 @@ fn time_planning(
     total
 }
 
-/// m(e) per option as the paper's priors: 0.99 arm only, 0.90 base only, 0.75 both.
-fn priors(tmm: &Tmm<()>) -> Vec<f64> {
-    let base = tmm.catalog().index_of("base").expect("PR2 base group");
-    tmm.options()
-        .iter()
-        .map(|o| {
-            let moves_base = o.groups.contains(base);
-            let moves_arm = o.groups.indices().any(|g| g != base);
-            match (moves_base, moves_arm) {
-                (false, true) => 0.99,
-                (true, false) => 0.90,
-                _ => 0.75,
-            }
-        })
-        .collect()
-}
-
 fn bench(c: &mut Criterion) {
     let params = MdpParameters::default();
     let d = DijkstraParameters::default();
@@ -178,7 +136,7 @@ fn bench(c: &mut Criterion) {
     for (label, vertices, edges) in [("paper_10v_14e", 10, 14), ("large_1000v_1400e", 1000, 1400)] {
         let tmm = in_progress(vertices, edges);
         assert_eq!(tmm.edge_count(), edges * 7);
-        let priors = priors(&tmm);
+        let priors = paper_priors(&tmm);
         // Both selectors propose a path on these TMMs; a benchmark of a failing call means nothing.
         assert!(select::dijkstra_task_path(&tmm, &costs).is_some());
         assert!(

@@ -587,7 +587,7 @@ impl Kept {
     fn extract<G>(
         &self,
         tmm: &Tmm<G>,
-        solution: &mdp::Solution,
+        solution: &mdp::MdpSolution,
         params: &MdpParameters,
         extraction: Extraction,
     ) -> Option<Vec<EdgeId>> {
@@ -652,12 +652,12 @@ struct Buffers {
 /// ([`Tmm::changes_since`]), rewrite in place only the rows of those edges' source vertices
 /// ([`mdp::Mdp::set_outcome_values`]: an edge's record feeds its own row's T and, through the
 /// pair-level `sol` and `p`, R in every option's row of that vertex), and re-solve only the
-/// states those rows affect ([`mdp::resolve_into`]). A different TMM, other priors or other
+/// states those rows affect ([`mdp::SolverWorkspace::resolve`]). A different TMM, other priors or other
 /// parameters rebuild it. Results are bit for bit those of a fresh [`build_mdp`] every time.
 #[derive(Debug, Default)]
 pub struct MdpSelector {
     cached: Option<Kept>,
-    solution: mdp::Solution,
+    workspace: mdp::SolverWorkspace,
     buffers: Buffers,
 }
 
@@ -673,8 +673,8 @@ impl MdpSelector {
     }
 
     /// The solution of the MDP of the last call (empty before the first).
-    pub fn solution(&self) -> &mdp::Solution {
-        &self.solution
+    pub fn solution(&self) -> &mdp::MdpSolution {
+        self.workspace.solution()
     }
 
     /// The TMM edges of the extracted path, root to goal, or `None` when the policy leads into a
@@ -715,8 +715,8 @@ impl MdpSelector {
             max_iterations: 100_000,
             solver: Solver::Auto,
         };
-        mdp::resolve_into(&kept.model.mdp, &options, &mut self.solution)?;
-        Ok(kept.extract(tmm, &self.solution, params, extraction))
+        let solution = self.workspace.resolve(&kept.model.mdp, &options)?;
+        Ok(kept.extract(tmm, solution, params, extraction))
     }
 }
 
@@ -740,7 +740,8 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Vec<
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use tmm_graph::{GroupCatalog, TaskGraph};
+    use tmm_graph::TaskGraph;
+    use tmm_graph::testing::pr2_catalog;
 
     fn paper() -> MdpParameters {
         MdpParameters::default()
@@ -757,7 +758,7 @@ mod tests {
             .add_edge("r0", "r1")
             .add_edge("r1", "r2");
         b.root("ROOT").goal("r2");
-        Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap()
+        Tmm::with_all_options(b.build().unwrap(), pr2_catalog()).unwrap()
     }
 
     fn priors(tmm: &Tmm<()>) -> Vec<f64> {
@@ -962,7 +963,7 @@ mod tests {
             }
         }
         b.root("v0").goal(format!("v{}", vertices - 1));
-        Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap()
+        Tmm::with_all_options(b.build().unwrap(), pr2_catalog()).unwrap()
     }
 
     /// One step of a random run: an edge (modulo the edge count) and what happens to it.

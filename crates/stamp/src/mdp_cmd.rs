@@ -3,7 +3,7 @@
 //! The file format is documented in `docs/mdp.md`.
 
 use crate::error::CliError;
-use mdp::{Mdp, MdpBuilder, Normalization, Outcome, Solution, SolveError, SolveOptions, Solver};
+use mdp::{Mdp, MdpBuilder, MdpSolution, Normalization, Outcome, SolveError, SolveOptions, Solver};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -185,7 +185,7 @@ fn read_mdp(path: &Path, strict: bool) -> Result<(Mdp, Option<f64>), String> {
     Ok((mdp, file.gamma))
 }
 
-fn json_report(mdp: &Mdp, solution: &Solution, solve_seconds: f64) -> serde_json::Value {
+fn json_report(mdp: &Mdp, solution: &MdpSolution, solve_seconds: f64) -> serde_json::Value {
     let mut values = serde_json::Map::new();
     let mut policy = serde_json::Map::new();
     for state in mdp.states() {
@@ -204,7 +204,7 @@ fn json_report(mdp: &Mdp, solution: &Solution, solve_seconds: f64) -> serde_json
     })
 }
 
-fn table_report(mdp: &Mdp, solution: &Solution, solve_seconds: f64) -> String {
+fn table_report(mdp: &Mdp, solution: &MdpSolution, solve_seconds: f64) -> String {
     let rows: Vec<[String; 3]> = mdp
         .states()
         .map(|state| {

@@ -78,7 +78,7 @@ fn every_solver_flag_gives_the_same_policy() {
 
 #[test]
 fn gamma_flag_overrides_the_file() {
-    let file = fixture("issue-example.json");
+    let file = fixture("one-step.json");
     let default = json(&stamp_mdp(&file, &["--json"]));
     let expected = 0.45 * -0.15 + 0.55 * -10000.0;
     assert!((default["values"]["ROOT"].as_f64().unwrap() - expected).abs() < 1e-9);
@@ -235,9 +235,8 @@ fn bad_files_exit_with_status_two_naming_the_problem() {
 }
 
 #[test]
-fn the_issue_example_verbatim_is_refused_for_its_actionless_state() {
-    // As printed, the example leaves r0 non-terminal without actions, which the same issue
-    // lists as an error; fixtures/mdp/issue-example.json adds the missing action.
+fn the_one_step_example_without_r0s_action_is_refused() {
+    // fixtures/mdp/one-step.json without the action of r0: a non-terminal state with no action.
     let verbatim = r#"{"gamma": 0.95,
  "states": ["ROOT", "r0", "r2", "Fail"],
  "terminal": ["r2", "Fail"],

@@ -243,15 +243,15 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Task
 fn trace<G>(tmm: &Tmm<G>, goal: VertexId, cost: f64, predecessor: &[Option<EdgeId>]) -> TaskPath {
     let mut edges = Vec::new();
     let mut vertices = vec![goal];
-    let mut at = goal;
-    while let Some(id) = predecessor[at.index()] {
+    let mut vertex = goal;
+    while let Some(id) = predecessor[vertex.index()] {
         edges.push(id);
         // Every recorded predecessor is a valid edge id of this TMM.
         let Some((from, _)) = tmm.endpoints(id) else {
             break;
         };
         vertices.push(from);
-        at = from;
+        vertex = from;
     }
     edges.reverse();
     vertices.reverse();
@@ -265,23 +265,8 @@ fn trace<G>(tmm: &Tmm<G>, goal: VertexId, cost: f64, predecessor: &[Option<EdgeI
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::options::GroupCatalog;
     use crate::task_graph::TaskGraphBuilder;
-
-    /// ROOT → r2 directly, or ROOT → r0 → r1 → r2 (the paper's motivating example).
-    fn motivating() -> Tmm<()> {
-        let mut b = TaskGraphBuilder::new();
-        for v in ["ROOT", "r0", "r1", "r2"] {
-            b.add_vertex(v, ());
-        }
-        b.add_edge("ROOT", "r0")
-            .add_edge("r0", "r1")
-            .add_edge("r1", "r2")
-            .add_edge("ROOT", "r2")
-            .root("ROOT")
-            .goal("r2");
-        Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap()
-    }
+    use crate::testing::{motivating_tmm as motivating, pr2_catalog};
 
     fn labels(tmm: &Tmm<()>, path: &TaskPath) -> Vec<String> {
         path.edges()
@@ -411,7 +396,7 @@ mod tests {
             .root("r")
             .goal("g1")
             .goal("g2");
-        let mut tmm = Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap();
+        let mut tmm = Tmm::with_all_options(b.build().unwrap(), pr2_catalog()).unwrap();
         let path = dijkstra_task_path(&tmm, &DijkstraCosts::default()).unwrap();
         assert_eq!(tmm.vertex_name(path.goal()), Some("g2"));
         tmm.record_plan(EdgeId(0), 1.0, 1.0).unwrap();
@@ -425,7 +410,7 @@ mod tests {
     fn root_goal_gives_empty_path() {
         let mut b = TaskGraphBuilder::new();
         b.add_vertex("r", ()).root("r").goal("r");
-        let tmm = Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap();
+        let tmm = Tmm::with_all_options(b.build().unwrap(), pr2_catalog()).unwrap();
         let path = dijkstra_task_path(&tmm, &DijkstraCosts::default()).unwrap();
         assert!(path.is_empty());
         assert_eq!(path.goal(), tmm.root());

@@ -3,7 +3,9 @@
 //! the Dijkstra task-path selection of the earlier TMM work.
 //!
 //! This crate deliberately knows no MDP, no geometry and no robot: a planning option is a set of
-//! named joint groups and a vertex goal is an opaque payload. Times in planning records are in
+//! named joint groups the caller declares and a vertex goal is an opaque payload. The `testing`
+//! module (tests, or the `testing` feature) holds shared fixtures only, among them the PR2's
+//! groups the paper plans with. Times in planning records are in
 //! whatever unit the caller uses (seconds, or deterministic budget units); this crate only adds
 //! and compares them. It draws no random numbers: randomised choices take a uniform number.
 //!
@@ -13,9 +15,9 @@
 //!   empty names, unknown names, a missing or repeated root, missing or repeated goals,
 //!   self-loops, repeated edges, cycles (naming one, in order), a root that reaches no goal,
 //!   vertices unreachable from the root and non-goal vertices that reach no goal.
-//! - [`GroupCatalog`], [`GroupSet`], [`PlanningOption`]: the robot's joint groups (PR2: `base` 3,
-//!   `left_arm` 7, `right_arm` 7), sets of them as bitsets, and options (non-empty sets) with
-//!   their dimension and a `base+left_arm` text form. [`all_nonempty_options`] lists the 2^k − 1
+//! - [`GroupCatalog`], [`GroupSet`], [`PlanningOption`]: the robot's joint groups, as the caller
+//!   names them (say `base` 3 and `arm` 7), sets of them as bitsets, and options (non-empty sets)
+//!   with their dimension and a `base+arm` text form. [`all_nonempty_options`] lists the 2^k − 1
 //!   options by ascending dimension, then bitset value.
 //! - [`Tmm`]: a petgraph multigraph with one [`TmmEdge`] per task edge per option; edge
 //!   `t · K + k` is task edge `t` with option `k` of `K`. Each edge carries an [`EdgeRecord`]
@@ -48,16 +50,17 @@
 //! let mut builder = TaskGraphBuilder::new();
 //! builder.add_vertex("ROOT", ()).add_vertex("r2", ()).add_edge("ROOT", "r2");
 //! builder.root("ROOT").goal("r2");
-//! let mut tmm = Tmm::with_all_options(builder.build()?, GroupCatalog::pr2())?;
-//! assert_eq!(tmm.edge_count(), 7);
+//! let catalog = GroupCatalog::new([("base", 3), ("arm", 7)])?;
+//! let mut tmm = Tmm::with_all_options(builder.build()?, catalog)?;
+//! assert_eq!(tmm.edge_count(), 3); // base, arm, base+arm
 //!
 //! let path = dijkstra_task_path(&tmm, &DijkstraCosts::default()).expect("a path");
 //! assert_eq!(tmm.edge_label(path.edges()[0]).unwrap(), "ROOT -> r2 [base]");
 //!
-//! // The base edge failed for 5 time units: 3 · (1 + 5) = 18 > 7, an arm edge is tried next.
+//! // The base edge failed for 5 time units: 3 · (1 + 5) = 18 > 7, the arm edge is tried next.
 //! tmm.record_attempt(path.edges()[0], 5.0)?;
 //! let path = dijkstra_task_path(&tmm, &DijkstraCosts::default()).expect("a path");
-//! assert_eq!(tmm.edge_label(path.edges()[0]).unwrap(), "ROOT -> r2 [left_arm]");
+//! assert_eq!(tmm.edge_label(path.edges()[0]).unwrap(), "ROOT -> r2 [arm]");
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -66,6 +69,9 @@ mod options;
 mod select;
 mod task_graph;
 mod tmm;
+
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 
 pub use dijkstra::{CostsError, DijkstraCosts, TaskPath, dijkstra_task_path};
 pub use options::{

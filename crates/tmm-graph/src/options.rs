@@ -1,7 +1,7 @@
 //! Joint groups and planning options.
 //!
-//! A robot declares its joint groups in a [`GroupCatalog`] (the PR2: `base` 3, `left_arm` 7,
-//! `right_arm` 7). A [`PlanningOption`] is a non-empty set of those groups, stored as a
+//! A robot declares its joint groups in a [`GroupCatalog`] (say a mobile manipulator's `base` 3
+//! and `arm` 7). A [`PlanningOption`] is a non-empty set of those groups, stored as a
 //! [`GroupSet`] bitset; it names the state space Space(e) a TMM edge plans in.
 
 use std::fmt;
@@ -111,12 +111,12 @@ pub struct JointGroup {
 }
 
 impl JointGroup {
-    /// The group's name, e.g. `left_arm`.
+    /// The group's name, e.g. `arm`.
     pub fn name(&self) -> &str {
         &self.name
     }
 
-    /// Degrees of freedom of the group, e.g. 7 for a PR2 arm, 3 for its base (SE(2)).
+    /// Degrees of freedom of the group, e.g. 7 for a 7-joint arm, 3 for a planar base (SE(2)).
     pub fn dimension(&self) -> usize {
         self.dimension
     }
@@ -168,19 +168,6 @@ impl GroupCatalog {
         Ok(Self { groups: built })
     }
 
-    /// The PR2's groups as the paper uses them: `base` (SE(2), 3), `left_arm` (7), `right_arm` (7).
-    pub fn pr2() -> Self {
-        Self {
-            groups: [("base", 3), ("left_arm", 7), ("right_arm", 7)]
-                .into_iter()
-                .map(|(name, dimension)| JointGroup {
-                    name: name.to_owned(),
-                    dimension,
-                })
-                .collect(),
-        }
-    }
-
     /// Number of groups.
     pub fn len(&self) -> usize {
         self.groups.len()
@@ -211,7 +198,7 @@ impl GroupCatalog {
         GroupSet::first_n(self.groups.len())
     }
 
-    /// Dimension of the robot's full planning space (sum of all groups; 17 for the PR2).
+    /// Dimension of the robot's full planning space (the sum over all groups).
     pub fn total_dimension(&self) -> usize {
         self.groups.iter().map(|g| g.dimension).sum()
     }
@@ -322,7 +309,7 @@ impl PlanningOption {
         Ok(Self { groups })
     }
 
-    /// An option from group names, e.g. `["base", "left_arm"]`.
+    /// An option from group names, e.g. `["base", "arm"]`.
     pub fn from_names<S: AsRef<str>>(
         names: &[S],
         catalog: &GroupCatalog,
@@ -335,7 +322,7 @@ impl PlanningOption {
         Self::from_name_iter(names.iter().map(AsRef::as_ref), &text, catalog)
     }
 
-    /// Parses `base+left_arm` style text (names joined by `+`, spaces around names allowed).
+    /// Parses `base+arm` style text (names joined by `+`, spaces around names allowed).
     pub fn parse(text: &str, catalog: &GroupCatalog) -> Result<Self, OptionError> {
         if text.trim().is_empty() {
             return Err(OptionError::EmptyOption {
@@ -386,7 +373,7 @@ impl PlanningOption {
             .sum()
     }
 
-    /// A displayable form naming the groups in catalog order, e.g. `base+left_arm`.
+    /// A displayable form naming the groups in catalog order, e.g. `base+arm`.
     pub fn display<'a>(&self, catalog: &'a GroupCatalog) -> OptionDisplay<'a> {
         OptionDisplay {
             option: *self,
@@ -424,9 +411,9 @@ impl fmt::Display for OptionDisplay<'_> {
 
 /// All 2^k − 1 non-empty options of a catalog with k groups.
 ///
-/// Order: ascending dimension, then ascending bitset value. For the PR2 that is `base` (3),
-/// `left_arm` (7), `right_arm` (7), `base+left_arm` (10), `base+right_arm` (10),
-/// `left_arm+right_arm` (14), `base+left_arm+right_arm` (17).
+/// Order: ascending dimension, then ascending bitset value. For groups `base` (3), `arm` (7) and
+/// `gripper` (1), declared in that order, that is `gripper` (1), `base` (3), `base+gripper` (4),
+/// `arm` (7), `arm+gripper` (8), `base+arm` (10), `base+arm+gripper` (11).
 pub fn all_nonempty_options(catalog: &GroupCatalog) -> Result<Vec<PlanningOption>, OptionError> {
     let count = catalog.len();
     if count > MAX_ENUMERATED_GROUPS {
@@ -447,10 +434,11 @@ pub fn all_nonempty_options(catalog: &GroupCatalog) -> Result<Vec<PlanningOption
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::pr2_catalog;
 
     #[test]
     fn pr2_options_are_ordered_by_dimension_then_bits() {
-        let catalog = GroupCatalog::pr2();
+        let catalog = pr2_catalog();
         let options = all_nonempty_options(&catalog).unwrap();
         let shown: Vec<(String, usize)> = options
             .iter()
@@ -474,8 +462,30 @@ mod tests {
     }
 
     #[test]
+    fn options_of_a_three_group_catalog_are_ordered_as_documented() {
+        let catalog = GroupCatalog::new([("base", 3), ("arm", 7), ("gripper", 1)]).unwrap();
+        let shown: Vec<String> = all_nonempty_options(&catalog)
+            .unwrap()
+            .iter()
+            .map(|o| format!("{} {}", o.name(&catalog), o.dim(&catalog)))
+            .collect();
+        assert_eq!(
+            shown,
+            [
+                "gripper 1",
+                "base 3",
+                "base+gripper 4",
+                "arm 7",
+                "arm+gripper 8",
+                "base+arm 10",
+                "base+arm+gripper 11"
+            ]
+        );
+    }
+
+    #[test]
     fn parse_round_trips_and_normalises_order() {
-        let catalog = GroupCatalog::pr2();
+        let catalog = pr2_catalog();
         let option = PlanningOption::parse("right_arm + base", &catalog).unwrap();
         assert_eq!(option.name(&catalog), "base+right_arm");
         assert_eq!(option.dim(&catalog), 10);
@@ -489,7 +499,7 @@ mod tests {
 
     #[test]
     fn parse_errors_name_the_problem() {
-        let catalog = GroupCatalog::pr2();
+        let catalog = pr2_catalog();
         assert_eq!(
             PlanningOption::parse("base+torso", &catalog),
             Err(OptionError::UnknownGroup {
@@ -526,7 +536,7 @@ mod tests {
 
     #[test]
     fn new_option_checks_set_against_catalog() {
-        let catalog = GroupCatalog::pr2();
+        let catalog = pr2_catalog();
         assert!(PlanningOption::new(GroupSet::from_bits(0b101), &catalog).is_ok());
         assert_eq!(
             PlanningOption::new(GroupSet::from_bits(0b1000), &catalog),
@@ -575,10 +585,6 @@ mod tests {
         assert_eq!(
             all_nonempty_options(&seventeen),
             Err(OptionError::TooManyGroupsToEnumerate { count: 17, max: 16 })
-        );
-        assert_eq!(
-            GroupCatalog::pr2(),
-            GroupCatalog::new([("base", 3), ("left_arm", 7), ("right_arm", 7)]).unwrap()
         );
     }
 

@@ -2,8 +2,8 @@
 //!
 //! Distribution: each candidate edge c is chosen with probability
 //! `(1 / dim(Space(c))) / Σ_k (1 / dim(Space(k)))`, so lower-dimensional spaces are favoured
-//! (for the PR2 alternatives of a `base` edge: `left_arm` and `right_arm` 1/7 each, `base+…` 1/10,
-//! `left_arm+right_arm` 1/14, all three 1/17, normalised). The caller draws the uniform number,
+//! (with groups `base` 3 and `arm` 7, the alternatives of a `base` edge are `arm`, weight 1/7,
+//! and `base+arm`, 1/10, normalised to 10/17 and 7/17). The caller draws the uniform number,
 //! so this crate needs no random number generator; the same number always gives the same edge.
 
 use crate::tmm::{EdgeId, Tmm, TmmError};
@@ -73,15 +73,15 @@ impl<G> Tmm<G> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::options::GroupCatalog;
     use crate::task_graph::TaskGraphBuilder;
+    use crate::testing::pr2_catalog;
 
     fn single_pair(options: Option<Vec<&str>>) -> Tmm<()> {
         let mut b = TaskGraphBuilder::new();
         b.add_vertex("a", ()).add_vertex("b", ()).add_edge("a", "b");
         b.root("a").goal("b");
         let graph = b.build().unwrap();
-        let catalog = GroupCatalog::pr2();
+        let catalog = pr2_catalog();
         match options {
             None => Tmm::with_all_options(graph, catalog).unwrap(),
             Some(names) => {

@@ -410,8 +410,8 @@ impl<G> Tmm<G> {
         &self.graph
     }
 
-    /// dim(𝒳): the dimension of the robot's full planning space (all catalog groups; 17 for the
-    /// PR2), whether or not the full option is among the TMM's options.
+    /// dim(𝒳): the dimension of the robot's full planning space (the sum over all catalog
+    /// groups), whether or not the full option is among the TMM's options.
     pub fn max_dimension(&self) -> usize {
         self.catalog.total_dimension()
     }
@@ -483,7 +483,7 @@ impl<G> Tmm<G> {
         self.edge(id).map(|e| e.option)
     }
 
-    /// A readable label such as `ROOT -> r2 [base+left_arm]`.
+    /// A readable label such as `ROOT -> r2 [base+arm]`.
     pub fn edge_label(&self, id: EdgeId) -> Option<String> {
         let e = self.edge(id)?;
         Some(format!(
@@ -651,21 +651,7 @@ impl<G> Tmm<G> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::task_graph::TaskGraphBuilder;
-
-    fn motivating() -> Tmm<()> {
-        let mut b = TaskGraphBuilder::new();
-        for v in ["ROOT", "r0", "r1", "r2"] {
-            b.add_vertex(v, ());
-        }
-        b.add_edge("ROOT", "r0")
-            .add_edge("r0", "r1")
-            .add_edge("r1", "r2")
-            .add_edge("ROOT", "r2")
-            .root("ROOT")
-            .goal("r2");
-        Tmm::with_all_options(b.build().unwrap(), GroupCatalog::pr2()).unwrap()
-    }
+    use crate::testing::{motivating_tmm as motivating, pr2_catalog};
 
     fn v(tmm: &Tmm<()>, name: &str) -> VertexId {
         tmm.task_graph().vertex(name).unwrap()
@@ -695,7 +681,7 @@ mod tests {
     #[test]
     fn given_options_are_validated() {
         let graph = motivating().task_graph().clone();
-        let catalog = GroupCatalog::pr2();
+        let catalog = pr2_catalog();
         let base = PlanningOption::parse("base", &catalog).unwrap();
         let arm = PlanningOption::parse("left_arm", &catalog).unwrap();
         let tmm = Tmm::new(graph.clone(), catalog.clone(), vec![base, arm]).unwrap();

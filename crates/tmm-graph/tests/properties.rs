@@ -1,9 +1,10 @@
 //! Property tests on random task graphs: TMM shape, record aggregation, Dijkstra optimality.
 
 use proptest::prelude::*;
+use tmm_graph::testing::pr2_catalog;
 use tmm_graph::{
-    DijkstraCosts, EdgeId, GroupCatalog, TaskGraph, TaskGraphBuilder, TaskGraphError, Tmm,
-    VertexId, dijkstra_task_path,
+    DijkstraCosts, EdgeId, TaskGraph, TaskGraphBuilder, TaskGraphError, Tmm, VertexId,
+    dijkstra_task_path,
 };
 
 /// A random DAG on `n` vertices named `v0..`: vertex 0 is the root, every other vertex gets one
@@ -166,7 +167,7 @@ proptest! {
     fn tmm_has_one_edge_per_task_edge_per_option(dag in random_dag(12)) {
         let graph = build(&dag).unwrap();
         let task_edges = graph.edge_count();
-        let tmm = Tmm::with_all_options(graph, GroupCatalog::pr2()).unwrap();
+        let tmm = Tmm::with_all_options(graph, pr2_catalog()).unwrap();
         prop_assert_eq!(tmm.edge_count(), task_edges * 7);
         let mut out_total = 0;
         for v in tmm.task_graph().vertex_ids() {
@@ -188,7 +189,7 @@ proptest! {
 
     #[test]
     fn pair_queries_match_a_reference_model(dag in random_dag(8), history in events()) {
-        let mut tmm = Tmm::with_all_options(build(&dag).unwrap(), GroupCatalog::pr2()).unwrap();
+        let mut tmm = Tmm::with_all_options(build(&dag).unwrap(), pr2_catalog()).unwrap();
         apply(&mut tmm, &history);
         let count = tmm.edge_count();
         for e in tmm.task_graph().edges().to_vec() {
@@ -216,7 +217,7 @@ proptest! {
         history in events(),
         costs in costs(),
     ) {
-        let mut tmm = Tmm::with_all_options(build(&dag).unwrap(), GroupCatalog::pr2()).unwrap();
+        let mut tmm = Tmm::with_all_options(build(&dag).unwrap(), pr2_catalog()).unwrap();
         apply(&mut tmm, &history);
         let path = dijkstra_task_path(&tmm, &costs);
         let reference = reference_cost(&tmm, &costs);
@@ -248,7 +249,7 @@ proptest! {
         pick in any::<usize>(),
         uniform in 0.0..1.0f64,
     ) {
-        let tmm = Tmm::with_all_options(build(&dag).unwrap(), GroupCatalog::pr2()).unwrap();
+        let tmm = Tmm::with_all_options(build(&dag).unwrap(), pr2_catalog()).unwrap();
         let id = tmm.edge_ids().nth(pick % tmm.edge_count()).unwrap();
         let chosen = tmm.choose_alternative(id, uniform).unwrap().unwrap();
         prop_assert_ne!(chosen, id);
@@ -264,7 +265,7 @@ fn vertex_ids_are_shared_between_task_graph_and_tmm() {
         edges: vec![(0, 1), (1, 2)],
         goals: vec![2],
     };
-    let tmm = Tmm::with_all_options(build(&dag).unwrap(), GroupCatalog::pr2()).unwrap();
+    let tmm = Tmm::with_all_options(build(&dag).unwrap(), pr2_catalog()).unwrap();
     let v2: VertexId = tmm.task_graph().vertex("v2").unwrap();
     assert_eq!(tmm.vertex_name(v2), Some("v2"));
     assert_eq!(tmm.task_graph().payload(v2), Some(&2));

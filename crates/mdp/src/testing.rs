@@ -1,4 +1,7 @@
-//! Random MDPs shaped like the ones a task motion multigraph produces, for benchmarks and tests.
+//! Shared test fixtures: random MDPs shaped like the ones a task motion multigraph for the PR2
+//! produces, for this crate's tests and benchmarks and for dependants' (enable the `testing`
+//! feature in `[dev-dependencies]`). Not part of the library proper: it is compiled only for
+//! tests or with that feature, and it is the one place in this crate that names a robot.
 //!
 //! States `v0 … v{n−3}` form a chain-like DAG (each state has the next one and, sometimes, one
 //! more state a little further on as task successors), then a terminal `goal` and a terminal
@@ -168,11 +171,11 @@ mod tests {
     fn shapes_are_deterministic_and_sized_as_documented() {
         let a = TmmShape::acyclic(2000, 7).build().unwrap();
         let b = TmmShape::acyclic(2000, 7).build().unwrap();
-        assert_eq!(a.num_states(), 2000);
-        assert_eq!(a.num_actions(), 1998 * 7);
-        assert_eq!(a.num_transitions(), b.num_transitions());
+        assert_eq!(a.state_count(), 2000);
+        assert_eq!(a.action_count(), 1998 * 7);
+        assert_eq!(a.transition_count(), b.transition_count());
         assert_eq!(a.expected_rewards(), b.expected_rewards());
-        let per_state = a.num_transitions() as f64 / a.num_states() as f64;
+        let per_state = a.transition_count() as f64 / a.state_count() as f64;
         assert!(
             (8.0..10.0).contains(&per_state),
             "{per_state} transitions per state"
