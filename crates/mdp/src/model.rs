@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Source of [`Mdp`] instance ids, so a [`crate::Solution`] knows which MDP it solved.
+/// Source of [`Mdp`] instance ids, so a [`crate::SolverWorkspace`] knows which MDP it solved.
 static NEXT_MDP_ID: AtomicU64 = AtomicU64::new(0);
 
 fn next_mdp_id() -> u64 {
@@ -647,8 +647,9 @@ fn depth_first_order(
 /// have no rows.
 ///
 /// Every in-place update ([`Mdp::set_outcomes`], [`Mdp::set_outcome_values`],
-/// [`Mdp::set_action_enabled`]) is counted, per state, so that [`crate::resolve_into`] can
-/// re-solve only what it affects. A clone counts on its own.
+/// [`Mdp::set_action_enabled`]) is counted, per state, so that
+/// [`crate::SolverWorkspace::resolve`] can re-solve only what it affects. A clone counts on its
+/// own.
 #[derive(Debug)]
 pub struct Mdp {
     state_names: Vec<String>,

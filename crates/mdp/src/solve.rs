@@ -703,7 +703,7 @@ mod tests {
         }
     }
 
-    /// The example: ROOT → r2 directly (risky) or via r0.
+    /// Two routes: ROOT → r2 directly (risky) or via r0.
     fn detour() -> Mdp {
         let mut b = MdpBuilder::new();
         let root = b.add_state("ROOT", false).unwrap();

@@ -3,11 +3,11 @@
 //! the Dijkstra task-path selection of the earlier TMM work.
 //!
 //! This crate deliberately knows no MDP, no geometry and no robot: a planning option is a set of
-//! named joint groups the caller declares and a vertex goal is an opaque payload. The `testing`
-//! module (tests, or the `testing` feature) holds shared fixtures only, among them the PR2's
-//! groups the paper plans with. Times in planning records are in
-//! whatever unit the caller uses (seconds, or deterministic budget units); this crate only adds
-//! and compares them. It draws no random numbers: randomised choices take a uniform number.
+//! named joint groups the caller declares and a vertex goal is an opaque payload. Times in
+//! planning records are in whatever unit the caller uses (seconds, or deterministic budget
+//! units); this crate only adds and compares them. It draws no random numbers: randomised
+//! choices take a uniform number. The `testing` module (tests, or the `testing` feature) holds
+//! shared test fixtures only.
 //!
 //! # Pieces
 //! - [`TaskGraphBuilder`] → [`TaskGraph`]: named vertices with a payload `G` (the description of
