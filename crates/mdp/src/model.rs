@@ -470,6 +470,7 @@ impl MdpBuilder {
             transitions,
             rewards,
             expected_rewards,
+            sweep_position: positions(&sweep_order),
             sweep_order,
             cycle,
             enabled: vec![true; row_count],
@@ -585,6 +586,15 @@ fn normalise_row(
     Ok(row.iter().map(|o| o.probability * o.reward).sum())
 }
 
+/// Per state, its index in `order` (a permutation of the states).
+fn positions(order: &[usize]) -> Vec<usize> {
+    let mut position = vec![0; order.len()];
+    for (i, &s) in order.iter().enumerate() {
+        position[s] = i;
+    }
+    position
+}
+
 /// Depth-first post-order of all states over positive-probability transitions (every state after
 /// all states it can reach, unless a cycle intervenes), and the first cycle met, if any.
 fn depth_first_order(
@@ -662,6 +672,8 @@ pub struct Mdp {
     rewards: Vec<f64>,
     expected_rewards: Vec<f64>,
     sweep_order: Vec<usize>,
+    /// Per state, its index in `sweep_order`.
+    sweep_position: Vec<usize>,
     cycle: Option<Vec<StateId>>,
     enabled: Vec<bool>,
     predecessor_ptr: Vec<usize>,
@@ -687,6 +699,7 @@ impl Clone for Mdp {
             rewards: self.rewards.clone(),
             expected_rewards: self.expected_rewards.clone(),
             sweep_order: self.sweep_order.clone(),
+            sweep_position: self.sweep_position.clone(),
             cycle: self.cycle.clone(),
             enabled: self.enabled.clone(),
             predecessor_ptr: self.predecessor_ptr.clone(),
@@ -839,7 +852,7 @@ impl Mdp {
         }
         self.expected_rewards[row] = expected;
         self.touch(state);
-        if new_transition {
+        if new_transition && !self.order_holds_for(row, state) {
             self.redo_order();
         }
         Ok(())
@@ -847,8 +860,28 @@ impl Mdp {
 
     fn redo_order(&mut self) {
         let (order, cycle) = depth_first_order(&self.transitions, &self.state_rows);
+        self.sweep_position = positions(&order);
         self.sweep_order = order;
         self.cycle = cycle;
+    }
+
+    /// Whether the sweep order stays a reverse topological order with row `row` of `state` as it
+    /// now is: the MDP was acyclic and every possible next state already comes before `state`.
+    /// Then the new transitions add no cycle and the order need not be redone (a TMM's MDP, a
+    /// DAG by construction, always passes: redoing the depth-first order on every newly possible
+    /// transition was most of a selection's cost on large layered graphs).
+    fn order_holds_for(&self, row: usize, state: usize) -> bool {
+        if self.cycle.is_some() {
+            return false;
+        }
+        let range = self.transitions.symbolic().row_range(row);
+        let col_idx = &self.transitions.symbolic().col_idx()[range.clone()];
+        let values = &self.transitions.val()[range];
+        let here = self.sweep_position[state];
+        col_idx
+            .iter()
+            .zip(values)
+            .all(|(&next, &p)| p <= 0.0 || self.sweep_position[next] < here)
     }
 
     /// Replaces the probabilities and rewards of one action in place, entry for entry in the
@@ -939,7 +972,7 @@ impl Mdp {
             .map(|(p, r)| p * r)
             .sum();
         self.touch(state);
-        if new_transition {
+        if new_transition && !self.order_holds_for(row, state) {
             self.redo_order();
         }
         Ok(())
@@ -1105,8 +1138,9 @@ impl Mdp {
         self.cycle.as_deref()
     }
 
-    /// States in depth-first post-order: on an acyclic MDP every state comes after all states it
-    /// can reach (reverse topological order).
+    /// States in a reverse topological order on an acyclic MDP (every state after all states it
+    /// can reach): the depth-first post-order of the last build or of the last update that
+    /// broke the order; updates that keep it valid keep it.
     pub fn reverse_topological_order(&self) -> &[usize] {
         &self.sweep_order
     }
@@ -1456,5 +1490,37 @@ mod tests {
             .unwrap();
         let cyclic = b.build(Normalization::Normalize).unwrap();
         assert_eq!(cyclic.cycle(), Some(&[x, y][..]));
+    }
+
+    #[test]
+    fn updates_keep_a_valid_order_and_find_a_cycle_they_close() {
+        // x → y → z, with y's "back" to x impossible at first and a forward w → z made possible.
+        let mut b = MdpBuilder::new();
+        let x = b.add_state("x", false).unwrap();
+        let y = b.add_state("y", false).unwrap();
+        let w = b.add_state("w", false).unwrap();
+        let z = b.add_state("z", true).unwrap();
+        b.add_action(x, "go", [outcome(y, 0.5, 0.0), outcome(w, 0.5, 0.0)])
+            .unwrap();
+        let back = b
+            .add_action(y, "back", [outcome(x, 0.0, 0.0), outcome(z, 1.0, 0.0)])
+            .unwrap();
+        let on = b
+            .add_action(w, "on", [outcome(y, 0.0, 0.0), outcome(z, 1.0, 0.0)])
+            .unwrap();
+        let mut mdp = b.build(Normalization::Normalize).unwrap();
+        let before = mdp.reverse_topological_order().to_vec();
+        // w → y respects the order (y comes before w): kept as it is, still acyclic.
+        mdp.set_outcome_values(on, &[0.5, 0.5], &[0.0, 0.0], Normalization::Normalize)
+            .unwrap();
+        assert_eq!(mdp.reverse_topological_order(), &before[..]);
+        assert!(mdp.is_acyclic());
+        let position = |order: &[usize], s: StateId| order.iter().position(|&t| t == s.0).unwrap();
+        let order = mdp.reverse_topological_order();
+        assert!(position(order, y) < position(order, w) && position(order, w) < position(order, x));
+        // y → x closes a cycle: the order is redone and the cycle found.
+        mdp.set_outcome_values(back, &[0.5, 0.5], &[0.0, 0.0], Normalization::Normalize)
+            .unwrap();
+        assert!(!mdp.is_acyclic());
     }
 }
