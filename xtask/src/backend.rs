@@ -1,7 +1,7 @@
 //! The production [`Backend`]: Algorithm 1 of stamp-core on the fixtures' problem files.
 //!
 //! These functions are the only place the harness touches the planner; everything else works on
-//! [`RunReport`]s and [`EnvFigureData`].
+//! [`RunReport`]s and [`Environment`]s.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -9,8 +9,8 @@ use std::sync::{Arc, Mutex};
 
 use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
 
-use crate::figures::{EnvFigureData, MapRaster, RegionOutline};
 use crate::runner::{Backend, Env, Job};
+use stamp_figures::Environment;
 
 /// Runs stamp-core for every job; each problem file is loaded once and shared by all runs.
 #[derive(Debug, Default)]
@@ -52,8 +52,8 @@ impl Backend for StampCore {
         )
     }
 
-    fn figure_data(&self, env: &Env) -> Result<EnvFigureData, String> {
-        Ok(env_figure_data(&*self.problem(env)?))
+    fn environment(&self, env: &Env) -> Result<Environment, String> {
+        Environment::from_problem(&*self.problem(env)?).map_err(|e| e.to_string())
     }
 }
 
@@ -79,46 +79,4 @@ pub fn run_one(
     };
     stamp_core::solve(problem, &overrides)
         .map_err(|e| format!("{} (run {run}, seed {seed}): {e}", problem.path.display()))
-}
-
-/// The map, obstacles, task regions and task graph of a problem, as plain data.
-pub fn env_figure_data(problem: &Problem) -> EnvFigureData {
-    let map = &problem.map;
-    let graph = &problem.task;
-    let regions = stamp_core::figures::region_outlines(problem)
-        .into_iter()
-        .map(|(name, polygon)| RegionOutline { name, polygon })
-        .collect();
-    EnvFigureData {
-        bounds: [
-            [problem.bounds[0][0], problem.bounds[1][0]],
-            [problem.bounds[0][1], problem.bounds[1][1]],
-        ],
-        map: Some(MapRaster {
-            width: map.width(),
-            height: map.height(),
-            origin: map.origin(),
-            resolution: map.resolution(),
-            values: map.values().to_vec(),
-        }),
-        obstacles: stamp_core::figures::obstacle_outlines(problem),
-        regions,
-        vertices: graph.vertex_names().to_vec(),
-        edges: graph
-            .edges()
-            .iter()
-            .map(|e| {
-                (
-                    graph.name(e.from).unwrap_or_default().to_string(),
-                    graph.name(e.to).unwrap_or_default().to_string(),
-                )
-            })
-            .collect(),
-        root: graph.name(graph.root()).unwrap_or_default().to_string(),
-        goals: graph
-            .goals()
-            .iter()
-            .map(|&g| graph.name(g).unwrap_or_default().to_string())
-            .collect(),
-    }
 }

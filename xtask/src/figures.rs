@@ -6,55 +6,9 @@
 //! Figures use the groups of one Δt: the one closest to 0.5 s among those run.
 
 use stamp_core::SelectorKind;
-use stamp_core::figure::{Colour, FigureError, GrayRaster, MapFigure, TaskGraphFigure};
+use stamp_figures::{Environment, Figure, FigureError, ShownRun};
 
 use crate::runner::RunRecord;
-
-/// A gray-level grid of the ground plane (the probability-of-feasibility map).
-#[derive(Debug, Clone, PartialEq)]
-pub struct MapRaster {
-    /// Cells per row.
-    pub width: usize,
-    /// Rows.
-    pub height: usize,
-    /// World position of cell (0, 0)'s lower-left corner.
-    pub origin: [f64; 2],
-    /// Cell side in metres.
-    pub resolution: f64,
-    /// Row-major values in [0, 1], row 0 at the bottom (smallest y).
-    pub values: Vec<f64>,
-}
-
-/// A task region's outline on the ground plane.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RegionOutline {
-    /// The task vertex's name.
-    pub name: String,
-    /// Polygon in world coordinates.
-    pub polygon: Vec<[f64; 2]>,
-}
-
-/// Everything the figures need to know about an environment, as plain data filled from the
-/// loaded problem.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct EnvFigureData {
-    /// World box drawn: lower-left, upper-right.
-    pub bounds: [[f64; 2]; 2],
-    /// The uncertainty map in gray levels; `None` draws a white ground.
-    pub map: Option<MapRaster>,
-    /// Obstacle footprints on the ground plane.
-    pub obstacles: Vec<Vec<[f64; 2]>>,
-    /// Task regions (base regions of the task vertices).
-    pub regions: Vec<RegionOutline>,
-    /// Task vertices, in declaration order.
-    pub vertices: Vec<String>,
-    /// Task edges (from, to).
-    pub edges: Vec<(String, String)>,
-    /// The root vertex.
-    pub root: String,
-    /// Goal vertices.
-    pub goals: Vec<String>,
-}
 
 /// How a selector is named in tables and legends (the paper's "Dij." and "MDP").
 pub fn selector_label(selector: SelectorKind) -> &'static str {
@@ -64,17 +18,6 @@ pub fn selector_label(selector: SelectorKind) -> &'static str {
         SelectorKind::MdpPaper => "MDP-P",
         SelectorKind::MdpDominant => "MDP-D",
         SelectorKind::MdpLookahead => "MDP-LA",
-    }
-}
-
-/// The colour of a selector's paths.
-pub fn selector_colour(selector: SelectorKind) -> Colour {
-    match selector {
-        SelectorKind::Dijkstra => Colour::DIJKSTRA,
-        SelectorKind::Mdp => Colour::MDP,
-        SelectorKind::MdpPaper => Colour::MDP_PAPER,
-        SelectorKind::MdpDominant => Colour::MDP_DOMINANT,
-        SelectorKind::MdpLookahead => Colour::MDP_LOOKAHEAD,
     }
 }
 
@@ -142,117 +85,68 @@ pub fn representatives<'a>(
         .collect()
 }
 
-fn legend(record: &RunRecord) -> String {
-    let prob = record
-        .report
-        .metrics
-        .prob
-        .map_or(String::new(), |p| format!(", prob {p:.2}"));
-    format!(
-        "{} (run {}{prob})",
-        selector_label(record.selector),
-        record.run
-    )
+/// A run as the figures show it: "MDP, run 1" with its base path, task path and prob.
+fn shown(record: &RunRecord) -> Option<ShownRun> {
+    let label = format!("{}, run {}", selector_label(record.selector), record.run);
+    ShownRun::from_report(&record.report, label)
 }
 
 /// The map figure of an environment with the base paths of `shown` runs.
 pub fn map_figure(
     title: &str,
-    data: &EnvFigureData,
-    shown: &[&RunRecord],
-) -> Result<MapFigure, FigureError> {
-    let mut figure = MapFigure::new()
-        .title(title)
-        .bounds(data.bounds[0], data.bounds[1]);
-    if let Some(map) = &data.map {
-        figure = figure.raster(GrayRaster::new(
-            map.width,
-            map.height,
-            map.origin,
-            map.resolution,
-            map.values.clone(),
-        )?);
-    }
-    for obstacle in &data.obstacles {
-        figure = figure.obstacle(obstacle.clone());
-    }
-    for region in &data.regions {
-        figure = figure.region(region.name.clone(), region.polygon.clone());
-    }
-    for record in shown {
-        if let Some(solution) = &record.report.solution {
-            figure = figure.path(
-                legend(record),
-                selector_colour(record.selector),
-                solution.base_path(),
-            );
-        }
-    }
-    Ok(figure)
+    env: &Environment,
+    records: &[&RunRecord],
+) -> Result<Figure, FigureError> {
+    let runs: Vec<ShownRun> = records.iter().filter_map(|r| shown(r)).collect();
+    stamp_figures::map_figure(env, title, &runs)
 }
 
 /// The task graph figure of an environment with the task paths of `shown` runs highlighted.
 pub fn task_graph_figure(
     title: &str,
-    data: &EnvFigureData,
-    shown: &[&RunRecord],
-) -> TaskGraphFigure {
-    let mut figure = TaskGraphFigure::new().title(title).root(data.root.clone());
-    for vertex in &data.vertices {
-        figure = figure.vertex(vertex.clone());
-    }
-    for (from, to) in &data.edges {
-        figure = figure.edge(from.clone(), to.clone());
-    }
-    for goal in &data.goals {
-        figure = figure.goal(goal.clone());
-    }
-    for record in shown {
-        if let Some(solution) = &record.report.solution {
-            figure = figure.highlight(
-                legend(record),
-                selector_colour(record.selector),
-                solution.task_path(),
-            );
-        }
-    }
-    figure
+    env: &Environment,
+    records: &[&RunRecord],
+) -> Result<Figure, FigureError> {
+    let runs: Vec<ShownRun> = records.iter().filter_map(|r| shown(r)).collect();
+    stamp_figures::task_graph_figure(env, title, &runs)
 }
 
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
     use crate::runner::tests::record;
+    use stamp_figures::{Bounds2, GrayRaster, Region, TaskDiagram, colour};
 
     /// The motivating example's shape: ROOT → r2 directly, or ROOT → r0 → r1 → r2.
-    pub(crate) fn motivating_data() -> EnvFigureData {
+    pub(crate) fn motivating_env() -> Environment {
         let square = |x: f64, y: f64| vec![[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]];
-        EnvFigureData {
-            bounds: [[0.0, 0.0], [10.0, 6.0]],
-            map: Some(MapRaster {
-                width: 2,
-                height: 1,
-                origin: [0.0, 0.0],
-                resolution: 5.0,
-                values: vec![0.1, 1.0],
-            }),
+        let mut graph = tmm_graph::TaskGraph::<()>::builder();
+        for v in ["ROOT", "r0", "r1", "r2"] {
+            graph.add_vertex(v, ());
+        }
+        graph
+            .add_edge("ROOT", "r0")
+            .add_edge("r0", "r1")
+            .add_edge("r1", "r2")
+            .add_edge("ROOT", "r2")
+            .root("ROOT")
+            .goal("r2");
+        Environment {
+            bounds: Bounds2::new([0.0, 0.0], [10.0, 6.0]),
+            raster: Some(GrayRaster::new(2, 1, [0.0, 0.0], 5.0, vec![0.1, 1.0]).unwrap()),
             obstacles: vec![vec![[4.0, 5.0], [6.0, 5.0], [5.0, 6.0]]],
             regions: vec![
-                RegionOutline {
-                    name: "ROOT".into(),
-                    polygon: square(0.5, 0.5),
+                Region {
+                    label: "ROOT".into(),
+                    outline: square(0.5, 0.5),
                 },
-                RegionOutline {
-                    name: "r2".into(),
-                    polygon: square(8.5, 0.5),
+                Region {
+                    label: "r2".into(),
+                    outline: square(8.5, 0.5),
                 },
             ],
-            vertices: ["ROOT", "r0", "r1", "r2"].map(String::from).to_vec(),
-            edges: [("ROOT", "r0"), ("r0", "r1"), ("r1", "r2"), ("ROOT", "r2")]
-                .map(|(a, b)| (a.to_string(), b.to_string()))
-                .to_vec(),
-            root: "ROOT".into(),
-            goals: vec!["r2".into()],
+            robot_diameter: stamp_figures::PR2_BASE_SIDE,
+            task: TaskDiagram::from_graph(&graph.build().unwrap()),
         }
     }
 
@@ -338,26 +232,36 @@ pub(crate) mod tests {
             0.5,
             &[SelectorKind::Dijkstra, SelectorKind::Mdp],
         );
-        let data = motivating_data();
-        let svg = map_figure("motivating", &data, &shown)
-            .unwrap()
-            .to_svg()
-            .unwrap();
-        assert!(svg.contains("Dij. (run 0, prob 0.07)") && svg.contains("MDP (run 0, prob 0.60)"));
-        assert!(svg.contains(&Colour::DIJKSTRA.to_hex()) && svg.contains(&Colour::MDP.to_hex()));
-        let graph = task_graph_figure("motivating", &data, &shown)
-            .to_svg()
-            .unwrap();
-        assert!(graph.contains(&Colour::MDP.to_hex()));
+        let env = motivating_env();
+        let map = map_figure("motivating", &env, &shown).unwrap();
+        let svg = map.svg();
+        assert!(
+            svg.contains("Dij., run 0 (prob 0.07)") && svg.contains("MDP, run 0 (prob 0.60)"),
+            "{svg}"
+        );
+        let hex = |s: SelectorKind| colour(s).to_hex();
+        assert!(
+            svg.contains(&hex(SelectorKind::Dijkstra)) && svg.contains(&hex(SelectorKind::Mdp))
+        );
+        let graph = task_graph_figure("motivating", &env, &shown).unwrap();
+        assert!(graph.svg().contains(&hex(SelectorKind::Mdp)));
     }
 
     #[test]
-    fn bad_map_data_is_a_figure_error() {
-        let mut data = motivating_data();
-        data.map.as_mut().unwrap().values.pop();
+    fn a_run_off_the_task_graph_is_a_figure_error() {
+        let mut stray = record(
+            "motivating",
+            0.5,
+            SelectorKind::Mdp,
+            0,
+            Some((1.0, 0.5)),
+            1.0,
+        );
+        stray.report =
+            crate::runner::tests::report(SelectorKind::Mdp, Some((1.0, 0.5)), 1.0, &["ROOT", "r1"]);
         assert!(matches!(
-            map_figure("m", &data, &[]),
-            Err(FigureError::RasterSize { .. })
+            task_graph_figure("m", &motivating_env(), &[&stray]),
+            Err(FigureError::NotAnEdge { .. })
         ));
     }
 }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use stamp_core::SelectorKind;
-use stamp_core::figure::FigureError;
+use stamp_figures::{FigureError, PNG_SCALE};
 use thiserror::Error;
 
 use crate::cli::ReproPlan;
@@ -14,9 +14,6 @@ use crate::paper::paper_table;
 use crate::runner::{Backend, RunFailure, RunRecord, plan_jobs, run_all};
 use crate::stats::{GroupStats, group_stats};
 use crate::tables::{RunSettings, markdown};
-
-/// Pixels per SVG unit of the PNG copies of the figures.
-pub const PNG_SCALE: f64 = 1.5;
 
 /// The environment whose result the headline check is about.
 pub const HEADLINE_ENV: &str = "motivating";
@@ -169,8 +166,8 @@ fn write_figures(
         return Ok(());
     };
     for env in &plan.envs {
-        let data = backend
-            .figure_data(env)
+        let scene = backend
+            .environment(env)
             .map_err(|message| ReproError::FigureData {
                 env: env.name.clone(),
                 message,
@@ -181,23 +178,22 @@ fn write_figures(
             move |source| ReproError::Figure { file, source }
         };
         let map_file = format!("{}-map", env.name);
-        let map = map_figure(&figure_title(&env.name, "map", dt), &data, &shown)
+        let map = map_figure(&figure_title(&env.name, "map", dt), &scene, &shown)
             .map_err(figure_error(&map_file))?;
-        let svg = map.to_svg().map_err(figure_error(&map_file))?;
         write(
             &plan.out.join(format!("{map_file}.svg")),
-            svg.as_bytes(),
+            map.svg().as_bytes(),
             written,
         )?;
         let png = map.to_png(PNG_SCALE).map_err(figure_error(&map_file))?;
         write(&plan.out.join(format!("{map_file}.png")), &png, written)?;
 
         let graph_file = format!("{}-task-graph", env.name);
-        let graph = task_graph_figure(&figure_title(&env.name, "task graph", dt), &data, &shown);
-        let svg = graph.to_svg().map_err(figure_error(&graph_file))?;
+        let graph = task_graph_figure(&figure_title(&env.name, "task graph", dt), &scene, &shown)
+            .map_err(figure_error(&graph_file))?;
         write(
             &plan.out.join(format!("{graph_file}.svg")),
-            svg.as_bytes(),
+            graph.svg().as_bytes(),
             written,
         )?;
         let png = graph.to_png(PNG_SCALE).map_err(figure_error(&graph_file))?;
@@ -280,11 +276,11 @@ pub fn run(plan: &ReproPlan, backend: &dyn Backend) -> Result<(), ReproError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::EnvFigureData;
-    use crate::figures::tests::motivating_data;
+    use crate::figures::tests::motivating_env;
     use crate::runner::tests::{record, report};
     use crate::runner::{Env, Job};
     use stamp_core::RunReport;
+    use stamp_figures::Environment;
 
     fn stats_with(dij: &[Option<f64>], mdp: &[Option<f64>]) -> Vec<GroupStats> {
         let mut records = Vec::new();
@@ -364,8 +360,8 @@ mod tests {
             })
         }
 
-        fn figure_data(&self, _env: &Env) -> Result<EnvFigureData, String> {
-            Ok(motivating_data())
+        fn environment(&self, _env: &Env) -> Result<Environment, String> {
+            Ok(motivating_env())
         }
     }
 
@@ -430,7 +426,7 @@ mod tests {
         );
         // The map shows MDP's median run (prob 0.51 of 0.50, 0.51, 0.52).
         let map = std::fs::read_to_string(out.join("motivating-map.svg")).unwrap();
-        assert!(map.contains("MDP (run 1, prob 0.51)"), "{map}");
+        assert!(map.contains("MDP, run 1 (prob 0.51)"), "{map}");
         assert!(check_headline(&outcome.stats).is_ok());
     }
 
@@ -441,8 +437,8 @@ mod tests {
             fn run(&self, job: &Job<'_>) -> Result<RunReport, String> {
                 Err(format!("{}: cannot parse", job.env.problem.display()))
             }
-            fn figure_data(&self, _env: &Env) -> Result<EnvFigureData, String> {
-                Ok(EnvFigureData::default())
+            fn environment(&self, env: &Env) -> Result<Environment, String> {
+                Err(format!("{}: never asked, the runs fail first", env.name))
             }
         }
         let dir = tempfile::tempdir().unwrap();

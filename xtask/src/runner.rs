@@ -9,8 +9,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use stamp_core::{RunReport, SelectorKind};
 
-use crate::figures::EnvFigureData;
 use crate::seed::derive_seed;
+use stamp_figures::Environment;
 
 /// One environment of the experiment: a directory of the fixtures with a `problem.toml`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -44,8 +44,8 @@ pub trait Backend: Sync {
     /// "no solution", which is a report without a solution.
     fn run(&self, job: &Job<'_>) -> Result<RunReport, String>;
 
-    /// The plain data the figures of `env` need.
-    fn figure_data(&self, env: &Env) -> Result<EnvFigureData, String>;
+    /// What the figures of `env` show.
+    fn environment(&self, env: &Env) -> Result<Environment, String>;
 }
 
 /// A finished run with the coordinates that identify it.
@@ -273,7 +273,7 @@ pub(crate) mod tests {
             ))
         }
 
-        fn figure_data(&self, env: &Env) -> Result<EnvFigureData, String> {
+        fn environment(&self, env: &Env) -> Result<Environment, String> {
             Err(format!("{}: no figure data in this test", env.name))
         }
     }

@@ -3,8 +3,6 @@
 //!
 //! This crate composes the others; none of them may depend on it.
 
-pub mod figure;
-pub mod figures;
 pub mod planner;
 pub mod problem;
 pub mod region;

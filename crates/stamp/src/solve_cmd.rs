@@ -3,7 +3,7 @@
 use crate::error::CliError;
 use clap::Args;
 use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `stamp solve`.
 #[derive(Debug, Args)]
@@ -37,6 +37,9 @@ pub struct SolveArgs {
     /// Draw the map, obstacles, task regions and the base path to this SVG file.
     #[arg(long, value_name = "OUT")]
     svg: Option<PathBuf>,
+    /// Draw the same figure to this PNG file.
+    #[arg(long, value_name = "OUT")]
+    png: Option<PathBuf>,
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {
@@ -49,13 +52,13 @@ fn parse_positive(s: &str) -> Result<f64, String> {
 /// Runs `stamp solve`.
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
     let problem = Problem::load(&args.problem).map_err(CliError::bad_input)?;
-    if let Some(svg) = &args.svg
-        && svg.is_dir()
-    {
-        return Err(CliError::bad_input(format!(
-            "{}: is a directory",
-            svg.display()
-        )));
+    for out in args.svg.iter().chain(&args.png) {
+        if out.is_dir() {
+            return Err(CliError::bad_input(format!(
+                "{}: is a directory",
+                out.display()
+            )));
+        }
     }
     let overrides = RunOverrides {
         selector: args.selector,
@@ -67,13 +70,8 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;
-    if let Some(svg) = &args.svg {
-        let label = report.selector.to_string();
-        let drawing = stamp_core::figures::problem_figure(&problem, &[(&report, &label)])
-            .to_svg()
-            .map_err(|e| CliError::Internal(format!("drawing {}: {e}", svg.display())))?;
-        std::fs::write(svg, drawing)
-            .map_err(|e| CliError::bad_input(format!("{}: cannot write: {e}", svg.display())))?;
+    if args.svg.is_some() || args.png.is_some() {
+        draw(&problem, &report, args.svg.as_deref(), args.png.as_deref())?;
     }
     let text = if args.json {
         let mut json = serde_json::to_string_pretty(&report).expect("reports serialise");
@@ -91,6 +89,37 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
             report.metrics.slices
         ))),
     }
+}
+
+/// Writes the map figure of the run to the SVG and PNG files asked for.
+fn draw(
+    problem: &Problem,
+    report: &RunReport,
+    svg: Option<&Path>,
+    png: Option<&Path>,
+) -> Result<(), CliError> {
+    let drawing_error = |e: stamp_figures::FigureError| {
+        CliError::Internal(format!("drawing the figure of {}: {e}", problem.name))
+    };
+    let env = stamp_figures::Environment::from_problem(problem).map_err(drawing_error)?;
+    let runs: Vec<_> = stamp_figures::ShownRun::from_report(report, report.selector.name())
+        .into_iter()
+        .collect();
+    let figure = stamp_figures::map_figure(&env, &problem.name, &runs).map_err(drawing_error)?;
+    let write = |path: &Path, bytes: &[u8]| {
+        std::fs::write(path, bytes)
+            .map_err(|e| CliError::bad_input(format!("{}: cannot write: {e}", path.display())))
+    };
+    if let Some(path) = svg {
+        write(path, figure.svg().as_bytes())?;
+    }
+    if let Some(path) = png {
+        let bytes = figure
+            .to_png(stamp_figures::PNG_SCALE)
+            .map_err(drawing_error)?;
+        write(path, &bytes)?;
+    }
+    Ok(())
 }
 
 fn readable(problem: &Problem, report: &RunReport) -> String {

@@ -158,14 +158,36 @@ fn readable_output_shows_the_task_path_and_metrics() {
 }
 
 #[test]
-fn svg_writes_a_figure() {
+fn svg_and_png_write_the_same_figure() {
     let dir = tempfile::tempdir().expect("temp dir");
     let svg = dir.path().join("run.svg");
-    let (out, _) = solve_json(&["--svg", svg.to_str().unwrap()]);
+    let png = dir.path().join("run.png");
+    let (out, _) = solve_json(&[
+        "--svg",
+        svg.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
     let text = std::fs::read_to_string(&svg).expect("the SVG was written");
-    assert!(text.trim_start().starts_with("<svg") || text.starts_with("<?xml"));
-    assert!(text.trim_end().ends_with("</svg>"));
+    let doc = roxmltree::Document::parse(&text).expect("the SVG is well-formed");
+    let root = doc.root_element();
+    assert_eq!(root.tag_name().name(), "svg");
+    let has = |tag: &str| doc.descendants().any(|n| n.has_tag_name(tag));
+    assert!(has("image") && has("polygon") && has("polyline"), "{text}");
+    let legend = doc
+        .descendants()
+        .filter_map(|n| n.text())
+        .any(|t| t.starts_with("mdp (prob "));
+    assert!(legend, "the run's legend entry names its selector and prob");
+
+    let bytes = std::fs::read(&png).expect("the PNG was written");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "a PNG signature");
+    let be = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    let size = |name: &str| -> f64 { root.attribute(name).unwrap().parse().unwrap() };
+    // IHDR: width and height at bytes 16 and 20, 1.5 PNG pixels per SVG unit.
+    assert_eq!(be(16), (size("width") * 1.5).ceil() as u32);
+    assert_eq!(be(20), (size("height") * 1.5).ceil() as u32);
 }
 
 #[test]

@@ -430,7 +430,7 @@ fn decode_png(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn room(falloff: DistanceFalloff) -> WallSpec {
@@ -668,7 +668,8 @@ mod tests {
         ));
     }
 
-    fn encode(
+    /// Test PNGs, encoded with the same crate that decodes them.
+    pub(crate) fn encode(
         width: u32,
         height: u32,
         color: png::ColorType,

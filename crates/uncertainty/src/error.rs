@@ -127,12 +127,6 @@ pub enum MapError {
         /// What the decoder said.
         reason: String,
     },
-    /// Encoding a PNG failed.
-    #[error("cannot encode map as PNG: {reason}")]
-    Encode {
-        /// What the encoder said.
-        reason: String,
-    },
 }
 
 /// Why the probability of a plan could not be computed.

@@ -14,12 +14,12 @@
 //! * [`MapSpec`], the serde form problem files use;
 //! * [`plan_probability`] (an exact walk of every segment, no cell skipped) and
 //!   [`solution_probability`];
-//! * [`Priors`], the paper's m(e) per planning option;
-//! * rendering to PNG ([`to_png`]) and SVG ([`svg_image`], [`to_svg`], [`SvgFrame`]).
+//! * [`Priors`], the paper's m(e) per planning option.
 //!
 //! This crate deliberately knows no planner and no MDP: it sees base positions as `[x, y]`
 //! points, plan lengths as numbers and planning options as "moves the base / moves an arm". It
-//! knows no robot, no state space and no collision geometry beyond 2-D footprints.
+//! knows no robot, no state space and no collision geometry beyond 2-D footprints, and draws
+//! nothing: figures of maps are the `stamp-figures` crate's.
 
 mod builders;
 mod distance;
@@ -29,7 +29,6 @@ mod map;
 mod plan;
 mod priors;
 mod probability;
-mod render;
 mod spec;
 
 pub use builders::{
@@ -43,5 +42,4 @@ pub use map::{FeasibilityMap, Grid, Lookup, MAX_CELLS, OutsideValue};
 pub use plan::{plan_probability, solution_probability};
 pub use priors::Priors;
 pub use probability::{Probability, ProbabilityError, ValueRange};
-pub use render::{SvgFrame, svg_image, to_png, to_svg};
 pub use spec::MapSpec;

@@ -332,13 +332,15 @@ mod tests {
     #[test]
     fn png_spec_resolves_relative_paths() {
         let dir = tempfile::tempdir().expect("temp dir");
-        let grid = Grid::new([0.0, 0.0], 1.0, 2, 1).expect("valid");
-        let map = FeasibilityMap::new(grid, vec![0.2, 1.0], ValueRange::PAPER).expect("valid");
-        std::fs::write(
-            dir.path().join("m.png"),
-            crate::render::to_png(&map).expect("encodes"),
-        )
-        .expect("writes");
+        // Gray 51 = 0.2, then white.
+        let png = crate::builders::tests::encode(
+            2,
+            1,
+            png::ColorType::Grayscale,
+            png::BitDepth::Eight,
+            &[51, 255],
+        );
+        std::fs::write(dir.path().join("m.png"), png).expect("writes");
         let spec = parse(
             "[map]\nbuilder = \"png\"\npath = \"m.png\"\norigin = [5.0, 5.0]\nresolution = 0.5\n",
         )

@@ -3,8 +3,8 @@
 use proptest::prelude::*;
 use uncertainty::{
     Area, AreasSpec, Bounds2, DistanceFalloff, FeasibilityMap, Grid, Lookup, MapSpec, OutsideValue,
-    Probability, Shape, SvgFrame, ValueRange, Wall2d, WallSpec, areas, distance_to_walls,
-    plan_probability, solution_probability, svg_image,
+    Probability, Shape, ValueRange, Wall2d, WallSpec, areas, distance_to_walls, plan_probability,
+    solution_probability,
 };
 
 const SIDE: usize = 20;
@@ -241,10 +241,6 @@ fn rotated_wall_map_renders_in_its_frame() {
     let offset = 1.5 / std::f64::consts::SQRT_2;
     let mid = map.value_at(4.0 - offset, 4.0 + offset).get();
     assert!(mid > 0.45 && mid < 0.7, "got {mid}");
-    let frame = SvgFrame::new(Bounds2::new([-1.0, -1.0], [9.0, 9.0]), 10.0).expect("valid");
-    let image = svg_image(&map, &frame).expect("renders");
-    assert!(image.starts_with(r#"<image x="10" y="10" width="80" height="80""#));
-    assert_eq!(frame.to_svg([4.0, 4.0]), [50.0, 50.0]);
 }
 
 /// A problem-file map spec builds the same map as the builder it names.

@@ -1,14 +1,14 @@
 //! `prob-diff.svg`: a histogram of the per-problem (selector − Dijkstra) mean-prob differences,
 //! one colour per selector, bins of 0.1 over [−1, 1].
 //!
-//! `stamp_core::figure` lays out maps and task graphs only and keeps its SVG primitives
-//! private, so this small chart writes its few rectangles, lines and labels itself (text stays
-//! SVG text; no font or raster is involved).
+//! `stamp_figures` lays out maps and task graphs only and keeps its SVG primitives private, so
+//! this small chart writes its few rectangles, lines and labels itself (text stays SVG text; no
+//! font or raster is involved); its colours are `stamp_figures::colour`'s.
 
 use std::fmt::Write as _;
 
 use stamp_core::SelectorKind;
-use stamp_core::figures::selector_colour;
+use stamp_figures::colour;
 
 use super::summary::Summary;
 
@@ -114,7 +114,7 @@ fn bars(svg: &mut String, counts: &[(SelectorKind, [usize; BINS])], max_count: u
     let bin_width = (PLOT[2] - PLOT[0]) / BINS as f64;
     let bar_width = bin_width / counts.len() as f64;
     for (s, (selector, bins)) in counts.iter().enumerate() {
-        let colour = selector_colour(*selector).to_hex();
+        let colour = colour(*selector).to_hex();
         for (k, &n) in bins.iter().enumerate().filter(|(_, n)| **n > 0) {
             let height = n as f64 / max_count as f64 * HEADROOM * (bottom - top);
             let _ = writeln!(
@@ -149,7 +149,7 @@ fn legend(svg: &mut String, counts: &[(SelectorKind, [usize; BINS])]) {
             "<rect x=\"{x}\" y=\"{}\" width=\"12\" height=\"12\" fill=\"{}\"/>\
              <text x=\"{}\" y=\"{LEGEND_Y}\" font-size=\"12\">{label}</text>",
             LEGEND_Y - 10.0,
-            selector_colour(*selector).to_hex(),
+            colour(*selector).to_hex(),
             x + 17.0,
         );
         x += 17.0 + label.chars().count() as f64 * CHAR_WIDTH + 18.0;

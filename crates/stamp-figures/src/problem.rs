@@ -1,0 +1,143 @@
+//! The scene of a loaded problem: the one place that reads a [`Problem`] for drawing.
+
+use motion::ObstacleShape;
+use stamp_core::Problem;
+use stamp_core::region::GroupConstraint;
+use uncertainty::Bounds2;
+
+use crate::error::FigureError;
+use crate::scene::{Environment, GrayRaster, Polygon, Region, TaskDiagram};
+
+/// Side of the PR2 base footprint (m): the robot dot's diameter, and the root's region is
+/// this square around the initial base position.
+pub const PR2_BASE_SIDE: f64 = 0.668;
+
+/// The problem's ground-plane bounds as a [`Bounds2`] (the problem file writes them as
+/// `[[x_min, x_max], [y_min, y_max]]`).
+pub fn problem_bounds(problem: &Problem) -> Bounds2 {
+    let [[x_min, x_max], [y_min, y_max]] = problem.bounds;
+    Bounds2::new([x_min, y_min], [x_max, y_max])
+}
+
+impl Environment {
+    /// Everything the figures of `problem` show: its bounds, map, obstacle footprints, task
+    /// regions and task graph.
+    pub fn from_problem(problem: &Problem) -> Result<Self, FigureError> {
+        Ok(Environment {
+            bounds: problem_bounds(problem),
+            raster: Some(GrayRaster::from_map(&problem.map)?),
+            obstacles: obstacle_outlines(problem),
+            regions: region_outlines(problem),
+            robot_diameter: PR2_BASE_SIDE,
+            task: TaskDiagram::from_graph(&problem.task),
+        })
+    }
+}
+
+/// The ground-plane outline of every obstacle (boxes as rectangles, cylinders as 24-gons).
+fn obstacle_outlines(problem: &Problem) -> Vec<Polygon> {
+    problem
+        .obstacles
+        .iter()
+        .map(|o| {
+            let t = o.pose.translation.vector;
+            let yaw = o.pose.rotation.euler_angles().2;
+            let (s, c) = yaw.sin_cos();
+            let place = |x: f64, y: f64| [t.x + c * x - s * y, t.y + s * x + c * y];
+            match o.shape {
+                ObstacleShape::Box {
+                    half_extents: [hx, hy, _],
+                } => vec![
+                    place(-hx, -hy),
+                    place(hx, -hy),
+                    place(hx, hy),
+                    place(-hx, hy),
+                ],
+                ObstacleShape::Cylinder { radius, .. } => (0..24)
+                    .map(|k| {
+                        let a = k as f64 * std::f64::consts::TAU / 24.0;
+                        place(radius * a.cos(), radius * a.sin())
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// The ground outline of every task region, labelled by vertex name: the base region of each
+/// vertex that has one, and for the root (whose state is the initial state) the base
+/// footprint there.
+fn region_outlines(problem: &Problem) -> Vec<Region> {
+    let graph = &problem.task;
+    let mut regions = Vec::new();
+    for v in graph.vertex_ids() {
+        let label = graph.name(v).unwrap_or_default().to_string();
+        for constraint in graph
+            .payload(v)
+            .into_iter()
+            .flat_map(|r| r.constraints.iter().flatten())
+        {
+            if let GroupConstraint::Base(base) = constraint {
+                regions.push(Region {
+                    label: label.clone(),
+                    outline: base.shape.outline(),
+                });
+            }
+        }
+        if v == graph.root()
+            && let [x, y, ..] = problem.initial_state[..]
+        {
+            let d = PR2_BASE_SIDE / 2.0;
+            regions.push(Region {
+                label,
+                outline: vec![
+                    [x - d, y - d],
+                    [x + d, y - d],
+                    [x + d, y + d],
+                    [x - d, y + d],
+                ],
+            });
+        }
+    }
+    regions
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn motivating() -> Problem {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/motivating/problem.toml");
+        Problem::load(&path).expect("the motivating fixture loads")
+    }
+
+    #[test]
+    fn bounds_are_turned_into_corners() {
+        let problem = motivating();
+        let b = problem_bounds(&problem);
+        assert_eq!(b.min, [problem.bounds[0][0], problem.bounds[1][0]]);
+        assert_eq!(b.max, [problem.bounds[0][1], problem.bounds[1][1]]);
+        assert!(b.is_valid());
+    }
+
+    #[test]
+    fn the_scene_of_a_problem_has_its_map_obstacles_regions_and_graph() {
+        let problem = motivating();
+        let env = Environment::from_problem(&problem).unwrap();
+        let raster = env.raster.as_ref().unwrap();
+        assert_eq!(
+            (raster.width(), raster.height()),
+            (problem.map.width(), problem.map.height())
+        );
+        assert_eq!(env.obstacles.len(), problem.obstacles.len());
+        assert!(env.obstacles.iter().all(|o| o.len() >= 4));
+        let root = problem.task.name(problem.task.root()).unwrap();
+        let root_region = env.regions.iter().find(|r| r.label == root).unwrap();
+        let [x, y] = [problem.initial_state[0], problem.initial_state[1]];
+        assert!((root_region.outline[0][0] - (x - PR2_BASE_SIDE / 2.0)).abs() < 1e-12);
+        assert!((root_region.outline[2][1] - (y + PR2_BASE_SIDE / 2.0)).abs() < 1e-12);
+        assert_eq!(env.task.names(), problem.task.vertex_names());
+    }
+}
