@@ -9,7 +9,7 @@ use skrifa::{FontRef, MetadataProvider as _};
 /// The embedded font file.
 pub(crate) const FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
-/// The family name of [`FONT`], as SVG names it.
+/// The family name of the embedded font (DejaVu Sans), as SVG names it.
 pub const FONT_FAMILY: &str = "DejaVu Sans";
 
 /// Advance of a character the font lacks, as a fraction of the font size (DejaVu Sans's
