@@ -222,6 +222,8 @@ impl Canvas {
     }
 }
 
+/// Writes one primitive as its SVG element. One arm per primitive, each a few lines of SVG
+/// syntax: kept as one match (over 80 lines) so the whole SVG vocabulary is read in one place.
 fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(), FigureError> {
     let n = |v: f64| fmt_number(v);
     match item {

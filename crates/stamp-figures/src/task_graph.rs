@@ -176,7 +176,7 @@ pub(crate) fn layout(
             .max(footer.widest() + MARGIN)
             .max(title_width(title)),
         height: footer.bottom().max(placement.bottom) + MARGIN,
-        title: Some(title.to_string()),
+        title: (!title.is_empty()).then(|| title.to_string()),
         items,
     })
 }

@@ -326,7 +326,7 @@ fn long_edges_bend_around_the_layers_they_skip() {
     edge_points.sort();
     // ROOT → r2 skips the layers of r0 and r1: two bends, four points.
     assert_eq!(edge_points, vec![2, 2, 2, 4]);
-    assert!(count(&doc, "title") == 0 || !texts(&doc).contains(&""));
+    assert_eq!(count(&doc, "title"), 0, "an empty title is left out");
 }
 
 #[test]
