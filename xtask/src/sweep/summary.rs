@@ -242,10 +242,10 @@ mod tests {
     #[test]
     fn welch_of_a_known_sample() {
         // a: 1, 2, 3 (mean 2, s² 1); b: 2, 4, 6, 8 (mean 5, s² 20/3).
-        // va = 1/3, vb = 5/3, se = √2, df = 4 / (1/18 + 25/27) = 4.07… → 4, t = 2.776.
+        // va = 1/3, vb = 5/3, se = √2, df = 4 / (1/18 + 25/27) = 4.07… → 4, t₀.₉₇₅(4).
         let d = welch(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.0, 8.0]).unwrap();
         assert!(close(d.mean, -3.0));
-        assert!(close(d.half_width.unwrap(), 2.776 * 2f64.sqrt()), "{d:?}");
+        assert!(close(d.half_width.unwrap(), t_975(4) * 2f64.sqrt()), "{d:?}");
     }
 
     #[test]
@@ -264,7 +264,7 @@ mod tests {
         );
         // One constant sample: df is the other's n − 1.
         let d = welch(&[1.0, 1.0, 1.0], &[0.0, 1.0]).unwrap();
-        assert!(close(d.half_width.unwrap(), 12.706 * 0.5), "{d:?}");
+        assert!(close(d.half_width.unwrap(), t_975(1) * 0.5), "{d:?}");
     }
 
     fn sample() -> Vec<RunRow> {
@@ -299,8 +299,8 @@ mod tests {
         let p_mdp = &s.groups[1];
         let d = p_mdp.diff.unwrap();
         assert!(close(d.mean, 0.75));
-        // va = 0.005/2, vb = 0.02/2, df = 1.47… → 1, t = 12.706.
-        assert!(close(d.half_width.unwrap(), 12.706 * 0.0125f64.sqrt()));
+        // va = 0.005/2, vb = 0.02/2, df = 1.47… → 1, t₀.₉₇₅(1).
+        assert!(close(d.half_width.unwrap(), t_975(1) * 0.0125f64.sqrt()));
         let q_la = &s.groups[5];
         assert_eq!((q_la.solved, q_la.prob, q_la.diff), (0, None, None));
     }
@@ -319,7 +319,7 @@ mod tests {
         let diff = mdp.diff.unwrap();
         assert!(close(diff.mean, 0.37));
         let sd = ((0.38f64.powi(2) * 2.0) / 1.0).sqrt();
-        assert!(close(diff.half_width.unwrap(), 12.706 * sd / 2f64.sqrt()));
+        assert!(close(diff.half_width.unwrap(), t_975(1) * sd / 2f64.sqrt()));
         assert_eq!((mdp.compared, mdp.not_worse, mdp.better), (2, 2, 1));
         // Look-ahead: only p compares (0.25 − 0.2 = 0.05): holds its own, not better.
         assert_eq!((la.compared, la.not_worse, la.better), (1, 1, 0));
