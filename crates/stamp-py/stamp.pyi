@@ -172,8 +172,10 @@ class Mdp:
         gamma: Optional[float] = None,
         epsilon: Optional[float] = None,
         max_iterations: Optional[int] = None,
+        strict: bool = False,
     ) -> "MdpSolution":
-        """Maximises expected discounted reward (GIL released)."""
+        """Maximises expected discounted reward (GIL released). ``strict`` raises ``MdpError``
+        if an action's probabilities do not sum to 1 (otherwise they are normalised)."""
     @property
     def state_names(self) -> List[str]: ...
     @property

@@ -17,12 +17,31 @@ use std::path::PathBuf;
 #[pyclass(frozen, name = "Mdp", module = "stamp")]
 pub struct PyMdp {
     mdp: Mdp,
+    /// Why the MDP would be refused without normalisation, if it would: what `solve(strict=True)`
+    /// raises.
+    not_strict: Option<String>,
     gamma: Option<f64>,
     /// Named in front of messages (`stamp mdp` names the file); empty for arrays.
     origin: String,
 }
 
 impl PyMdp {
+    /// An MDP from action lists, remembering whether it would pass strict mode.
+    fn built(
+        num_states: usize,
+        terminal: &[bool],
+        actions: &[upstream::ActionSpec],
+        strict: bool,
+    ) -> PyResult<Self> {
+        let build = |strict| upstream::build(num_states, terminal, actions, strict);
+        Ok(Self {
+            mdp: build(strict).map_err(mdp_error)?,
+            not_strict: build(true).err(),
+            gamma: None,
+            origin: String::new(),
+        })
+    }
+
     fn prefixed(&self, message: String) -> PyErr {
         if self.origin.is_empty() {
             mdp_error(message)
@@ -93,9 +112,15 @@ impl PyMdp {
                 (origin, text)
             }
         };
+        let build = |strict| upstream::from_json(&text, strict).map(|(mdp, _)| mdp);
         let (mdp, gamma) =
             upstream::from_json(&text, strict).map_err(|e| mdp_error(format!("{origin}: {e}")))?;
-        Ok(Self { mdp, gamma, origin })
+        Ok(Self {
+            mdp,
+            not_strict: build(true).err().map(|e| format!("{origin}: {e}")),
+            gamma,
+            origin,
+        })
     }
 
     /// An MDP over states 0 … num_states-1 from transition rows `(state, action, next, p,
@@ -123,12 +148,7 @@ impl PyMdp {
             .collect();
         let actions = mdp_arrays::actions_from_rows(num_states, &rows).map_err(mdp_error)?;
         let flags = terminal_flags(num_states, &terminal)?;
-        let mdp = upstream::build(num_states, &flags, &actions, strict).map_err(mdp_error)?;
-        Ok(Self {
-            mdp,
-            gamma: None,
-            origin: String::new(),
-        })
+        Self::built(num_states, &flags, &actions, strict)
     }
 
     /// An MDP from SciPy CSR matrices: `transitions` of shape (rows, num_states), one row per
@@ -150,12 +170,7 @@ impl PyMdp {
         let (num_states, actions) =
             mdp_arrays::actions_from_csr(&p, &r, &row_state).map_err(mdp_error)?;
         let flags = terminal_flags(num_states, &terminal)?;
-        let mdp = upstream::build(num_states, &flags, &actions, strict).map_err(mdp_error)?;
-        Ok(Self {
-            mdp,
-            gamma: None,
-            origin: String::new(),
-        })
+        Self::built(num_states, &flags, &actions, strict)
     }
 
     /// Solves the MDP, maximising expected discounted reward; the GIL is released meanwhile.
@@ -163,8 +178,9 @@ impl PyMdp {
     /// `solver`: "auto" (backward induction if acyclic, else value iteration), "vi", "gs",
     /// "pi" or "dag". `gamma` defaults to the file's, else 0.95. A solve that reaches
     /// `max_iterations` is returned with `converged` False; a bad gamma, epsilon or solver, or
-    /// "dag" on a cyclic MDP, raises `MdpError`.
-    #[pyo3(signature = (solver="auto", gamma=None, epsilon=None, max_iterations=None))]
+    /// "dag" on a cyclic MDP, raises `MdpError`, and so does `strict=True` when an action's
+    /// probabilities do not sum to 1 (which are otherwise normalised).
+    #[pyo3(signature = (solver="auto", gamma=None, epsilon=None, max_iterations=None, strict=false))]
     fn solve(
         &self,
         py: Python<'_>,
@@ -172,7 +188,11 @@ impl PyMdp {
         gamma: Option<f64>,
         epsilon: Option<f64>,
         max_iterations: Option<usize>,
+        strict: bool,
     ) -> PyResult<PyMdpSolution> {
+        if let (true, Some(message)) = (strict, &self.not_strict) {
+            return Err(mdp_error(message.clone()));
+        }
         let gamma = gamma.or(self.gamma).unwrap_or_else(upstream::default_gamma);
         let epsilon = epsilon.unwrap_or_else(upstream::default_epsilon);
         let max_iterations = max_iterations.unwrap_or_else(upstream::default_max_iterations);

@@ -62,10 +62,21 @@ def test_bad_json_raises_mdp_error_with_the_commands_message(cli, tmp_path, text
     assert stderr.strip() == f"stamp: {caught.value}"
 
 
-def test_strict_refuses_rows_that_do_not_sum_to_one():
+def test_strict_refuses_rows_that_do_not_sum_to_one(cli):
     path = FIXTURES / "mdp" / "detour.json"
-    with pytest.raises(stamp.MdpError, match="strict"):
+    with pytest.raises(stamp.MdpError, match="strict") as caught:
         stamp.Mdp.from_json(path, strict=True)
+    _, _, stderr = cli("mdp", path, "--strict")
+    assert stderr.strip() == f"stamp: {caught.value}"
+    mdp = stamp.Mdp.from_json(path)
+    with pytest.raises(stamp.MdpError) as at_solve:
+        mdp.solve(strict=True)
+    assert str(at_solve.value) == str(caught.value)
+    rows = [(0, 0, 1, 0.5, 0.0)]
+    with pytest.raises(stamp.MdpError, match="sum to 0.5"):
+        stamp.Mdp.from_transitions(2, rows, terminal=[1]).solve(strict=True)
+    exact = stamp.Mdp.from_transitions(2, [(0, 0, 1, 1.0, 0.0)], terminal=[1], strict=True)
+    assert exact.solve(strict=True).converged
 
 
 def test_a_missing_file_raises_mdp_error(tmp_path):

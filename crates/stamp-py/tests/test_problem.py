@@ -168,17 +168,27 @@ def test_badly_typed_arguments_raise_not_crash(kwargs):
         stamp.Problem.load(MINIMAL).solve(**kwargs)
 
 
-def test_robot_valid_checks_the_world_and_refuses_bad_states(office1):
-    assert office1.robot_valid(office1.initial_state)
-    q = office1.initial_state.copy()
-    q[2] = 0.0
-    lo, hi = office1.robot.limits[0]
-    q[0] = 1e6 if np.isinf(hi) else hi + 1.0  # far outside the world: a wall or the bounds
-    inside = office1.robot_valid(q)
-    assert isinstance(inside, bool)
-    with pytest.raises(stamp.RobotError):
-        office1.robot_valid(q[:-1])
-    q = office1.initial_state.copy()
+def test_robot_valid_checks_limits_the_world_and_self_collision(office1):
+    q0 = office1.initial_state
+    assert office1.robot_valid(q0)
+    names = office1.joint_names
+    limits = office1.robot.limits
+    q = q0.copy()
+    i = names.index("r_shoulder_pan_joint")
+    q[i] = limits[i][0]  # the arm swung into the body
+    assert office1.robot.in_collision(q) and not office1.robot_valid(q)
+    q = q0.copy()
+    i = names.index("torso_lift_joint")
+    q[i] = limits[i][1] + 0.1  # beyond the joint's limit
+    assert not office1.robot_valid(q)
+    minimal = stamp.Problem.load(MINIMAL)
+    q = minimal.initial_state.copy()
+    q[:2] = [2.5, 3.4]  # the base inside the crate
+    assert minimal.robot_valid(minimal.initial_state)
+    assert not minimal.robot.in_collision(q) and not minimal.robot_valid(q)
+    with pytest.raises(stamp.RobotError, match="the model needs"):
+        office1.robot_valid(q0[:-1])
+    q = q0.copy()
     q[4] = float("nan")
     with pytest.raises(stamp.RobotError, match="NaN"):
         office1.robot_valid(q)

@@ -83,14 +83,12 @@ def test_self_collision(pr2):
     q = pr2.apply_named_pose(pr2.default_state(), "left_arm", "tuck")
     q = pr2.apply_named_pose(q, "right_arm", "tuck")
     assert not pr2.in_collision(q)
-    # Shoulder pans swung inwards drive the arms through each other.
+    # The right shoulder panned to its lower limit swings the arm into the body.
     names = pr2.joint_names
+    i = names.index("r_shoulder_pan_joint")
     q = pr2.default_state()
-    lo_l, hi_l = pr2.limits[names.index("l_shoulder_pan_joint")]
-    lo_r, hi_r = pr2.limits[names.index("r_shoulder_pan_joint")]
-    q[names.index("l_shoulder_pan_joint")] = lo_l
-    q[names.index("r_shoulder_pan_joint")] = hi_r
-    assert isinstance(pr2.in_collision(q), bool)
+    q[i] = pr2.limits[i][0]
+    assert pr2.in_collision(q)
 
 
 @pytest.mark.parametrize("method", ["fk", "in_collision"])
