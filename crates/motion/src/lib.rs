@@ -1,15 +1,14 @@
-//! Sampling-based motion planning: state spaces, motion validation, resumable RRT-Connect, path
-//! simplification and a static collision scene.
+//! Sampling-based motion planning: state spaces, motion validation, resumable RRT-Connect and path
+//! simplification.
 //!
-//! This crate deliberately knows no PR2 and no task graph: a robot enters only through a
-//! state-validity checker and a goal region supplied by the caller, and the scene is a list of
-//! posed primitive obstacles.
+//! This crate deliberately knows no PR2, no task graph and no collision geometry: a robot and its
+//! world enter only through a state-validity checker and a goal region supplied by the caller (the
+//! `collision` crate's scene is what the workspace's checkers test against, but the planner never
+//! sees it).
 
-pub mod geometry;
 pub mod nn;
 pub mod path;
 pub mod rrt;
-pub mod scene;
 pub mod space;
 pub mod space_information;
 pub mod subspace;
@@ -17,7 +16,6 @@ pub mod validity;
 
 pub use path::{InvalidSegment, SimplifySettings, check_path, interpolate_path, path_length};
 pub use rrt::{Budget, PlanOutcome, PlannerStatistics, RrtConnect, RrtConnectSettings};
-pub use scene::{CollisionScene, Obstacle, ObstacleShape, SceneError};
 pub use space::{
     CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, SpaceError, StateError, StateSpace,
 };
@@ -26,6 +24,3 @@ pub use subspace::{Subspace, SubspaceError};
 pub use validity::{
     GoalFn, GoalRegion, GoalState, MotionValidator, StateValidityChecker, ValidityFn,
 };
-
-/// The parry version this crate is built on, re-exported so dependants share it.
-pub use parry3d;

@@ -212,7 +212,7 @@ fn resuming_equals_one_long_call_and_trees_never_shrink() {
 #[test]
 fn walled_off_goal_returns_nothing_within_budget() {
     // A wall across the whole floor: the east side cannot be reached.
-    let scene = motion::CollisionScene::new(vec![motion::Obstacle::axis_aligned_box(
+    let scene = collision::CollisionScene::new(vec![collision::Obstacle::axis_aligned_box(
         "blocking-wall",
         [6.0, 3.0, 1.0],
         [0.1, 3.5, 1.0],

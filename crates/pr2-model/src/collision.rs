@@ -16,10 +16,8 @@ use crate::model::{
 };
 use crate::srdf::Srdf;
 use crate::urdf::UrdfDocument;
-use motion::geometry::{
-    OrientedBox, aabb_from_f64, aabb_to_f64, oriented_boxes_separated, pose_from_isometry,
-};
-use motion::scene::CollisionScene;
+use collision::convert::{aabb_from_f64, aabb_to_f64, pose_from_isometry};
+use collision::{CollisionScene, OrientedBox, oriented_boxes_separated};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::{Mat3, Pose, Vector};
@@ -846,7 +844,7 @@ impl RobotModel {
 mod tests {
     use super::*;
     use crate::mesh::binary_stl_bytes;
-    use motion::scene::Obstacle;
+    use collision::Obstacle;
 
     fn pr2_tucked() -> (RobotModel, Vec<f64>) {
         let model = RobotModel::pr2();
@@ -1002,7 +1000,7 @@ mod tests {
             Obstacle::axis_aligned_box("wall", [-1.1, 0.0, 1.0], [0.05, 2.0, 1.0]),
             Obstacle {
                 name: "pillar".into(),
-                shape: motion::scene::ObstacleShape::Cylinder {
+                shape: collision::ObstacleShape::Cylinder {
                     radius: 0.15,
                     half_height: 1.2,
                 },

@@ -5,7 +5,7 @@ use crate::figure::{Colour, GrayRaster, MapFigure, TaskGraphFigure};
 use crate::problem::Problem;
 use crate::region::GroupConstraint;
 use crate::report::{RunReport, SelectorKind};
-use motion::ObstacleShape;
+use collision::ObstacleShape;
 
 /// The colour that stands for a selector in every figure.
 pub fn selector_colour(selector: SelectorKind) -> Colour {

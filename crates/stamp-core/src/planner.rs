@@ -36,10 +36,10 @@ use crate::problem::{BudgetMode, MdpParameters, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
 use crate::select::{self, Extraction, MdpSelector};
+use collision::CollisionScene;
 use motion::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, StateSpace};
 use motion::{
-    Budget, CollisionScene, GoalRegion, PlanError, RrtConnect, RrtConnectSettings,
-    StateValidityChecker, Subspace,
+    Budget, GoalRegion, PlanError, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace,
 };
 use pr2_model::{CollisionSubset, CollisionWorkspace, RobotModel};
 use rand::{Rng, RngExt, SeedableRng};

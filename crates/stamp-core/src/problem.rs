@@ -7,7 +7,7 @@ use crate::region::{
     BaseRegion, GroupConstraint, GroupLayout, JointTarget, RegionShape, TaskRegion,
 };
 use crate::report::SelectorKind;
-use motion::scene::{CollisionScene, Obstacle, ObstacleShape};
+use collision::{CollisionScene, Obstacle, ObstacleShape};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use pr2_model::{LoadOptions, MissingMesh, RobotModel};
 use serde::Deserialize;
@@ -586,8 +586,8 @@ impl Problem {
         let scene = CollisionScene::new(obstacles.clone()).map_err(|e| {
             // Scene obstacles are the walls, then the obstacles, in file order.
             let index = match &e {
-                motion::SceneError::InvalidSize { index, .. }
-                | motion::SceneError::NonFinitePose { index, .. } => *index,
+                collision::SceneError::InvalidSize { index, .. }
+                | collision::SceneError::NonFinitePose { index, .. } => *index,
             };
             let spans = raw.world.walls.iter().map(|w| w.span());
             let span = spans

@@ -1,7 +1,7 @@
 //! The furnished office of `fixtures/office2` (walls and furniture built as the problem loader
 //! builds them) and PR2 states in it, shared by the benchmarks and the instruction-count example.
 
-use motion::scene::{CollisionScene, Obstacle, ObstacleShape};
+use collision::{CollisionScene, Obstacle, ObstacleShape};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use pr2_model::RobotModel;
 

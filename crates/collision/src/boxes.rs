@@ -1,76 +1,13 @@
-//! The one boundary between the planner's `nalgebra` f64 vocabulary and parry's glam f32 types.
+//! Oriented boxes and the box–box separating-axis test.
 //!
-//! Everything above this module speaks `nalgebra::Isometry3<f64>` and `[f64; 3]`; parry 0.31 speaks
-//! `parry3d::math::{Pose, Vector}` in f32. Conversions live here so precision loss (f32 keeps about
-//! 7 significant digits: ~1 µm at 10 m) happens in exactly one place.
+//! parry answers a cuboid pair through a dispatch on both shapes' types and evaluates both boxes'
+//! face axes in full before the edge axes; the test here stops at the first separating axis and
+//! takes an optional margin, so the same function serves the scene's box fast path (margin 0) and
+//! a robot's conservative link-box pre-test (a positive margin).
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Mat3, Pose, Rotation, Vector};
 use parry3d::shape::Cuboid;
-
-/// Converts an f64 rigid transform into parry's f32 pose.
-pub fn pose_from_isometry(iso: &Isometry3<f64>) -> Pose {
-    let q = iso.rotation.quaternion();
-    let rotation = Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize();
-    let t = &iso.translation.vector;
-    Pose::from_parts(Vector::new(t.x as f32, t.y as f32, t.z as f32), rotation)
-}
-
-/// Converts parry's f32 pose back into an f64 rigid transform.
-pub fn isometry_from_pose(pose: &Pose) -> Isometry3<f64> {
-    let r = pose.rotation;
-    let rotation = UnitQuaternion::from_quaternion(Quaternion::new(
-        f64::from(r.w),
-        f64::from(r.x),
-        f64::from(r.y),
-        f64::from(r.z),
-    ));
-    let t = pose.translation;
-    Isometry3::from_parts(
-        Translation3::new(f64::from(t.x), f64::from(t.y), f64::from(t.z)),
-        rotation,
-    )
-}
-
-/// Converts an f64 vector into parry's f32 vector.
-pub fn vector_from_f64(v: &Vector3<f64>) -> Vector {
-    Vector::new(v.x as f32, v.y as f32, v.z as f32)
-}
-
-/// Converts parry's f32 vector into an f64 vector.
-pub fn vector_to_f64(v: Vector) -> Vector3<f64> {
-    Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
-}
-
-/// Builds a parry AABB from f64 corners (`mins` must not exceed `maxs` component-wise).
-pub fn aabb_from_f64(mins: [f64; 3], maxs: [f64; 3]) -> Aabb {
-    Aabb::new(
-        Vector::new(mins[0] as f32, mins[1] as f32, mins[2] as f32),
-        Vector::new(maxs[0] as f32, maxs[1] as f32, maxs[2] as f32),
-    )
-}
-
-/// Returns the corners of a parry AABB as f64 `(mins, maxs)`.
-pub fn aabb_to_f64(aabb: &Aabb) -> ([f64; 3], [f64; 3]) {
-    let (a, b) = (aabb.mins, aabb.maxs);
-    (
-        [f64::from(a.x), f64::from(a.y), f64::from(a.z)],
-        [f64::from(b.x), f64::from(b.y), f64::from(b.z)],
-    )
-}
-
-/// Euclidean gap between two AABBs (0 when they overlap): a lower bound on the distance of anything
-/// they contain.
-pub fn aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
-    let gap = |lo_a: f32, hi_a: f32, lo_b: f32, hi_b: f32| {
-        f64::from((lo_b - hi_a).max(lo_a - hi_b).max(0.0))
-    };
-    let dx = gap(a.mins.x, a.maxs.x, b.mins.x, b.maxs.x);
-    let dy = gap(a.mins.y, a.maxs.y, b.mins.y, b.maxs.y);
-    let dz = gap(a.mins.z, a.maxs.z, b.mins.z, b.maxs.z);
-    (dx * dx + dy * dy + dz * dz).sqrt()
-}
 
 /// A box in the world: centre, axes (the columns of `axes`) and half extents along them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,17 +71,17 @@ pub fn oriented_boxes_separated(a: &OrientedBox, b: &OrientedBox, margin: f32) -
     // r[i][j] = aᵢ · bⱼ and t in a's frame.
     let r = a.axes.transpose() * b.axes;
     let t = a.axes.transpose() * (b.center - a.center);
-    let at = |i: usize, j: usize| r.col(j)[i];
-    let abs = |i: usize, j: usize| at(i, j).abs() + PARALLEL_SLACK;
+    let dot = |i: usize, j: usize| r.col(j)[i];
+    let abs_dot = |i: usize, j: usize| dot(i, j).abs() + PARALLEL_SLACK;
     for i in 0..3 {
-        let rb = eb.x * abs(i, 0) + eb.y * abs(i, 1) + eb.z * abs(i, 2);
+        let rb = eb.x * abs_dot(i, 0) + eb.y * abs_dot(i, 1) + eb.z * abs_dot(i, 2);
         if t[i].abs() > ea[i] + rb + margin {
             return true;
         }
     }
     for j in 0..3 {
-        let ra = ea.x * abs(0, j) + ea.y * abs(1, j) + ea.z * abs(2, j);
-        let d = t.x * at(0, j) + t.y * at(1, j) + t.z * at(2, j);
+        let ra = ea.x * abs_dot(0, j) + ea.y * abs_dot(1, j) + ea.z * abs_dot(2, j);
+        let d = t.x * dot(0, j) + t.y * dot(1, j) + t.z * dot(2, j);
         if d.abs() > ra + eb[j] + margin {
             return true;
         }
@@ -153,9 +90,9 @@ pub fn oriented_boxes_separated(a: &OrientedBox, b: &OrientedBox, margin: f32) -
         let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
         for j in 0..3 {
             let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
-            let ra = ea[i1] * abs(i2, j) + ea[i2] * abs(i1, j);
-            let rb = eb[j1] * abs(i, j2) + eb[j2] * abs(i, j1);
-            let d = t[i2] * at(i1, j) - t[i1] * at(i2, j);
+            let ra = ea[i1] * abs_dot(i2, j) + ea[i2] * abs_dot(i1, j);
+            let rb = eb[j1] * abs_dot(i, j2) + eb[j2] * abs_dot(i, j1);
+            let d = t[i2] * dot(i1, j) - t[i1] * dot(i2, j);
             if d.abs() > ra + rb + margin {
                 return true;
             }
@@ -174,24 +111,9 @@ pub fn cuboids_intersect(pose_a: &Pose, a: &Cuboid, pose_b: &Pose, b: &Cuboid) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::convert::pose_from_isometry;
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion};
     use parry3d::shape::Shape;
-
-    #[test]
-    fn isometry_round_trips_through_pose() {
-        let iso = Isometry3::new(Vector3::new(1.5, -2.25, 0.75), Vector3::new(0.3, -0.2, 1.1));
-        let back = isometry_from_pose(&pose_from_isometry(&iso));
-        assert!((back.translation.vector - iso.translation.vector).norm() < 1e-6);
-        assert!(back.rotation.angle_to(&iso.rotation) < 1e-6);
-    }
-
-    #[test]
-    fn pose_transforms_points_like_the_isometry() {
-        let iso = Isometry3::new(Vector3::new(0.5, 1.0, -1.0), Vector3::new(0.0, 0.0, 1.2));
-        let p = nalgebra::Point3::new(0.3, -0.4, 2.0);
-        let expected = iso * p;
-        let got = pose_from_isometry(&iso).transform_point(Vector::new(0.3, -0.4, 2.0));
-        assert!((vector_to_f64(got) - expected.coords).norm() < 1e-5);
-    }
 
     fn cuboid_pose(x: f64, y: f64, z: f64, roll: f64, pitch: f64, yaw: f64) -> Pose {
         let iso = Isometry3::from_parts(
@@ -281,16 +203,5 @@ mod tests {
                 );
             }
         }
-    }
-
-    #[test]
-    fn aabb_gap_is_zero_on_overlap_and_euclidean_apart() {
-        let a = aabb_from_f64([0.0; 3], [1.0; 3]);
-        let b = aabb_from_f64([0.5; 3], [2.0; 3]);
-        assert_eq!(aabb_gap(&a, &b), 0.0);
-        let c = aabb_from_f64([4.0, 5.0, 0.0], [5.0, 6.0, 1.0]);
-        assert!((aabb_gap(&a, &c) - 5.0).abs() < 1e-6);
-        let (mins, maxs) = aabb_to_f64(&c);
-        assert_eq!((mins, maxs), ([4.0, 5.0, 0.0], [5.0, 6.0, 1.0]));
     }
 }

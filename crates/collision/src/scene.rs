@@ -1,7 +1,7 @@
 //! A static collision scene: named, posed primitive obstacles behind a BVH broad phase.
 //!
 //! Shapes handed to the queries are parry shapes at parry poses (build them with
-//! [`crate::geometry`]). Pairs parry cannot test (`Unsupported`) count as intersecting: a planner
+//! [`crate::convert`]). Pairs parry cannot test (`Unsupported`) count as intersecting: a planner
 //! must never accept a state it could not check.
 
 use std::f32::consts::FRAC_PI_2;
@@ -14,7 +14,8 @@ use parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d::query;
 use parry3d::shape::{Cuboid, Cylinder, Shape};
 
-use crate::geometry::{OrientedBox, aabb_gap, pose_from_isometry};
+use crate::boxes::OrientedBox;
+use crate::convert::{aabb_gap, pose_from_isometry};
 
 /// The geometry of an obstacle, in its own frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -316,7 +317,7 @@ mod tests {
         .expect("valid scene")
     }
 
-    fn at(x: f32, y: f32, z: f32) -> Pose {
+    fn translated(x: f32, y: f32, z: f32) -> Pose {
         Pose::translation(x, y, z)
     }
 
@@ -324,8 +325,8 @@ mod tests {
     fn ball_hits_wall_and_misses_in_free_space() {
         let scene = office();
         let ball = Ball::new(0.1);
-        assert!(scene.intersects(&ball, &at(0.0, 1.9, 0.5)));
-        assert!(!scene.intersects(&ball, &at(0.0, 1.0, 0.5)));
+        assert!(scene.intersects(&ball, &translated(0.0, 1.9, 0.5)));
+        assert!(!scene.intersects(&ball, &translated(0.0, 1.0, 0.5)));
     }
 
     #[test]
@@ -333,17 +334,17 @@ mod tests {
         let scene = office();
         let ball = Ball::new(0.05);
         // 0.9 m up the axis is inside a z-axis cylinder of half height 1 centred at z = 1.
-        assert!(scene.intersects(&ball, &at(2.0, 0.0, 1.9)));
+        assert!(scene.intersects(&ball, &translated(2.0, 0.0, 1.9)));
         // 0.5 m along y would be inside a y-axis cylinder but is outside this one.
-        assert!(!scene.intersects(&ball, &at(2.0, 0.5, 1.0)));
+        assert!(!scene.intersects(&ball, &translated(2.0, 0.5, 1.0)));
     }
 
     #[test]
     fn intersects_any_reports_one_hit_among_many() {
         let scene = office();
         let ball = Ball::new(0.1);
-        let free = at(0.0, 0.0, 0.5);
-        let hit = at(0.0, 2.0, 0.5);
+        let free = translated(0.0, 0.0, 0.5);
+        let hit = translated(0.0, 2.0, 0.5);
         let shapes: [(&dyn Shape, &Pose); 2] = [(&ball, &free), (&ball, &hit)];
         assert!(scene.intersects_any(shapes));
         assert!(!scene.intersects_any([(&ball as &dyn Shape, &free)]));
@@ -353,16 +354,16 @@ mod tests {
     fn distance_is_clearance_and_zero_when_touching() {
         let scene = office();
         let ball = Ball::new(0.1);
-        let d = scene.distance(&ball, &at(0.0, 1.0, 0.5));
+        let d = scene.distance(&ball, &translated(0.0, 1.0, 0.5));
         assert!((d - 0.85).abs() < 1e-4, "got {d}");
-        assert_eq!(scene.distance(&ball, &at(0.0, 2.0, 0.5)), 0.0);
+        assert_eq!(scene.distance(&ball, &translated(0.0, 2.0, 0.5)), 0.0);
         let empty = CollisionScene::new(Vec::new()).expect("empty scene is valid");
         assert_eq!(empty.distance(&ball, &free_pose()), f64::INFINITY);
         assert!(empty.aabb().is_none());
     }
 
     fn free_pose() -> Pose {
-        at(0.0, 0.0, 0.0)
+        translated(0.0, 0.0, 0.0)
     }
 
     #[test]
@@ -370,9 +371,9 @@ mod tests {
         let scene = office();
         let bounds = scene.aabb().expect("non-empty");
         assert!(bounds.mins.x <= -3.0 + 1e-6 && bounds.maxs.x >= 3.0 - 1e-6);
-        let far = crate::geometry::aabb_from_f64([10.0; 3], [11.0; 3]);
+        let far = crate::convert::aabb_from_f64([10.0; 3], [11.0; 3]);
         assert!(!scene.aabb_may_intersect(&far));
-        let near = crate::geometry::aabb_from_f64([-0.1, 1.9, 0.0], [0.1, 2.1, 0.1]);
+        let near = crate::convert::aabb_from_f64([-0.1, 1.9, 0.0], [0.1, 2.1, 0.1]);
         assert!(scene.aabb_may_intersect(&near));
     }
 
