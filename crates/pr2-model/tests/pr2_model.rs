@@ -1,11 +1,10 @@
-//! The project's PR2 as a whole, and (when `STAMP_REAL_PR2` names the real description's package
-//! directory) the same kinematics as the real PR2.
+//! The project's PR2 as a whole, and the same kinematics as the real PR2 when its description is
+//! found (`shared/pr2` beside the workspace, or `STAMP_REAL_PR2`; a visible skip otherwise).
 
 use pr2_model::{
     BASE_DOF, LinkPoses, LoadOptions, MissingMesh, PR2_LEFT_ARM, PR2_RIGHT_ARM, RobotModel,
     ShapeKind,
 };
-use std::path::PathBuf;
 
 #[test]
 fn state_layout_is_base_left_arm_right_arm_then_the_rest() {
@@ -90,32 +89,17 @@ fn primitive_shapes_only_and_the_base_footprint_is_the_published_size() {
     assert!((footprint.maxs.y - footprint.mins.y - 0.668).abs() < 1e-6);
 }
 
-/// The real PR2 package directory, when the environment names it.
-fn real_pr2() -> Option<PathBuf> {
-    match std::env::var_os("STAMP_REAL_PR2") {
-        Some(dir) => Some(PathBuf::from(dir)),
-        None => {
-            println!("STAMP_REAL_PR2 is not set: skipping the comparison with the real PR2");
-            None
-        }
-    }
-}
+#[path = "support/real_pr2.rs"]
+mod real_pr2;
 
 #[test]
 fn real_pr2_has_the_same_arm_and_torso_kinematics() {
-    let Some(dir) = real_pr2() else { return };
-    let options = LoadOptions {
-        package_paths: vec![dir.clone()],
-        // The real package does not ship the torso collision mesh.
-        missing_mesh: MissingMesh::WarnAndUsePrimitive,
-        ..LoadOptions::default()
+    let Some(package) =
+        real_pr2::real_pr2_package("real_pr2_has_the_same_arm_and_torso_kinematics")
+    else {
+        return;
     };
-    let real = RobotModel::from_urdf_file(
-        &dir.join("urdf/robot.urdf"),
-        Some(&dir.join("srdf/robot.srdf")),
-        &options,
-    )
-    .expect("real PR2 loads");
+    let real = real_pr2::load_real_pr2(&package);
     assert_eq!(real.links().len(), 95);
     assert!(
         real.collision()

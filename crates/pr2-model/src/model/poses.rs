@@ -1,0 +1,64 @@
+//! Named poses: the SRDF's group states, checked against the groups and the joint limits.
+
+use super::{NamedPose, RobotModel};
+use crate::error::ModelError;
+use crate::srdf::Srdf;
+
+/// The SRDF's `<group_state>`s as named poses: each starts from the default state and sets the
+/// values it names, which must be joints of its group within their limits.
+pub(super) fn named_poses_from_srdf(
+    model: &RobotModel,
+    srdf: &Srdf,
+) -> Result<Vec<NamedPose>, ModelError> {
+    let mut poses = Vec::new();
+    for state in &srdf.group_states {
+        let group = model
+            .group(&state.group)
+            .ok_or_else(|| ModelError::SrdfUnknown {
+                group: state.group.clone(),
+                kind: "group",
+                name: state.group.clone(),
+                at: state.at.clone(),
+            })?;
+        let defaults = model.default_state();
+        let mut values: Vec<f64> = group.variables.iter().map(|&v| defaults[v]).collect();
+        for (joint, value, at) in &state.values {
+            let v = model
+                .joint_index(joint)
+                .ok_or_else(|| ModelError::SrdfUnknown {
+                    group: state.group.clone(),
+                    kind: "joint",
+                    name: joint.clone(),
+                    at: at.clone(),
+                })?;
+            let position = group
+                .variables
+                .iter()
+                .position(|&g| g == v)
+                .ok_or_else(|| ModelError::BadSrdf {
+                    element: "group_state".to_owned(),
+                    problem: format!("joint '{joint}' is not in group '{}'", state.group),
+                    at: at.clone(),
+                })?;
+            if let Some(bounds) = model.variables[v].bounds
+                && !bounds.contains(*value)
+            {
+                return Err(ModelError::BadSrdf {
+                    element: "group_state".to_owned(),
+                    problem: format!(
+                        "pose '{}': joint '{joint}' value {value} is outside [{}, {}]",
+                        state.name, bounds.lower, bounds.upper
+                    ),
+                    at: at.clone(),
+                });
+            }
+            values[position] = *value;
+        }
+        poses.push(NamedPose {
+            name: state.name.clone(),
+            group: state.group.clone(),
+            values,
+        });
+    }
+    Ok(poses)
+}
