@@ -105,6 +105,7 @@ fn bench_problem<S: StateSpace + Clone>(c: &mut Criterion, p: Problem<S>) {
     });
 }
 
+// reason: one literal per benchmarked problem; splitting the list would only scatter it.
 fn planners(c: &mut Criterion) {
     let office = Arc::new(office_scene());
     bench_problem(

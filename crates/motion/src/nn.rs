@@ -262,7 +262,7 @@ impl NearestNeighbors {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space};
+    use crate::space::{CompoundSpace, Interval, JointRange, RealVectorSpace, Se2Space};
     use proptest::prelude::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -343,7 +343,7 @@ mod tests {
         fn tree_and_linear_scan_agree_with_brute_force(seed in 0u64..1000, count in 1usize..600) {
             let compound = CompoundSpace::new(vec![
                 (Arc::new(se2()) as Arc<dyn StateSpace>, 1.0),
-                (Arc::new(RealVectorSpace::new(&[Joint::continuous(), Joint::bounded(-2.0, 0.0)]).expect("valid")), 0.5),
+                (Arc::new(RealVectorSpace::new(&[JointRange::continuous(), JointRange::bounded(-2.0, 0.0)]).expect("valid")), 0.5),
             ]).expect("valid");
             check_matches_brute_force(&se2(), seed, count, 0);
             check_matches_brute_force(&se2(), seed, count, usize::MAX);

@@ -250,13 +250,7 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         while steps < max_steps && empty < max_empty && states.len() >= 3 {
             steps += 1;
             empty += 1;
-            // Cumulative arc length at each vertex.
-            let mut arc = Vec::with_capacity(states.len());
-            arc.push(0.0);
-            for w in states.windows(2) {
-                let last = *arc.last().unwrap_or(&0.0);
-                arc.push(last + self.space().distance(&w[0], &w[1]));
-            }
+            let arc = arc_lengths(self.space(), states);
             let total = *arc.last().unwrap_or(&0.0);
             if total <= 0.0 {
                 break;
@@ -266,25 +260,8 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
             let t2 = rng.random_range((t1 - reach).max(0.0)..=(t1 + reach).min(total));
             let (t1, t2) = (t1.min(t2), t1.max(t2));
             let snap = settings.snap_to_vertex * total;
-            let point_at = |t: f64, states: &[Vec<f64>], space: &S| -> (usize, Option<Vec<f64>>) {
-                // Segment index and the interior point, or the vertex itself when snapped.
-                let seg = arc
-                    .partition_point(|&a| a <= t)
-                    .saturating_sub(1)
-                    .min(states.len() - 2);
-                if t - arc[seg] <= snap {
-                    return (seg, None);
-                }
-                if arc[seg + 1] - t <= snap {
-                    return (seg + 1, None);
-                }
-                let mut p = vec![0.0; space.dimension()];
-                let len = arc[seg + 1] - arc[seg];
-                space.interpolate(&states[seg], &states[seg + 1], (t - arc[seg]) / len, &mut p);
-                (seg, Some(p))
-            };
-            let (i1, p1) = point_at(t1, states, self.space());
-            let (i2, p2) = point_at(t2, states, self.space());
+            let (i1, p1) = point_at(self.space(), states, &arc, snap, t1);
+            let (i2, p2) = point_at(self.space(), states, &arc, snap, t2);
             // Vertices strictly between the two points; none means both lie on one segment.
             let first_interior = i1 + 1;
             let last_interior = if p2.is_some() {
@@ -352,6 +329,43 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
             *path = self.embed_path(&sub);
         }
     }
+}
+
+/// Cumulative arc length at each vertex of `states` (0 at the first).
+fn arc_lengths<S: StateSpace>(space: &S, states: &[Vec<f64>]) -> Vec<f64> {
+    let mut arc = Vec::with_capacity(states.len());
+    arc.push(0.0);
+    for w in states.windows(2) {
+        let last = *arc.last().unwrap_or(&0.0);
+        arc.push(last + space.distance(&w[0], &w[1]));
+    }
+    arc
+}
+
+/// The point at arc length `t` along `states` (with `arc` from [`arc_lengths`]): its segment's
+/// index and the interior point, or the vertex itself (and `None`) when `t` lies within `snap`
+/// of it.
+fn point_at<S: StateSpace>(
+    space: &S,
+    states: &[Vec<f64>],
+    arc: &[f64],
+    snap: f64,
+    t: f64,
+) -> (usize, Option<Vec<f64>>) {
+    let seg = arc
+        .partition_point(|&a| a <= t)
+        .saturating_sub(1)
+        .min(states.len() - 2);
+    if t - arc[seg] <= snap {
+        return (seg, None);
+    }
+    if arc[seg + 1] - t <= snap {
+        return (seg + 1, None);
+    }
+    let mut p = vec![0.0; space.dimension()];
+    let len = arc[seg + 1] - arc[seg];
+    space.interpolate(&states[seg], &states[seg + 1], (t - arc[seg]) / len, &mut p);
+    (seg, Some(p))
 }
 
 #[cfg(test)]

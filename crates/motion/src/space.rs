@@ -309,19 +309,20 @@ impl StateSpace for Se2Space {
     }
 }
 
-/// One bounded joint of a [`RealVectorSpace`].
+/// The range one joint of a [`RealVectorSpace`] moves over: an interval, or one period of a joint
+/// that wraps around.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Joint {
+pub struct JointRange {
     /// Bounds; for a continuous joint, one period (usually `[−π, π]`).
     pub bounds: Interval,
     /// Whether the joint wraps around (a revolute joint without limits).
     pub continuous: bool,
 }
 
-impl Joint {
+impl JointRange {
     /// A joint limited to `[low, high]`.
     pub const fn bounded(low: f64, high: f64) -> Self {
-        Joint {
+        JointRange {
             bounds: Interval::new(low, high),
             continuous: false,
         }
@@ -329,7 +330,7 @@ impl Joint {
 
     /// A continuous joint wrapping over `[−π, π)`.
     pub const fn continuous() -> Self {
-        Joint {
+        JointRange {
             bounds: Interval::new(-PI, PI),
             continuous: true,
         }
@@ -347,7 +348,7 @@ pub struct RealVectorSpace {
 
 impl RealVectorSpace {
     /// A space with the given joints (at least one).
-    pub fn new(joints: &[Joint]) -> Result<Self, SpaceError> {
+    pub fn new(joints: &[JointRange]) -> Result<Self, SpaceError> {
         if joints.is_empty() {
             return Err(SpaceError::Empty);
         }
@@ -376,7 +377,10 @@ impl RealVectorSpace {
 
     /// A space of bounded (non-wrapping) dimensions.
     pub fn bounded(bounds: &[(f64, f64)]) -> Result<Self, SpaceError> {
-        let joints: Vec<Joint> = bounds.iter().map(|&(l, h)| Joint::bounded(l, h)).collect();
+        let joints: Vec<JointRange> = bounds
+            .iter()
+            .map(|&(l, h)| JointRange::bounded(l, h))
+            .collect();
         Self::new(&joints)
     }
 
@@ -578,9 +582,9 @@ mod tests {
 
     fn arm() -> RealVectorSpace {
         RealVectorSpace::new(&[
-            Joint::bounded(-2.0, 1.0),
-            Joint::continuous(),
-            Joint::bounded(0.0, 0.5),
+            JointRange::bounded(-2.0, 1.0),
+            JointRange::continuous(),
+            JointRange::bounded(0.0, 0.5),
         ])
         .expect("valid")
     }

@@ -58,20 +58,32 @@ fn required<'a>(
         })
 }
 
+/// Source locations of a parsed document's nodes.
+struct Locator<'a> {
+    file: &'a str,
+    doc: &'a roxmltree::Document<'a>,
+}
+
+impl Locator<'_> {
+    fn at(&self, node: roxmltree::Node<'_, '_>) -> SourceLocation {
+        SourceLocation {
+            file: self.file.to_owned(),
+            line: line_of(self.doc, node),
+        }
+    }
+}
+
 impl Srdf {
     /// Parses SRDF `text`; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, ModelError> {
         let doc = parse_xml(text, file)?;
-        let at = |node: roxmltree::Node<'_, '_>| SourceLocation {
-            file: file.to_owned(),
-            line: line_of(&doc, node),
-        };
+        let locator = Locator { file, doc: &doc };
         let root = doc.root_element();
         if root.tag_name().name() != "robot" {
             return Err(ModelError::BadSrdf {
                 element: root.tag_name().name().to_owned(),
                 problem: "the root element must be <robot>".to_owned(),
-                at: at(root),
+                at: locator.at(root),
             });
         }
         let mut srdf = Srdf {
@@ -81,7 +93,7 @@ impl Srdf {
             disabled: Vec::new(),
         };
         for node in root.children().filter(|n| n.is_element()) {
-            let here = at(node);
+            let here = locator.at(node);
             match node.tag_name().name() {
                 "virtual_joint" => srdf.virtual_joints.push(SrdfVirtualJoint {
                     name: required(node, "name", &here)?.to_owned(),
@@ -89,76 +101,10 @@ impl Srdf {
                     child_link: required(node, "child_link", &here)?.to_owned(),
                     at: here,
                 }),
-                "group" => {
-                    let mut group = SrdfGroup {
-                        name: required(node, "name", &here)?.to_owned(),
-                        chains: Vec::new(),
-                        joints: Vec::new(),
-                        links: Vec::new(),
-                        subgroups: Vec::new(),
-                        at: here,
-                    };
-                    for member in node.children().filter(|n| n.is_element()) {
-                        let member_at = at(member);
-                        match member.tag_name().name() {
-                            "chain" => group.chains.push((
-                                required(member, "base_link", &member_at)?.to_owned(),
-                                required(member, "tip_link", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            "joint" => group.joints.push((
-                                required(member, "name", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            "link" => group.links.push((
-                                required(member, "name", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            "group" => group.subgroups.push((
-                                required(member, "name", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            other => {
-                                return Err(ModelError::BadSrdf {
-                                    element: other.to_owned(),
-                                    problem: format!(
-                                        "unexpected element inside group '{}'",
-                                        group.name
-                                    ),
-                                    at: member_at,
-                                });
-                            }
-                        }
-                    }
-                    srdf.groups.push(group);
-                }
-                "group_state" => {
-                    let mut state = SrdfGroupState {
-                        name: required(node, "name", &here)?.to_owned(),
-                        group: required(node, "group", &here)?.to_owned(),
-                        values: Vec::new(),
-                        at: here,
-                    };
-                    for joint in node.children().filter(|n| n.has_tag_name("joint")) {
-                        let joint_at = at(joint);
-                        let name = required(joint, "name", &joint_at)?;
-                        let text = required(joint, "value", &joint_at)?;
-                        let value: f64 = text.trim().parse().map_err(|_| ModelError::BadSrdf {
-                            element: "joint".to_owned(),
-                            problem: format!("value '{text}' of joint '{name}' is not one number"),
-                            at: joint_at.clone(),
-                        })?;
-                        if !value.is_finite() {
-                            return Err(ModelError::BadSrdf {
-                                element: "joint".to_owned(),
-                                problem: format!("value of joint '{name}' is not finite"),
-                                at: joint_at,
-                            });
-                        }
-                        state.values.push((name.to_owned(), value, joint_at));
-                    }
-                    srdf.group_states.push(state);
-                }
+                "group" => srdf.groups.push(parse_group(node, here, &locator)?),
+                "group_state" => srdf
+                    .group_states
+                    .push(parse_group_state(node, here, &locator)?),
                 "disable_collisions" => srdf.disabled.push(SrdfDisabledPair {
                     link1: required(node, "link1", &here)?.to_owned(),
                     link2: required(node, "link2", &here)?.to_owned(),
@@ -170,6 +116,83 @@ impl Srdf {
         }
         Ok(srdf)
     }
+}
+
+/// A `<group>` at `here` with its chains, joints, links and subgroups; anything else inside is
+/// an error.
+fn parse_group(
+    node: roxmltree::Node<'_, '_>,
+    here: SourceLocation,
+    locator: &Locator<'_>,
+) -> Result<SrdfGroup, ModelError> {
+    let mut group = SrdfGroup {
+        name: required(node, "name", &here)?.to_owned(),
+        chains: Vec::new(),
+        joints: Vec::new(),
+        links: Vec::new(),
+        subgroups: Vec::new(),
+        at: here,
+    };
+    for member in node.children().filter(|n| n.is_element()) {
+        let member_at = locator.at(member);
+        match member.tag_name().name() {
+            "chain" => group.chains.push((
+                required(member, "base_link", &member_at)?.to_owned(),
+                required(member, "tip_link", &member_at)?.to_owned(),
+                member_at,
+            )),
+            "joint" => group
+                .joints
+                .push((required(member, "name", &member_at)?.to_owned(), member_at)),
+            "link" => group
+                .links
+                .push((required(member, "name", &member_at)?.to_owned(), member_at)),
+            "group" => group
+                .subgroups
+                .push((required(member, "name", &member_at)?.to_owned(), member_at)),
+            other => {
+                return Err(ModelError::BadSrdf {
+                    element: other.to_owned(),
+                    problem: format!("unexpected element inside group '{}'", group.name),
+                    at: member_at,
+                });
+            }
+        }
+    }
+    Ok(group)
+}
+
+/// A `<group_state>` at `here`: its joints' values must be finite numbers.
+fn parse_group_state(
+    node: roxmltree::Node<'_, '_>,
+    here: SourceLocation,
+    locator: &Locator<'_>,
+) -> Result<SrdfGroupState, ModelError> {
+    let mut state = SrdfGroupState {
+        name: required(node, "name", &here)?.to_owned(),
+        group: required(node, "group", &here)?.to_owned(),
+        values: Vec::new(),
+        at: here,
+    };
+    for joint in node.children().filter(|n| n.has_tag_name("joint")) {
+        let joint_at = locator.at(joint);
+        let name = required(joint, "name", &joint_at)?;
+        let text = required(joint, "value", &joint_at)?;
+        let value: f64 = text.trim().parse().map_err(|_| ModelError::BadSrdf {
+            element: "joint".to_owned(),
+            problem: format!("value '{text}' of joint '{name}' is not one number"),
+            at: joint_at.clone(),
+        })?;
+        if !value.is_finite() {
+            return Err(ModelError::BadSrdf {
+                element: "joint".to_owned(),
+                problem: format!("value of joint '{name}' is not finite"),
+                at: joint_at,
+            });
+        }
+        state.values.push((name.to_owned(), value, joint_at));
+    }
+    Ok(state)
 }
 
 #[cfg(test)]

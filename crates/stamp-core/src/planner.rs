@@ -37,7 +37,7 @@ use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
 use crate::select::{self, Extraction, MdpSelector};
 use collision::CollisionScene;
-use motion::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, StateSpace};
+use motion::space::{CompoundSpace, Interval, JointRange, RealVectorSpace, Se2Space, StateSpace};
 use motion::{
     Budget, GoalRegion, PlanError, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace,
 };
@@ -903,15 +903,15 @@ pub fn option_subspace(
             ));
         } else {
             moves_arm = true;
-            let joints: Vec<Joint> = layout
+            let joints: Vec<JointRange> = layout
                 .bounds
                 .iter()
                 .zip(&layout.wraps)
                 .map(|(b, &wraps)| {
                     if wraps {
-                        Joint::continuous()
+                        JointRange::continuous()
                     } else {
-                        Joint::bounded(b[0], b[1])
+                        JointRange::bounded(b[0], b[1])
                     }
                 })
                 .collect();
