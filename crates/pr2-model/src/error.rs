@@ -53,27 +53,27 @@ pub enum ModelError {
         message: String,
     },
     /// Two links or two joints share a name.
-    #[error("{at}: duplicate {element} name '{name}'")]
+    #[error("{location}: duplicate {element} name '{name}'")]
     DuplicateName {
         /// `link` or `joint`.
         element: &'static str,
         /// The repeated name.
         name: String,
         /// The second occurrence.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// A joint names a parent or child link that does not exist.
-    #[error("{at}: joint '{joint}' refers to missing link '{link}'")]
+    #[error("{location}: joint '{joint}' refers to missing link '{link}'")]
     MissingLink {
         /// The joint.
         joint: String,
         /// The link it names.
         link: String,
         /// Where the joint is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// A link is the child of more than one joint.
-    #[error("{at}: link '{link}' has two parent joints, '{first}' and '{second}'")]
+    #[error("{location}: link '{link}' has two parent joints, '{first}' and '{second}'")]
     MultipleParents {
         /// The link.
         link: String,
@@ -82,7 +82,7 @@ pub enum ModelError {
         /// The second parent joint.
         second: String,
         /// Where the second joint is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// The joints form a cycle, so the links are not a tree.
     #[error("{file}: kinematic cycle through links {links:?}")]
@@ -101,7 +101,7 @@ pub enum ModelError {
         roots: Vec<String>,
     },
     /// A joint type this model does not support where it appears.
-    #[error("{at}: joint '{joint}' of type {kind} is not supported here: {reason}")]
+    #[error("{location}: joint '{joint}' of type {kind} is not supported here: {reason}")]
     UnsupportedJoint {
         /// The joint.
         joint: String,
@@ -110,37 +110,37 @@ pub enum ModelError {
         /// Why.
         reason: &'static str,
         /// Where the joint is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// A joint's limits or axis are unusable.
-    #[error("{at}: joint '{joint}': {problem}")]
+    #[error("{location}: joint '{joint}': {problem}")]
     BadJoint {
         /// The joint.
         joint: String,
         /// What is wrong (e.g. lower > upper, zero axis).
         problem: String,
         /// Where the joint is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// A mimic joint names an unknown joint, or mimic joints form a loop.
-    #[error("{at}: joint '{joint}' mimics '{target}', which is not an actuated joint")]
+    #[error("{location}: joint '{joint}' mimics '{target}', which is not an actuated joint")]
     BadMimic {
         /// The mimicking joint.
         joint: String,
         /// The joint it names.
         target: String,
         /// Where the mimicking joint is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// A geometry element has unusable dimensions.
-    #[error("{at}: link '{link}': {problem}")]
+    #[error("{location}: link '{link}': {problem}")]
     BadGeometry {
         /// The link.
         link: String,
         /// What is wrong.
         problem: String,
         /// Where the link is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// A `package://` URI names a package not found on the search path.
     #[error("link '{link}': mesh '{uri}' not found (searched {searched:?})")]
@@ -161,17 +161,17 @@ pub enum ModelError {
         problem: String,
     },
     /// An SRDF element is missing an attribute or has a bad value.
-    #[error("{at}: SRDF <{element}>: {problem}")]
+    #[error("{location}: SRDF <{element}>: {problem}")]
     BadSrdf {
         /// The element's tag name.
         element: String,
         /// What is wrong.
         problem: String,
         /// Where the element is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// An SRDF group or pose names something the URDF does not have.
-    #[error("{at}: SRDF group '{group}' refers to unknown {kind} '{name}'")]
+    #[error("{location}: SRDF group '{group}' refers to unknown {kind} '{name}'")]
     SrdfUnknown {
         /// The group.
         group: String,
@@ -180,10 +180,10 @@ pub enum ModelError {
         /// The unknown name.
         name: String,
         /// Where the reference is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// An SRDF chain whose tip is not below its base.
-    #[error("{at}: SRDF group '{group}': link '{tip}' is not below link '{base}'")]
+    #[error("{location}: SRDF group '{group}': link '{tip}' is not below link '{base}'")]
     BrokenChain {
         /// The group.
         group: String,
@@ -192,15 +192,15 @@ pub enum ModelError {
         /// The chain's tip link.
         tip: String,
         /// Where the chain is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// SRDF groups include each other in a loop.
-    #[error("{at}: SRDF group '{group}' includes itself through nested groups")]
+    #[error("{location}: SRDF group '{group}' includes itself through nested groups")]
     GroupCycle {
         /// The group.
         group: String,
         /// Where the group is.
-        at: SourceLocation,
+        location: SourceLocation,
     },
     /// A group requested as a planning group does not exist.
     #[error("unknown joint group '{0}'")]

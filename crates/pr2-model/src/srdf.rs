@@ -9,7 +9,7 @@ pub(crate) struct SrdfVirtualJoint {
     pub name: String,
     pub kind: String,
     pub child_link: String,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// A `<group>` element, its members as written.
@@ -19,7 +19,7 @@ pub(crate) struct SrdfGroup {
     pub joints: Vec<(String, SourceLocation)>,
     pub links: Vec<(String, SourceLocation)>,
     pub subgroups: Vec<(String, SourceLocation)>,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// A `<group_state>` element: a named pose of a group.
@@ -27,14 +27,14 @@ pub(crate) struct SrdfGroupState {
     pub name: String,
     pub group: String,
     pub values: Vec<(String, f64, SourceLocation)>,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// A `<disable_collisions>` element.
 pub(crate) struct SrdfDisabledPair {
     pub link1: String,
     pub link2: String,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// Everything this crate reads from an SRDF.
@@ -48,13 +48,13 @@ pub(crate) struct Srdf {
 fn required<'a>(
     node: roxmltree::Node<'a, '_>,
     attribute: &str,
-    at: &SourceLocation,
+    location: &SourceLocation,
 ) -> Result<&'a str, ModelError> {
     node.attribute(attribute)
         .ok_or_else(|| ModelError::BadSrdf {
             element: node.tag_name().name().to_owned(),
             problem: format!("missing attribute '{attribute}'"),
-            at: at.clone(),
+            location: location.clone(),
         })
 }
 
@@ -65,7 +65,7 @@ struct Locator<'a> {
 }
 
 impl Locator<'_> {
-    fn at(&self, node: roxmltree::Node<'_, '_>) -> SourceLocation {
+    fn location(&self, node: roxmltree::Node<'_, '_>) -> SourceLocation {
         SourceLocation {
             file: self.file.to_owned(),
             line: line_of(self.doc, node),
@@ -83,7 +83,7 @@ impl Srdf {
             return Err(ModelError::BadSrdf {
                 element: root.tag_name().name().to_owned(),
                 problem: "the root element must be <robot>".to_owned(),
-                at: locator.at(root),
+                location: locator.location(root),
             });
         }
         let mut srdf = Srdf {
@@ -93,13 +93,13 @@ impl Srdf {
             disabled: Vec::new(),
         };
         for node in root.children().filter(|n| n.is_element()) {
-            let here = locator.at(node);
+            let here = locator.location(node);
             match node.tag_name().name() {
                 "virtual_joint" => srdf.virtual_joints.push(SrdfVirtualJoint {
                     name: required(node, "name", &here)?.to_owned(),
                     kind: required(node, "type", &here)?.to_owned(),
                     child_link: required(node, "child_link", &here)?.to_owned(),
-                    at: here,
+                    location: here,
                 }),
                 "group" => srdf.groups.push(parse_group(node, here, &locator)?),
                 "group_state" => srdf
@@ -108,7 +108,7 @@ impl Srdf {
                 "disable_collisions" => srdf.disabled.push(SrdfDisabledPair {
                     link1: required(node, "link1", &here)?.to_owned(),
                     link2: required(node, "link2", &here)?.to_owned(),
-                    at: here,
+                    location: here,
                 }),
                 // end_effector, passive_joint, link_sphere_approximations, ...: not needed here.
                 _ => {}
@@ -131,10 +131,10 @@ fn parse_group(
         joints: Vec::new(),
         links: Vec::new(),
         subgroups: Vec::new(),
-        at: here,
+        location: here,
     };
     for member in node.children().filter(|n| n.is_element()) {
-        let member_at = locator.at(member);
+        let member_at = locator.location(member);
         match member.tag_name().name() {
             "chain" => group.chains.push((
                 required(member, "base_link", &member_at)?.to_owned(),
@@ -154,7 +154,7 @@ fn parse_group(
                 return Err(ModelError::BadSrdf {
                     element: other.to_owned(),
                     problem: format!("unexpected element inside group '{}'", group.name),
-                    at: member_at,
+                    location: member_at,
                 });
             }
         }
@@ -172,22 +172,22 @@ fn parse_group_state(
         name: required(node, "name", &here)?.to_owned(),
         group: required(node, "group", &here)?.to_owned(),
         values: Vec::new(),
-        at: here,
+        location: here,
     };
     for joint in node.children().filter(|n| n.has_tag_name("joint")) {
-        let joint_at = locator.at(joint);
+        let joint_at = locator.location(joint);
         let name = required(joint, "name", &joint_at)?;
         let text = required(joint, "value", &joint_at)?;
         let value: f64 = text.trim().parse().map_err(|_| ModelError::BadSrdf {
             element: "joint".to_owned(),
             problem: format!("value '{text}' of joint '{name}' is not one number"),
-            at: joint_at.clone(),
+            location: joint_at.clone(),
         })?;
         if !value.is_finite() {
             return Err(ModelError::BadSrdf {
                 element: "joint".to_owned(),
                 problem: format!("value of joint '{name}' is not finite"),
-                at: joint_at,
+                location: joint_at,
             });
         }
         state.values.push((name.to_owned(), value, joint_at));
@@ -228,7 +228,7 @@ mod tests {
         assert_eq!(srdf.groups[1].links[0].0, "l");
         assert_eq!(srdf.group_states[0].values[0].1, 0.5);
         assert_eq!(srdf.disabled[0].link2, "b");
-        assert_eq!(srdf.disabled[0].at.line, 15);
+        assert_eq!(srdf.disabled[0].location.line, 15);
     }
 
     #[test]

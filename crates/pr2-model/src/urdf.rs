@@ -27,7 +27,7 @@ impl UrdfDocument {
                     return Err(ModelError::DuplicateName {
                         element: "link",
                         name: name.to_owned(),
-                        at: SourceLocation {
+                        location: SourceLocation {
                             file: file.to_owned(),
                             line,
                         },
@@ -37,7 +37,7 @@ impl UrdfDocument {
                     return Err(ModelError::DuplicateName {
                         element: "joint",
                         name: name.to_owned(),
-                        at: SourceLocation {
+                        location: SourceLocation {
                             file: file.to_owned(),
                             line,
                         },

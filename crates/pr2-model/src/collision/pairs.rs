@@ -37,7 +37,7 @@ fn srdf_disabled_pairs(
             model.link_index(name).ok_or_else(|| ModelError::BadSrdf {
                 element: "disable_collisions".to_owned(),
                 problem: format!("unknown link '{name}'"),
-                at: pair.at.clone(),
+                location: pair.location.clone(),
             })
         };
         let (a, b) = (index(&pair.link1)?, index(&pair.link2)?);

@@ -197,7 +197,7 @@ fn positive_size(
         Err(ModelError::BadGeometry {
             link: urdf_link.name.clone(),
             problem: format!("{what} must be positive and finite, got {value}"),
-            at: doc.link_at(&urdf_link.name),
+            location: doc.link_at(&urdf_link.name),
         })
     }
 }

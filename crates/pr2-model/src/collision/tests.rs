@@ -435,7 +435,7 @@ proptest::proptest! {
     fn boxes_proven_apart_never_touch(
         half_a in proptest::array::uniform3(0.01f32..0.5),
         half_b in proptest::array::uniform3(0.01f32..0.5),
-        at in proptest::array::uniform3(-1.0f32..1.0),
+        centre_b in proptest::array::uniform3(-1.0f32..1.0),
         turn_a in proptest::array::uniform3(-3.2f32..3.2),
         turn_b in proptest::array::uniform3(-3.2f32..3.2),
     ) {
@@ -443,7 +443,7 @@ proptest::proptest! {
         use parry3d::shape::Cuboid;
         let (a, b) = (Cuboid::new(Vector::from(half_a)), Cuboid::new(Vector::from(half_b)));
         let pa = Pose::from_parts(Vector::ZERO, Rotation::from_scaled_axis(Vector::from(turn_a)));
-        let pb = Pose::from_parts(Vector::from(at), Rotation::from_scaled_axis(Vector::from(turn_b)));
+        let pb = Pose::from_parts(Vector::from(centre_b), Rotation::from_scaled_axis(Vector::from(turn_b)));
         let touching = query::intersection_test(&pa, &a, &pb, &b).map_or(true, |r| r.intersecting);
         let local = |c: &Cuboid| Aabb::from_half_extents(Vector::ZERO, c.half_extents);
         let apart = boxes_apart(&local(&a), &pa, &local(&b), &pb);

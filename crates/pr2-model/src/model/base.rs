@@ -28,7 +28,7 @@ pub(super) fn planar_base(
                     "type '{}' is not supported: the base is planar",
                     virtual_joint.kind
                 ),
-                at: virtual_joint.at.clone(),
+                location: virtual_joint.location.clone(),
             });
         }
         let root_name = &doc.robot.links[tree.root].name;
@@ -39,7 +39,7 @@ pub(super) fn planar_base(
                     "child_link '{}' must be the URDF root link '{}', and the URDF must not have its own planar base",
                     virtual_joint.child_link, root_name
                 ),
-                at: virtual_joint.at.clone(),
+                location: virtual_joint.location.clone(),
             });
         }
         base.name = virtual_joint.name.clone();
@@ -70,7 +70,7 @@ fn urdf_base(
                     joint: joint.name.clone(),
                     kind,
                     reason: "only one planar or floating joint, directly below the root link, is allowed (it becomes the planar base)",
-                    at: doc.joint_at(&joint.name),
+                    location: doc.joint_at(&joint.name),
                 });
             }
             urdf_base_joint = Some(j);
@@ -84,7 +84,7 @@ fn urdf_base(
                 joint: joint.name.clone(),
                 kind: "spherical".to_owned(),
                 reason: "only revolute, continuous, prismatic and fixed joints are supported",
-                at: doc.joint_at(&joint.name),
+                location: doc.joint_at(&joint.name),
             });
         }
     }

@@ -160,7 +160,7 @@ impl GroupResolver<'_> {
         if self.visiting.iter().any(|v| v == name) {
             return Err(ModelError::GroupCycle {
                 group: name.to_owned(),
-                at: group.at.clone(),
+                location: group.location.clone(),
             });
         }
         self.visiting.push(name.to_owned());
@@ -168,9 +168,9 @@ impl GroupResolver<'_> {
         self.add_chains(group, &mut members)?;
         self.add_joints(group, &mut members)?;
         self.add_links(group, &mut members)?;
-        for (subgroup, at) in &group.subgroups {
+        for (subgroup, location) in &group.subgroups {
             if !self.srdf.groups.iter().any(|g| &g.name == subgroup) {
-                return Err(unknown(name, "group", subgroup, at));
+                return Err(unknown(name, "group", subgroup, location));
             }
             for joint in &self.resolve(subgroup)? {
                 add_member(joint, &mut members);
@@ -190,13 +190,13 @@ impl GroupResolver<'_> {
             is_actuated,
             ..
         } = self.context;
-        for (base_link, tip_link, at) in &group.chains {
+        for (base_link, tip_link, location) in &group.chains {
             let base = *link_index
                 .get(base_link)
-                .ok_or_else(|| unknown(&group.name, "link", base_link, at))?;
+                .ok_or_else(|| unknown(&group.name, "link", base_link, location))?;
             let tip = *link_index
                 .get(tip_link)
-                .ok_or_else(|| unknown(&group.name, "link", tip_link, at))?;
+                .ok_or_else(|| unknown(&group.name, "link", tip_link, location))?;
             let mut chain = Vec::new();
             let mut current = tip;
             while current != base {
@@ -205,7 +205,7 @@ impl GroupResolver<'_> {
                         group: group.name.clone(),
                         base: base_link.clone(),
                         tip: tip_link.clone(),
-                        at: at.clone(),
+                        location: location.clone(),
                     });
                 };
                 if let Some(j) = links[current].parent_joint {
@@ -225,7 +225,7 @@ impl GroupResolver<'_> {
     /// Each `<joint>` that is actuated (or the base joint); an unknown joint is an error.
     fn add_joints(&self, group: &SrdfGroup, members: &mut Vec<String>) -> Result<(), ModelError> {
         let context = self.context;
-        for (joint, at) in &group.joints {
+        for (joint, location) in &group.joints {
             if *joint == context.base.name {
                 add_member(joint, members);
             } else if context.joints.iter().any(|j| &j.name == joint) {
@@ -233,7 +233,7 @@ impl GroupResolver<'_> {
                     add_member(joint, members);
                 }
             } else {
-                return Err(unknown(&group.name, "joint", joint, at));
+                return Err(unknown(&group.name, "joint", joint, location));
             }
         }
         Ok(())
@@ -242,11 +242,11 @@ impl GroupResolver<'_> {
     /// The parent joint of each `<link>` when actuated (the base joint for the base link).
     fn add_links(&self, group: &SrdfGroup, members: &mut Vec<String>) -> Result<(), ModelError> {
         let context = self.context;
-        for (link, at) in &group.links {
+        for (link, location) in &group.links {
             let l = *context
                 .link_index
                 .get(link)
-                .ok_or_else(|| unknown(&group.name, "link", link, at))?;
+                .ok_or_else(|| unknown(&group.name, "link", link, location))?;
             if let Some(j) = context.links[l].parent_joint {
                 if (context.is_actuated)(&context.joints[j].name) {
                     add_member(&context.joints[j].name, members);
@@ -260,11 +260,11 @@ impl GroupResolver<'_> {
 }
 
 /// Group `group` names a `kind` called `name` that does not exist.
-fn unknown(group: &str, kind: &'static str, name: &str, at: &SourceLocation) -> ModelError {
+fn unknown(group: &str, kind: &'static str, name: &str, location: &SourceLocation) -> ModelError {
     ModelError::SrdfUnknown {
         group: group.to_owned(),
         kind,
         name: name.to_owned(),
-        at: at.clone(),
+        location: location.clone(),
     }
 }

@@ -37,7 +37,7 @@ fn model_joint(
     let bad = |problem: String| ModelError::BadJoint {
         joint: joint.name.clone(),
         problem,
-        at: doc.joint_at(&joint.name),
+        location: doc.joint_at(&joint.name),
     };
     let kind = match joint.joint_type {
         urdf_rs::JointType::Revolute => JointKind::Revolute,

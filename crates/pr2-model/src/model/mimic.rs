@@ -36,7 +36,7 @@ fn mimic_value(
     let bad = |target: &str| ModelError::BadMimic {
         joint: joint.name.clone(),
         target: target.to_owned(),
-        at: doc.joint_at(&joint.name),
+        location: doc.joint_at(&joint.name),
     };
     let (mut multiplier, mut offset) = (1.0, 0.0);
     let mut current = j;

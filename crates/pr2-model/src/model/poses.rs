@@ -18,18 +18,18 @@ pub(super) fn named_poses_from_srdf(
                 group: state.group.clone(),
                 kind: "group",
                 name: state.group.clone(),
-                at: state.at.clone(),
+                location: state.location.clone(),
             })?;
         let defaults = model.default_state();
         let mut values: Vec<f64> = group.variables.iter().map(|&v| defaults[v]).collect();
-        for (joint, value, at) in &state.values {
+        for (joint, value, location) in &state.values {
             let v = model
                 .joint_index(joint)
                 .ok_or_else(|| ModelError::SrdfUnknown {
                     group: state.group.clone(),
                     kind: "joint",
                     name: joint.clone(),
-                    at: at.clone(),
+                    location: location.clone(),
                 })?;
             let position = group
                 .variables
@@ -38,7 +38,7 @@ pub(super) fn named_poses_from_srdf(
                 .ok_or_else(|| ModelError::BadSrdf {
                     element: "group_state".to_owned(),
                     problem: format!("joint '{joint}' is not in group '{}'", state.group),
-                    at: at.clone(),
+                    location: location.clone(),
                 })?;
             if let Some(bounds) = model.variables[v].bounds
                 && !bounds.contains(*value)
@@ -49,7 +49,7 @@ pub(super) fn named_poses_from_srdf(
                         "pose '{}': joint '{joint}' value {value} is outside [{}, {}]",
                         state.name, bounds.lower, bounds.upper
                     ),
-                    at: at.clone(),
+                    location: location.clone(),
                 });
             }
             values[position] = *value;

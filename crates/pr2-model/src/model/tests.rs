@@ -53,7 +53,7 @@ fn missing_link_is_named_with_line() {
         arm(r#"<joint name="j3" type="fixed"><parent link="b"/><child link="ghost"/></joint>"#);
     let err = load(&urdf).expect_err("missing link must fail");
     assert!(
-        matches!(&err, ModelError::MissingLink { joint, link, at } if joint == "j3" && link == "ghost" && at.line == 13),
+        matches!(&err, ModelError::MissingLink { joint, link, location } if joint == "j3" && link == "ghost" && location.line == 13),
         "{err}"
     );
 }

@@ -131,7 +131,7 @@ fn connect(
                 .ok_or_else(|| ModelError::MissingLink {
                     joint: joint.name.clone(),
                     link: name.to_owned(),
-                    at: doc.joint_at(&joint.name),
+                    location: doc.joint_at(&joint.name),
                 })
         };
         let parent = lookup(&joint.parent.link)?;
@@ -141,7 +141,7 @@ fn connect(
                 link: joint.child.link.clone(),
                 first: robot.joints[first].name.clone(),
                 second: joint.name.clone(),
-                at: doc.joint_at(&joint.name),
+                location: doc.joint_at(&joint.name),
             });
         }
         parent_joint_of[child] = Some(j);
