@@ -37,7 +37,7 @@ namespace og = ompl::geometric;
 static bool stock_segments = false;
 static bool agree = false;
 
-// ---- geometry: fixtures/mod.rs `Rect`, `rect_hits_aabb`, `rects_overlap` ----------------------
+// ---- geometry: fixtures/mod.rs `OrientedRect`, `rect_hits_aabb`, `rects_overlap` --------------
 
 struct Box { double x0, y0, x1, y1; };
 struct Rect { double cx, cy, c, s, hx, hy; };
