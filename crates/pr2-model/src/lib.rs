@@ -11,8 +11,8 @@
 //! - [`RobotModel::fk`] and [`RobotModel::fk_update`] give every link's world pose on nalgebra
 //!   f64; the update recomputes only the subtrees below changed joints.
 //! - Collision shapes are parry primitives or convex hulls of STL meshes (`package://` resolved
-//!   through a search path), checked against a [`collision::CollisionScene`] and for
-//!   self-collision.
+//!   through a search path), checked against the `collision` crate's
+//!   [`CollisionScene`](::collision::CollisionScene) and for self-collision.
 //! - [`RobotModel::pr2`] is the project's PR2, written from the published PR2 facts with primitive
 //!   shapes (see `fixtures/pr2/README.md`).
 //!

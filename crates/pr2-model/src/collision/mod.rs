@@ -32,7 +32,7 @@ use parry3d::shape::SharedShape;
 use std::path::Path;
 
 /// Radius (m) of the sphere that replaces a missing mesh under
-/// [`MissingMesh::WarnAndUsePrimitive`].
+/// [`crate::MissingMesh::WarnAndUsePrimitive`].
 pub const MISSING_MESH_FALLBACK_RADIUS: f64 = 0.05;
 
 /// Which URDF geometry a collision shape came from.
