@@ -11,8 +11,8 @@
 //! - [`RobotModel::fk`] and [`RobotModel::fk_update`] give every link's world pose on nalgebra
 //!   f64; the update recomputes only the subtrees below changed joints.
 //! - Collision shapes are parry primitives or convex hulls of STL meshes (`package://` resolved
-//!   through a search path), checked against a [`motion::scene::CollisionScene`] and for
-//!   self-collision.
+//!   through a search path), checked against the `collision` crate's
+//!   [`CollisionScene`](::collision::CollisionScene) and for self-collision.
 //! - [`RobotModel::pr2`] is the project's PR2, written from the published PR2 facts with primitive
 //!   shapes (see `fixtures/pr2/README.md`).
 //!
@@ -38,7 +38,7 @@ pub use fk::LinkPoses;
 pub use mesh::binary_stl_bytes;
 pub use model::{
     BASE_DOF, BASE_VARIABLES, BaseJoint, Bounds, DEFAULT_BASE_JOINT, DEFAULT_PLANNING_GROUPS,
-    Joint, JointGroup, JointKind, JointValue, Link, LoadOptions, MissingMesh, NamedPose,
+    GroupJoints, Joint, JointKind, JointValue, Link, LoadOptions, MissingMesh, NamedPose,
     PR2_LEFT_ARM, PR2_RIGHT_ARM, RobotModel, StateVariable,
 };
 pub use pr2::{PR2_SRDF, PR2_URDF};

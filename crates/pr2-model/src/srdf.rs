@@ -9,7 +9,7 @@ pub(crate) struct SrdfVirtualJoint {
     pub name: String,
     pub kind: String,
     pub child_link: String,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// A `<group>` element, its members as written.
@@ -19,7 +19,7 @@ pub(crate) struct SrdfGroup {
     pub joints: Vec<(String, SourceLocation)>,
     pub links: Vec<(String, SourceLocation)>,
     pub subgroups: Vec<(String, SourceLocation)>,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// A `<group_state>` element: a named pose of a group.
@@ -27,14 +27,14 @@ pub(crate) struct SrdfGroupState {
     pub name: String,
     pub group: String,
     pub values: Vec<(String, f64, SourceLocation)>,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// A `<disable_collisions>` element.
 pub(crate) struct SrdfDisabledPair {
     pub link1: String,
     pub link2: String,
-    pub at: SourceLocation,
+    pub location: SourceLocation,
 }
 
 /// Everything this crate reads from an SRDF.
@@ -48,30 +48,42 @@ pub(crate) struct Srdf {
 fn required<'a>(
     node: roxmltree::Node<'a, '_>,
     attribute: &str,
-    at: &SourceLocation,
+    location: &SourceLocation,
 ) -> Result<&'a str, ModelError> {
     node.attribute(attribute)
         .ok_or_else(|| ModelError::BadSrdf {
             element: node.tag_name().name().to_owned(),
             problem: format!("missing attribute '{attribute}'"),
-            at: at.clone(),
+            location: location.clone(),
         })
+}
+
+/// Source locations of a parsed document's nodes.
+struct Locator<'a> {
+    file: &'a str,
+    doc: &'a roxmltree::Document<'a>,
+}
+
+impl Locator<'_> {
+    fn location(&self, node: roxmltree::Node<'_, '_>) -> SourceLocation {
+        SourceLocation {
+            file: self.file.to_owned(),
+            line: line_of(self.doc, node),
+        }
+    }
 }
 
 impl Srdf {
     /// Parses SRDF `text`; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, ModelError> {
         let doc = parse_xml(text, file)?;
-        let at = |node: roxmltree::Node<'_, '_>| SourceLocation {
-            file: file.to_owned(),
-            line: line_of(&doc, node),
-        };
+        let locator = Locator { file, doc: &doc };
         let root = doc.root_element();
         if root.tag_name().name() != "robot" {
             return Err(ModelError::BadSrdf {
                 element: root.tag_name().name().to_owned(),
                 problem: "the root element must be <robot>".to_owned(),
-                at: at(root),
+                location: locator.location(root),
             });
         }
         let mut srdf = Srdf {
@@ -81,88 +93,22 @@ impl Srdf {
             disabled: Vec::new(),
         };
         for node in root.children().filter(|n| n.is_element()) {
-            let here = at(node);
+            let here = locator.location(node);
             match node.tag_name().name() {
                 "virtual_joint" => srdf.virtual_joints.push(SrdfVirtualJoint {
                     name: required(node, "name", &here)?.to_owned(),
                     kind: required(node, "type", &here)?.to_owned(),
                     child_link: required(node, "child_link", &here)?.to_owned(),
-                    at: here,
+                    location: here,
                 }),
-                "group" => {
-                    let mut group = SrdfGroup {
-                        name: required(node, "name", &here)?.to_owned(),
-                        chains: Vec::new(),
-                        joints: Vec::new(),
-                        links: Vec::new(),
-                        subgroups: Vec::new(),
-                        at: here,
-                    };
-                    for member in node.children().filter(|n| n.is_element()) {
-                        let member_at = at(member);
-                        match member.tag_name().name() {
-                            "chain" => group.chains.push((
-                                required(member, "base_link", &member_at)?.to_owned(),
-                                required(member, "tip_link", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            "joint" => group.joints.push((
-                                required(member, "name", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            "link" => group.links.push((
-                                required(member, "name", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            "group" => group.subgroups.push((
-                                required(member, "name", &member_at)?.to_owned(),
-                                member_at,
-                            )),
-                            other => {
-                                return Err(ModelError::BadSrdf {
-                                    element: other.to_owned(),
-                                    problem: format!(
-                                        "unexpected element inside group '{}'",
-                                        group.name
-                                    ),
-                                    at: member_at,
-                                });
-                            }
-                        }
-                    }
-                    srdf.groups.push(group);
-                }
-                "group_state" => {
-                    let mut state = SrdfGroupState {
-                        name: required(node, "name", &here)?.to_owned(),
-                        group: required(node, "group", &here)?.to_owned(),
-                        values: Vec::new(),
-                        at: here,
-                    };
-                    for joint in node.children().filter(|n| n.has_tag_name("joint")) {
-                        let joint_at = at(joint);
-                        let name = required(joint, "name", &joint_at)?;
-                        let text = required(joint, "value", &joint_at)?;
-                        let value: f64 = text.trim().parse().map_err(|_| ModelError::BadSrdf {
-                            element: "joint".to_owned(),
-                            problem: format!("value '{text}' of joint '{name}' is not one number"),
-                            at: joint_at.clone(),
-                        })?;
-                        if !value.is_finite() {
-                            return Err(ModelError::BadSrdf {
-                                element: "joint".to_owned(),
-                                problem: format!("value of joint '{name}' is not finite"),
-                                at: joint_at,
-                            });
-                        }
-                        state.values.push((name.to_owned(), value, joint_at));
-                    }
-                    srdf.group_states.push(state);
-                }
+                "group" => srdf.groups.push(parse_group(node, here, &locator)?),
+                "group_state" => srdf
+                    .group_states
+                    .push(parse_group_state(node, here, &locator)?),
                 "disable_collisions" => srdf.disabled.push(SrdfDisabledPair {
                     link1: required(node, "link1", &here)?.to_owned(),
                     link2: required(node, "link2", &here)?.to_owned(),
-                    at: here,
+                    location: here,
                 }),
                 // end_effector, passive_joint, link_sphere_approximations, ...: not needed here.
                 _ => {}
@@ -170,6 +116,83 @@ impl Srdf {
         }
         Ok(srdf)
     }
+}
+
+/// A `<group>` at `here` with its chains, joints, links and subgroups; anything else inside is
+/// an error.
+fn parse_group(
+    node: roxmltree::Node<'_, '_>,
+    here: SourceLocation,
+    locator: &Locator<'_>,
+) -> Result<SrdfGroup, ModelError> {
+    let mut group = SrdfGroup {
+        name: required(node, "name", &here)?.to_owned(),
+        chains: Vec::new(),
+        joints: Vec::new(),
+        links: Vec::new(),
+        subgroups: Vec::new(),
+        location: here,
+    };
+    for member in node.children().filter(|n| n.is_element()) {
+        let member_at = locator.location(member);
+        match member.tag_name().name() {
+            "chain" => group.chains.push((
+                required(member, "base_link", &member_at)?.to_owned(),
+                required(member, "tip_link", &member_at)?.to_owned(),
+                member_at,
+            )),
+            "joint" => group
+                .joints
+                .push((required(member, "name", &member_at)?.to_owned(), member_at)),
+            "link" => group
+                .links
+                .push((required(member, "name", &member_at)?.to_owned(), member_at)),
+            "group" => group
+                .subgroups
+                .push((required(member, "name", &member_at)?.to_owned(), member_at)),
+            other => {
+                return Err(ModelError::BadSrdf {
+                    element: other.to_owned(),
+                    problem: format!("unexpected element inside group '{}'", group.name),
+                    location: member_at,
+                });
+            }
+        }
+    }
+    Ok(group)
+}
+
+/// A `<group_state>` at `here`: its joints' values must be finite numbers.
+fn parse_group_state(
+    node: roxmltree::Node<'_, '_>,
+    here: SourceLocation,
+    locator: &Locator<'_>,
+) -> Result<SrdfGroupState, ModelError> {
+    let mut state = SrdfGroupState {
+        name: required(node, "name", &here)?.to_owned(),
+        group: required(node, "group", &here)?.to_owned(),
+        values: Vec::new(),
+        location: here,
+    };
+    for joint in node.children().filter(|n| n.has_tag_name("joint")) {
+        let joint_at = locator.location(joint);
+        let name = required(joint, "name", &joint_at)?;
+        let text = required(joint, "value", &joint_at)?;
+        let value: f64 = text.trim().parse().map_err(|_| ModelError::BadSrdf {
+            element: "joint".to_owned(),
+            problem: format!("value '{text}' of joint '{name}' is not one number"),
+            location: joint_at.clone(),
+        })?;
+        if !value.is_finite() {
+            return Err(ModelError::BadSrdf {
+                element: "joint".to_owned(),
+                problem: format!("value of joint '{name}' is not finite"),
+                location: joint_at,
+            });
+        }
+        state.values.push((name.to_owned(), value, joint_at));
+    }
+    Ok(state)
 }
 
 #[cfg(test)]
@@ -205,7 +228,7 @@ mod tests {
         assert_eq!(srdf.groups[1].links[0].0, "l");
         assert_eq!(srdf.group_states[0].values[0].1, 0.5);
         assert_eq!(srdf.disabled[0].link2, "b");
-        assert_eq!(srdf.disabled[0].at.line, 15);
+        assert_eq!(srdf.disabled[0].location.line, 15);
     }
 
     #[test]

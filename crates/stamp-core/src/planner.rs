@@ -36,10 +36,10 @@ use crate::problem::{BudgetMode, MdpParameters, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
 use crate::select::{self, Extraction, MdpSelector};
-use motion::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, StateSpace};
+use collision::CollisionScene;
+use motion::space::{CompoundSpace, Interval, JointRange, RealVectorSpace, Se2Space, StateSpace};
 use motion::{
-    Budget, CollisionScene, GoalRegion, PlanError, RrtConnect, RrtConnectSettings,
-    StateValidityChecker, Subspace,
+    Budget, GoalRegion, PlanError, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace,
 };
 use pr2_model::{CollisionSubset, CollisionWorkspace, RobotModel};
 use rand::{Rng, RngExt, SeedableRng};
@@ -903,15 +903,15 @@ pub fn option_subspace(
             ));
         } else {
             moves_arm = true;
-            let joints: Vec<Joint> = layout
+            let joints: Vec<JointRange> = layout
                 .bounds
                 .iter()
                 .zip(&layout.wraps)
                 .map(|(b, &wraps)| {
                     if wraps {
-                        Joint::continuous()
+                        JointRange::continuous()
                     } else {
-                        Joint::bounded(b[0], b[1])
+                        JointRange::bounded(b[0], b[1])
                     }
                 })
                 .collect();

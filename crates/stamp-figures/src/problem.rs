@@ -1,6 +1,6 @@
 //! The scene of a loaded problem: the one place that reads a [`Problem`] for drawing.
 
-use motion::ObstacleShape;
+use collision::ObstacleShape;
 use stamp_core::Problem;
 use stamp_core::region::GroupConstraint;
 use uncertainty::Bounds2;
