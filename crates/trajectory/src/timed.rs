@@ -104,6 +104,8 @@ pub struct Trajectory {
     names: Vec<String>,
     /// The first waypoint: the whole trajectory when the path has no length.
     first: Vec<f64>,
+    /// The last waypoint, where the trajectory ends at rest.
+    last: Vec<f64>,
     sections: Vec<TimedSection>,
     duration: f64,
     tolerance: f64,
@@ -132,6 +134,7 @@ pub fn parameterize<W: AsRef<[f64]>>(
     let mut trajectory = Trajectory {
         names: limits.names().to_vec(),
         first: points[0].clone(),
+        last: points[points.len() - 1].clone(),
         sections: Vec::new(),
         duration: 0.0,
         tolerance,
@@ -211,15 +214,25 @@ impl Trajectory {
     pub fn at(&self, time: f64) -> Sample {
         let time = time.clamp(0.0, self.duration);
         let n = self.first.len();
+        // The end is exact (section start times are sums, so `time - start` could round short).
+        let end = time >= self.duration;
         let mut sample = Sample {
             time,
-            positions: self.first.clone(),
+            positions: if end {
+                self.last.clone()
+            } else {
+                self.first.clone()
+            },
             velocities: vec![0.0; n],
             accelerations: vec![0.0; n],
         };
         // The last section that has started; at a stop between two, the later one (at rest).
         let index = self.sections.partition_point(|s| s.start <= time);
-        if let Some(timed) = index.checked_sub(1).map(|i| &self.sections[i]) {
+        if let Some(timed) = index
+            .checked_sub(1)
+            .map(|i| &self.sections[i])
+            .filter(|_| !end)
+        {
             timed.state(time - timed.start, &mut sample);
         }
         sample
@@ -238,12 +251,13 @@ impl Trajectory {
         if steps >= MAX_SAMPLES as f64 {
             return Err(error);
         }
-        let steps = steps as usize;
-        let mut out: Vec<Sample> = (0..=steps).map(|k| self.at(k as f64 * dt)).collect();
-        // The end itself, unless the last step already falls on it (within rounding).
-        if self.duration - steps as f64 * dt > 1e-9 * dt {
-            out.push(self.at(self.duration));
-        }
+        // Steps that fall on the end within rounding are the end itself, sampled exactly.
+        let before_end = |k: &usize| (*k as f64) * dt < self.duration - 1e-9 * dt;
+        let mut out: Vec<Sample> = (0..=steps as usize)
+            .take_while(before_end)
+            .map(|k| self.at(k as f64 * dt))
+            .collect();
+        out.push(self.at(self.duration));
         Ok(out)
     }
 

@@ -5,7 +5,7 @@
 //! boundary is a grid point). The state at grid point i is x_i = ṡ², the control of stage i
 //! is u_i = s̈, constant over the stage, so x_{i+1} = x_i + 2 Δ_i u_i. A joint's velocity is
 //! q'_j ṡ and its acceleration q'_j u + q''_j x; the limits are imposed at both ends of each
-//! stage (TOPP-RA's "interpolation" discretisation), with the tangent and curvature of the
+//! stage (TOPP-RA's "interpolation" discretisation) and at its middle, with the tangent and curvature of the
 //! stage's own piece, so a jump of curvature where an arc meets a line is respected on both
 //! sides. The backward pass computes the controllable sets K_i = [0, hi_i] (states from which
 //! the end can be reached at rest); the forward pass takes, stage by stage, the largest control
@@ -24,10 +24,14 @@ use crate::path::{Piece, Section};
 /// that no bound on u is divided by a rounding residue.
 const TINY: f64 = 1e-12;
 
-/// The largest turn (radians) an arc's stage may span: the limits are imposed at the stages'
-/// ends, and between them the tangent and curvature of an arc vary, by a relative second-order
-/// amount of about step²/8 (≈ 3·10⁻⁵ here).
+/// The largest turn (radians) an arc's stage may span: the limits are imposed at the start,
+/// middle and end of each stage, and between those points the tangent and curvature of an arc
+/// vary, by a second-order amount in the step (seen at most ≈ 10⁻⁴ of a limit at this step).
 const MAX_ARC_STEP: f64 = 1.0 / 64.0;
+
+/// The fewest stages a section gets, however short: rest to rest needs two (one accelerating,
+/// one braking), and a few more let a velocity limit be reached in between.
+const MIN_SECTION_STAGES: f64 = 16.0;
 
 /// One linear constraint `a u + b x ≤ c` of a stage.
 #[derive(Debug, Clone, Copy)]
@@ -60,9 +64,10 @@ impl Profile {
     }
 }
 
-/// The grid of `section`: each piece cut into equal stages no longer than `ds`, an arc's no
-/// wider than [`MAX_ARC_STEP`].
+/// The grid of `section`: each piece cut into equal stages no longer than `ds` (nor than a
+/// [`MIN_SECTION_STAGES`]th of the section), an arc's no wider than [`MAX_ARC_STEP`].
 fn grid(section: &Section, ds: f64) -> (Vec<f64>, Vec<usize>, Vec<f64>) {
+    let ds = ds.min(section.length() / MIN_SECTION_STAGES);
     let mut s = vec![0.0];
     let mut piece = Vec::new();
     let mut piece_start = Vec::new();
@@ -105,93 +110,88 @@ fn velocity_bound(tangent: &[f64], limits: &Limits) -> f64 {
     bound
 }
 
-/// Tangent and curvature at both ends of every stage, from the stage's own piece.
+/// Tangent and curvature at the start, middle and end of every stage, from the stage's own
+/// piece.
 struct StageGeometry {
-    /// Per stage, `[t0, c0, t1, c1]` each of n values, flattened.
+    /// Per stage, `[t0, c0, tm, cm, t1, c1]` each of n values, flattened.
     data: Vec<f64>,
     n: usize,
 }
 
+/// One stage's tangents and curvatures: `(t, c)` at its start, middle and end.
+type Ends<'a> = [(&'a [f64], &'a [f64]); 3];
+
 impl StageGeometry {
     fn new(section: &Section, s: &[f64], piece: &[usize], piece_start: &[f64], n: usize) -> Self {
-        let mut data = vec![0.0; piece.len() * 4 * n];
-        for (i, chunk) in data.chunks_mut(4 * n).enumerate() {
+        let mut data = vec![0.0; piece.len() * 6 * n];
+        for (i, chunk) in data.chunks_mut(6 * n).enumerate() {
             let pc = &section.pieces[piece[i]];
             let (l0, l1) = (
                 s[i] - piece_start[piece[i]],
                 s[i + 1] - piece_start[piece[i]],
             );
-            let (t0, rest) = chunk.split_at_mut(n);
-            let (c0, rest) = rest.split_at_mut(n);
-            let (t1, c1) = rest.split_at_mut(n);
-            pc.tangent(l0, t0);
-            pc.curvature(l0, c0);
-            pc.tangent(l1, t1);
-            pc.curvature(l1, c1);
+            for (k, l) in [l0, 0.5 * (l0 + l1), l1].into_iter().enumerate() {
+                let (t, c) = chunk[2 * k * n..(2 * k + 2) * n].split_at_mut(n);
+                pc.tangent(l, t);
+                pc.curvature(l, c);
+            }
         }
         Self { data, n }
     }
 
-    fn stage(&self, i: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
+    fn stage(&self, i: usize) -> Ends<'_> {
         let n = self.n;
-        let c = &self.data[i * 4 * n..(i + 1) * 4 * n];
-        (&c[..n], &c[n..2 * n], &c[2 * n..3 * n], &c[3 * n..])
+        let c = &self.data[i * 6 * n..(i + 1) * 6 * n];
+        let at = |k: usize| {
+            (
+                &c[2 * k * n..(2 * k + 1) * n],
+                &c[(2 * k + 1) * n..(2 * k + 2) * n],
+            )
+        };
+        [at(0), at(1), at(2)]
     }
 }
 
-/// Stage `i`'s rows in (u, x_i), given the velocity bounds at both its ends and the interval
-/// `next` in which x_{i+1} must land.
+/// Stage `i`'s rows in (u, x_i), given the velocity bounds at its start, middle and end, and
+/// the interval `next` in which x_{i+1} must land. With x linear in s over the stage, the state
+/// at a fraction f of it is x_i + 2fΔu; the limits are imposed at f = 0, ½ and 1 (the middle
+/// as well as TOPP-RA's two ends, since on an arc the tangent turns within the stage).
 fn stage_rows(
     rows: &mut Vec<Row>,
-    geometry: (&[f64], &[f64], &[f64], &[f64]),
+    geometry: Ends<'_>,
     delta: f64,
     limits: &Limits,
-    xmax: (f64, f64),
+    xmax: [f64; 3],
     next: (f64, f64),
 ) {
     rows.clear();
-    let (t0, c0, t1, c1) = geometry;
-    for (j, l) in limits.joints().iter().enumerate() {
-        let a = l.acceleration;
-        // Start of the stage: q'(s_i) u + q''(s_i) x_i.
+    for (k, (t, c)) in geometry.into_iter().enumerate() {
+        let along = k as f64 * delta; // 2fΔ
+        for (j, l) in limits.joints().iter().enumerate() {
+            // q'(s) u + q''(s) (x_i + 2fΔu) within ± the acceleration limit.
+            let a = t[j] + along * c[j];
+            rows.push(Row {
+                a,
+                b: c[j],
+                c: l.acceleration,
+            });
+            rows.push(Row {
+                a: -a,
+                b: -c[j],
+                c: l.acceleration,
+            });
+        }
+        let bound = if k == 2 { xmax[2].min(next.1) } else { xmax[k] };
         rows.push(Row {
-            a: t0[j],
-            b: c0[j],
-            c: a,
-        });
-        rows.push(Row {
-            a: -t0[j],
-            b: -c0[j],
-            c: a,
-        });
-        // End: q'(s_{i+1}) u + q''(s_{i+1}) (x_i + 2Δu).
-        let e = t1[j] + 2.0 * delta * c1[j];
-        rows.push(Row {
-            a: e,
-            b: c1[j],
-            c: a,
-        });
-        rows.push(Row {
-            a: -e,
-            b: -c1[j],
-            c: a,
+            a: along,
+            b: 1.0,
+            c: bound,
         });
     }
-    rows.push(Row {
-        a: 0.0,
-        b: 1.0,
-        c: xmax.0,
-    });
     rows.push(Row {
         a: 0.0,
         b: -1.0,
         c: 0.0,
-    });
-    let hi = xmax.1.min(next.1);
-    rows.push(Row {
-        a: 2.0 * delta,
-        b: 1.0,
-        c: hi,
     });
     rows.push(Row {
         a: -2.0 * delta,
@@ -240,15 +240,18 @@ pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
     let (s, piece, piece_start) = grid(section, ds);
     let stages = piece.len();
     let geometry = StageGeometry::new(section, &s, &piece, &piece_start, n);
-    // Velocity bound at each grid point, from the tangents of the stages on both sides.
+    // Velocity bound at each grid point, from the tangents of the stages on both sides, and at
+    // each stage's middle.
     let mut xmax = vec![f64::INFINITY; stages + 1];
+    let mut xmid = vec![f64::INFINITY; stages];
     for i in 0..stages {
-        let (t0, _, t1, _) = geometry.stage(i);
+        let [(t0, _), (tm, _), (t1, _)] = geometry.stage(i);
         xmax[i] = xmax[i].min(velocity_bound(t0, limits));
+        xmid[i] = velocity_bound(tm, limits);
         xmax[i + 1] = xmax[i + 1].min(velocity_bound(t1, limits));
     }
     let delta = |i: usize| s[i + 1] - s[i];
-    let mut rows = Vec::with_capacity(4 * n + 4);
+    let mut rows = Vec::with_capacity(6 * n + 5);
     // Backward pass: controllable sets, ending at rest.
     let mut k = vec![(0.0, 0.0); stages + 1];
     for i in (0..stages).rev() {
@@ -257,7 +260,7 @@ pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
             geometry.stage(i),
             delta(i),
             limits,
-            (xmax[i], xmax[i + 1]),
+            [xmax[i], xmid[i], xmax[i + 1]],
             k[i + 1],
         );
         // x = 0, u = 0 is always feasible, so an empty set can only be rounding: keep rest.
@@ -274,7 +277,7 @@ pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
             geometry.stage(i),
             delta(i),
             limits,
-            (xmax[i], xmax[i + 1]),
+            [xmax[i], xmid[i], xmax[i + 1]],
             k[i + 1],
         );
         let d = delta(i);
