@@ -66,6 +66,9 @@ pub enum TrajectoryError {
     /// Zero grid stages.
     #[error("the grid needs at least one stage")]
     NoStages,
+    /// The path's length overflows (coordinates near the largest finite numbers).
+    #[error("the path's length {0} is not finite")]
+    Length(f64),
     /// The sampling step is not a finite positive number, or makes too many samples.
     #[error(
         "time step {dt} s: not a finite positive number, or more than {MAX_SAMPLES} samples over {duration} s"
@@ -144,6 +147,9 @@ pub fn parameterize<W: AsRef<[f64]>>(
     }
     let sections = path::sections(&points, options.blend);
     let total: f64 = sections.iter().map(Section::length).sum();
+    if !total.is_finite() {
+        return Err(TrajectoryError::Length(total));
+    }
     let ds = total / options.stages as f64;
     for section in sections {
         let profile = topp::solve(&section, limits, ds);
@@ -362,6 +368,11 @@ mod tests {
             parameterize(&[vec![0.0, 0.0]], &l, &bad).unwrap_err(),
             TrajectoryError::Tolerance(-1.0)
         );
+        let huge = [vec![0.0, 0.0], vec![1e308, 0.0], vec![-1e308, 0.0]];
+        assert!(matches!(
+            parameterize(&huge, &l, &o),
+            Err(TrajectoryError::Length(_))
+        ));
         let zero = Options { stages: 0, ..o };
         assert_eq!(
             parameterize(&[vec![0.0, 0.0]], &l, &zero).unwrap_err(),

@@ -148,6 +148,27 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Any numbers at all — NaN, infinities, subnormals, huge and tiny — give an error or a
+    /// trajectory that samples without panicking.
+    #[test]
+    fn arbitrary_numbers_never_panic(
+        path in prop::collection::vec(prop::collection::vec(prop::num::f64::ANY, 2), 0..5),
+        tolerance in prop::num::f64::ANY,
+        dt in prop::num::f64::ANY,
+    ) {
+        let l = limits(&[1.0, 2.0], &[1.0, 3.0]);
+        let options = Options { blend: Blend::Circular { tolerance }, ..Options::default() };
+        if let Ok(t) = parameterize(&path, &l, &options) {
+            prop_assert!(t.duration().is_finite() && t.duration() >= 0.0);
+            let _ = t.sample(dt);
+            let _ = t.sample(t.duration() / 7.0 + 1e-3);
+        }
+    }
+}
+
 #[test]
 fn velocities_and_accelerations_are_derivatives_of_positions() {
     let path = [
