@@ -193,23 +193,23 @@ pub(crate) fn sections(points: &[Vec<f64>], blend: Blend) -> Vec<Section> {
             push_line(&mut pieces, &line_start, dir, length - trimmed_start);
             line_start = points[i + 1].clone();
             trimmed_start = 0.0;
-        } else if tolerance == 0.0 || angle > std::f64::consts::PI - REVERSAL_MARGIN {
-            push_line(&mut pieces, &line_start, dir, length - trimmed_start);
-            sections.push(Section {
-                pieces: std::mem::take(&mut pieces),
-            });
-            line_start = points[i + 1].clone();
-            trimmed_start = 0.0;
-        } else {
-            let arc = blend_arc(
-                &points[i + 1],
-                dir,
-                *length,
-                &next.0,
-                next.1,
-                angle,
-                tolerance,
-            );
+            continue;
+        }
+        let reversal = angle > std::f64::consts::PI - REVERSAL_MARGIN;
+        let arc = (tolerance > 0.0 && !reversal)
+            .then(|| {
+                blend_arc(
+                    &points[i + 1],
+                    dir,
+                    *length,
+                    &next.0,
+                    next.1,
+                    angle,
+                    tolerance,
+                )
+            })
+            .filter(|arc| arc.trim > negligible(&points[i + 1]));
+        if let Some(arc) = arc {
             push_line(
                 &mut pieces,
                 &line_start,
@@ -221,10 +221,24 @@ pub(crate) fn sections(points: &[Vec<f64>], blend: Blend) -> Vec<Section> {
             pieces.push(arc.piece);
             line_start = end;
             trimmed_start = arc.trim;
+        } else {
+            push_line(&mut pieces, &line_start, dir, length - trimmed_start);
+            sections.push(Section {
+                pieces: std::mem::take(&mut pieces),
+            });
+            line_start = points[i + 1].clone();
+            trimmed_start = 0.0;
         }
     }
     sections.push(Section { pieces });
     sections
+}
+
+/// A blend shorter than this at `corner` would be lost in rounding of the coordinates (an arc
+/// whose points all round to the corner): the path stops there instead.
+fn negligible(corner: &[f64]) -> f64 {
+    let scale = corner.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
+    MIN_SEGMENT.max(1e-12 * scale)
 }
 
 fn push_line(pieces: &mut Vec<Piece>, start: &[f64], dir: &[f64], length: f64) {

@@ -66,8 +66,9 @@ pub enum TrajectoryError {
     /// Zero grid stages.
     #[error("the grid needs at least one stage")]
     NoStages,
-    /// The path's length overflows (coordinates near the largest finite numbers).
-    #[error("the path's length {0} is not finite")]
+    /// The path's length overflows (coordinates near the largest finite numbers), or its scale
+    /// against the limits makes the timing overflow.
+    #[error("the path's length {0} is beyond what f64 arithmetic can time-parameterise")]
     Length(f64),
     /// The sampling step is not a finite positive number, or makes too many samples.
     #[error(
@@ -160,6 +161,9 @@ pub fn parameterize<W: AsRef<[f64]>>(
             profile,
             start,
         });
+    }
+    if !trajectory.duration.is_finite() {
+        return Err(TrajectoryError::Length(total));
     }
     Ok(trajectory)
 }
@@ -290,12 +294,12 @@ impl TimedSection {
         }
         let i = p.t.partition_point(|&t| t <= time).clamp(1, stages) - 1;
         let tau = time - p.t[i];
-        let delta = p.s[i + 1] - p.s[i];
+        let delta = p.delta[i];
         let ds = (p.x[i].sqrt() * tau + 0.5 * p.u[i] * tau * tau).clamp(0.0, delta);
         let sdot2 = (p.x[i] + 2.0 * p.u[i] * ds).max(0.0);
         let sdot = sdot2.sqrt();
         let piece = &self.section.pieces[p.piece[i]];
-        let local = p.s[i] - p.piece_start[p.piece[i]] + ds;
+        let local = p.local[i] + ds;
         let mut tangent = vec![0.0; n];
         let mut curvature = vec![0.0; n];
         piece.position(local, &mut sample.positions);

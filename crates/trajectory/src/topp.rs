@@ -44,12 +44,13 @@ struct Row {
 /// The time-parameterisation of one section.
 #[derive(Debug, Clone)]
 pub(crate) struct Profile {
-    /// Grid points' arc length from the section's start.
-    pub(crate) s: Vec<f64>,
     /// Each stage's piece.
     pub(crate) piece: Vec<usize>,
-    /// Each piece's start, as arc length from the section's start.
-    pub(crate) piece_start: Vec<f64>,
+    /// Each stage's start, as arc length from its piece's start (not from the section's, so
+    /// a short piece after a long one keeps its precision).
+    pub(crate) local: Vec<f64>,
+    /// Each stage's length.
+    pub(crate) delta: Vec<f64>,
     /// ṡ² at the grid points.
     pub(crate) x: Vec<f64>,
     /// s̈ over each stage.
@@ -64,14 +65,22 @@ impl Profile {
     }
 }
 
+/// The stages of a section: piece, start within the piece, length.
+struct Grid {
+    piece: Vec<usize>,
+    local: Vec<f64>,
+    delta: Vec<f64>,
+}
+
 /// The grid of `section`: each piece cut into equal stages no longer than `ds` (nor than a
 /// [`MIN_SECTION_STAGES`]th of the section), an arc's no wider than [`MAX_ARC_STEP`].
-fn grid(section: &Section, ds: f64) -> (Vec<f64>, Vec<usize>, Vec<f64>) {
+fn grid(section: &Section, ds: f64) -> Grid {
     let ds = ds.min(section.length() / MIN_SECTION_STAGES);
-    let mut s = vec![0.0];
-    let mut piece = Vec::new();
-    let mut piece_start = Vec::new();
-    let mut start = 0.0;
+    let mut g = Grid {
+        piece: Vec::new(),
+        local: Vec::new(),
+        delta: Vec::new(),
+    };
     for (p, pc) in section.pieces.iter().enumerate() {
         let len = pc.length();
         let mut n = (len / ds).ceil().max(1.0);
@@ -79,18 +88,13 @@ fn grid(section: &Section, ds: f64) -> (Vec<f64>, Vec<usize>, Vec<f64>) {
             n = n.max((angle / MAX_ARC_STEP).ceil()).max(2.0);
         }
         let n = n as usize;
-        piece_start.push(start);
-        for k in 1..=n {
-            s.push(if k == n {
-                start + len
-            } else {
-                start + len * k as f64 / n as f64
-            });
-            piece.push(p);
+        for k in 0..n {
+            g.piece.push(p);
+            g.local.push(len * k as f64 / n as f64);
+            g.delta.push(len / n as f64);
         }
-        start += len;
     }
-    (s, piece, piece_start)
+    g
 }
 
 /// The largest x = ṡ² the velocity limits allow where the path's tangent is `tangent`.
@@ -122,14 +126,12 @@ struct StageGeometry {
 type Ends<'a> = [(&'a [f64], &'a [f64]); 3];
 
 impl StageGeometry {
-    fn new(section: &Section, s: &[f64], piece: &[usize], piece_start: &[f64], n: usize) -> Self {
+    fn new(section: &Section, grid: &Grid, n: usize) -> Self {
+        let piece = &grid.piece;
         let mut data = vec![0.0; piece.len() * 6 * n];
         for (i, chunk) in data.chunks_mut(6 * n).enumerate() {
             let pc = &section.pieces[piece[i]];
-            let (l0, l1) = (
-                s[i] - piece_start[piece[i]],
-                s[i + 1] - piece_start[piece[i]],
-            );
+            let (l0, l1) = (grid.local[i], grid.local[i] + grid.delta[i]);
             for (k, l) in [l0, 0.5 * (l0 + l1), l1].into_iter().enumerate() {
                 let (t, c) = chunk[2 * k * n..(2 * k + 2) * n].split_at_mut(n);
                 pc.tangent(l, t);
@@ -237,9 +239,9 @@ fn greatest_control(rows: &[Row], x: f64) -> f64 {
 /// Time-optimal parameterisation of `section` on a grid of stages no longer than `ds`.
 pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
     let n = limits.len();
-    let (s, piece, piece_start) = grid(section, ds);
-    let stages = piece.len();
-    let geometry = StageGeometry::new(section, &s, &piece, &piece_start, n);
+    let grid = grid(section, ds);
+    let stages = grid.piece.len();
+    let geometry = StageGeometry::new(section, &grid, n);
     // Velocity bound at each grid point, from the tangents of the stages on both sides, and at
     // each stage's middle.
     let mut xmax = vec![f64::INFINITY; stages + 1];
@@ -250,7 +252,7 @@ pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
         xmid[i] = velocity_bound(tm, limits);
         xmax[i + 1] = xmax[i + 1].min(velocity_bound(t1, limits));
     }
-    let delta = |i: usize| s[i + 1] - s[i];
+    let delta = |i: usize| grid.delta[i];
     let mut rows = Vec::with_capacity(6 * n + 5);
     // Backward pass: controllable sets, ending at rest.
     let mut k = vec![(0.0, 0.0); stages + 1];
@@ -292,9 +294,9 @@ pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
         t[i + 1] = t[i] + 2.0 * d / (x[i].sqrt() + x[i + 1].sqrt());
     }
     Profile {
-        s,
-        piece,
-        piece_start,
+        piece: grid.piece,
+        local: grid.local,
+        delta: grid.delta,
         x,
         u,
         t,
