@@ -60,8 +60,10 @@ pub struct ReproArgs {
     /// [default: motivating, office1, office1-star, office2].
     #[arg(long = "env", value_name = "NAME", value_parser = parse_env_name)]
     pub envs: Vec<String>,
-    /// Task-path selector: dijkstra, mdp or mdp-lookahead (repeatable) [default: dijkstra, mdp].
-    #[arg(long = "selector", value_name = "NAME", value_parser = SelectorKind::parse)]
+    /// Task-path selector (repeatable) [default: dijkstra, mdp].
+    #[arg(long = "selector", value_name = "NAME", value_parser = SelectorKind::parse,
+          long_help = format!("Task-path selector (repeatable) [default: dijkstra, mdp], one of:\n{}",
+                              SelectorKind::descriptions()))]
     pub selectors: Vec<SelectorKind>,
     /// Worker threads [default: the number of cores].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]

@@ -56,17 +56,6 @@ pub struct EnvFigureData {
     pub goals: Vec<String>,
 }
 
-/// How a selector is named in tables and legends (the paper's "Dij." and "MDP").
-pub fn selector_label(selector: SelectorKind) -> &'static str {
-    match selector {
-        SelectorKind::Dijkstra => "Dij.",
-        SelectorKind::Mdp => "MDP",
-        SelectorKind::MdpPaper => "MDP-P",
-        SelectorKind::MdpDominant => "MDP-D",
-        SelectorKind::MdpLookahead => "MDP-LA",
-    }
-}
-
 /// The colour of a selector's paths.
 pub fn selector_colour(selector: SelectorKind) -> Colour {
     match selector {
@@ -148,11 +137,7 @@ fn legend(record: &RunRecord) -> String {
         .metrics
         .prob
         .map_or(String::new(), |p| format!(", prob {p:.2}"));
-    format!(
-        "{} (run {}{prob})",
-        selector_label(record.selector),
-        record.run
-    )
+    format!("{} (run {}{prob})", record.selector.label(), record.run)
 }
 
 /// The map figure of an environment with the base paths of `shown` runs.

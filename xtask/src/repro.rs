@@ -8,7 +8,7 @@ use stamp_core::figure::FigureError;
 use thiserror::Error;
 
 use crate::cli::ReproPlan;
-use crate::figures::{figure_dt, map_figure, representatives, selector_label, task_graph_figure};
+use crate::figures::{figure_dt, map_figure, representatives, task_graph_figure};
 use crate::outputs::{runs_csv, summary_json};
 use crate::paper::paper_table;
 use crate::runner::{Backend, RunFailure, RunRecord, plan_jobs, run_all};
@@ -258,7 +258,7 @@ pub fn run(plan: &ReproPlan, backend: &dyn Backend) -> Result<(), ReproError> {
         plan.selectors.len(),
         plan.selectors
             .iter()
-            .map(|s| selector_label(*s))
+            .map(|s| s.label())
             .collect::<Vec<_>>()
             .join(", "),
         plan.runs,

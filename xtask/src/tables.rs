@@ -3,7 +3,6 @@
 
 use std::fmt::Write as _;
 
-use crate::figures::selector_label;
 use crate::paper::{PaperRow, paper_row, paper_table};
 use crate::stats::{Estimate, GroupStats};
 
@@ -67,7 +66,7 @@ pub fn env_table(env: &str, groups: &[&GroupStats]) -> String {
         let _ = writeln!(
             out,
             "| {dt} | {} | {} | {} | {} | {} | {} | {}/{} |",
-            selector_label(g.selector),
+            g.selector.label(),
             cell(Some(g.time), paper.map(|p| p.time), 2),
             cell(Some(g.mem), paper.map(|p| p.mem), 2),
             cell(Some(g.pct), paper.map(|p| p.pct), 1),

@@ -32,10 +32,10 @@
 //! without a plan. [`RecordsMode::Aggregate`] with [`SelectorKind::MdpPaper`] is the paper's
 //! letter.
 
-use crate::problem::{BudgetMode, MdpParameters, Problem, RecordsMode};
+use crate::problem::{BudgetMode, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
-use crate::select::{self, Extraction, MdpSelector};
+use crate::select::{self, RunProgress, SelectorSetup, TaskPathSelector};
 use motion::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, StateSpace};
 use motion::{
     Budget, CollisionScene, GoalRegion, PlanError, RrtConnect, RrtConnectSettings,
@@ -47,7 +47,7 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use tmm_graph::{DijkstraCosts, EdgeId, EdgeRecord, PlanningOption, Tmm, TmmError, VertexId};
+use tmm_graph::{EdgeId, EdgeRecord, PlanningOption, Tmm, TmmError, VertexId};
 
 /// Validity of full PR2 states: joint limits, the static scene and self-collision, through the
 /// robot model. Planning in a subspace checks only what the moving joints can affect.
@@ -151,11 +151,7 @@ fn key(state: &[f64]) -> StateKey {
     state.iter().map(|v| v.to_bits()).collect()
 }
 
-/// Proposals in a row without a new plan after which [`SelectorKind::Mdp`] proposes with Fail
-/// dominant (until the next plan): the paper's MDP can prefer an option that keeps failing, or
-/// one known infeasible from where the chain stands (see [`select::with_dominant_fail`]), and a
-/// bound on how long it may do so makes the run give way within that many proposals.
-pub const STALL_PROPOSALS: u32 = 8;
+pub use crate::select::mdp::STALL_PROPOSALS;
 
 /// One thing learnt by planning an edge from a start state.
 #[derive(Debug, Clone, Copy)]
@@ -309,17 +305,11 @@ pub struct Run<'p> {
     seed: u64,
     budget: BudgetMode,
     tmm: Tmm<TaskRegion>,
-    priors: Vec<f64>,
     subspaces: Vec<Subspace<CompoundSpace>>,
     moving_groups: Vec<Vec<usize>>,
     layouts: Arc<Vec<GroupLayout>>,
-    dijkstra: DijkstraCosts,
-    mdp: MdpSelector,
-    mdp_dominant: MdpSelector,
-    /// The MDP constants with Fail dominant, from the task graph's longest path: once per run.
-    dominant_params: MdpParameters,
-    /// Proposals in a row that led to no plan (the stall guard of [`SelectorKind::Mdp`]).
-    proposals_without_plan: u32,
+    /// SelectPossibleTaskPath, with what it keeps between proposals.
+    task_selector: Box<dyn TaskPathSelector>,
     attempts: HashMap<(EdgeId, StateKey), Attempt>,
     book: RecordBook,
     /// With [`RecordsMode::Chain`]: the most probable complete chain of plans a walk found
@@ -360,17 +350,16 @@ impl<'p> Run<'p> {
             moving_groups.push(groups);
             priors.push(prior);
         }
-        let dijkstra = DijkstraCosts::new(
-            p.dijkstra.time_scale,
-            p.dijkstra.solved_scale,
-            p.dijkstra.infeasible_penalty,
-        )
-        .expect("problem parameters were validated");
         let seed = overrides.seed.unwrap_or(p.seed);
-        let dominant_params = select::with_dominant_fail(&tmm, &p.mdp);
+        let selector = overrides.selector.unwrap_or(p.selector);
+        let task_selector = selector.build(&SelectorSetup {
+            tmm: &tmm,
+            priors: &priors,
+            parameters: p,
+        })?;
         Ok(Self {
             problem,
-            selector: overrides.selector.unwrap_or(p.selector),
+            selector,
             dt: overrides.dt.unwrap_or(p.dt),
             max_time: overrides.max_time.unwrap_or(p.max_time),
             seed,
@@ -380,15 +369,10 @@ impl<'p> Run<'p> {
                 .unwrap_or(p.budget),
             book: RecordBook::new(overrides.records.unwrap_or(p.records), tmm.vertex_count()),
             tmm,
-            priors,
             subspaces,
             moving_groups,
             layouts: Arc::new(problem.layouts.clone()),
-            dijkstra,
-            mdp: MdpSelector::new(),
-            mdp_dominant: MdpSelector::new(),
-            dominant_params,
-            proposals_without_plan: 0,
+            task_selector,
             attempts: HashMap::new(),
             fallback: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -421,7 +405,6 @@ impl<'p> Run<'p> {
         let mut solution_chain = None;
         while self.time_spent < self.max_time {
             let before = self.progress();
-            self.proposals_without_plan += 1;
             let Some(path) = self.select_possible_task_path()? else {
                 if std::env::var_os("STAMP_TRACE").is_some() {
                     eprintln!("no task path proposed at time {}", self.time_spent);
@@ -491,35 +474,13 @@ impl<'p> Run<'p> {
 
     fn select_possible_task_path(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
         let started = Instant::now();
-        let params = &self.problem.parameters.mdp;
-        let guarded = self.proposals_without_plan >= STALL_PROPOSALS;
-        let path = match self.selector {
-            SelectorKind::Dijkstra => select::dijkstra_task_path(&self.tmm, &self.dijkstra),
-            SelectorKind::MdpDominant => self.select_dominant()?,
-            SelectorKind::Mdp if guarded => self.select_dominant()?,
-            SelectorKind::Mdp | SelectorKind::MdpPaper => {
-                self.mdp
-                    .select(&self.tmm, &self.priors, params, Extraction::Paper)?
-            }
-            SelectorKind::MdpLookahead => {
-                self.mdp
-                    .select(&self.tmm, &self.priors, params, Extraction::Lookahead)?
-            }
+        let progress = RunProgress {
+            plans_found: self.metrics.plans_found,
         };
+        let path = self.task_selector.propose(&self.tmm, progress)?;
         self.select_time += started.elapsed();
         self.metrics.selections += 1;
         Ok(path)
-    }
-
-    /// A proposal of the MDP with Fail dominant, kept apart from the paper's so that switching
-    /// between the two rebuilds neither.
-    fn select_dominant(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
-        Ok(self.mdp_dominant.select(
-            &self.tmm,
-            &self.priors,
-            &self.dominant_params,
-            Extraction::Contribution,
-        )?)
     }
 
     fn plan_of(&self, edge: EdgeId, start: &[f64]) -> Option<&RecordedPlan> {
@@ -763,7 +724,6 @@ impl<'p> Run<'p> {
             length,
         });
         self.metrics.plans_found += 1;
-        self.proposals_without_plan = 0;
         self.book.note(
             &mut self.tmm,
             edge,

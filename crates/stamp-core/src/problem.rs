@@ -6,7 +6,8 @@
 use crate::region::{
     BaseRegion, GroupConstraint, GroupLayout, JointTarget, RegionShape, TaskRegion,
 };
-use crate::report::SelectorKind;
+use crate::select::SelectorKind;
+pub use crate::select::{DijkstraParameters, MdpParameters};
 use motion::scene::{CollisionScene, Obstacle, ObstacleShape};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use pr2_model::{LoadOptions, MissingMesh, RobotModel};
@@ -105,66 +106,6 @@ pub struct Problem {
     pub task: TaskGraph<TaskRegion>,
     /// Algorithm parameters.
     pub parameters: Parameters,
-}
-
-/// The constants of the paper's MDP (Section III-B), with the paper's values as defaults.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct MdpParameters {
-    /// Discount factor γ.
-    pub gamma: f64,
-    /// Trust threshold P_C.
-    pub p_c: f64,
-    /// Penalty scale ξ for actions without a plan.
-    pub xi: f64,
-    /// Steepness α of R⁰.
-    pub alpha: f64,
-    /// Scale β of R⁰.
-    pub beta: f64,
-    /// Prior chance h of finding a plan.
-    pub h: f64,
-    /// Reward of entering Fail.
-    pub fail_reward: f64,
-    /// Convergence threshold of iterative solvers.
-    pub epsilon: f64,
-}
-
-impl Default for MdpParameters {
-    fn default() -> Self {
-        Self {
-            gamma: 0.95,
-            p_c: 0.5,
-            xi: 0.05,
-            alpha: 10.0,
-            beta: 1000.0,
-            h: 0.5,
-            fail_reward: -10000.0,
-            epsilon: 1e-9,
-        }
-    }
-}
-
-/// Costs of the Dijkstra baseline (see `tmm_graph::DijkstraCosts`).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct DijkstraParameters {
-    /// Time (in budget units) after which an unsolved edge's cost has doubled.
-    pub time_scale: f64,
-    /// Cost per unit of plan length of a solved edge.
-    pub solved_scale: f64,
-    /// Extra cost of an edge found infeasible.
-    pub infeasible_penalty: f64,
-}
-
-impl Default for DijkstraParameters {
-    fn default() -> Self {
-        let d = tmm_graph::DijkstraCosts::default();
-        Self {
-            time_scale: d.time_scale(),
-            solved_scale: d.solved_scale(),
-            infeasible_penalty: d.infeasible_penalty(),
-        }
-    }
 }
 
 /// How each slice of motion planning is bounded.
@@ -1168,46 +1109,17 @@ fn resolve_parameters(src: &Source<'_>, raw: &RawParameters) -> Result<Parameter
     }
     if let Some(mdp) = &raw.mdp {
         p.mdp = *mdp.get_ref();
-        check_mdp(&p.mdp).map_err(|m| src.invalid(mdp.span(), "parameters.mdp", m))?;
+        p.mdp
+            .check()
+            .map_err(|m| src.invalid(mdp.span(), "parameters.mdp", m))?;
     }
     if let Some(d) = &raw.dijkstra {
         p.dijkstra = *d.get_ref();
-        check_dijkstra(&p.dijkstra).map_err(|m| src.invalid(d.span(), "parameters.dijkstra", m))?;
+        p.dijkstra
+            .costs()
+            .map_err(|e| src.invalid(d.span(), "parameters.dijkstra", e.to_string()))?;
     }
     Ok(p)
-}
-
-/// Checks MDP constants; the message names the bad one.
-pub fn check_mdp(m: &MdpParameters) -> Result<(), String> {
-    let all = [
-        ("gamma", m.gamma),
-        ("p_c", m.p_c),
-        ("xi", m.xi),
-        ("alpha", m.alpha),
-        ("beta", m.beta),
-        ("h", m.h),
-        ("fail_reward", m.fail_reward),
-        ("epsilon", m.epsilon),
-    ];
-    if let Some((name, _)) = all.iter().find(|(_, v)| !v.is_finite()) {
-        return Err(format!("{name} must be finite"));
-    }
-    if !(m.gamma > 0.0 && m.gamma <= 1.0) {
-        return Err(format!("gamma must be in (0, 1], got {}", m.gamma));
-    }
-    if !(0.0..=1.0).contains(&m.p_c) || !(0.0..=1.0).contains(&m.h) {
-        return Err("p_c and h must be in [0, 1]".into());
-    }
-    if m.xi < 0.0 || m.alpha <= 0.0 || m.beta <= 0.0 || m.epsilon <= 0.0 {
-        return Err("xi must be >= 0; alpha, beta and epsilon must be > 0".into());
-    }
-    Ok(())
-}
-
-fn check_dijkstra(d: &DijkstraParameters) -> Result<(), String> {
-    tmm_graph::DijkstraCosts::new(d.time_scale, d.solved_scale, d.infeasible_penalty)
-        .map(|_| ())
-        .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

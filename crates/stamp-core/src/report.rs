@@ -2,72 +2,7 @@
 
 use serde::Serialize;
 
-/// The task-path selector used by `SelectPossibleTaskPath`.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum SelectorKind {
-    /// Dijkstra over edge costs, the earlier TMM work (the paper's "Dij." rows).
-    Dijkstra,
-    /// The paper's MDP (Eq. 1–3, path by argmax T·R) with a stall guard: after
-    /// [`crate::planner::STALL_PROPOSALS`] proposals in a row without a new plan, proposals come from
-    /// the MDP with Fail dominant ([`SelectorKind::MdpDominant`]) until a plan is found. The
-    /// default.
-    Mdp,
-    /// The paper's MDP as written (Fail rewarded −10000), path extracted by argmax T·R.
-    MdpPaper,
-    /// The MDP of Eq. 1–3 with Fail dominant (the chance of reaching a goal first, rewards
-    /// second; see `select::with_dominant_fail`), path by each successor's contribution.
-    MdpDominant,
-    /// The paper's MDP, path extracted by argmax T·(R + γV): a named variant.
-    MdpLookahead,
-}
-
-impl SelectorKind {
-    /// Every selector, in a stable order.
-    pub const ALL: [SelectorKind; 5] = [
-        Self::Dijkstra,
-        Self::Mdp,
-        Self::MdpPaper,
-        Self::MdpDominant,
-        Self::MdpLookahead,
-    ];
-
-    /// The name used on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Dijkstra => "dijkstra",
-            Self::Mdp => "mdp",
-            Self::MdpPaper => "mdp-paper",
-            Self::MdpDominant => "mdp-dominant",
-            Self::MdpLookahead => "mdp-lookahead",
-        }
-    }
-
-    /// Parses a command-line name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|s| s.name() == name)
-    }
-
-    /// Parses a name, or says which names there are: the one message every command line and
-    /// problem file gives.
-    pub fn parse(name: &str) -> Result<Self, String> {
-        Self::from_name(name).ok_or_else(|| {
-            let names: Vec<&str> = Self::ALL.iter().map(|s| s.name()).collect();
-            format!(
-                "unknown selector '{name}' (expected one of {})",
-                names.join(", ")
-            )
-        })
-    }
-}
-
-impl std::fmt::Display for SelectorKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use crate::select::SelectorKind;
 
 /// The paper's per-run measurements (Tables I–IV) and a few more.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -10,9 +10,8 @@ use std::path::PathBuf;
 pub struct SolveArgs {
     /// The problem file (TOML, see docs/problem-format.md).
     problem: PathBuf,
-    /// Task-path selector: mdp (the default), dijkstra (the earlier TMM work), mdp-paper (the
-    /// paper's MDP as written) or mdp-lookahead.
-    #[arg(long, value_parser = SelectorKind::parse)]
+    /// Task-path selector [default: the problem's, else mdp].
+    #[arg(long, value_name = "NAME", value_parser = SelectorKind::parse, long_help = selector_help())]
     selector: Option<SelectorKind>,
     /// Δt: seconds of motion planning per slice (nominal with --iterations).
     #[arg(long, value_name = "S", value_parser = parse_positive)]
@@ -37,6 +36,14 @@ pub struct SolveArgs {
     /// Draw the map, obstacles, task regions and the base path to this SVG file.
     #[arg(long, value_name = "OUT")]
     svg: Option<PathBuf>,
+}
+
+/// The long help of `--selector`, from the selector registry.
+fn selector_help() -> String {
+    format!(
+        "Task-path selector [default: the problem's, else mdp], one of:\n{}",
+        SelectorKind::descriptions()
+    )
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {

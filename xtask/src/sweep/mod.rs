@@ -41,8 +41,10 @@ pub struct SweepArgs {
     /// Problem files (.toml), directories of them, or directories of DIR/problem.toml fixtures.
     #[arg(required = true, value_name = "DIR_OR_FILE")]
     pub inputs: Vec<PathBuf>,
-    /// Task-path selector, e.g. dijkstra or mdp (repeatable) [default: every selector].
-    #[arg(long = "selector", value_name = "NAME", value_parser = SelectorKind::parse)]
+    /// Task-path selector (repeatable) [default: every selector].
+    #[arg(long = "selector", value_name = "NAME", value_parser = SelectorKind::parse,
+          long_help = format!("Task-path selector (repeatable) [default: every selector], one of:\n{}",
+                              SelectorKind::descriptions()))]
     pub selectors: Vec<SelectorKind>,
     /// Runs per problem and selector; run r uses seed r + 1 [default: 10].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]

@@ -1,0 +1,66 @@
+//! The Dijkstra selector, the earlier TMM work (the paper's "Dij." rows): the cheapest task path
+//! under the documented edge costs, with no notion of probability.
+
+use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
+use serde::Deserialize;
+use tmm_graph::{DijkstraCosts, EdgeId, Tmm};
+
+/// Costs of the Dijkstra selector (see `tmm_graph::DijkstraCosts`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DijkstraParameters {
+    /// Time (in budget units) after which an unsolved edge's cost has doubled.
+    pub time_scale: f64,
+    /// Cost per unit of plan length of a solved edge.
+    pub solved_scale: f64,
+    /// Extra cost of an edge found infeasible.
+    pub infeasible_penalty: f64,
+}
+
+impl Default for DijkstraParameters {
+    fn default() -> Self {
+        let d = DijkstraCosts::default();
+        Self {
+            time_scale: d.time_scale(),
+            solved_scale: d.solved_scale(),
+            infeasible_penalty: d.infeasible_penalty(),
+        }
+    }
+}
+
+impl DijkstraParameters {
+    /// The validated costs these parameters give.
+    pub fn costs(&self) -> Result<DijkstraCosts, tmm_graph::CostsError> {
+        DijkstraCosts::new(self.time_scale, self.solved_scale, self.infeasible_penalty)
+    }
+}
+
+/// SelectPossibleTaskPath with Dijkstra over the documented edge costs.
+pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Vec<EdgeId>> {
+    tmm_graph::dijkstra_task_path(tmm, costs).map(|p| p.edges().to_vec())
+}
+
+/// The Dijkstra selector of one run.
+#[derive(Debug, Clone)]
+pub struct Dijkstra {
+    costs: DijkstraCosts,
+}
+
+impl Dijkstra {
+    /// The selector for a run with these parameters.
+    pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Result<Self, SelectError> {
+        Ok(Self {
+            costs: setup.parameters.dijkstra.costs()?,
+        })
+    }
+}
+
+impl<G> TaskPathSelector<G> for Dijkstra {
+    fn propose(
+        &mut self,
+        tmm: &Tmm<G>,
+        _progress: RunProgress,
+    ) -> Result<Option<Vec<EdgeId>>, SelectError> {
+        Ok(dijkstra_task_path(tmm, &self.costs))
+    }
+}

@@ -1,0 +1,589 @@
+//! The MDP selectors' engine: the MDP of a TMM kept between calls of one run and updated in
+//! place, and the rules that read a task path off its policy.
+//!
+//! The path is extracted with the paper's rule s_{i+1} = argmax_{s'} T(s_i, π(s_i), s') ·
+//! R(s', π(s_i)) over the successors s' ≠ Fail with T > 0 ([`Extraction::Paper`]), or with the
+//! named variant argmax T · (R + γ V(s')) ([`Extraction::Lookahead`]), or by each successor's
+//! contribution ([`Extraction::Contribution`]); ties go to the task edge declared first.
+
+use super::SelectError;
+use super::model::{
+    MdpParameters, PairFacts, RowDraft, TmmMdp, build_from_rows, dimensions, draft_rows,
+    option_outcomes, pair_facts,
+};
+use mdp::{ActionId, Normalization, SolveOptions, Solver};
+use tmm_graph::{EdgeId, Revision, TaskEdgeId, Tmm, VertexId};
+
+/// How a path is read off the MDP's policy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extraction {
+    /// The paper's rule, argmax T·R.
+    Paper,
+    /// argmax T·(R + γV): the successor that is best in expectation, not only immediately.
+    Lookahead,
+    /// argmax T·(R + γV(s') − R_Fail): the successor that contributes most to the chosen
+    /// action's advantage over failing, Q(s, a) − R_Fail = Σ_{s'} T·(R + γV(s') − R_Fail).
+    /// With Fail dominant ([`with_dominant_fail`](super::model::with_dominant_fail)) every term is ≥ 0, so among successors of equal promise the
+    /// one more likely to be reached wins, and an edge that keeps failing loses its place as
+    /// its T falls. The other two rules multiply T by a number that is usually negative and so
+    /// prefer the edge that has failed longest.
+    Contribution,
+}
+
+/// A task edge out of a vertex as its MDP rows see it: the task edge and its target, in the
+/// rows' column order (ascending target; Fail, the last state, comes after them).
+#[derive(Debug, Clone, Copy)]
+struct Column {
+    task_edge: TaskEdgeId,
+    to: VertexId,
+}
+
+/// The MDP kept for one TMM, with what maps its rows and columns back to the TMM and what it
+/// was last brought up to date with.
+#[derive(Debug)]
+struct Kept {
+    model: TmmMdp,
+    /// Per row, in vertex order (options, then the dead end): its action.
+    actions: Vec<ActionId>,
+    /// Per vertex `v`: its first row; a goal has none (`first_row[v] == first_row[v + 1]`).
+    first_row: Vec<usize>,
+    /// Per vertex `v`: `columns[column_start[v]..column_start[v + 1]]` are its out-edges.
+    column_start: Vec<usize>,
+    columns: Vec<Column>,
+    /// Per vertex, per out-edge in out-edge order (same ranges as `columns`): its column.
+    column_of: Vec<usize>,
+    /// Per vertex, per out-edge in out-edge order: the pair facts the rows were written with.
+    pairs: Vec<PairFacts>,
+    dims: Vec<f64>,
+    full_dim: f64,
+    revision: Revision,
+    priors: Vec<f64>,
+    params: MdpParameters,
+}
+
+impl Kept {
+    fn new<G>(
+        tmm: &Tmm<G>,
+        rows: &[RowDraft],
+        priors: &[f64],
+        params: &MdpParameters,
+    ) -> Result<Self, mdp::MdpError> {
+        let (model, actions) = build_from_rows(tmm, rows)?;
+        let graph = tmm.task_graph();
+        let n = graph.vertex_count();
+        let mut first_row = Vec::with_capacity(n + 1);
+        let mut column_start = Vec::with_capacity(n + 1);
+        let mut columns = Vec::new();
+        let mut column_of = Vec::new();
+        let mut pairs = Vec::new();
+        let mut vertex_pairs = Vec::new();
+        let mut next_row = 0;
+        for v in graph.vertex_ids() {
+            first_row.push(next_row);
+            column_start.push(columns.len());
+            let out = graph.out_edges(v).unwrap_or_default();
+            let start = columns.len();
+            columns.extend(out.iter().map(|&t| Column {
+                task_edge: t,
+                to: graph.edge(t).expect("out-edges are edges").to,
+            }));
+            // The MDP stores a row's outcomes by next state; a task edge's target is unique.
+            columns[start..].sort_by_key(|c| c.to.index());
+            column_of.extend(out.iter().map(|&t| {
+                start
+                    + columns[start..]
+                        .iter()
+                        .position(|c| c.task_edge == t)
+                        .expect("every out-edge has a column")
+            }));
+            pair_facts(tmm, v, params, &mut vertex_pairs);
+            pairs.extend_from_slice(&vertex_pairs);
+            if !graph.is_goal(v) {
+                next_row += tmm.options().len() + 1;
+            }
+        }
+        first_row.push(next_row);
+        column_start.push(columns.len());
+        let (dims, full_dim) = dimensions(tmm);
+        Ok(Self {
+            model,
+            actions,
+            first_row,
+            column_start,
+            columns,
+            column_of,
+            pairs,
+            dims,
+            full_dim,
+            revision: tmm.revision(),
+            priors: priors.to_vec(),
+            params: *params,
+        })
+    }
+
+    /// Rewrites rows of non-goal vertex `v` from the TMM's records (Eq. 1–3, as
+    /// [`draft_rows`]), in place: every option's row if `all` or if the pair facts changed (R
+    /// reads them in every row), else only the rows marked in `buffers.row_dirty`.
+    fn rewrite<G>(
+        &mut self,
+        tmm: &Tmm<G>,
+        v: VertexId,
+        all: bool,
+        buffers: &mut Buffers,
+    ) -> Result<(), mdp::MdpError> {
+        let (start, end) = (
+            self.column_start[v.index()],
+            self.column_start[v.index() + 1],
+        );
+        let degree = end - start;
+        pair_facts(tmm, v, &self.params, &mut buffers.pairs);
+        let kept_pairs = &mut self.pairs[start..end];
+        let all = all
+            || !kept_pairs
+                .iter()
+                .zip(&buffers.pairs)
+                .all(|(a, b)| a.same_rewards(b));
+        kept_pairs.copy_from_slice(&buffers.pairs);
+        buffers.probabilities.resize(degree + 1, 0.0);
+        buffers.rewards.resize(degree + 1, 0.0);
+        let first = self.first_row[v.index()];
+        let options = tmm.options().len();
+        let mut any = false;
+        for o in 0..options {
+            let action = self.actions[first + o];
+            if !(all || buffers.row_dirty[first + o]) {
+                any |= self.model.mdp.is_action_enabled(action);
+                continue;
+            }
+            let (probabilities, rewards) = (&mut buffers.probabilities, &mut buffers.rewards);
+            let column_of = &self.column_of[start..end];
+            let mut enabled = false;
+            let dims = (self.dims[o], self.full_dim);
+            let fail_mass = option_outcomes(
+                tmm,
+                &buffers.pairs,
+                o,
+                dims,
+                &self.priors,
+                &self.params,
+                |k, p, r| {
+                    probabilities[column_of[k] - start] = p;
+                    rewards[column_of[k] - start] = r;
+                    enabled |= p > 0.0;
+                },
+            );
+            probabilities[degree] = fail_mass;
+            rewards[degree] = self.params.fail_reward;
+            self.model.mdp.set_outcome_values(
+                action,
+                probabilities,
+                rewards,
+                Normalization::Normalize,
+            )?;
+            self.model.mdp.set_action_enabled(action, enabled)?;
+            any |= enabled;
+        }
+        // The dead end's only outcome, Fail with certainty, never changes.
+        self.model
+            .mdp
+            .set_action_enabled(self.actions[first + options], !any)
+    }
+
+    /// Brings the MDP up to date: the rows of the edges that changed since the last update (and
+    /// every row of their source vertex if a pair's `sol` or `p` changed), or every row if the
+    /// TMM cannot say which edges changed.
+    fn update<G>(&mut self, tmm: &Tmm<G>, buffers: &mut Buffers) -> Result<(), mdp::MdpError> {
+        let graph = tmm.task_graph();
+        let mut dirty = std::mem::take(&mut buffers.dirty);
+        dirty.clear();
+        let changes = tmm.changes_since(self.revision);
+        let all = changes.is_none();
+        match changes {
+            Some(edges) => {
+                buffers.is_dirty.resize(graph.vertex_count(), false);
+                buffers.row_dirty.resize(self.actions.len(), false);
+                for &e in edges {
+                    let edge = tmm.edge(e).expect("logged edges exist");
+                    // A goal is terminal: its edges feed no row.
+                    if graph.is_goal(edge.from()) {
+                        continue;
+                    }
+                    let from = edge.from().index();
+                    if !buffers.is_dirty[from] {
+                        buffers.is_dirty[from] = true;
+                        dirty.push(edge.from());
+                    }
+                    buffers.row_dirty[self.first_row[from] + edge.option_index()] = true;
+                }
+            }
+            None => dirty.extend(graph.vertex_ids().filter(|&v| !graph.is_goal(v))),
+        }
+        let mut result = Ok(());
+        for &v in &dirty {
+            if result.is_ok() {
+                result = self.rewrite(tmm, v, all, buffers);
+            }
+            if !all {
+                buffers.is_dirty[v.index()] = false;
+                let rows = self.first_row[v.index()]..self.first_row[v.index() + 1];
+                buffers.row_dirty[rows].fill(false);
+            }
+        }
+        buffers.dirty = dirty;
+        result?;
+        self.revision = tmm.revision();
+        Ok(())
+    }
+
+    /// Reads the path off the policy (see the module documentation).
+    fn extract<G>(
+        &self,
+        tmm: &Tmm<G>,
+        solution: &mdp::Solution,
+        params: &MdpParameters,
+        extraction: Extraction,
+    ) -> Option<Vec<EdgeId>> {
+        let model = &self.model;
+        let mut path = Vec::with_capacity(8);
+        let mut s = tmm.root();
+        for _ in 0..tmm.vertex_count() {
+            if tmm.is_goal(s) {
+                return Some(path);
+            }
+            let state = model.mdp.state(s.index())?;
+            let action = solution.action(state)?;
+            let option = model.action_option[model.mdp.row_of(action)]?;
+            let columns = &self.columns[self.column_start[s.index()]..];
+            // (score, task edge, next vertex); ties go to the task edge declared first.
+            let mut best: Option<(f64, TaskEdgeId, VertexId)> = None;
+            for (column, outcome) in columns.iter().zip(model.mdp.outcomes(action)) {
+                // Only possible successors: an edge found infeasible has T = 0 and is no
+                // transition (with negative rewards its T·R = 0 would otherwise beat every real
+                // successor). Fail, the last column, has no entry in `columns`.
+                if outcome.to == model.fail || outcome.probability <= 0.0 {
+                    continue;
+                }
+                let future = outcome.reward + params.gamma * solution.value(outcome.to);
+                let score = match extraction {
+                    Extraction::Paper => outcome.probability * outcome.reward,
+                    Extraction::Lookahead => outcome.probability * future,
+                    Extraction::Contribution => outcome.probability * (future - params.fail_reward),
+                };
+                if best.is_none_or(|(b, t, _)| {
+                    score > b || (score == b && column.task_edge.index() < t.index())
+                }) {
+                    best = Some((score, column.task_edge, column.to));
+                }
+            }
+            let (_, task_edge, next) = best?;
+            path.push(tmm.edge_for(task_edge, option)?);
+            s = next;
+        }
+        tmm.is_goal(s).then_some(path)
+    }
+}
+
+/// Buffers reused from call to call.
+#[derive(Debug, Default)]
+struct Buffers {
+    rows: Vec<RowDraft>,
+    pairs: Vec<PairFacts>,
+    probabilities: Vec<f64>,
+    rewards: Vec<f64>,
+    dirty: Vec<VertexId>,
+    is_dirty: Vec<bool>,
+    /// Per row: whether one of its edges changed.
+    row_dirty: Vec<bool>,
+}
+
+/// SelectPossibleTaskPath with the MDP, keeping the MDP between calls of one run.
+///
+/// Algorithm 1 changes the records of one edge per iteration, and the MDP's rows (one per
+/// vertex and option) never change, only their numbers and which options are available. The
+/// first call builds the MDP; later ones ask the TMM which edges changed
+/// ([`Tmm::changes_since`]), rewrite in place only the rows of those edges' source vertices
+/// ([`mdp::Mdp::set_outcome_values`]: an edge's record feeds its own row's T and, through the
+/// pair-level `sol` and `p`, R in every option's row of that vertex), and re-solve only the
+/// states those rows affect ([`mdp::resolve_into`]). A different TMM, other priors or other
+/// parameters rebuild it. Results are bit for bit those of a fresh [`build_mdp`] every time.
+#[derive(Debug, Default)]
+pub struct MdpSelector {
+    cached: Option<Kept>,
+    solution: mdp::Solution,
+    buffers: Buffers,
+}
+
+impl MdpSelector {
+    /// A selector with nothing cached.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The MDP of the last call, if any.
+    pub fn model(&self) -> Option<&TmmMdp> {
+        self.cached.as_ref().map(|kept| &kept.model)
+    }
+
+    /// The solution of the MDP of the last call (empty before the first).
+    pub fn solution(&self) -> &mdp::Solution {
+        &self.solution
+    }
+
+    /// The TMM edges of the extracted path, root to goal, or `None` when the policy leads into a
+    /// dead end.
+    pub fn select<G>(
+        &mut self,
+        tmm: &Tmm<G>,
+        priors: &[f64],
+        params: &MdpParameters,
+        extraction: Extraction,
+    ) -> Result<Option<Vec<EdgeId>>, SelectError> {
+        if priors.len() != tmm.options().len() {
+            return Err(SelectError::Priors {
+                expected: tmm.options().len(),
+                found: priors.len(),
+            });
+        }
+        // Revisions name their TMM instance, so another TMM (or a clone) is never taken for ours.
+        let reusable = self.cached.as_ref().is_some_and(|kept| {
+            kept.revision.is_of(tmm) && kept.priors == priors && kept.params == *params
+        });
+        if reusable {
+            let kept = self.cached.as_mut().expect("checked above");
+            if let Err(err) = kept.update(tmm, &mut self.buffers) {
+                // Half-updated rows must not be taken for up to date.
+                self.cached = None;
+                return Err(err.into());
+            }
+        } else {
+            self.cached = None;
+            draft_rows(tmm, priors, params, &mut self.buffers.rows);
+            self.cached = Some(Kept::new(tmm, &self.buffers.rows, priors, params)?);
+        }
+        let kept = self.cached.as_ref().expect("built above");
+        let options = SolveOptions {
+            gamma: params.gamma,
+            epsilon: params.epsilon,
+            max_iterations: 100_000,
+            solver: Solver::Auto,
+        };
+        mdp::resolve_into(&kept.model.mdp, &options, &mut self.solution)?;
+        Ok(kept.extract(tmm, &self.solution, params, extraction))
+    }
+}
+
+/// SelectPossibleTaskPath with the MDP, built afresh: the TMM edges of the extracted path, root
+/// to goal, or `None` when the policy leads into a dead end.
+pub fn mdp_task_path<G>(
+    tmm: &Tmm<G>,
+    priors: &[f64],
+    params: &MdpParameters,
+    extraction: Extraction,
+) -> Result<Option<Vec<EdgeId>>, SelectError> {
+    MdpSelector::new().select(tmm, priors, params, extraction)
+}
+
+/// An MDP selector's whole state for one run: the kept MDP, the run's priors m(e), the MDP
+/// constants and the rule that reads a path off the policy. The MDP selectors are this with
+/// their own constants and rule.
+#[derive(Debug)]
+pub struct MdpProposer {
+    engine: MdpSelector,
+    priors: Vec<f64>,
+    params: MdpParameters,
+    extraction: Extraction,
+}
+
+impl MdpProposer {
+    /// A proposer with nothing kept yet.
+    pub fn new(priors: &[f64], params: MdpParameters, extraction: Extraction) -> Self {
+        Self {
+            engine: MdpSelector::new(),
+            priors: priors.to_vec(),
+            params,
+            extraction,
+        }
+    }
+
+    /// The MDP constants it uses.
+    pub fn params(&self) -> &MdpParameters {
+        &self.params
+    }
+
+    /// The path the MDP of `tmm`'s current records proposes.
+    pub fn propose<G>(&mut self, tmm: &Tmm<G>) -> Result<Option<Vec<EdgeId>>, SelectError> {
+        self.engine
+            .select(tmm, &self.priors, &self.params, self.extraction)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::select::model::build_mdp;
+    use crate::select::testing::{layered, motivating, paper, priors};
+    use proptest::prelude::*;
+
+    #[test]
+    fn the_cached_selector_matches_a_fresh_build_as_records_change() {
+        let mut tmm = motivating();
+        let pri = priors(&tmm);
+        let p = paper();
+        let mut selector = MdpSelector::new();
+        let edges: Vec<EdgeId> = tmm.edge_ids().collect();
+        for (step, &e) in edges.iter().enumerate().cycle().take(60) {
+            match step % 4 {
+                0 => tmm.record_attempt(e, 0.5).unwrap(),
+                1 => tmm.mark_infeasible(e).unwrap(),
+                2 => tmm.record_plan(e, (step % 10) as f64 / 10.0, 3.0).unwrap(),
+                _ => tmm.record_attempt(e, 2.0).unwrap(),
+            }
+            for extraction in [Extraction::Paper, Extraction::Lookahead] {
+                let cached = selector.select(&tmm, &pri, &p, extraction).unwrap();
+                let fresh = mdp_task_path(&tmm, &pri, &p, extraction).unwrap();
+                assert_eq!(cached, fresh, "step {step}");
+                // The kept MDP equals a fresh one: same rows, numbers and available actions.
+                let kept = &selector.model().unwrap().mdp;
+                let new = build_mdp(&tmm, &pri, &p).unwrap().mdp;
+                assert_eq!(kept.enabled_rows(), new.enabled_rows(), "step {step}");
+                assert_eq!(
+                    kept.expected_rewards(),
+                    new.expected_rewards(),
+                    "step {step}"
+                );
+                assert_eq!(
+                    kept.transition_matrix().val(),
+                    new.transition_matrix().val()
+                );
+            }
+        }
+    }
+
+    /// The kept MDP and its solution equal a fresh build and solve, bit for bit.
+    fn assert_same_as_fresh(selector: &MdpSelector, tmm: &Tmm<()>, pri: &[f64], p: &MdpParameters) {
+        let kept = &selector.model().unwrap().mdp;
+        let new = build_mdp(tmm, pri, p).unwrap().mdp;
+        assert_eq!(kept.enabled_rows(), new.enabled_rows());
+        assert_eq!(kept.expected_rewards(), new.expected_rewards());
+        assert_eq!(
+            kept.transition_matrix().val(),
+            new.transition_matrix().val()
+        );
+        assert_eq!(kept.reward_matrix().val(), new.reward_matrix().val());
+        let options = SolveOptions {
+            gamma: p.gamma,
+            epsilon: p.epsilon,
+            max_iterations: 100_000,
+            solver: Solver::Auto,
+        };
+        let fresh = mdp::solve(&new, &options).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&selector.solution().values), bits(&fresh.values));
+        assert_eq!(selector.solution().policy, fresh.policy);
+    }
+
+    /// One step of a random run: an edge (modulo the edge count) and what happens to it.
+    #[derive(Debug, Clone)]
+    enum Change {
+        Attempt(usize, f64),
+        Plan(usize, f64, f64),
+        Infeasible(usize),
+        /// Proposes a path after the changes so far.
+        Select,
+        /// Starts over (every record cleared).
+        Reset,
+        /// Continues on a clone of the TMM.
+        Clone,
+    }
+
+    fn change() -> impl Strategy<Value = Change> {
+        prop_oneof![
+            6 => (0usize..1000, 0.0f64..3.0).prop_map(|(e, t)| Change::Attempt(e, t)),
+            3 => (0usize..1000, 0.0f64..=1.0, 0.0f64..20.0).prop_map(|(e, p, l)| Change::Plan(e, p, l)),
+            2 => (0usize..1000).prop_map(Change::Infeasible),
+            6 => Just(Change::Select),
+            1 => Just(Change::Reset),
+            1 => Just(Change::Clone),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Through any sequence of record changes, with proposals in between, the kept MDP, its
+        /// solution and the proposed paths equal those of a fresh build.
+        #[test]
+        fn the_kept_mdp_equals_a_fresh_build_through_random_record_changes(
+            vertices in 3usize..9,
+            extra in prop::collection::vec((0usize..8, 0usize..4), 0..8),
+            changes in prop::collection::vec(change(), 1..60),
+        ) {
+            let mut tmm = layered(vertices, &extra);
+            let pri = priors(&tmm);
+            let p = paper();
+            let mut selector = MdpSelector::new();
+            let edges = tmm.edge_count();
+            for (step, change) in changes.into_iter().chain([Change::Select]).enumerate() {
+                match change {
+                    Change::Attempt(e, t) => tmm.record_attempt(tmm.edge_ids().nth(e % edges).unwrap(), t).unwrap(),
+                    Change::Plan(e, pr, l) => tmm.record_plan(tmm.edge_ids().nth(e % edges).unwrap(), pr, l).unwrap(),
+                    Change::Infeasible(e) => tmm.mark_infeasible(tmm.edge_ids().nth(e % edges).unwrap()).unwrap(),
+                    Change::Reset => tmm.reset_records(),
+                    Change::Clone => tmm = tmm.clone(),
+                    Change::Select => {
+                        for extraction in [Extraction::Paper, Extraction::Lookahead] {
+                            let kept = selector.select(&tmm, &pri, &p, extraction).unwrap();
+                            let fresh = mdp_task_path(&tmm, &pri, &p, extraction).unwrap();
+                            prop_assert_eq!(kept, fresh, "step {}", step);
+                            assert_same_as_fresh(&selector, &tmm, &pri, &p);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn other_tmms_priors_and_parameters_rebuild_the_kept_mdp() {
+        let mut selector = MdpSelector::new();
+        let mut p = paper();
+        let mut a = motivating();
+        let b = layered(6, &[(0, 1), (2, 0)]);
+        let (pri_a, pri_b) = (priors(&a), priors(&b));
+        for round in 0..3 {
+            a.record_attempt(a.edge_ids().nth(round).unwrap(), 1.0)
+                .unwrap();
+            for (tmm, pri) in [(&a, &pri_a), (&b, &pri_b)] {
+                let kept = selector.select(tmm, pri, &p, Extraction::Paper).unwrap();
+                assert_eq!(
+                    kept,
+                    mdp_task_path(tmm, pri, &p, Extraction::Paper).unwrap()
+                );
+                assert_same_as_fresh(&selector, tmm, pri, &p);
+            }
+            p.h *= 0.5;
+        }
+        let mut other = pri_a.clone();
+        other[0] = 0.5;
+        selector.select(&a, &other, &p, Extraction::Paper).unwrap();
+        assert_same_as_fresh(&selector, &a, &other, &p);
+        assert!(matches!(
+            selector.select(&a, &other[..3], &p, Extraction::Paper),
+            Err(SelectError::Priors {
+                expected: 7,
+                found: 3
+            })
+        ));
+    }
+
+    #[test]
+    fn lookahead_extraction_also_reaches_a_goal() {
+        let tmm = motivating();
+        let pri = priors(&tmm);
+        let path = mdp_task_path(&tmm, &pri, &paper(), Extraction::Lookahead)
+            .unwrap()
+            .unwrap();
+        let last = tmm.endpoints(*path.last().unwrap()).unwrap().1;
+        assert!(tmm.is_goal(last));
+    }
+}

@@ -1,0 +1,34 @@
+//! The MDP of Eq. 1–3 with Fail dominant (the chance of reaching a goal first, rewards second;
+//! see [`with_dominant_fail`]), path read off the policy by each successor's contribution.
+
+use super::incremental::{Extraction, MdpProposer};
+use super::model::with_dominant_fail;
+use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
+use tmm_graph::{EdgeId, Tmm};
+
+/// The `mdp-dominant` selector of one run.
+#[derive(Debug)]
+pub struct MdpDominant(MdpProposer);
+
+impl MdpDominant {
+    /// The selector for a run: the constants with Fail dominant are computed once, from the
+    /// task graph's longest path.
+    pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Self {
+        let params = with_dominant_fail(setup.tmm, &setup.parameters.mdp);
+        Self(MdpProposer::new(
+            setup.priors,
+            params,
+            Extraction::Contribution,
+        ))
+    }
+}
+
+impl<G> TaskPathSelector<G> for MdpDominant {
+    fn propose(
+        &mut self,
+        tmm: &Tmm<G>,
+        _progress: RunProgress,
+    ) -> Result<Option<Vec<EdgeId>>, SelectError> {
+        self.0.propose(tmm)
+    }
+}

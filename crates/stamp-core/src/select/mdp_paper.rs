@@ -1,0 +1,31 @@
+//! The paper's MDP as written (Eq. 1–3, Fail rewarded −10000), path read off the policy by
+//! argmax T·R.
+
+use super::incremental::{Extraction, MdpProposer};
+use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
+use tmm_graph::{EdgeId, Tmm};
+
+/// The `mdp-paper` selector of one run.
+#[derive(Debug)]
+pub struct MdpPaper(MdpProposer);
+
+impl MdpPaper {
+    /// The selector for a run with these priors and constants.
+    pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Self {
+        Self(MdpProposer::new(
+            setup.priors,
+            setup.parameters.mdp,
+            Extraction::Paper,
+        ))
+    }
+}
+
+impl<G> TaskPathSelector<G> for MdpPaper {
+    fn propose(
+        &mut self,
+        tmm: &Tmm<G>,
+        _progress: RunProgress,
+    ) -> Result<Option<Vec<EdgeId>>, SelectError> {
+        self.0.propose(tmm)
+    }
+}

@@ -1,0 +1,91 @@
+//! SelectPossibleTaskPath: the seam through which Algorithm 1 asks for a root-to-goal task path,
+//! and the selectors that answer it.
+//!
+//! A selector implements [`TaskPathSelector`] and keeps whatever it learns during a run inside
+//! itself; the planner holds one, built by the constructor of its [`registry`] entry, and asks it
+//! for a proposal before every slice. The registry is the one list of selectors: its entries'
+//! names, labels, colours and descriptions are what the command line, the problem parser's
+//! messages, figures and reports read, through [`SelectorKind`].
+//!
+//! * [`dijkstra`]: Dijkstra over edge costs (the earlier TMM work);
+//! * [`mdp_paper`], [`lookahead`]: the paper's MDP ([`model`], kept between calls by
+//!   [`incremental`]) with the paper's and a look-ahead extraction rule;
+//! * [`mdp_dominant`]: the MDP with Fail dominant;
+//! * [`mdp`]: the default, the paper's MDP with a stall guard that gives way to Fail dominant.
+
+pub mod dijkstra;
+pub mod incremental;
+pub mod lookahead;
+pub mod mdp;
+pub mod mdp_dominant;
+pub mod mdp_paper;
+pub mod model;
+pub mod registry;
+#[cfg(test)]
+mod simulation;
+#[cfg(test)]
+pub(crate) mod testing;
+
+pub use dijkstra::{DijkstraParameters, dijkstra_task_path};
+pub use incremental::{Extraction, MdpProposer, MdpSelector, mdp_task_path};
+pub use model::{
+    MdpParameters, TmmMdp, build_mdp, edge_transition, largest_transition_reward, reward_r0,
+    transition_reward, with_dominant_fail,
+};
+pub use registry::{SELECTORS, SelectorConstructor, SelectorEntry, SelectorKind};
+
+use crate::problem::Parameters;
+use crate::region::TaskRegion;
+use tmm_graph::{EdgeId, Tmm};
+
+/// What a run has done so far, as a selector may read it when proposing.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunProgress {
+    /// Motion plans found and recorded so far.
+    pub plans_found: u64,
+}
+
+/// What a selector is built from at the start of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct SelectorSetup<'a, G = TaskRegion> {
+    /// The run's TMM, before any planning.
+    pub tmm: &'a Tmm<G>,
+    /// m(e) per planning option, in the TMM's option order.
+    pub priors: &'a [f64],
+    /// The run's parameters (the MDP constants and Dijkstra costs among them).
+    pub parameters: &'a Parameters,
+}
+
+/// SelectPossibleTaskPath for one run: proposes a root-to-goal path through the TMM from its
+/// current records, keeping between calls whatever it needs (kept MDPs, counters).
+pub trait TaskPathSelector<G = TaskRegion>: Send {
+    /// The TMM edges of the proposed path, root to goal, or `None` when the selector has no
+    /// path to propose.
+    fn propose(
+        &mut self,
+        tmm: &Tmm<G>,
+        progress: RunProgress,
+    ) -> Result<Option<Vec<EdgeId>>, SelectError>;
+}
+
+/// Why no task path could be proposed.
+#[derive(Debug, thiserror::Error)]
+pub enum SelectError {
+    /// The MDP could not be built (a bug: the TMM always yields a valid MDP).
+    #[error("building the MDP: {0}")]
+    Build(#[from] ::mdp::MdpError),
+    /// The MDP could not be solved.
+    #[error("solving the MDP: {0}")]
+    Solve(#[from] ::mdp::SolveError),
+    /// The priors m(e) are not one per planning option.
+    #[error("{found} priors m(e) given for {expected} planning options")]
+    Priors {
+        /// Number of planning options.
+        expected: usize,
+        /// Number of priors given.
+        found: usize,
+    },
+    /// The Dijkstra costs are invalid.
+    #[error("Dijkstra costs: {0}")]
+    Costs(#[from] tmm_graph::CostsError),
+}
