@@ -108,7 +108,7 @@ fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
             {
                 continue;
             }
-            let (subspace, _, _) = option_subspace(&problem.layouts, &[g], dimension);
+            let (subspace, _) = option_subspace(&problem.layouts, &[g], dimension);
             out.push(Case {
                 label: format!(
                     "{fixture} {} → {} ({})",

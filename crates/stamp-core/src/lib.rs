@@ -3,8 +3,10 @@
 //!
 //! This crate composes the others; none of them may depend on it.
 
+pub mod feasibility;
 pub mod figure;
 pub mod figures;
+pub mod options;
 pub mod planner;
 pub mod problem;
 pub mod region;

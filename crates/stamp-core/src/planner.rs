@@ -32,11 +32,12 @@
 //! without a plan. [`RecordsMode::Aggregate`] with [`SelectorKind::MdpPaper`] is the paper's
 //! letter.
 
+pub use crate::options::option_subspace;
 use crate::problem::{BudgetMode, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
 use crate::select::{self, RunProgress, SelectorSetup, TaskPathSelector};
-use motion::space::{CompoundSpace, Interval, Joint, RealVectorSpace, Se2Space, StateSpace};
+use motion::space::{CompoundSpace, StateSpace};
 use motion::{
     Budget, CollisionScene, GoalRegion, PlanError, RrtConnect, RrtConnectSettings,
     StateValidityChecker, Subspace,
@@ -274,6 +275,14 @@ pub enum RunError {
         /// Why.
         source: PlanError,
     },
+    /// The feasibility model could not rate a plan.
+    #[error("rating the plan of {edge}: {source}")]
+    Feasibility {
+        /// The edge.
+        edge: String,
+        /// Why.
+        source: crate::feasibility::FeasibilityError,
+    },
     /// The extracted solution failed re-validation: a bug, reported loudly.
     #[error("solution failed validation: {0}")]
     InvalidSolution(String),
@@ -339,13 +348,8 @@ impl<'p> Run<'p> {
         let mut priors = Vec::new();
         for option in tmm.options() {
             let groups: Vec<usize> = option.groups.indices().collect();
-            let (subspace, moves_base, moves_arm) =
-                option_subspace(&problem.layouts, &groups, full_dimension);
-            let prior = problem
-                .priors
-                .prior(moves_base, moves_arm)
-                .map(|p| p.get())
-                .unwrap_or(problem.priors.mixed.get());
+            let (subspace, kind) = option_subspace(&problem.layouts, &groups, full_dimension);
+            let prior = kind.prior(&problem.priors).get();
             subspaces.push(subspace);
             moving_groups.push(groups);
             priors.push(prior);
@@ -714,10 +718,15 @@ impl<'p> Run<'p> {
             return Ok(false);
         };
         let length = planner.space_information().path_length(&path);
-        let probability =
-            uncertainty::plan_probability(&self.problem.map, path.iter().map(|s| [s[0], s[1]]))
-                .map(|p| p.get())
-                .unwrap_or(self.problem.map.range().min().get());
+        let probability = self
+            .problem
+            .feasibility
+            .plan_probability(&path)
+            .map_err(|source| RunError::Feasibility {
+                edge: label.clone(),
+                source,
+            })?
+            .get();
         *recorded = Some(RecordedPlan {
             states: path,
             probability,
@@ -840,51 +849,6 @@ fn option_group_names(option: PlanningOption, layouts: &[GroupLayout]) -> Vec<St
         .indices()
         .map(|g| layouts[g].name.clone())
         .collect()
-}
-
-/// The state space of one planning option: SE(2) for the base, a joint box per other group,
-/// unit weights (OMPL's default), over the full-state indices the groups move.
-pub fn option_subspace(
-    layouts: &[GroupLayout],
-    groups: &[usize],
-    full_dimension: usize,
-) -> (Subspace<CompoundSpace>, bool, bool) {
-    let mut components: Vec<Arc<dyn StateSpace>> = Vec::new();
-    let mut moving = Vec::new();
-    let (mut moves_base, mut moves_arm) = (false, false);
-    for &g in groups {
-        let layout = &layouts[g];
-        if layout.is_base {
-            moves_base = true;
-            let [x, y] = [layout.bounds[0], layout.bounds[1]];
-            components.push(Arc::new(
-                Se2Space::new(Interval::new(x[0], x[1]), Interval::new(y[0], y[1]))
-                    .expect("world bounds were validated"),
-            ));
-        } else {
-            moves_arm = true;
-            let joints: Vec<Joint> = layout
-                .bounds
-                .iter()
-                .zip(&layout.wraps)
-                .map(|(b, &wraps)| {
-                    if wraps {
-                        Joint::continuous()
-                    } else {
-                        Joint::bounded(b[0], b[1])
-                    }
-                })
-                .collect();
-            components.push(Arc::new(
-                RealVectorSpace::new(&joints).expect("joint limits were validated"),
-            ));
-        }
-        moving.extend_from_slice(&layout.variables);
-    }
-    let space = CompoundSpace::unweighted(components).expect("options are non-empty");
-    let subspace =
-        Subspace::new(space, moving, full_dimension).expect("group variables are in the state");
-    (subspace, moves_base, moves_arm)
 }
 
 /// Runs Algorithm 1 once.

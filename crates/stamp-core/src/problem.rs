@@ -3,6 +3,7 @@
 //!
 //! Errors name the file, the line and the key at fault.
 
+use crate::feasibility::{FeasibilityInputs, FeasibilityModel};
 use crate::region::{
     BaseRegion, GroupConstraint, GroupLayout, JointTarget, RegionShape, TaskRegion,
 };
@@ -100,6 +101,8 @@ pub struct Problem {
     pub initial_state: Vec<f64>,
     /// The probability-of-feasibility map.
     pub map: Arc<FeasibilityMap>,
+    /// The model that rates recorded plans' probability of feasibility.
+    pub feasibility: Arc<dyn FeasibilityModel>,
     /// Priors m(e) per kind of option.
     pub priors: Priors,
     /// The task graph; each vertex carries its Q(v).
@@ -317,6 +320,8 @@ enum RawValue {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawUncertainty {
+    #[serde(default)]
+    model: Option<Spanned<String>>,
     map: Spanned<MapSpec>,
     #[serde(default)]
     priors: Option<Priors>,
@@ -549,6 +554,17 @@ impl Problem {
             .build(path.parent().unwrap_or(Path::new(".")), &footprints)
             .map_err(|e| src.invalid(map_span, "uncertainty.map", e.to_string()))?;
         let priors = raw.uncertainty.priors.unwrap_or(Priors::PAPER);
+        let (robot, scene, map) = (Arc::new(robot), Arc::new(scene), Arc::new(map));
+        let feasibility = resolve_feasibility(
+            &src,
+            raw.uncertainty.model.as_ref(),
+            &FeasibilityInputs {
+                robot: &robot,
+                layouts: &layouts,
+                scene: &scene,
+                map: &map,
+            },
+        )?;
 
         let task = resolve_task(&src, &robot, &catalog, &layouts, &raw.task)?;
         let parameters = resolve_parameters(&src, &raw.parameters)?;
@@ -576,19 +592,35 @@ impl Problem {
             description: raw.description.unwrap_or_default(),
             bounds,
             obstacles,
-            scene: Arc::new(scene),
+            scene,
             footprints,
-            robot: Arc::new(robot),
+            robot,
             catalog,
             layouts,
             options,
             initial_state,
-            map: Arc::new(map),
+            map,
+            feasibility,
             priors,
             task,
             parameters,
         })
     }
+}
+
+/// The feasibility model the file names (`uncertainty.model`), built from the problem.
+fn resolve_feasibility(
+    src: &Source<'_>,
+    name: Option<&Spanned<String>>,
+    inputs: &FeasibilityInputs<'_>,
+) -> Result<Arc<dyn FeasibilityModel>, ProblemError> {
+    let (name, span) = match name {
+        Some(n) => (n.get_ref().as_str(), n.span()),
+        None => (crate::feasibility::DEFAULT_MODEL, 0..0),
+    };
+    let entry = crate::feasibility::feasibility_model(name)
+        .map_err(|message| src.invalid(span.clone(), "uncertainty.model", message))?;
+    (entry.new)(inputs).map_err(|e| src.invalid(span, "uncertainty.model", e.to_string()))
 }
 
 type World = ([[f64; 2]; 2], Vec<Obstacle>, Vec<Wall2d>);

@@ -202,6 +202,16 @@ const CASES: &[Case] = &[
         contains: &["parameters.selector:", "unknown selector 'astar'"],
     },
     Case {
+        what: "unknown feasibility model",
+        from: "[uncertainty.map]\n",
+        to: "[uncertainty]\nmodel = \"noise\"\n\n[uncertainty.map]\n",
+        line_of: "model = ",
+        contains: &[
+            "uncertainty.model:",
+            "unknown feasibility model 'noise' (expected one of ground-map)",
+        ],
+    },
+    Case {
         what: "negative dt",
         from: "dt = 0.5",
         to: "dt = -0.5",

@@ -1,0 +1,104 @@
+//! The paper's model: a plan is as feasible as the darkest value of the ground-plane map that
+//! the robot's base passes over (segments between states included).
+
+use super::{FeasibilityError, FeasibilityInputs, FeasibilityModel};
+use std::sync::Arc;
+use uncertainty::{FeasibilityMap, Probability};
+
+/// The ground-plane map under the base's path. The base's x and y are the first two values of
+/// a full state (the robot model's state layout puts the base's variables first).
+#[derive(Debug, Clone)]
+pub struct GroundMap {
+    map: Arc<FeasibilityMap>,
+    state_dim: usize,
+}
+
+impl GroundMap {
+    /// The model of a problem's map.
+    pub fn new(inputs: &FeasibilityInputs<'_>) -> Self {
+        Self {
+            map: inputs.map.clone(),
+            state_dim: inputs.robot.state_dim(),
+        }
+    }
+}
+
+impl FeasibilityModel for GroundMap {
+    fn plan_probability(&self, plan: &[Vec<f64>]) -> Result<Probability, FeasibilityError> {
+        if let Some((index, state)) = plan
+            .iter()
+            .enumerate()
+            .find(|(_, s)| s.len() < self.state_dim.max(2))
+        {
+            return Err(FeasibilityError::StateLength {
+                index,
+                found: state.len(),
+                expected: self.state_dim,
+            });
+        }
+        let base_xy = plan.iter().map(|s| [s[0], s[1]]);
+        Ok(uncertainty::plan_probability(&self.map, base_xy)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Problem;
+    use std::path::Path;
+
+    fn motivating() -> Problem {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/motivating/problem.toml");
+        Problem::load(&path).expect("the motivating fixture loads")
+    }
+
+    #[test]
+    fn a_plan_is_rated_by_the_map_under_its_base_path() {
+        let problem = motivating();
+        let model = GroundMap::new(&FeasibilityInputs {
+            robot: &problem.robot,
+            layouts: &problem.layouts,
+            scene: &problem.scene,
+            map: &problem.map,
+        });
+        let mut a = problem.initial_state.clone();
+        let mut b = a.clone();
+        (a[0], a[1], b[0], b[1]) = (0.5, 0.5, 4.0, 2.5);
+        let plan = vec![a, b];
+        let expected =
+            uncertainty::plan_probability(&problem.map, [[0.5, 0.5], [4.0, 2.5]]).unwrap();
+        assert_eq!(model.plan_probability(&plan), Ok(expected));
+        // The problem's own model is this one.
+        assert_eq!(problem.feasibility.plan_probability(&plan), Ok(expected));
+    }
+
+    #[test]
+    fn plans_it_cannot_rate_are_errors() {
+        let problem = motivating();
+        let model = &problem.feasibility;
+        assert_eq!(
+            model.plan_probability(&[]),
+            Err(FeasibilityError::Map(
+                uncertainty::PlanProbabilityError::EmptyPlan
+            ))
+        );
+        let mut state = problem.initial_state.clone();
+        state[1] = f64::NAN;
+        assert!(matches!(
+            model.plan_probability(&[state]),
+            Err(FeasibilityError::Map(
+                uncertainty::PlanProbabilityError::NonFiniteState { index: 0, .. }
+            ))
+        ));
+        let short = problem.initial_state[..2].to_vec();
+        assert!(matches!(
+            model.plan_probability(&[problem.initial_state.clone(), short]),
+            Err(FeasibilityError::StateLength {
+                index: 1,
+                found: 2,
+                ..
+            })
+        ));
+    }
+}
