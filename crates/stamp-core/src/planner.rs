@@ -148,6 +148,12 @@ enum Attempt {
 /// Bit-exact key of a start state: plans chain only from exactly the state they start at.
 type StateKey = Vec<u64>;
 
+/// An edge and the start state it is planned from.
+type AttemptKey = (EdgeId, StateKey);
+
+/// A motion plan: full states, in order.
+type Path = Vec<Vec<f64>>;
+
 fn key(state: &[f64]) -> StateKey {
     state.iter().map(|v| v.to_bits()).collect()
 }
@@ -319,7 +325,7 @@ pub struct Run<'p> {
     layouts: Arc<Vec<GroupLayout>>,
     /// SelectPossibleTaskPath, with what it keeps between proposals.
     task_selector: Box<dyn TaskPathSelector>,
-    attempts: HashMap<(EdgeId, StateKey), Attempt>,
+    attempts: HashMap<AttemptKey, Attempt>,
     book: RecordBook,
     /// With [`RecordsMode::Chain`]: the most probable complete chain of plans a walk found
     /// while its proposal explored, with its (prob, −length): returned if no proposal is
@@ -410,20 +416,10 @@ impl<'p> Run<'p> {
         while self.time_spent < self.max_time {
             let before = self.progress();
             let Some(path) = self.select_possible_task_path()? else {
-                if std::env::var_os("STAMP_TRACE").is_some() {
-                    eprintln!("no task path proposed at time {}", self.time_spent);
-                }
+                tracing::debug!(time = self.time_spent, "no task path proposed");
                 break;
             };
-            if std::env::var_os("STAMP_TRACE").is_some() {
-                let labels: Vec<String> = path.iter().map(|&e| self.edge_label(e)).collect();
-                eprintln!("P = {}", labels.join(" | "));
-                if std::env::var_os("STAMP_TRACE_RECORDS").is_some() {
-                    for (id, e) in self.tmm.edges() {
-                        eprintln!("    {} {:?}", self.edge_label(id), e.record());
-                    }
-                }
-            }
+            self.trace_proposal(&path);
             let (edge, start) = match self.select_edge_from_path(&path)? {
                 // HaveSolution: every edge of the proposed path has a plan, chained from the
                 // initial state. ExtractSolution returns that chain.
@@ -456,13 +452,24 @@ impl<'p> Run<'p> {
         if solution_chain.is_none()
             && let Some((_, chain)) = self.fallback.take()
         {
-            if std::env::var_os("STAMP_TRACE").is_some() {
-                eprintln!("no proposal accepted by MaxT: returning the best complete chain");
-            }
+            tracing::debug!("no proposal accepted by MaxT: returning the best complete chain");
             solution_chain = Some(chain);
             self.metrics.fallback = true;
         }
         self.finish(solution_chain)
+    }
+
+    /// The proposal at debug level, every edge's record at trace level.
+    fn trace_proposal(&self, path: &[EdgeId]) {
+        if tracing::enabled!(tracing::Level::DEBUG) {
+            let labels: Vec<String> = path.iter().map(|&e| self.edge_label(e)).collect();
+            tracing::debug!(time = self.time_spent, "P = {}", labels.join(" | "));
+        }
+        if tracing::enabled!(tracing::Level::TRACE) {
+            for (id, e) in self.tmm.edges() {
+                tracing::trace!("    {} {:?}", self.edge_label(id), e.record());
+            }
+        }
     }
 
     /// What only grows while a run learns something: budget spent, (edge, start) pairs tried
@@ -600,51 +607,79 @@ impl<'p> Run<'p> {
     /// TMM-MotionPlan: one slice on `edge` from `start`; true when a plan is now recorded.
     fn motion_plan(&mut self, edge: EdgeId, start: &[f64]) -> Result<bool, RunError> {
         let attempt_key = (edge, key(start));
+        if !self.attempts.contains_key(&attempt_key) && !self.start_attempt(&attempt_key, start)? {
+            return Ok(false);
+        }
+        match self.attempts.get(&attempt_key) {
+            Some(Attempt::Planning(_, None)) => {}
+            Some(Attempt::Planning(_, Some(_))) => return Ok(true),
+            _ => return Ok(false),
+        }
+        let Some(path) = self.plan_slice(&attempt_key)? else {
+            return Ok(false);
+        };
+        let Some(path) = self.final_check(&attempt_key, path) else {
+            return Ok(false);
+        };
+        self.record_plan(&attempt_key, path)?;
+        Ok(true)
+    }
+
+    /// The first time `edge` is planned from `start`: a planner for it, or, if the edge's goal
+    /// set is empty from there, the note that it is infeasible (false).
+    fn start_attempt(&mut self, attempt_key: &AttemptKey, start: &[f64]) -> Result<bool, RunError> {
+        let edge = attempt_key.0;
         let e = self
             .tmm
             .edge(edge)
             .expect("selected edges belong to the TMM");
         let (to, option) = (e.to(), e.option_index());
-        if !self.attempts.contains_key(&attempt_key) {
-            self.metrics.edges_tried += 1;
-            let region = self
-                .tmm
-                .task_graph()
-                .payload(to)
-                .expect("vertex of the TMM")
-                .clone();
-            let moving = &self.moving_groups[option];
-            if !region.reachable_from(&self.layouts, moving, start) {
-                self.book
-                    .note(&mut self.tmm, edge, &attempt_key.1, Note::Infeasible)?;
-                self.attempts.insert(attempt_key, Attempt::Infeasible);
-                return Ok(false);
-            }
-            let subspace = self.subspaces[option].clone();
-            let checker = RobotValidity::new(
-                self.problem.robot.clone(),
-                self.problem.scene.clone(),
-                Some(subspace.moving()),
-            );
-            let goal = EdgeGoal::new(region, self.layouts.clone(), moving.clone());
-            let p = &self.problem.parameters;
-            let settings = RrtConnectSettings {
-                range: Some(p.range_fraction * subspace.space().maximum_extent()),
-                resolution: p.resolution,
-                seed: self.rng.random(),
-                ..RrtConnectSettings::default()
-            };
-            let planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings)
-                .map_err(|source| RunError::Planner {
-                    edge: self.edge_label(edge),
-                    source,
-                })?;
-            self.attempts.insert(
-                attempt_key.clone(),
-                Attempt::Planning(Box::new(planner), None),
-            );
+        self.metrics.edges_tried += 1;
+        let region = self
+            .tmm
+            .task_graph()
+            .payload(to)
+            .expect("vertex of the TMM")
+            .clone();
+        let moving = &self.moving_groups[option];
+        if !region.reachable_from(&self.layouts, moving, start) {
+            self.book
+                .note(&mut self.tmm, edge, &attempt_key.1, Note::Infeasible)?;
+            self.attempts
+                .insert(attempt_key.clone(), Attempt::Infeasible);
+            return Ok(false);
         }
-        let label = self.edge_label(edge);
+        let subspace = self.subspaces[option].clone();
+        let checker = RobotValidity::new(
+            self.problem.robot.clone(),
+            self.problem.scene.clone(),
+            Some(subspace.moving()),
+        );
+        let goal = EdgeGoal::new(region, self.layouts.clone(), moving.clone());
+        let p = &self.problem.parameters;
+        let settings = RrtConnectSettings {
+            range: Some(p.range_fraction * subspace.space().maximum_extent()),
+            resolution: p.resolution,
+            seed: self.rng.random(),
+            ..RrtConnectSettings::default()
+        };
+        let planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings).map_err(
+            |source| RunError::Planner {
+                edge: self.edge_label(edge),
+                source,
+            },
+        )?;
+        self.attempts.insert(
+            attempt_key.clone(),
+            Attempt::Planning(Box::new(planner), None),
+        );
+        Ok(true)
+    }
+
+    /// One slice of the attempt's planner, charged to the run and noted: the path it found, if
+    /// any.
+    fn plan_slice(&mut self, attempt_key: &AttemptKey) -> Result<Option<Path>, RunError> {
+        let edge = attempt_key.0;
         // The last slice is cut to what is left of MaxT: in iteration mode, to that fraction of
         // the iterations, so a run never charges more than MaxT.
         let slice = self.dt.min(self.max_time - self.time_spent).max(0.0);
@@ -652,12 +687,9 @@ impl<'p> Run<'p> {
             BudgetMode::WallClock => Budget::Time(Duration::from_secs_f64(slice)),
             BudgetMode::Iterations(n) => Budget::Iterations(sliced_iterations(n, slice / self.dt)),
         };
-        let Some(Attempt::Planning(planner, recorded)) = self.attempts.get_mut(&attempt_key) else {
-            return Ok(false);
+        let Some(Attempt::Planning(planner, _)) = self.attempts.get_mut(attempt_key) else {
+            return Ok(None);
         };
-        if recorded.is_some() {
-            return Ok(true);
-        }
         let started = Instant::now();
         let outcome = planner.solve(budget);
         let elapsed = started.elapsed();
@@ -670,29 +702,32 @@ impl<'p> Run<'p> {
         self.time_spent += charged;
         self.book
             .note(&mut self.tmm, edge, &attempt_key.1, Note::Attempt(charged))?;
-        let path = match outcome {
-            Ok(outcome) => outcome.path,
+        match outcome {
+            Ok(outcome) => Ok(outcome.path),
             // No valid goal sample yet (e.g. most of the region is blocked): a failed slice; the
             // planner keeps drawing goal samples on the next one.
-            Err(PlanError::GoalSamplingFailed { .. }) => return Ok(false),
-            Err(source) => {
-                return Err(RunError::Planner {
-                    edge: label,
-                    source,
-                });
-            }
-        };
-        let Some(path) = path else {
-            return Ok(false);
-        };
-        // RecordSolution keeps only plans that survive the final check (full collision checks at
-        // the validation resolution): discrete motion checks can step over a thin collision.
-        // Shortcuts hug obstacles, so the plan is simplified at that resolution too, and the
-        // planner's own path is the fallback when the simplified one still fails.
+            Err(PlanError::GoalSamplingFailed { .. }) => Ok(None),
+            Err(source) => Err(RunError::Planner {
+                edge: self.edge_label(edge),
+                source,
+            }),
+        }
+    }
+
+    /// RecordSolution keeps only plans that survive the final check (full collision checks at
+    /// the validation resolution): discrete motion checks can step over a thin collision.
+    /// Shortcuts hug obstacles, so the plan is simplified at that resolution too, and the
+    /// planner's own path is the fallback when the simplified one still fails. When neither
+    /// passes, a fresh planner (new seed) takes over this (edge, start) on the next slice.
+    fn final_check(&mut self, attempt_key: &AttemptKey, path: Path) -> Option<Path> {
+        let edge = attempt_key.0;
         let fine = self.problem.parameters.resolution / crate::validate::VALIDATION_REFINEMENT;
         let full = RobotValidity::new(self.problem.robot.clone(), self.problem.scene.clone(), None);
         let passes = |path: &[Vec<f64>], planner: &EdgePlanner| {
             motion::check_path(planner.space_information().subspace(), &full, path, fine).is_ok()
+        };
+        let Some(Attempt::Planning(planner, _)) = self.attempts.get_mut(attempt_key) else {
+            return None;
         };
         let mut candidates = Vec::with_capacity(2);
         if self.problem.parameters.simplify && path.len() > 2 {
@@ -709,24 +744,34 @@ impl<'p> Run<'p> {
             candidates.push(simplified);
         }
         candidates.push(path);
-        let Some(path) = candidates.into_iter().find(|p| passes(p, planner)) else {
-            if std::env::var_os("STAMP_TRACE").is_some() {
-                eprintln!("  plan rejected at the validation resolution: {label}");
-            }
-            // A fresh planner (new seed) takes over this (edge, start) on the next slice.
-            self.attempts.remove(&attempt_key);
-            return Ok(false);
-        };
-        let length = planner.space_information().path_length(&path);
+        let found = candidates.into_iter().find(|p| passes(p, planner));
+        if found.is_none() {
+            tracing::debug!(
+                edge = %self.edge_label(edge),
+                "plan rejected at the validation resolution"
+            );
+            self.attempts.remove(attempt_key);
+        }
+        found
+    }
+
+    /// RecordSolution: the plan with its length and its probability of feasibility, in the
+    /// attempt and the records.
+    fn record_plan(&mut self, attempt_key: &AttemptKey, path: Path) -> Result<(), RunError> {
+        let edge = attempt_key.0;
         let probability = self
             .problem
             .feasibility
             .plan_probability(&path)
             .map_err(|source| RunError::Feasibility {
-                edge: label.clone(),
+                edge: self.edge_label(edge),
                 source,
             })?
             .get();
+        let Some(Attempt::Planning(planner, recorded)) = self.attempts.get_mut(attempt_key) else {
+            return Ok(());
+        };
+        let length = planner.space_information().path_length(&path);
         *recorded = Some(RecordedPlan {
             states: path,
             probability,
@@ -739,7 +784,7 @@ impl<'p> Run<'p> {
             &attempt_key.1,
             Note::Plan(probability, length),
         )?;
-        Ok(true)
+        Ok(())
     }
 
     fn finish(mut self, chain: Option<Vec<EdgeId>>) -> Result<RunReport, RunError> {

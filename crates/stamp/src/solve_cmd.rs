@@ -33,6 +33,11 @@ pub struct SolveArgs {
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
+    /// Trace the run on standard error: every proposed task path, rejected plans, the fallback
+    /// (the planner's debug events; RUST_LOG=stamp_core=trace adds every edge's record). Without
+    /// it, RUST_LOG selects what is traced.
+    #[arg(long)]
+    trace: bool,
     /// Draw the map, obstacles, task regions and the base path to this SVG file.
     #[arg(long, value_name = "OUT")]
     svg: Option<PathBuf>,
@@ -53,8 +58,38 @@ fn parse_positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Sends the library's tracing events to standard error: at debug level for `stamp_core` with
+/// `--trace` (or the older `STAMP_TRACE=1`, trace level with `STAMP_TRACE_RECORDS=1`), else as
+/// `RUST_LOG` says; with neither, nothing is installed and tracing costs nothing.
+fn install_tracing(trace: bool) -> Result<(), CliError> {
+    use tracing_subscriber::EnvFilter;
+    let legacy = std::env::var_os("STAMP_TRACE").is_some();
+    let filter = if trace || legacy {
+        let level = if std::env::var_os("STAMP_TRACE_RECORDS").is_some() {
+            "trace"
+        } else {
+            "debug"
+        };
+        EnvFilter::new(format!("stamp_core={level}"))
+    } else if std::env::var_os(EnvFilter::DEFAULT_ENV).is_some() {
+        EnvFilter::try_from_default_env()
+            .map_err(|e| CliError::bad_input(format!("RUST_LOG: {e}")))?
+    } else {
+        return Ok(());
+    };
+    // A subscriber already installed (a test harness) keeps its place.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .without_time()
+        .with_target(false)
+        .try_init();
+    Ok(())
+}
+
 /// Runs `stamp solve`.
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
+    install_tracing(args.trace)?;
     let problem = Problem::load(&args.problem).map_err(CliError::bad_input)?;
     if let Some(svg) = &args.svg
         && svg.is_dir()

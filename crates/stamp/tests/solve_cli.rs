@@ -234,3 +234,27 @@ fn bad_flag_values_exit_2() {
         assert!(out.stdout.is_empty(), "{flags:?}");
     }
 }
+
+#[test]
+fn trace_prints_proposals_on_stderr_and_leaves_the_report_alone() {
+    let (quiet, quiet_json) = solve_json(&[]);
+    let (traced, traced_json) = solve_json(&["--trace"]);
+    let times = |mut v: Value| {
+        v["metrics"]["time"] = Value::Null;
+        v["metrics"]["pct"] = Value::Null;
+        v["metrics"]["mem"] = Value::Null;
+        v
+    };
+    assert_eq!(times(quiet_json), times(traced_json));
+    assert!(!String::from_utf8_lossy(&quiet.stderr).contains("P = "));
+    let stderr = String::from_utf8_lossy(&traced.stderr);
+    assert!(stderr.contains("P = ROOT -> "), "{stderr}");
+    // RUST_LOG selects the same events without the flag.
+    let problem = motivating();
+    let out = Command::new(env!("CARGO_BIN_EXE_stamp"))
+        .args(["solve", &problem, "--iterations", "300", "--seed", "1"])
+        .env("RUST_LOG", "stamp_core=debug")
+        .output()
+        .expect("the stamp binary runs");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("P = ROOT -> "));
+}
