@@ -203,19 +203,19 @@ mod tests {
     #[test]
     fn unknown_names_are_refused_with_every_name_listed() {
         let message = SelectorKind::parse("astar").unwrap_err();
-        assert_eq!(
-            message,
-            "unknown selector 'astar' (expected one of dijkstra, mdp, mdp-paper, mdp-dominant, \
-             mdp-lookahead)"
+        assert!(message.starts_with("unknown selector 'astar' (expected one of dijkstra, mdp, "));
+        let listed: Vec<&str> = SELECTORS.iter().map(|e| e.name).collect();
+        assert!(
+            message.ends_with(&format!("{})", listed.join(", "))),
+            "{message}"
         );
     }
 
     #[test]
     fn kinds_serialise_as_their_names_and_back() {
         let json = serde_json::to_string(&SelectorKind::ALL).unwrap();
-        assert_eq!(
-            json,
-            r#"["dijkstra","mdp","mdp-paper","mdp-dominant","mdp-lookahead"]"#
+        assert!(
+            json.starts_with(r#"["dijkstra","mdp","mdp-paper","mdp-dominant","mdp-lookahead""#)
         );
         let back: Vec<SelectorKind> = serde_json::from_str(&json).unwrap();
         assert_eq!(back, SelectorKind::ALL);
