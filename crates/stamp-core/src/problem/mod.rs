@@ -1,0 +1,338 @@
+//! Problem files (TOML, `format = 1`, documented in `docs/problem-format.md`) and the resolved
+//! [`Problem`] they describe: world, robot, uncertainty map, task graph and parameters.
+//!
+//! Errors name the file, the line and the key at fault. The file as written is [`schema`], where
+//! its parts are [`spans`], and turning it into a [`Problem`] is [`resolve`].
+
+mod resolve;
+mod schema;
+mod spans;
+
+use crate::feasibility::{FeasibilityInputs, FeasibilityModel};
+use crate::region::{
+    BaseRegion, GroupConstraint, GroupLayout, JointTarget, RegionShape, TaskRegion,
+};
+use crate::select::SelectorKind;
+pub use crate::select::{DijkstraParameters, MdpParameters};
+use motion::scene::{CollisionScene, Obstacle, ObstacleShape};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use pr2_model::{LoadOptions, MissingMesh, RobotModel};
+use std::f64::consts::PI;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use tmm_graph::{GroupCatalog, PlanningOption, TaskGraph};
+use toml::Spanned;
+use uncertainty::{FeasibilityMap, Priors, Wall2d};
+
+/// The problem-file format version this crate reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Default per-joint tolerance of an arm target (radians or metres).
+pub const DEFAULT_TOLERANCE: f64 = 0.05;
+
+/// What is wrong with a problem file.
+#[derive(Debug, thiserror::Error)]
+pub enum ProblemError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// TOML syntax, a wrong type, a missing or unknown key.
+    #[error("{}: {message}", at(path, *line))]
+    Syntax {
+        /// The file.
+        path: String,
+        /// 1-based line; 0 when the parser gives no position (e.g. a missing key).
+        line: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value that parses but makes no sense.
+    #[error("{}: {key}: {message}", at(path, *line))]
+    Invalid {
+        /// The file.
+        path: String,
+        /// 1-based line (0 if unknown).
+        line: usize,
+        /// Dotted key of the offending value.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// `FILE:LINE`, or `FILE` when the line is unknown (0).
+fn at(path: &str, line: usize) -> String {
+    if line == 0 {
+        path.to_string()
+    } else {
+        format!("{path}:{line}")
+    }
+}
+
+/// A resolved problem, ready for Algorithm 1.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The file it came from (for messages); `<memory>` for strings.
+    pub path: PathBuf,
+    /// Short name.
+    pub name: String,
+    /// What it models.
+    pub description: String,
+    /// Ground-plane bounds of the world: [[x_min, x_max], [y_min, y_max]].
+    pub bounds: [[f64; 2]; 2],
+    /// The static obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// The obstacles as a collision scene.
+    pub scene: Arc<CollisionScene>,
+    /// Ground-plane footprints of the obstacles (for maps and figures).
+    pub footprints: Vec<Wall2d>,
+    /// The robot.
+    pub robot: Arc<RobotModel>,
+    /// The planning groups (TMM joint groups), in catalog order.
+    pub catalog: GroupCatalog,
+    /// Where each planning group lives in the full state.
+    pub layouts: Vec<GroupLayout>,
+    /// The planning options of the TMM.
+    pub options: Vec<PlanningOption>,
+    /// The robot's initial full state.
+    pub initial_state: Vec<f64>,
+    /// The probability-of-feasibility map.
+    pub map: Arc<FeasibilityMap>,
+    /// The model that rates recorded plans' probability of feasibility.
+    pub feasibility: Arc<dyn FeasibilityModel>,
+    /// Priors m(e) per kind of option.
+    pub priors: Priors,
+    /// The task graph; each vertex carries its Q(v).
+    pub task: TaskGraph<TaskRegion>,
+    /// Algorithm parameters.
+    pub parameters: Parameters,
+}
+
+/// How each slice of motion planning is bounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BudgetMode {
+    /// Δt seconds of wall-clock time per slice, as in the paper.
+    WallClock,
+    /// A fixed number of planner iterations per slice: a seed reproduces a run exactly. Time in
+    /// Eq. 1, the Dijkstra cost and MaxT then count nominal Δt per slice.
+    Iterations(u64),
+}
+
+/// Which records of planning the task-path selectors read, and how a chain of plans crosses a
+/// vertex pair. Plans are found per (TMM edge, start state); the two differ in what a TMM edge's
+/// record means when it was planned from several start states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RecordsMode {
+    /// Each TMM edge shows its record from the state where the chain of plans from the initial
+    /// state currently stands at the edge's source vertex (fresh if never planned from there),
+    /// and a chain crosses a vertex pair by the proposed option's plan or, failing that, by
+    /// another option's plan from that state. The selectors never see a plan they cannot chain
+    /// as "solved", so time spent failing from the chain's state always counts in Eq. 1.
+    #[default]
+    Chain,
+    /// The paper's letter: one record per TMM edge, aggregated over every start state, and a
+    /// chain follows the proposed TMM edges exactly. A plan found from one start makes the edge
+    /// solved for every start, which can stall the MDP on an edge whose plan does not start
+    /// where the chain arrives.
+    Aggregate,
+}
+
+impl RecordsMode {
+    /// Every mode, in documentation order.
+    pub const ALL: [RecordsMode; 2] = [Self::Chain, Self::Aggregate];
+
+    /// The name used in problem files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Chain => "chain",
+            Self::Aggregate => "aggregate",
+        }
+    }
+
+    /// The mode of a name, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Parses a name, or says which names there are.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
+            format!(
+                "unknown records mode '{name}' (expected one of {})",
+                names.join(", ")
+            )
+        })
+    }
+}
+
+impl std::fmt::Display for RecordsMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Parameters of Algorithm 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameters {
+    /// Task-path selector.
+    pub selector: SelectorKind,
+    /// Δt: the length of one motion-planning slice, seconds.
+    pub dt: f64,
+    /// MaxT: the time limit of the whole run, seconds (nominal in iteration mode).
+    pub max_time: f64,
+    /// Random seed.
+    pub seed: u64,
+    /// Slice budget mode.
+    pub budget: BudgetMode,
+    /// Which records the selectors read.
+    pub records: RecordsMode,
+    /// Motion-validation resolution, as a fraction of each space's maximum extent.
+    pub resolution: f64,
+    /// RRT-Connect range as a fraction of each space's maximum extent.
+    pub range_fraction: f64,
+    /// Shortcut found plans before recording them.
+    pub simplify: bool,
+    /// MDP constants.
+    pub mdp: MdpParameters,
+    /// Dijkstra costs.
+    pub dijkstra: DijkstraParameters,
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        Self {
+            selector: SelectorKind::Mdp,
+            dt: 0.5,
+            max_time: 60.0,
+            seed: 1,
+            budget: BudgetMode::WallClock,
+            records: RecordsMode::Chain,
+            resolution: 0.01,
+            range_fraction: 0.2,
+            simplify: true,
+            mdp: MdpParameters::default(),
+            dijkstra: DijkstraParameters::default(),
+        }
+    }
+}
+
+use resolve::*;
+use schema::RawProblem;
+use spans::Source;
+
+impl Problem {
+    /// Reads and resolves a problem file.
+    pub fn load(path: &Path) -> Result<Self, ProblemError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ProblemError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Resolves a problem from TOML text; `path` names it in messages and anchors relative paths.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ProblemError> {
+        let src = Source { path, text };
+        let raw: RawProblem = toml::from_str(text).map_err(|e| ProblemError::Syntax {
+            path: path.display().to_string(),
+            line: e.span().map(|s| src.line(s)).unwrap_or(0),
+            message: e.message().trim().to_string(),
+        })?;
+        if *raw.format.get_ref() != FORMAT_VERSION {
+            return Err(src.invalid(
+                raw.format.span(),
+                "format",
+                format!(
+                    "unsupported format version {} (this program reads {FORMAT_VERSION})",
+                    raw.format.get_ref()
+                ),
+            ));
+        }
+
+        let (bounds, obstacles, footprints) = resolve_world(&src, &raw.world)?;
+        let scene = CollisionScene::new(obstacles.clone()).map_err(|e| {
+            // Scene obstacles are the walls, then the obstacles, in file order.
+            let index = match &e {
+                motion::SceneError::InvalidSize { index, .. }
+                | motion::SceneError::NonFinitePose { index, .. } => *index,
+            };
+            let spans = raw.world.walls.iter().map(|w| w.span());
+            let span = spans
+                .chain(raw.world.obstacles.iter().map(|o| o.span()))
+                .nth(index);
+            src.invalid(span.unwrap_or(0..0), "world", e.to_string())
+        })?;
+        let robot = resolve_robot(&src, &raw.robot)?;
+        let (catalog, layouts) = resolve_groups(&src, &robot, bounds, &raw.robot)?;
+        let options = resolve_options(&src, &catalog, &raw.robot)?;
+        let initial_state = resolve_initial(&src, &robot, &raw.robot)?;
+
+        let map_span = raw.uncertainty.map.span();
+        let map = raw
+            .uncertainty
+            .map
+            .get_ref()
+            .build(path.parent().unwrap_or(Path::new(".")), &footprints)
+            .map_err(|e| src.invalid(map_span, "uncertainty.map", e.to_string()))?;
+        let priors = raw.uncertainty.priors.unwrap_or(Priors::PAPER);
+        let (robot, scene, map) = (Arc::new(robot), Arc::new(scene), Arc::new(map));
+        let feasibility = resolve_feasibility(
+            &src,
+            raw.uncertainty.model.as_ref(),
+            &FeasibilityInputs {
+                robot: &robot,
+                layouts: &layouts,
+                scene: &scene,
+                map: &map,
+            },
+        )?;
+
+        let task = resolve_task(&src, &robot, &catalog, &layouts, &raw.task)?;
+        let parameters = resolve_parameters(&src, &raw.parameters)?;
+
+        if !robot.is_state_valid(&initial_state, &scene) {
+            let reason = robot
+                .first_self_collision(&initial_state)
+                .map(|(a, b)| format!("links '{a}' and '{b}' collide"))
+                .unwrap_or_else(|| "the robot touches an obstacle".to_string());
+            let span = raw.robot.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
+            return Err(src.invalid(
+                span,
+                "robot.initial",
+                format!("initial state is invalid: {reason}"),
+            ));
+        }
+
+        Ok(Problem {
+            path: path.to_path_buf(),
+            name: raw.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            }),
+            description: raw.description.unwrap_or_default(),
+            bounds,
+            obstacles,
+            scene,
+            footprints,
+            robot,
+            catalog,
+            layouts,
+            options,
+            initial_state,
+            map,
+            feasibility,
+            priors,
+            task,
+            parameters,
+        })
+    }
+}

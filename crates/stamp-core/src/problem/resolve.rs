@@ -1,0 +1,555 @@
+//! Resolution: from the file as written ([`super::schema`]) to a checked [`Problem`](super::Problem)
+//! part by part (world, robot, groups, options, initial state, task graph, parameters), each
+//! error naming the file, line and key.
+
+use super::schema::*;
+use super::spans::Source;
+use super::*;
+/// The feasibility model the file names (`uncertainty.model`), built from the problem.
+pub(super) fn resolve_feasibility(
+    src: &Source<'_>,
+    name: Option<&Spanned<String>>,
+    inputs: &FeasibilityInputs<'_>,
+) -> Result<Arc<dyn FeasibilityModel>, ProblemError> {
+    let (name, span) = match name {
+        Some(n) => (n.get_ref().as_str(), n.span()),
+        None => (crate::feasibility::DEFAULT_MODEL, 0..0),
+    };
+    let entry = crate::feasibility::feasibility_model(name)
+        .map_err(|message| src.invalid(span.clone(), "uncertainty.model", message))?;
+    (entry.new)(inputs).map_err(|e| src.invalid(span, "uncertainty.model", e.to_string()))
+}
+
+type World = ([[f64; 2]; 2], Vec<Obstacle>, Vec<Wall2d>);
+
+fn finite_all(values: &[f64]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
+/// Why `values` cannot set group `group` (whose variable `k` is named `name(k)`), if they cannot:
+/// a wrong count, or the first value that is not a finite number.
+fn group_values_problem(
+    group: &str,
+    expected: usize,
+    values: &[f64],
+    name: impl Fn(usize) -> String,
+) -> Option<String> {
+    if values.len() != expected {
+        return Some(format!(
+            "group '{group}' needs {expected} finite values, got {}",
+            values.len()
+        ));
+    }
+    let (k, v) = values.iter().enumerate().find(|(_, v)| !v.is_finite())?;
+    Some(format!(
+        "group '{group}' needs {expected} finite values, but {} is {v}",
+        name(k)
+    ))
+}
+
+/// A user's number for a message: plain notation, scientific when plain would be unreadable.
+fn readable(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-6..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+pub(super) fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, ProblemError> {
+    let b = raw.bounds.get_ref();
+    if !finite_all(&[b.x[0], b.x[1], b.y[0], b.y[1]]) || b.x[0] >= b.x[1] || b.y[0] >= b.y[1] {
+        return Err(src.invalid(
+            raw.bounds.span(),
+            "world.bounds",
+            "needs finite x = [min, max] and y = [min, max] with min < max",
+        ));
+    }
+    let bounds = [b.x, b.y];
+    let mut obstacles = Vec::new();
+    let mut footprints = Vec::new();
+    for (i, wall) in raw.walls.iter().enumerate() {
+        let w = wall.get_ref();
+        let key = format!("world.walls[{i}]");
+        let dx = w.to[0] - w.from[0];
+        let dy = w.to[1] - w.from[1];
+        let length = dx.hypot(dy);
+        if !finite_all(&[
+            w.from[0],
+            w.from[1],
+            w.to[0],
+            w.to[1],
+            w.thickness,
+            w.height,
+        ]) || length <= 0.0
+            || w.thickness <= 0.0
+            || w.height <= 0.0
+        {
+            return Err(src.invalid(
+                wall.span(),
+                &key,
+                "a wall needs distinct finite ends and positive thickness and height",
+            ));
+        }
+        let yaw = dy.atan2(dx);
+        let center = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
+        obstacles.push(Obstacle {
+            name: w.name.clone().unwrap_or_else(|| format!("wall{i}")),
+            shape: ObstacleShape::Box {
+                half_extents: [length / 2.0, w.thickness / 2.0, w.height / 2.0],
+            },
+            pose: pose(center[0], center[1], w.height / 2.0, yaw),
+        });
+        footprints.push(Wall2d::Rectangle {
+            center,
+            size: [length, w.thickness],
+            angle: yaw,
+        });
+    }
+    for (i, obstacle) in raw.obstacles.iter().enumerate() {
+        let o = obstacle.get_ref();
+        let key = format!("world.obstacles[{i}] ({})", o.name);
+        let invalid = |message: &str| src.invalid(obstacle.span(), &key, message);
+        if !finite_all(&o.center) || !(2..=3).contains(&o.center.len()) || !o.yaw.is_finite() {
+            return Err(invalid("center must be [x, y] or [x, y, z], finite"));
+        }
+        let (shape, height, footprint_size) = match (&o.box_size, &o.cylinder) {
+            (Some(size), None) => {
+                if !finite_all(size) || size.iter().any(|&s| s <= 0.0) {
+                    return Err(invalid("box sizes must be positive"));
+                }
+                (
+                    ObstacleShape::Box {
+                        half_extents: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
+                    },
+                    size[2],
+                    [size[0], size[1]],
+                )
+            }
+            (None, Some(c)) => {
+                if !(c.radius > 0.0
+                    && c.height > 0.0
+                    && c.radius.is_finite()
+                    && c.height.is_finite())
+                {
+                    return Err(invalid("cylinder radius and height must be positive"));
+                }
+                (
+                    ObstacleShape::Cylinder {
+                        radius: c.radius,
+                        half_height: c.height / 2.0,
+                    },
+                    c.height,
+                    [2.0 * c.radius, 2.0 * c.radius],
+                )
+            }
+            _ => {
+                return Err(invalid(
+                    "give exactly one of `box = [sx, sy, sz]` or `cylinder = { radius, height }`",
+                ));
+            }
+        };
+        let z = o.center.get(2).copied().unwrap_or(height / 2.0);
+        obstacles.push(Obstacle {
+            name: o.name.clone(),
+            shape,
+            pose: pose(o.center[0], o.center[1], z, o.yaw),
+        });
+        footprints.push(Wall2d::Rectangle {
+            center: [o.center[0], o.center[1]],
+            size: footprint_size,
+            angle: o.yaw,
+        });
+    }
+    Ok((bounds, obstacles, footprints))
+}
+
+fn pose(x: f64, y: f64, z: f64, yaw: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+    )
+}
+
+pub(super) fn resolve_robot(src: &Source<'_>, raw: &RawRobot) -> Result<RobotModel, ProblemError> {
+    let options = LoadOptions {
+        package_paths: raw.package_path.iter().map(|p| src.resolve(p)).collect(),
+        missing_mesh: if raw.allow_missing_meshes {
+            MissingMesh::WarnAndUsePrimitive
+        } else {
+            MissingMesh::Error
+        },
+        planning_groups: raw.groups.as_ref().map(|g| g.get_ref().clone()),
+        ..LoadOptions::default()
+    };
+    match &raw.urdf {
+        None => {
+            if let Some(srdf) = &raw.srdf {
+                return Err(src.invalid(srdf.span(), "robot.srdf", "an SRDF needs `urdf` too"));
+            }
+            RobotModel::from_urdf_str(pr2_model::PR2_URDF, Some(pr2_model::PR2_SRDF), &options)
+                .map_err(|e| src.invalid(0..0, "robot", e.to_string()))
+        }
+        Some(urdf) => {
+            let srdf = raw.srdf.as_ref().map(|s| src.resolve(s.get_ref()));
+            RobotModel::from_urdf_file(&src.resolve(urdf.get_ref()), srdf.as_deref(), &options)
+                .map_err(|e| src.invalid(urdf.span(), "robot.urdf", e.to_string()))
+        }
+    }
+}
+
+pub(super) fn resolve_groups(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    bounds: [[f64; 2]; 2],
+    raw: &RawRobot,
+) -> Result<(GroupCatalog, Vec<GroupLayout>), ProblemError> {
+    let span = raw.groups.as_ref().map(|g| g.span()).unwrap_or(0..0);
+    let variables = robot.variables();
+    let mut layouts = Vec::new();
+    for group in robot.planning_groups() {
+        let is_base = group.variables.len() == 3 && group.variables == [0, 1, 2];
+        let mut wraps = Vec::new();
+        let mut var_bounds = Vec::new();
+        for (k, &i) in group.variables.iter().enumerate() {
+            let v = &variables[i];
+            wraps.push(v.wraps);
+            var_bounds.push(if is_base && k < 2 {
+                bounds[k]
+            } else if v.wraps {
+                [-PI, PI]
+            } else {
+                match v.bounds {
+                    Some(b) => [b.lower, b.upper],
+                    None => {
+                        return Err(src.invalid(
+                            span.clone(),
+                            "robot.groups",
+                            format!(
+                                "group '{}': variable '{}' has no bounds",
+                                group.name, v.name
+                            ),
+                        ));
+                    }
+                }
+            });
+        }
+        layouts.push(GroupLayout {
+            name: group.name.clone(),
+            variables: group.variables.clone(),
+            wraps,
+            bounds: var_bounds,
+            is_base,
+        });
+    }
+    if layouts.is_empty() {
+        return Err(src.invalid(span, "robot.groups", "the robot has no planning groups"));
+    }
+    let catalog = GroupCatalog::new(layouts.iter().map(|l| (l.name.clone(), l.variables.len())))
+        .map_err(|e| src.invalid(span, "robot.groups", e.to_string()))?;
+    Ok((catalog, layouts))
+}
+
+pub(super) fn resolve_options(
+    src: &Source<'_>,
+    catalog: &GroupCatalog,
+    raw: &RawRobot,
+) -> Result<Vec<PlanningOption>, ProblemError> {
+    match &raw.options {
+        None => tmm_graph::all_nonempty_options(catalog)
+            .map_err(|e| src.invalid(0..0, "robot.options", e.to_string())),
+        Some(list) => {
+            if list.get_ref().is_empty() {
+                return Err(src.invalid(list.span(), "robot.options", "needs at least one option"));
+            }
+            list.get_ref()
+                .iter()
+                .map(|o| {
+                    PlanningOption::parse(o.get_ref(), catalog)
+                        .map_err(|e| src.invalid(o.span(), "robot.options", e.to_string()))
+                })
+                .collect()
+        }
+    }
+}
+
+pub(super) fn resolve_initial(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    raw: &RawRobot,
+) -> Result<Vec<f64>, ProblemError> {
+    let mut state = robot.default_state();
+    let span = raw.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
+    let entries = raw.initial.as_ref().map(|i| i.get_ref());
+    for (name, value) in entries.into_iter().flatten() {
+        let key = format!("robot.initial.{name}");
+        let span = value.span();
+        if let Some(group) = robot.group(name) {
+            let values = match value.get_ref() {
+                RawValue::Named(pose) => robot.named_pose(name, pose).ok_or_else(|| {
+                    src.invalid(
+                        span.clone(),
+                        &key,
+                        format!("group '{name}' has no named pose '{pose}'"),
+                    )
+                })?,
+                RawValue::Values(v) => v.clone(),
+                RawValue::Number(_) => {
+                    return Err(src.invalid(
+                        span,
+                        &key,
+                        "a group needs a list of values or a pose name",
+                    ));
+                }
+            };
+            let variable = |k: usize| robot.variables()[group.variables[k]].name.clone();
+            if let Some(problem) =
+                group_values_problem(name, group.variables.len(), &values, variable)
+            {
+                return Err(src.invalid(span, &key, problem));
+            }
+            for (&i, v) in group.variables.iter().zip(values) {
+                state[i] = v;
+            }
+        } else if let Some(i) = robot.joint_index(name) {
+            match value.get_ref() {
+                RawValue::Number(v) if v.is_finite() => state[i] = *v,
+                _ => return Err(src.invalid(span, &key, "a joint needs one finite number")),
+            }
+        } else {
+            return Err(src.invalid(span, &key, format!("no group or joint named '{name}'")));
+        }
+    }
+    robot
+        .check_state(&state)
+        .map_err(|e| src.invalid(span, "robot.initial", e.to_string()))?;
+    Ok(state)
+}
+
+pub(super) fn resolve_task(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    catalog: &GroupCatalog,
+    layouts: &[GroupLayout],
+    raw: &RawTask,
+) -> Result<TaskGraph<TaskRegion>, ProblemError> {
+    let mut builder = TaskGraph::builder();
+    let mut declared: Vec<&str> = Vec::new();
+    for (i, vertex) in raw.vertices.iter().enumerate() {
+        let v = vertex.get_ref();
+        let name = v.name.get_ref();
+        let mut region = TaskRegion::unconstrained(catalog.len());
+        for (group_name, target) in &v.groups {
+            let key = format!("task.vertices[{i}] ({name}).{group_name}");
+            let span = src.key_span(vertex.span(), group_name);
+            let g = catalog.index_of(group_name).ok_or_else(|| {
+                src.invalid(
+                    span.clone(),
+                    &key,
+                    format!(
+                        "'{group_name}' is not a planning group (groups: {})",
+                        layouts
+                            .iter()
+                            .map(|l| l.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })?;
+            let target = RawTarget::from_value(target)
+                .map_err(|message| src.invalid(span.clone(), &key, message))?;
+            region.constraints[g] = Some(resolve_constraint(
+                src,
+                robot,
+                &layouts[g],
+                &target,
+                span,
+                &key,
+            )?);
+        }
+        declared.push(name);
+        builder.add_vertex(name.clone(), region);
+    }
+    // The root needs no declaration: its state is the initial state.
+    let root = raw.root.get_ref();
+    if !declared.contains(&root.as_str()) {
+        builder.add_vertex(root.clone(), TaskRegion::unconstrained(catalog.len()));
+    }
+    builder.root(root.clone());
+    for goal in &raw.goals {
+        builder.goal(goal.get_ref().clone());
+    }
+    for edge in &raw.edges {
+        let [from, to] = edge.get_ref();
+        builder.add_edge(from.clone(), to.clone());
+    }
+    builder.build().map_err(|e| {
+        // Point at the most specific place we can: the edges list for edge errors.
+        let span = raw
+            .edges
+            .first()
+            .map(|e| e.span())
+            .unwrap_or_else(|| raw.root.span());
+        src.invalid(span, "task", e.to_string())
+    })
+}
+
+pub(super) fn resolve_constraint(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    layout: &GroupLayout,
+    target: &RawTarget,
+    span: Range<usize>,
+    key: &str,
+) -> Result<GroupConstraint, ProblemError> {
+    let invalid = |message: String| src.invalid(span.clone(), key, message);
+    if layout.is_base {
+        let RawTarget::Table(t) = target else {
+            return Err(invalid(
+                "a base region is a table: { min = [x, y], max = [x, y] } or { polygon = [[x, y], ...] }, optional theta = [lo, hi]".into(),
+            ));
+        };
+        if t.pose.is_some() || t.values.is_some() || t.tolerance.is_some() {
+            return Err(invalid(
+                "base regions take min/max or polygon, and theta".into(),
+            ));
+        }
+        let shape = match (&t.min, &t.max, &t.polygon) {
+            (Some(min), Some(max), None) => {
+                if !finite_all(&[min[0], min[1], max[0], max[1]])
+                    || min[0] >= max[0]
+                    || min[1] >= max[1]
+                {
+                    return Err(invalid("min must be below and left of max".into()));
+                }
+                RegionShape::Rectangle {
+                    min: *min,
+                    max: *max,
+                }
+            }
+            (None, None, Some(polygon)) => {
+                if polygon.len() < 3 || !polygon.iter().all(|p| finite_all(p)) {
+                    return Err(invalid("a polygon needs at least 3 finite vertices".into()));
+                }
+                RegionShape::Polygon(polygon.clone())
+            }
+            _ => return Err(invalid("give either min and max, or polygon".into())),
+        };
+        if let Some([lo, hi]) = t.theta
+            && !(lo.is_finite() && hi.is_finite() && lo <= hi && hi - lo <= 2.0 * PI)
+        {
+            return Err(invalid("theta = [lo, hi] needs lo <= hi within 2π".into()));
+        }
+        return Ok(GroupConstraint::Base(BaseRegion {
+            shape,
+            theta: t.theta,
+        }));
+    }
+    let (label, values, tolerance) = match target {
+        RawTarget::Named(pose) => (Some(pose.clone()), None, None),
+        RawTarget::Values(v) => (None, Some(v.clone()), None),
+        RawTarget::Table(t) => {
+            if t.min.is_some() || t.max.is_some() || t.polygon.is_some() || t.theta.is_some() {
+                return Err(invalid(format!(
+                    "'{}' is a joint group: give pose or values, and tolerance",
+                    layout.name
+                )));
+            }
+            (t.pose.clone(), t.values.clone(), t.tolerance)
+        }
+    };
+    let values = match (label.as_deref(), values) {
+        (Some(pose), None) => robot.named_pose(&layout.name, pose).ok_or_else(|| {
+            invalid(format!(
+                "group '{}' has no named pose '{pose}'",
+                layout.name
+            ))
+        })?,
+        (None, Some(values)) => values,
+        _ => return Err(invalid("give exactly one of pose or values".into())),
+    };
+    let variable = |k: usize| robot.variables()[layout.variables[k]].name.clone();
+    if let Some(problem) =
+        group_values_problem(&layout.name, layout.variables.len(), &values, variable)
+    {
+        return Err(invalid(problem));
+    }
+    for (k, &v) in values.iter().enumerate() {
+        let [lo, hi] = layout.bounds[k];
+        if !layout.wraps[k] && (v < lo - 1e-9 || v > hi + 1e-9) {
+            let name = &robot.variables()[layout.variables[k]].name;
+            return Err(invalid(format!(
+                "{name} = {} is outside its limits [{lo}, {hi}]",
+                readable(v)
+            )));
+        }
+    }
+    let tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(invalid("tolerance must be positive".into()));
+    }
+    Ok(GroupConstraint::Joints(JointTarget {
+        label,
+        values,
+        tolerance,
+    }))
+}
+
+pub(super) fn resolve_parameters(
+    src: &Source<'_>,
+    raw: &RawParameters,
+) -> Result<Parameters, ProblemError> {
+    let mut p = Parameters::default();
+    if let Some(s) = &raw.selector {
+        p.selector = SelectorKind::parse(s.get_ref())
+            .map_err(|message| src.invalid(s.span(), "parameters.selector", message))?;
+    }
+    if let Some(r) = &raw.records {
+        p.records = RecordsMode::parse(r.get_ref())
+            .map_err(|message| src.invalid(r.span(), "parameters.records", message))?;
+    }
+    let positive =
+        |v: &Option<Spanned<f64>>, key: &str, target: &mut f64| -> Result<(), ProblemError> {
+            if let Some(v) = v {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(src.invalid(
+                        v.span(),
+                        key,
+                        format!("must be a positive number, got {x}"),
+                    ));
+                }
+                *target = x;
+            }
+            Ok(())
+        };
+    positive(&raw.dt, "parameters.dt", &mut p.dt)?;
+    positive(&raw.max_time, "parameters.max_time", &mut p.max_time)?;
+    positive(&raw.resolution, "parameters.resolution", &mut p.resolution)?;
+    positive(&raw.range, "parameters.range", &mut p.range_fraction)?;
+    if let Some(seed) = raw.seed {
+        p.seed = seed;
+    }
+    if let Some(n) = &raw.iterations {
+        if *n.get_ref() == 0 {
+            return Err(src.invalid(n.span(), "parameters.iterations", "must be at least 1"));
+        }
+        p.budget = BudgetMode::Iterations(*n.get_ref());
+    }
+    if let Some(s) = raw.simplify {
+        p.simplify = s;
+    }
+    if let Some(mdp) = &raw.mdp {
+        p.mdp = *mdp.get_ref();
+        p.mdp
+            .check()
+            .map_err(|m| src.invalid(mdp.span(), "parameters.mdp", m))?;
+    }
+    if let Some(d) = &raw.dijkstra {
+        p.dijkstra = *d.get_ref();
+        p.dijkstra
+            .costs()
+            .map_err(|e| src.invalid(d.span(), "parameters.dijkstra", e.to_string()))?;
+    }
+    Ok(p)
+}
