@@ -66,102 +66,123 @@ pub(super) fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, P
         ));
     }
     let bounds = [b.x, b.y];
-    let mut obstacles = Vec::new();
-    let mut footprints = Vec::new();
-    for (i, wall) in raw.walls.iter().enumerate() {
-        let w = wall.get_ref();
-        let key = format!("world.walls[{i}]");
-        let dx = w.to[0] - w.from[0];
-        let dy = w.to[1] - w.from[1];
-        let length = dx.hypot(dy);
-        if !finite_all(&[
-            w.from[0],
-            w.from[1],
-            w.to[0],
-            w.to[1],
-            w.thickness,
-            w.height,
-        ]) || length <= 0.0
-            || w.thickness <= 0.0
-            || w.height <= 0.0
-        {
-            return Err(src.invalid(
-                wall.span(),
-                &key,
-                "a wall needs distinct finite ends and positive thickness and height",
+    let parts = raw
+        .walls
+        .iter()
+        .enumerate()
+        .map(|(i, w)| resolve_wall(src, i, w));
+    let parts = parts.chain(
+        raw.obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| resolve_obstacle(src, i, o)),
+    );
+    // Walls first, then obstacles, in file order: the scene's indices follow the file.
+    let (obstacles, footprints) = parts.collect::<Result<Vec<_>, _>>()?.into_iter().unzip();
+    Ok((bounds, obstacles, footprints))
+}
+
+/// A wall as a box obstacle standing on the ground, and its footprint.
+fn resolve_wall(
+    src: &Source<'_>,
+    i: usize,
+    wall: &Spanned<RawWall>,
+) -> Result<(Obstacle, Wall2d), ProblemError> {
+    let w = wall.get_ref();
+    let key = format!("world.walls[{i}]");
+    let dx = w.to[0] - w.from[0];
+    let dy = w.to[1] - w.from[1];
+    let length = dx.hypot(dy);
+    if !finite_all(&[
+        w.from[0],
+        w.from[1],
+        w.to[0],
+        w.to[1],
+        w.thickness,
+        w.height,
+    ]) || length <= 0.0
+        || w.thickness <= 0.0
+        || w.height <= 0.0
+    {
+        return Err(src.invalid(
+            wall.span(),
+            &key,
+            "a wall needs distinct finite ends and positive thickness and height",
+        ));
+    }
+    let yaw = dy.atan2(dx);
+    let center = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
+    let obstacle3d = Obstacle {
+        name: w.name.clone().unwrap_or_else(|| format!("wall{i}")),
+        shape: ObstacleShape::Box {
+            half_extents: [length / 2.0, w.thickness / 2.0, w.height / 2.0],
+        },
+        pose: pose(center[0], center[1], w.height / 2.0, yaw),
+    };
+    let footprint = Wall2d::Rectangle {
+        center,
+        size: [length, w.thickness],
+        angle: yaw,
+    };
+    Ok((obstacle3d, footprint))
+}
+
+/// An obstacle (a box or an upright cylinder), and its footprint.
+fn resolve_obstacle(
+    src: &Source<'_>,
+    i: usize,
+    obstacle: &Spanned<RawObstacle>,
+) -> Result<(Obstacle, Wall2d), ProblemError> {
+    let o = obstacle.get_ref();
+    let key = format!("world.obstacles[{i}] ({})", o.name);
+    let invalid = |message: &str| src.invalid(obstacle.span(), &key, message);
+    if !finite_all(&o.center) || !(2..=3).contains(&o.center.len()) || !o.yaw.is_finite() {
+        return Err(invalid("center must be [x, y] or [x, y, z], finite"));
+    }
+    let (shape, height, footprint_size) = match (&o.box_size, &o.cylinder) {
+        (Some(size), None) => {
+            if !finite_all(size) || size.iter().any(|&s| s <= 0.0) {
+                return Err(invalid("box sizes must be positive"));
+            }
+            (
+                ObstacleShape::Box {
+                    half_extents: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
+                },
+                size[2],
+                [size[0], size[1]],
+            )
+        }
+        (None, Some(c)) => {
+            if !(c.radius > 0.0 && c.height > 0.0 && c.radius.is_finite() && c.height.is_finite()) {
+                return Err(invalid("cylinder radius and height must be positive"));
+            }
+            (
+                ObstacleShape::Cylinder {
+                    radius: c.radius,
+                    half_height: c.height / 2.0,
+                },
+                c.height,
+                [2.0 * c.radius, 2.0 * c.radius],
+            )
+        }
+        _ => {
+            return Err(invalid(
+                "give exactly one of `box = [sx, sy, sz]` or `cylinder = { radius, height }`",
             ));
         }
-        let yaw = dy.atan2(dx);
-        let center = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
-        obstacles.push(Obstacle {
-            name: w.name.clone().unwrap_or_else(|| format!("wall{i}")),
-            shape: ObstacleShape::Box {
-                half_extents: [length / 2.0, w.thickness / 2.0, w.height / 2.0],
-            },
-            pose: pose(center[0], center[1], w.height / 2.0, yaw),
-        });
-        footprints.push(Wall2d::Rectangle {
-            center,
-            size: [length, w.thickness],
-            angle: yaw,
-        });
-    }
-    for (i, obstacle) in raw.obstacles.iter().enumerate() {
-        let o = obstacle.get_ref();
-        let key = format!("world.obstacles[{i}] ({})", o.name);
-        let invalid = |message: &str| src.invalid(obstacle.span(), &key, message);
-        if !finite_all(&o.center) || !(2..=3).contains(&o.center.len()) || !o.yaw.is_finite() {
-            return Err(invalid("center must be [x, y] or [x, y, z], finite"));
-        }
-        let (shape, height, footprint_size) = match (&o.box_size, &o.cylinder) {
-            (Some(size), None) => {
-                if !finite_all(size) || size.iter().any(|&s| s <= 0.0) {
-                    return Err(invalid("box sizes must be positive"));
-                }
-                (
-                    ObstacleShape::Box {
-                        half_extents: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
-                    },
-                    size[2],
-                    [size[0], size[1]],
-                )
-            }
-            (None, Some(c)) => {
-                if !(c.radius > 0.0
-                    && c.height > 0.0
-                    && c.radius.is_finite()
-                    && c.height.is_finite())
-                {
-                    return Err(invalid("cylinder radius and height must be positive"));
-                }
-                (
-                    ObstacleShape::Cylinder {
-                        radius: c.radius,
-                        half_height: c.height / 2.0,
-                    },
-                    c.height,
-                    [2.0 * c.radius, 2.0 * c.radius],
-                )
-            }
-            _ => {
-                return Err(invalid(
-                    "give exactly one of `box = [sx, sy, sz]` or `cylinder = { radius, height }`",
-                ));
-            }
-        };
-        let z = o.center.get(2).copied().unwrap_or(height / 2.0);
-        obstacles.push(Obstacle {
-            name: o.name.clone(),
-            shape,
-            pose: pose(o.center[0], o.center[1], z, o.yaw),
-        });
-        footprints.push(Wall2d::Rectangle {
-            center: [o.center[0], o.center[1]],
-            size: footprint_size,
-            angle: o.yaw,
-        });
-    }
-    Ok((bounds, obstacles, footprints))
+    };
+    let z = o.center.get(2).copied().unwrap_or(height / 2.0);
+    let obstacle3d = Obstacle {
+        name: o.name.clone(),
+        shape,
+        pose: pose(o.center[0], o.center[1], z, o.yaw),
+    };
+    let footprint = Wall2d::Rectangle {
+        center: [o.center[0], o.center[1]],
+        size: footprint_size,
+        angle: o.yaw,
+    };
+    Ok((obstacle3d, footprint))
 }
 
 fn pose(x: f64, y: f64, z: f64, yaw: f64) -> Isometry3<f64> {
