@@ -258,18 +258,7 @@ impl Problem {
         }
 
         let (bounds, obstacles, footprints) = resolve_world(&src, &raw.world)?;
-        let scene = CollisionScene::new(obstacles.clone()).map_err(|e| {
-            // Scene obstacles are the walls, then the obstacles, in file order.
-            let index = match &e {
-                motion::SceneError::InvalidSize { index, .. }
-                | motion::SceneError::NonFinitePose { index, .. } => *index,
-            };
-            let spans = raw.world.walls.iter().map(|w| w.span());
-            let span = spans
-                .chain(raw.world.obstacles.iter().map(|o| o.span()))
-                .nth(index);
-            src.invalid(span.unwrap_or(0..0), "world", e.to_string())
-        })?;
+        let scene = resolve_scene(&src, &raw.world, &obstacles)?;
         let robot = resolve_robot(&src, &raw.robot)?;
         let (catalog, layouts) = resolve_groups(&src, &robot, bounds, &raw.robot)?;
         let options = resolve_options(&src, &catalog, &raw.robot)?;
@@ -298,18 +287,7 @@ impl Problem {
         let task = resolve_task(&src, &robot, &catalog, &layouts, &raw.task)?;
         let parameters = resolve_parameters(&src, &raw.parameters)?;
 
-        if !robot.is_state_valid(&initial_state, &scene) {
-            let reason = robot
-                .first_self_collision(&initial_state)
-                .map(|(a, b)| format!("links '{a}' and '{b}' collide"))
-                .unwrap_or_else(|| "the robot touches an obstacle".to_string());
-            let span = raw.robot.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
-            return Err(src.invalid(
-                span,
-                "robot.initial",
-                format!("initial state is invalid: {reason}"),
-            ));
-        }
+        check_initial(&src, &raw.robot, &robot, &scene, &initial_state)?;
 
         Ok(Problem {
             path: path.to_path_buf(),

@@ -82,6 +82,49 @@ pub(super) fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, P
     Ok((bounds, obstacles, footprints))
 }
 
+/// The obstacles as a collision scene; an obstacle the scene refuses is named by its line.
+pub(super) fn resolve_scene(
+    src: &Source<'_>,
+    raw: &RawWorld,
+    obstacles: &[Obstacle],
+) -> Result<CollisionScene, ProblemError> {
+    CollisionScene::new(obstacles.to_vec()).map_err(|e| {
+        // Scene obstacles are the walls, then the obstacles, in file order.
+        let index = match &e {
+            motion::SceneError::InvalidSize { index, .. }
+            | motion::SceneError::NonFinitePose { index, .. } => *index,
+        };
+        let spans = raw.walls.iter().map(|w| w.span());
+        let span = spans
+            .chain(raw.obstacles.iter().map(|o| o.span()))
+            .nth(index);
+        src.invalid(span.unwrap_or(0..0), "world", e.to_string())
+    })
+}
+
+/// The initial state must be valid: within limits, clear of the scene and of itself.
+pub(super) fn check_initial(
+    src: &Source<'_>,
+    raw: &RawRobot,
+    robot: &RobotModel,
+    scene: &CollisionScene,
+    initial_state: &[f64],
+) -> Result<(), ProblemError> {
+    if robot.is_state_valid(initial_state, scene) {
+        return Ok(());
+    }
+    let reason = robot
+        .first_self_collision(initial_state)
+        .map(|(a, b)| format!("links '{a}' and '{b}' collide"))
+        .unwrap_or_else(|| "the robot touches an obstacle".to_string());
+    let span = raw.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
+    Err(src.invalid(
+        span,
+        "robot.initial",
+        format!("initial state is invalid: {reason}"),
+    ))
+}
+
 /// A wall as a box obstacle standing on the ground, and its footprint.
 fn resolve_wall(
     src: &Source<'_>,
