@@ -10,17 +10,6 @@ use stamp_figures::{Environment, Figure, FigureError, ShownRun};
 
 use crate::runner::RunRecord;
 
-/// How a selector is named in tables and legends (the paper's "Dij." and "MDP").
-pub fn selector_label(selector: SelectorKind) -> &'static str {
-    match selector {
-        SelectorKind::Dijkstra => "Dij.",
-        SelectorKind::Mdp => "MDP",
-        SelectorKind::MdpPaper => "MDP-P",
-        SelectorKind::MdpDominant => "MDP-D",
-        SelectorKind::MdpLookahead => "MDP-LA",
-    }
-}
-
 /// The Δt whose runs the figures show: the one closest to 0.5 s (ties: the first given).
 pub fn figure_dt(dts: &[f64]) -> Option<f64> {
     dts.iter().copied().reduce(|best, dt| {
@@ -87,7 +76,7 @@ pub fn representatives<'a>(
 
 /// A run as the figures show it: "MDP, run 1" with its base path, task path and prob.
 fn shown(record: &RunRecord) -> Option<ShownRun> {
-    let label = format!("{}, run {}", selector_label(record.selector), record.run);
+    let label = format!("{}, run {}", record.selector.label(), record.run);
     ShownRun::from_report(&record.report, label)
 }
 

@@ -32,12 +32,13 @@
 //! without a plan. [`RecordsMode::Aggregate`] with [`SelectorKind::MdpPaper`] is the paper's
 //! letter.
 
-use crate::problem::{BudgetMode, MdpParameters, Problem, RecordsMode};
+pub use crate::options::option_subspace;
+use crate::problem::{BudgetMode, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
-use crate::select::{self, Extraction, MdpSelector};
+use crate::select::{self, RunProgress, SelectorSetup, TaskPathSelector};
 use collision::CollisionScene;
-use motion::space::{CompoundSpace, Interval, JointRange, RealVectorSpace, Se2Space, StateSpace};
+use motion::space::{CompoundSpace, StateSpace};
 use motion::{
     Budget, GoalRegion, PlanError, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace,
 };
@@ -47,7 +48,7 @@ use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use tmm_graph::{DijkstraCosts, EdgeId, EdgeRecord, PlanningOption, Tmm, TmmError, VertexId};
+use tmm_graph::{EdgeId, EdgeRecord, PlanningOption, Tmm, TmmError, VertexId};
 
 /// Validity of full PR2 states: joint limits, the static scene and self-collision, through the
 /// robot model. Planning in a subspace checks only what the moving joints can affect.
@@ -147,15 +148,17 @@ enum Attempt {
 /// Bit-exact key of a start state: plans chain only from exactly the state they start at.
 type StateKey = Vec<u64>;
 
+/// An edge and the start state it is planned from.
+type AttemptKey = (EdgeId, StateKey);
+
+/// A motion plan: full states, in order.
+type Path = Vec<Vec<f64>>;
+
 fn key(state: &[f64]) -> StateKey {
     state.iter().map(|v| v.to_bits()).collect()
 }
 
-/// Proposals in a row without a new plan after which [`SelectorKind::Mdp`] proposes with Fail
-/// dominant (until the next plan): the paper's MDP can prefer an option that keeps failing, or
-/// one known infeasible from where the chain stands (see [`select::with_dominant_fail`]), and a
-/// bound on how long it may do so makes the run give way within that many proposals.
-pub const STALL_PROPOSALS: u32 = 8;
+pub use crate::select::mdp::STALL_PROPOSALS;
 
 /// One thing learnt by planning an edge from a start state.
 #[derive(Debug, Clone, Copy)]
@@ -278,6 +281,14 @@ pub enum RunError {
         /// Why.
         source: PlanError,
     },
+    /// The feasibility model could not rate a plan.
+    #[error("rating the plan of {edge}: {source}")]
+    Feasibility {
+        /// The edge.
+        edge: String,
+        /// Why.
+        source: crate::feasibility::FeasibilityError,
+    },
     /// The extracted solution failed re-validation: a bug, reported loudly.
     #[error("solution failed validation: {0}")]
     InvalidSolution(String),
@@ -309,18 +320,12 @@ pub struct Run<'p> {
     seed: u64,
     budget: BudgetMode,
     tmm: Tmm<TaskRegion>,
-    priors: Vec<f64>,
     subspaces: Vec<Subspace<CompoundSpace>>,
     moving_groups: Vec<Vec<usize>>,
     layouts: Arc<Vec<GroupLayout>>,
-    dijkstra: DijkstraCosts,
-    mdp: MdpSelector,
-    mdp_dominant: MdpSelector,
-    /// The MDP constants with Fail dominant, from the task graph's longest path: once per run.
-    dominant_params: MdpParameters,
-    /// Proposals in a row that led to no plan (the stall guard of [`SelectorKind::Mdp`]).
-    proposals_without_plan: u32,
-    attempts: HashMap<(EdgeId, StateKey), Attempt>,
+    /// SelectPossibleTaskPath, with what it keeps between proposals.
+    task_selector: Box<dyn TaskPathSelector>,
+    attempts: HashMap<AttemptKey, Attempt>,
     book: RecordBook,
     /// With [`RecordsMode::Chain`]: the most probable complete chain of plans a walk found
     /// while its proposal explored, with its (prob, −length): returned if no proposal is
@@ -349,28 +354,22 @@ impl<'p> Run<'p> {
         let mut priors = Vec::new();
         for option in tmm.options() {
             let groups: Vec<usize> = option.groups.indices().collect();
-            let (subspace, moves_base, moves_arm) =
-                option_subspace(&problem.layouts, &groups, full_dimension);
-            let prior = problem
-                .priors
-                .prior(moves_base, moves_arm)
-                .map(|p| p.get())
-                .unwrap_or(problem.priors.mixed.get());
+            let (subspace, kind) = option_subspace(&problem.layouts, &groups, full_dimension);
+            let prior = kind.prior(&problem.priors).get();
             subspaces.push(subspace);
             moving_groups.push(groups);
             priors.push(prior);
         }
-        let dijkstra = DijkstraCosts::new(
-            p.dijkstra.time_scale,
-            p.dijkstra.solved_scale,
-            p.dijkstra.infeasible_penalty,
-        )
-        .expect("problem parameters were validated");
         let seed = overrides.seed.unwrap_or(p.seed);
-        let dominant_params = select::with_dominant_fail(&tmm, &p.mdp);
+        let selector = overrides.selector.unwrap_or(p.selector);
+        let task_selector = selector.build(&SelectorSetup {
+            tmm: &tmm,
+            priors: &priors,
+            parameters: p,
+        })?;
         Ok(Self {
             problem,
-            selector: overrides.selector.unwrap_or(p.selector),
+            selector,
             dt: overrides.dt.unwrap_or(p.dt),
             max_time: overrides.max_time.unwrap_or(p.max_time),
             seed,
@@ -380,15 +379,10 @@ impl<'p> Run<'p> {
                 .unwrap_or(p.budget),
             book: RecordBook::new(overrides.records.unwrap_or(p.records), tmm.vertex_count()),
             tmm,
-            priors,
             subspaces,
             moving_groups,
             layouts: Arc::new(problem.layouts.clone()),
-            dijkstra,
-            mdp: MdpSelector::new(),
-            mdp_dominant: MdpSelector::new(),
-            dominant_params,
-            proposals_without_plan: 0,
+            task_selector,
             attempts: HashMap::new(),
             fallback: None,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -421,22 +415,11 @@ impl<'p> Run<'p> {
         let mut solution_chain = None;
         while self.time_spent < self.max_time {
             let before = self.progress();
-            self.proposals_without_plan += 1;
             let Some(path) = self.select_possible_task_path()? else {
-                if std::env::var_os("STAMP_TRACE").is_some() {
-                    eprintln!("no task path proposed at time {}", self.time_spent);
-                }
+                tracing::debug!(time = self.time_spent, "no task path proposed");
                 break;
             };
-            if std::env::var_os("STAMP_TRACE").is_some() {
-                let labels: Vec<String> = path.iter().map(|&e| self.edge_label(e)).collect();
-                eprintln!("P = {}", labels.join(" | "));
-                if std::env::var_os("STAMP_TRACE_RECORDS").is_some() {
-                    for (id, e) in self.tmm.edges() {
-                        eprintln!("    {} {:?}", self.edge_label(id), e.record());
-                    }
-                }
-            }
+            self.trace_proposal(&path);
             let (edge, start) = match self.select_edge_from_path(&path)? {
                 // HaveSolution: every edge of the proposed path has a plan, chained from the
                 // initial state. ExtractSolution returns that chain.
@@ -469,13 +452,24 @@ impl<'p> Run<'p> {
         if solution_chain.is_none()
             && let Some((_, chain)) = self.fallback.take()
         {
-            if std::env::var_os("STAMP_TRACE").is_some() {
-                eprintln!("no proposal accepted by MaxT: returning the best complete chain");
-            }
+            tracing::debug!("no proposal accepted by MaxT: returning the best complete chain");
             solution_chain = Some(chain);
             self.metrics.fallback = true;
         }
         self.finish(solution_chain)
+    }
+
+    /// The proposal at debug level, every edge's record at trace level.
+    fn trace_proposal(&self, path: &[EdgeId]) {
+        if tracing::enabled!(tracing::Level::DEBUG) {
+            let labels: Vec<String> = path.iter().map(|&e| self.edge_label(e)).collect();
+            tracing::debug!(time = self.time_spent, "P = {}", labels.join(" | "));
+        }
+        if tracing::enabled!(tracing::Level::TRACE) {
+            for (id, e) in self.tmm.edges() {
+                tracing::trace!("    {} {:?}", self.edge_label(id), e.record());
+            }
+        }
     }
 
     /// What only grows while a run learns something: budget spent, (edge, start) pairs tried
@@ -491,35 +485,13 @@ impl<'p> Run<'p> {
 
     fn select_possible_task_path(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
         let started = Instant::now();
-        let params = &self.problem.parameters.mdp;
-        let guarded = self.proposals_without_plan >= STALL_PROPOSALS;
-        let path = match self.selector {
-            SelectorKind::Dijkstra => select::dijkstra_task_path(&self.tmm, &self.dijkstra),
-            SelectorKind::MdpDominant => self.select_dominant()?,
-            SelectorKind::Mdp if guarded => self.select_dominant()?,
-            SelectorKind::Mdp | SelectorKind::MdpPaper => {
-                self.mdp
-                    .select(&self.tmm, &self.priors, params, Extraction::Paper)?
-            }
-            SelectorKind::MdpLookahead => {
-                self.mdp
-                    .select(&self.tmm, &self.priors, params, Extraction::Lookahead)?
-            }
+        let progress = RunProgress {
+            plans_found: self.metrics.plans_found,
         };
+        let path = self.task_selector.propose(&self.tmm, progress)?;
         self.select_time += started.elapsed();
         self.metrics.selections += 1;
         Ok(path)
-    }
-
-    /// A proposal of the MDP with Fail dominant, kept apart from the paper's so that switching
-    /// between the two rebuilds neither.
-    fn select_dominant(&mut self) -> Result<Option<Vec<EdgeId>>, RunError> {
-        Ok(self.mdp_dominant.select(
-            &self.tmm,
-            &self.priors,
-            &self.dominant_params,
-            Extraction::Contribution,
-        )?)
     }
 
     fn plan_of(&self, edge: EdgeId, start: &[f64]) -> Option<&RecordedPlan> {
@@ -635,51 +607,79 @@ impl<'p> Run<'p> {
     /// TMM-MotionPlan: one slice on `edge` from `start`; true when a plan is now recorded.
     fn motion_plan(&mut self, edge: EdgeId, start: &[f64]) -> Result<bool, RunError> {
         let attempt_key = (edge, key(start));
+        if !self.attempts.contains_key(&attempt_key) && !self.start_attempt(&attempt_key, start)? {
+            return Ok(false);
+        }
+        match self.attempts.get(&attempt_key) {
+            Some(Attempt::Planning(_, None)) => {}
+            Some(Attempt::Planning(_, Some(_))) => return Ok(true),
+            _ => return Ok(false),
+        }
+        let Some(path) = self.plan_slice(&attempt_key)? else {
+            return Ok(false);
+        };
+        let Some(path) = self.final_check(&attempt_key, path) else {
+            return Ok(false);
+        };
+        self.record_plan(&attempt_key, path)?;
+        Ok(true)
+    }
+
+    /// The first time `edge` is planned from `start`: a planner for it, or, if the edge's goal
+    /// set is empty from there, the note that it is infeasible (false).
+    fn start_attempt(&mut self, attempt_key: &AttemptKey, start: &[f64]) -> Result<bool, RunError> {
+        let edge = attempt_key.0;
         let e = self
             .tmm
             .edge(edge)
             .expect("selected edges belong to the TMM");
         let (to, option) = (e.to(), e.option_index());
-        if !self.attempts.contains_key(&attempt_key) {
-            self.metrics.edges_tried += 1;
-            let region = self
-                .tmm
-                .task_graph()
-                .payload(to)
-                .expect("vertex of the TMM")
-                .clone();
-            let moving = &self.moving_groups[option];
-            if !region.reachable_from(&self.layouts, moving, start) {
-                self.book
-                    .note(&mut self.tmm, edge, &attempt_key.1, Note::Infeasible)?;
-                self.attempts.insert(attempt_key, Attempt::Infeasible);
-                return Ok(false);
-            }
-            let subspace = self.subspaces[option].clone();
-            let checker = RobotValidity::new(
-                self.problem.robot.clone(),
-                self.problem.scene.clone(),
-                Some(subspace.moving()),
-            );
-            let goal = EdgeGoal::new(region, self.layouts.clone(), moving.clone());
-            let p = &self.problem.parameters;
-            let settings = RrtConnectSettings {
-                range: Some(p.range_fraction * subspace.space().maximum_extent()),
-                resolution: p.resolution,
-                seed: self.rng.random(),
-                ..RrtConnectSettings::default()
-            };
-            let planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings)
-                .map_err(|source| RunError::Planner {
-                    edge: self.edge_label(edge),
-                    source,
-                })?;
-            self.attempts.insert(
-                attempt_key.clone(),
-                Attempt::Planning(Box::new(planner), None),
-            );
+        self.metrics.edges_tried += 1;
+        let region = self
+            .tmm
+            .task_graph()
+            .payload(to)
+            .expect("vertex of the TMM")
+            .clone();
+        let moving = &self.moving_groups[option];
+        if !region.reachable_from(&self.layouts, moving, start) {
+            self.book
+                .note(&mut self.tmm, edge, &attempt_key.1, Note::Infeasible)?;
+            self.attempts
+                .insert(attempt_key.clone(), Attempt::Infeasible);
+            return Ok(false);
         }
-        let label = self.edge_label(edge);
+        let subspace = self.subspaces[option].clone();
+        let checker = RobotValidity::new(
+            self.problem.robot.clone(),
+            self.problem.scene.clone(),
+            Some(subspace.moving()),
+        );
+        let goal = EdgeGoal::new(region, self.layouts.clone(), moving.clone());
+        let p = &self.problem.parameters;
+        let settings = RrtConnectSettings {
+            range: Some(p.range_fraction * subspace.space().maximum_extent()),
+            resolution: p.resolution,
+            seed: self.rng.random(),
+            ..RrtConnectSettings::default()
+        };
+        let planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings).map_err(
+            |source| RunError::Planner {
+                edge: self.edge_label(edge),
+                source,
+            },
+        )?;
+        self.attempts.insert(
+            attempt_key.clone(),
+            Attempt::Planning(Box::new(planner), None),
+        );
+        Ok(true)
+    }
+
+    /// One slice of the attempt's planner, charged to the run and noted: the path it found, if
+    /// any.
+    fn plan_slice(&mut self, attempt_key: &AttemptKey) -> Result<Option<Path>, RunError> {
+        let edge = attempt_key.0;
         // The last slice is cut to what is left of MaxT: in iteration mode, to that fraction of
         // the iterations, so a run never charges more than MaxT.
         let slice = self.dt.min(self.max_time - self.time_spent).max(0.0);
@@ -687,12 +687,9 @@ impl<'p> Run<'p> {
             BudgetMode::WallClock => Budget::Time(Duration::from_secs_f64(slice)),
             BudgetMode::Iterations(n) => Budget::Iterations(sliced_iterations(n, slice / self.dt)),
         };
-        let Some(Attempt::Planning(planner, recorded)) = self.attempts.get_mut(&attempt_key) else {
-            return Ok(false);
+        let Some(Attempt::Planning(planner, _)) = self.attempts.get_mut(attempt_key) else {
+            return Ok(None);
         };
-        if recorded.is_some() {
-            return Ok(true);
-        }
         let started = Instant::now();
         let outcome = planner.solve(budget);
         let elapsed = started.elapsed();
@@ -705,29 +702,32 @@ impl<'p> Run<'p> {
         self.time_spent += charged;
         self.book
             .note(&mut self.tmm, edge, &attempt_key.1, Note::Attempt(charged))?;
-        let path = match outcome {
-            Ok(outcome) => outcome.path,
+        match outcome {
+            Ok(outcome) => Ok(outcome.path),
             // No valid goal sample yet (e.g. most of the region is blocked): a failed slice; the
             // planner keeps drawing goal samples on the next one.
-            Err(PlanError::GoalSamplingFailed { .. }) => return Ok(false),
-            Err(source) => {
-                return Err(RunError::Planner {
-                    edge: label,
-                    source,
-                });
-            }
-        };
-        let Some(path) = path else {
-            return Ok(false);
-        };
-        // RecordSolution keeps only plans that survive the final check (full collision checks at
-        // the validation resolution): discrete motion checks can step over a thin collision.
-        // Shortcuts hug obstacles, so the plan is simplified at that resolution too, and the
-        // planner's own path is the fallback when the simplified one still fails.
+            Err(PlanError::GoalSamplingFailed { .. }) => Ok(None),
+            Err(source) => Err(RunError::Planner {
+                edge: self.edge_label(edge),
+                source,
+            }),
+        }
+    }
+
+    /// RecordSolution keeps only plans that survive the final check (full collision checks at
+    /// the validation resolution): discrete motion checks can step over a thin collision.
+    /// Shortcuts hug obstacles, so the plan is simplified at that resolution too, and the
+    /// planner's own path is the fallback when the simplified one still fails. When neither
+    /// passes, a fresh planner (new seed) takes over this (edge, start) on the next slice.
+    fn final_check(&mut self, attempt_key: &AttemptKey, path: Path) -> Option<Path> {
+        let edge = attempt_key.0;
         let fine = self.problem.parameters.resolution / crate::validate::VALIDATION_REFINEMENT;
         let full = RobotValidity::new(self.problem.robot.clone(), self.problem.scene.clone(), None);
         let passes = |path: &[Vec<f64>], planner: &EdgePlanner| {
             motion::check_path(planner.space_information().subspace(), &full, path, fine).is_ok()
+        };
+        let Some(Attempt::Planning(planner, _)) = self.attempts.get_mut(attempt_key) else {
+            return None;
         };
         let mut candidates = Vec::with_capacity(2);
         if self.problem.parameters.simplify && path.len() > 2 {
@@ -744,33 +744,47 @@ impl<'p> Run<'p> {
             candidates.push(simplified);
         }
         candidates.push(path);
-        let Some(path) = candidates.into_iter().find(|p| passes(p, planner)) else {
-            if std::env::var_os("STAMP_TRACE").is_some() {
-                eprintln!("  plan rejected at the validation resolution: {label}");
-            }
-            // A fresh planner (new seed) takes over this (edge, start) on the next slice.
-            self.attempts.remove(&attempt_key);
-            return Ok(false);
+        let found = candidates.into_iter().find(|p| passes(p, planner));
+        if found.is_none() {
+            tracing::debug!(
+                edge = %self.edge_label(edge),
+                "plan rejected at the validation resolution"
+            );
+            self.attempts.remove(attempt_key);
+        }
+        found
+    }
+
+    /// RecordSolution: the plan with its length and its probability of feasibility, in the
+    /// attempt and the records.
+    fn record_plan(&mut self, attempt_key: &AttemptKey, path: Path) -> Result<(), RunError> {
+        let edge = attempt_key.0;
+        let probability = self
+            .problem
+            .feasibility
+            .plan_probability(&path)
+            .map_err(|source| RunError::Feasibility {
+                edge: self.edge_label(edge),
+                source,
+            })?
+            .get();
+        let Some(Attempt::Planning(planner, recorded)) = self.attempts.get_mut(attempt_key) else {
+            return Ok(());
         };
         let length = planner.space_information().path_length(&path);
-        let probability =
-            uncertainty::plan_probability(&self.problem.map, path.iter().map(|s| [s[0], s[1]]))
-                .map(|p| p.get())
-                .unwrap_or(self.problem.map.range().min().get());
         *recorded = Some(RecordedPlan {
             states: path,
             probability,
             length,
         });
         self.metrics.plans_found += 1;
-        self.proposals_without_plan = 0;
         self.book.note(
             &mut self.tmm,
             edge,
             &attempt_key.1,
             Note::Plan(probability, length),
         )?;
-        Ok(true)
+        Ok(())
     }
 
     fn finish(mut self, chain: Option<Vec<EdgeId>>) -> Result<RunReport, RunError> {
@@ -880,51 +894,6 @@ fn option_group_names(option: PlanningOption, layouts: &[GroupLayout]) -> Vec<St
         .indices()
         .map(|g| layouts[g].name.clone())
         .collect()
-}
-
-/// The state space of one planning option: SE(2) for the base, a joint box per other group,
-/// unit weights (OMPL's default), over the full-state indices the groups move.
-pub fn option_subspace(
-    layouts: &[GroupLayout],
-    groups: &[usize],
-    full_dimension: usize,
-) -> (Subspace<CompoundSpace>, bool, bool) {
-    let mut components: Vec<Arc<dyn StateSpace>> = Vec::new();
-    let mut moving = Vec::new();
-    let (mut moves_base, mut moves_arm) = (false, false);
-    for &g in groups {
-        let layout = &layouts[g];
-        if layout.is_base {
-            moves_base = true;
-            let [x, y] = [layout.bounds[0], layout.bounds[1]];
-            components.push(Arc::new(
-                Se2Space::new(Interval::new(x[0], x[1]), Interval::new(y[0], y[1]))
-                    .expect("world bounds were validated"),
-            ));
-        } else {
-            moves_arm = true;
-            let joints: Vec<JointRange> = layout
-                .bounds
-                .iter()
-                .zip(&layout.wraps)
-                .map(|(b, &wraps)| {
-                    if wraps {
-                        JointRange::continuous()
-                    } else {
-                        JointRange::bounded(b[0], b[1])
-                    }
-                })
-                .collect();
-            components.push(Arc::new(
-                RealVectorSpace::new(&joints).expect("joint limits were validated"),
-            ));
-        }
-        moving.extend_from_slice(&layout.variables);
-    }
-    let space = CompoundSpace::unweighted(components).expect("options are non-empty");
-    let subspace =
-        Subspace::new(space, moving, full_dimension).expect("group variables are in the state");
-    (subspace, moves_base, moves_arm)
 }
 
 /// Runs Algorithm 1 once.

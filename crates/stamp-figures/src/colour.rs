@@ -32,18 +32,11 @@ impl Rgb {
     }
 }
 
-/// The colour that stands for `selector` in every figure and chart of the workspace.
-///
-/// This is the one place a selector's colour is written down: a new selector gets its line
-/// here (the `match` makes forgetting it a compile error).
+/// The colour that stands for `selector` in every figure and chart of the workspace: its entry
+/// in stamp-core's selector registry, the one place a selector's colour is written down.
 pub fn colour(selector: SelectorKind) -> Rgb {
-    match selector {
-        SelectorKind::Dijkstra => Rgb::new(0x1f, 0x6f, 0xd0),
-        SelectorKind::Mdp => Rgb::new(0xe0, 0x40, 0x10),
-        SelectorKind::MdpPaper => Rgb::new(0x7b, 0x3f, 0xa0),
-        SelectorKind::MdpDominant => Rgb::new(0xc8, 0x8a, 0x00),
-        SelectorKind::MdpLookahead => Rgb::new(0x1a, 0x9a, 0x3a),
-    }
+    let [r, g, b] = selector.colour();
+    Rgb::new(r, g, b)
 }
 
 #[cfg(test)]

@@ -245,7 +245,10 @@ mod tests {
         // va = 1/3, vb = 5/3, se = √2, df = 4 / (1/18 + 25/27) = 4.07… → 4, t₀.₉₇₅(4).
         let d = welch(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.0, 8.0]).unwrap();
         assert!(close(d.mean, -3.0));
-        assert!(close(d.half_width.unwrap(), t_975(4) * 2f64.sqrt()), "{d:?}");
+        assert!(
+            close(d.half_width.unwrap(), t_975(4) * 2f64.sqrt()),
+            "{d:?}"
+        );
     }
 
     #[test]

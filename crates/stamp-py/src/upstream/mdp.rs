@@ -154,7 +154,11 @@ pub fn terminal_flags(mdp: &Mdp) -> Vec<bool> {
 
 /// `(states, actions, transitions)`.
 pub fn counts(mdp: &Mdp) -> (usize, usize, usize) {
-    (mdp.state_count(), mdp.action_count(), mdp.transition_count())
+    (
+        mdp.state_count(),
+        mdp.action_count(),
+        mdp.transition_count(),
+    )
 }
 
 /// Whether the MDP has no cycle (backward induction applies).
