@@ -8,7 +8,7 @@ use rand::{Rng, RngExt};
 use crate::space::StateSpace;
 use crate::space_information::SpaceInformation;
 use crate::subspace::Subspace;
-use crate::validity::{MotionValidator, StateValidityChecker};
+use crate::validity::{MotionValidator, Resolution, StateValidityChecker};
 
 /// Where a path failed re-validation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -57,20 +57,20 @@ pub fn path_length<S: StateSpace>(subspace: &Subspace<S>, path: &[Vec<f64>]) -> 
         .sum()
 }
 
-/// The path with interior states inserted so that consecutive states are at most
-/// `resolution × maximum_extent` apart (non-moving components copied from each segment's start).
+/// The path with interior states inserted where a [`MotionValidator`] at `resolution` checks
+/// them (non-moving components copied from each segment's start).
 pub fn interpolate_path<S: StateSpace>(
     subspace: &Subspace<S>,
     path: &[Vec<f64>],
-    resolution: f64,
+    resolution: impl Into<Resolution>,
 ) -> Vec<Vec<f64>> {
     let space = subspace.space();
-    let validator = MotionValidator::new(space, resolution);
+    let validator = MotionValidator::at(space, resolution.into());
     let mut out = Vec::with_capacity(path.len());
     let mut sub = vec![0.0; space.dimension()];
     for w in path.windows(2) {
         let (a, b) = (subspace.projected(&w[0]), subspace.projected(&w[1]));
-        let n = validator.segment_count(space.distance(&a, &b));
+        let n = validator.segment_count(space, &a, &b);
         for j in 0..n {
             let mut full = w[0].clone();
             space.interpolate(&a, &b, j as f64 / n as f64, &mut sub);
@@ -82,13 +82,14 @@ pub fn interpolate_path<S: StateSpace>(
     out
 }
 
-/// Re-checks every state and every segment of a full-state path at `resolution` (a fraction of the
-/// maximum extent), walking each segment from its start so the first failure is reported.
+/// Re-checks every state and every segment of a full-state path at `resolution` (a fraction of
+/// maximum extents, or a [`Resolution`]), walking each segment from its start so the first
+/// failure is reported.
 pub fn check_path<S: StateSpace, V: StateValidityChecker>(
     subspace: &Subspace<S>,
     checker: &V,
     path: &[Vec<f64>],
-    resolution: f64,
+    resolution: impl Into<Resolution>,
 ) -> Result<(), InvalidSegment> {
     let full_dimension = subspace.full_dimension();
     let bad_length = path.iter().position(|s| s.len() != full_dimension);
@@ -109,11 +110,11 @@ pub fn check_path<S: StateSpace, V: StateValidityChecker>(
         Some(_) => {}
     }
     let space = subspace.space();
-    let validator = MotionValidator::new(space, resolution);
+    let validator = MotionValidator::at(space, resolution.into());
     let mut sub = vec![0.0; space.dimension()];
     for (segment, w) in path.windows(2).enumerate() {
         let (a, b) = (subspace.projected(&w[0]), subspace.projected(&w[1]));
-        let n = validator.segment_count(space.distance(&a, &b));
+        let n = validator.segment_count(space, &a, &b);
         let mut full = w[0].clone();
         for j in 1..=n {
             let fraction = j as f64 / n as f64;
@@ -133,8 +134,10 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         path_length(self.subspace(), path)
     }
 
-    /// [`check_path`] with this problem's checker.
+    /// [`check_path`] with this problem's checker and segment counting, at `resolution` (a
+    /// fraction of maximum extents).
     pub fn check_path(&self, path: &[Vec<f64>], resolution: f64) -> Result<(), InvalidSegment> {
+        let resolution = self.validation_resolution(resolution);
         check_path(self.subspace(), self.checker(), path, resolution)
     }
 
@@ -399,7 +402,13 @@ mod tests {
     /// must clear the wall shrunk by two steps.
     fn clears_the_wall(si: &SpaceInformation<RealVectorSpace, Free>, path: &[Vec<f64>]) -> bool {
         let shrunk: Free = ValidityFn(|s| outside_wall(s, 0.06));
-        check_path(si.subspace(), &shrunk, path, si.resolution() / 4.0).is_ok()
+        check_path(
+            si.subspace(),
+            &shrunk,
+            path,
+            si.validation_resolution(si.resolution() / 4.0),
+        )
+        .is_ok()
     }
 
     /// A detour: out along a zig-zag far from the straight line and back.

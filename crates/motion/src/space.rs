@@ -126,6 +126,15 @@ pub trait StateSpace: Send + Sync + Debug {
     }
     /// The largest distance between two states of the space.
     fn maximum_extent(&self) -> f64;
+    /// Into how many segments OMPL's `validSegmentCount` divides the motion `a → b` when the
+    /// longest valid segment is `fraction` of each space's own maximum extent (at least 1).
+    ///
+    /// A plain space divides its distance by `fraction × maximum_extent`; compound spaces (and
+    /// SE(2), OMPL's compound of a translation and a rotation) take the largest of their
+    /// components' counts, so no component steps further than its own longest valid segment.
+    fn valid_segment_count(&self, a: &[f64], b: &[f64], fraction: f64) -> usize {
+        segments_of(self.distance(a, b), fraction * self.maximum_extent())
+    }
     /// Checks length, finiteness and bounds of a state.
     fn validate_state(&self, state: &[f64]) -> Result<(), StateError> {
         if state.len() != self.dimension() {
@@ -178,6 +187,9 @@ macro_rules! forward_state_space {
             fn maximum_extent(&self) -> f64 {
                 (**self).maximum_extent()
             }
+            fn valid_segment_count(&self, a: &[f64], b: &[f64], fraction: f64) -> usize {
+                (**self).valid_segment_count(a, b, fraction)
+            }
             fn validate_state(&self, state: &[f64]) -> Result<(), StateError> {
                 (**self).validate_state(state)
             }
@@ -186,6 +198,13 @@ macro_rules! forward_state_space {
 }
 forward_state_space!(Box);
 forward_state_space!(Arc);
+
+/// `⌈distance / longest⌉`, at least 1: the number of segments of at most `longest` that cover
+/// `distance` (OMPL's `validSegmentCount` for a plain space). A component of zero extent never
+/// moves (0 / 0 counts as 1).
+pub fn segments_of(distance: f64, longest: f64) -> usize {
+    ((distance / longest).ceil() as usize).max(1)
+}
 
 /// Wraps an angle into `[−π, π)`.
 pub fn wrap_angle(angle: f64) -> f64 {
@@ -305,7 +324,23 @@ impl StateSpace for Se2Space {
             && (-PI..=PI).contains(&state[2])
     }
     fn maximum_extent(&self) -> f64 {
-        self.bounds[0].width().hypot(self.bounds[1].width()) + Self::ROTATION_WEIGHT * PI
+        self.translation_extent() + Self::ROTATION_WEIGHT * PI
+    }
+    fn valid_segment_count(&self, a: &[f64], b: &[f64], fraction: f64) -> usize {
+        // OMPL's SE(2) is a compound of R² (extent: the bounds' diagonal) and SO(2) (extent π),
+        // each counted by its own longest valid segment; weights play no part in counts.
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let translation = (dx * dx + dy * dy).sqrt();
+        let rotation = circular_difference(a[2], b[2], TAU).abs();
+        segments_of(translation, fraction * self.translation_extent())
+            .max(segments_of(rotation, fraction * PI))
+    }
+}
+
+impl Se2Space {
+    /// The largest distance between two positions: the diagonal of the bounds.
+    fn translation_extent(&self) -> f64 {
+        self.bounds[0].width().hypot(self.bounds[1].width())
     }
 }
 
@@ -566,6 +601,13 @@ impl StateSpace for CompoundSpace {
         self.parts()
             .map(|(space, w, _)| w * space.maximum_extent())
             .sum()
+    }
+    fn valid_segment_count(&self, a: &[f64], b: &[f64], fraction: f64) -> usize {
+        // OMPL's CompoundStateSpace: the largest of the components' own counts.
+        self.parts()
+            .map(|(space, _, r)| space.valid_segment_count(&a[r.clone()], &b[r], fraction))
+            .max()
+            .unwrap_or(1)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::space::{StateError, StateSpace};
 use crate::subspace::Subspace;
-use crate::validity::{MotionValidator, StateValidityChecker};
+use crate::validity::{MotionValidator, Resolution, SegmentCounting, StateValidityChecker};
 
 /// Default motion-validation resolution: a fraction of the space's maximum extent (OMPL: 0.01).
 pub const DEFAULT_RESOLUTION: f64 = 0.01;
@@ -147,13 +147,30 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
             return Err(PlanError::InvalidResolution { value: resolution });
         }
         self.resolution = resolution;
-        self.validator = MotionValidator::new(self.subspace.space(), resolution);
+        self.validator =
+            MotionValidator::with_counting(self.subspace.space(), resolution, self.counting());
         Ok(())
     }
 
-    /// Length of the longest motion checked without an interior state.
-    pub fn longest_valid_segment(&self) -> f64 {
-        self.validator.longest_valid_segment()
+    /// How motions are divided into checked states (OMPL's per-component rule by default).
+    pub fn counting(&self) -> SegmentCounting {
+        self.validator.counting()
+    }
+
+    /// Changes how motions are divided into checked states, as OMPL lets a user replace the
+    /// motion validator's segment counting.
+    pub fn set_counting(&mut self, counting: SegmentCounting) {
+        self.validator =
+            MotionValidator::with_counting(self.subspace.space(), self.resolution, counting);
+    }
+
+    /// The resolution with this problem's counting, for [`crate::check_path`] and
+    /// [`crate::interpolate_path`].
+    pub fn validation_resolution(&self, fraction: f64) -> Resolution {
+        Resolution {
+            fraction,
+            counting: self.counting(),
+        }
     }
 
     /// Validity checks made so far.

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use rand::Rng;
 
-use crate::space::StateSpace;
+use crate::space::{StateSpace, segments_of};
 use crate::subspace::Subspace;
 
 /// Decides whether a full robot state is valid (collision-free, within constraints).
@@ -168,34 +168,126 @@ where
     }
 }
 
-/// OMPL's `DiscreteMotionValidator`: a motion is valid if the states along it, spaced at most
-/// `resolution × maximum_extent` apart, are valid. The end state is checked first, then interior
-/// states in bisection order; the start state is assumed valid.
+/// How a motion is divided into the states a [`MotionValidator`] checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SegmentCounting {
+    /// OMPL's `validSegmentCount` (the default): every component of a compound space, and the
+    /// translation and rotation of SE(2), is divided by its own longest valid segment (the
+    /// resolution times its own maximum extent), and the motion gets the largest of those
+    /// counts, so no component steps further than its own longest valid segment.
+    #[default]
+    PerComponent,
+    /// The whole space's distance divided by the resolution times the whole space's maximum
+    /// extent. Cheaper, but a component can step much further than its own share: on an office
+    /// floor a pure base rotation is checked only every few tenths of a radian.
+    WholeSpace,
+}
+
+impl SegmentCounting {
+    /// Every rule, in a stable order.
+    pub const ALL: [SegmentCounting; 2] = [Self::PerComponent, Self::WholeSpace];
+
+    /// The rule's name in files and on command lines.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::PerComponent => "per-component",
+            Self::WholeSpace => "whole-space",
+        }
+    }
+
+    /// The rule named `name`, if any.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// Into how many segments (at least 1) the motion `a → b` in `space` is divided at
+    /// `resolution` (a fraction of maximum extents).
+    pub fn count(self, space: &dyn StateSpace, a: &[f64], b: &[f64], resolution: f64) -> usize {
+        match self {
+            Self::PerComponent => space.valid_segment_count(a, b, resolution),
+            Self::WholeSpace => {
+                segments_of(space.distance(a, b), resolution * space.maximum_extent())
+            }
+        }
+    }
+}
+
+/// A motion-validation resolution: the fraction of maximum extents and how motions are counted.
+/// A bare `f64` converts into the fraction with OMPL's per-component counting.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    /// The longest valid segment as a fraction of each counted space's maximum extent.
+    pub fraction: f64,
+    /// How a motion is divided into segments.
+    pub counting: SegmentCounting,
+}
+
+impl From<f64> for Resolution {
+    fn from(fraction: f64) -> Self {
+        Resolution {
+            fraction,
+            counting: SegmentCounting::default(),
+        }
+    }
+}
+
+/// OMPL's `DiscreteMotionValidator`: a motion is valid if the states along it, divided into
+/// segments by [`SegmentCounting`] at a resolution (a fraction of maximum extents), are valid.
+/// The end state is checked first, then interior states in bisection order; the start state is
+/// assumed valid.
 #[derive(Debug, Clone)]
 pub struct MotionValidator {
-    longest_valid_segment: f64,
+    resolution: f64,
+    counting: SegmentCounting,
     queue: VecDeque<(usize, usize)>,
     scratch: Vec<f64>,
 }
 
 impl MotionValidator {
-    /// A validator for `space` at `resolution` (a fraction of the maximum extent, > 0).
+    /// A validator for `space` at `resolution` (a fraction of the maximum extent, > 0) with
+    /// OMPL's per-component segment counting.
     pub fn new(space: &dyn StateSpace, resolution: f64) -> Self {
+        Self::with_counting(space, resolution, SegmentCounting::default())
+    }
+
+    /// A validator for `space` at `resolution` with the given segment counting.
+    pub fn with_counting(
+        space: &dyn StateSpace,
+        resolution: f64,
+        counting: SegmentCounting,
+    ) -> Self {
+        Self::at(
+            space,
+            Resolution {
+                fraction: resolution,
+                counting,
+            },
+        )
+    }
+
+    /// A validator for `space` at `resolution`.
+    pub fn at(space: &dyn StateSpace, resolution: Resolution) -> Self {
         MotionValidator {
-            longest_valid_segment: resolution * space.maximum_extent(),
+            resolution: resolution.fraction,
+            counting: resolution.counting,
             queue: VecDeque::new(),
             scratch: vec![0.0; space.dimension()],
         }
     }
 
-    /// Longest segment length checked without an interior state.
-    pub fn longest_valid_segment(&self) -> f64 {
-        self.longest_valid_segment
+    /// The resolution: a fraction of the maximum extent of each space counted.
+    pub fn resolution(&self) -> f64 {
+        self.resolution
     }
 
-    /// Number of segments a motion of length `distance` is divided into (at least 1).
-    pub fn segment_count(&self, distance: f64) -> usize {
-        ((distance / self.longest_valid_segment).ceil() as usize).max(1)
+    /// How motions are divided into checked states.
+    pub fn counting(&self) -> SegmentCounting {
+        self.counting
+    }
+
+    /// Number of segments the motion `a → b` in `space` is divided into (at least 1).
+    pub fn segment_count(&self, space: &dyn StateSpace, a: &[f64], b: &[f64]) -> usize {
+        self.counting.count(space, a, b, self.resolution)
     }
 
     /// Checks the motion `a → b` with `is_valid` on the interpolated states.
@@ -209,7 +301,7 @@ impl MotionValidator {
         if !is_valid(b) {
             return false;
         }
-        let segments = self.segment_count(space.distance(a, b));
+        let segments = self.segment_count(space, a, b);
         if segments < 2 {
             return true;
         }
@@ -291,5 +383,108 @@ mod tests {
         );
         let mut t = [0.0];
         assert!(f.sample(&mut rng, &mut t) && f.is_satisfied(&t));
+    }
+
+    /// A 0.67 m square footprint whose centre is 0.47 m from a wall touches it only while
+    /// turned 38°–52°: a window of 0.25 rad.
+    fn square_clears_wall(theta: f64) -> bool {
+        let half = 0.335;
+        half * (theta.cos().abs() + theta.sin().abs()) < 0.47
+    }
+
+    fn office_floor() -> crate::space::Se2Space {
+        use crate::space::{Interval, Se2Space};
+        Se2Space::new(Interval::new(0.0, 20.0), Interval::new(0.0, 12.0)).expect("valid")
+    }
+
+    #[test]
+    fn a_pure_base_rotation_next_to_a_wall_is_caught_per_component_and_missed_whole_space() {
+        let space = office_floor();
+        let (a, b) = ([5.0, 5.0, 0.0], [5.0, 5.0, 1.4]);
+        assert!(square_clears_wall(a[2]) && square_clears_wall(b[2]));
+        let valid = |s: &[f64]| square_clears_wall(s[2]);
+        let mut ompl = MotionValidator::new(&space, 0.01);
+        assert!(!ompl.check_motion(&space, &a, &b, valid));
+        assert_eq!(ompl.segment_count(&space, &a, &b), 45, "⌈1.4 / (0.01 π)⌉");
+        let mut whole = MotionValidator::with_counting(&space, 0.01, SegmentCounting::WholeSpace);
+        assert_eq!(whole.segment_count(&space, &a, &b), 3);
+        assert!(
+            whole.check_motion(&space, &a, &b, valid),
+            "steps of 0.47 rad jump the window"
+        );
+    }
+
+    #[test]
+    fn segment_counting_names_round_trip() {
+        for c in SegmentCounting::ALL {
+            assert_eq!(SegmentCounting::parse(c.name()), Some(c));
+        }
+        assert_eq!(SegmentCounting::parse("ompl"), None);
+        assert_eq!(SegmentCounting::default(), SegmentCounting::PerComponent);
+    }
+
+    mod steps {
+        use super::*;
+        use crate::space::{CompoundSpace, Joint, RealVectorSpace, StateSpace};
+        use proptest::prelude::*;
+        use std::f64::consts::PI;
+
+        fn base_and_arm() -> (CompoundSpace, f64, f64) {
+            let arm = RealVectorSpace::new(&[
+                Joint::bounded(-2.0, 0.5),
+                Joint::continuous(),
+                Joint::bounded(-1.0, 1.0),
+            ])
+            .expect("valid");
+            let arm_extent = arm.maximum_extent();
+            let floor = office_floor();
+            let diagonal = 20.0f64.hypot(12.0);
+            let space = CompoundSpace::new(vec![(Arc::new(floor), 1.0), (Arc::new(arm), 2.0)])
+                .expect("valid");
+            (space, diagonal, arm_extent)
+        }
+
+        fn state() -> impl Strategy<Value = Vec<f64>> {
+            (
+                0.0..20.0f64,
+                0.0..12.0f64,
+                -PI..PI,
+                -2.0..0.5f64,
+                -PI..PI,
+                -1.0..1.0f64,
+            )
+                .prop_map(|(x, y, t, j0, j1, j2)| vec![x, y, t, j0, j1, j2])
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(15), ..ProptestConfig::default() })]
+
+            /// Per-component counting: between consecutive checked states no component moves
+            /// further than its own longest valid segment (resolution × its own extent).
+            #[test]
+            fn no_component_steps_further_than_its_longest_valid_segment(
+                a in state(),
+                b in state(),
+                resolution in 0.001..0.2f64,
+            ) {
+                let (space, diagonal, arm_extent) = base_and_arm();
+                let v = MotionValidator::new(&space, resolution);
+                let n = v.segment_count(&space, &a, &b);
+                let floor = office_floor();
+                let arm = &space.components()[1].0;
+                let mut previous = a.clone();
+                let mut next = vec![0.0; 6];
+                let slack = 1e-9;
+                for j in 1..=n {
+                    space.interpolate(&a, &b, j as f64 / n as f64, &mut next);
+                    let (dx, dy) = (next[0] - previous[0], next[1] - previous[1]);
+                    prop_assert!((dx * dx + dy * dy).sqrt() <= resolution * diagonal + slack);
+                    let turn = floor.distance(&[0.0, 0.0, previous[2]], &[0.0, 0.0, next[2]]) / 0.5;
+                    prop_assert!(turn <= resolution * PI + slack, "turn {turn}");
+                    prop_assert!(arm.distance(&previous[3..], &next[3..]) <= resolution * arm_extent + slack);
+                    previous.copy_from_slice(&next);
+                }
+            }
+        }
     }
 }
