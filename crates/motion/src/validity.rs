@@ -425,15 +425,15 @@ mod tests {
 
     mod steps {
         use super::*;
-        use crate::space::{CompoundSpace, Joint, RealVectorSpace, StateSpace};
+        use crate::space::{CompoundSpace, JointRange, RealVectorSpace, StateSpace};
         use proptest::prelude::*;
         use std::f64::consts::PI;
 
         fn base_and_arm() -> (CompoundSpace, f64, f64) {
             let arm = RealVectorSpace::new(&[
-                Joint::bounded(-2.0, 0.5),
-                Joint::continuous(),
-                Joint::bounded(-1.0, 1.0),
+                JointRange::bounded(-2.0, 0.5),
+                JointRange::continuous(),
+                JointRange::bounded(-1.0, 1.0),
             ])
             .expect("valid");
             let arm_extent = arm.maximum_extent();
