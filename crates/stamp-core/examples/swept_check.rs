@@ -41,7 +41,7 @@ fn main() {
                     .iter()
                     .map(|g| problem.layouts.iter().position(|l| &l.name == g).unwrap())
                     .collect();
-                let (subspace, _, _) = option_subspace(&problem.layouts, &groups, full);
+                let (subspace, _) = option_subspace(&problem.layouts, &groups, full);
                 let resolution = problem.parameters.resolution / refine;
                 plans += 1;
                 if let Err(e) = motion::check_path(&subspace, &checker, &edge.states, resolution) {

@@ -663,12 +663,14 @@ impl<'p> Run<'p> {
             seed: self.rng.random(),
             ..RrtConnectSettings::default()
         };
-        let planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings).map_err(
-            |source| RunError::Planner {
+        let mut planner = RrtConnect::new(subspace, checker, goal, start.to_vec(), settings)
+            .map_err(|source| RunError::Planner {
                 edge: self.edge_label(edge),
                 source,
-            },
-        )?;
+            })?;
+        planner
+            .space_information_mut()
+            .set_counting(p.segment_counting);
         self.attempts.insert(
             attempt_key.clone(),
             Attempt::Planning(Box::new(planner), None),
@@ -721,7 +723,7 @@ impl<'p> Run<'p> {
     /// passes, a fresh planner (new seed) takes over this (edge, start) on the next slice.
     fn final_check(&mut self, attempt_key: &AttemptKey, path: Path) -> Option<Path> {
         let edge = attempt_key.0;
-        let fine = self.problem.parameters.resolution / crate::validate::VALIDATION_REFINEMENT;
+        let fine = crate::validate::validation_resolution(&self.problem.parameters);
         let full = RobotValidity::new(self.problem.robot.clone(), self.problem.scene.clone(), None);
         let passes = |path: &[Vec<f64>], planner: &EdgePlanner| {
             motion::check_path(planner.space_information().subspace(), &full, path, fine).is_ok()
@@ -737,7 +739,7 @@ impl<'p> Run<'p> {
             let si = planner.space_information_mut();
             let planning = si.resolution();
             let validated = "the problem's resolution was validated";
-            si.set_resolution(fine).expect(validated);
+            si.set_resolution(fine.fraction).expect(validated);
             si.simplify(&mut simplified, &mut rng, 5);
             si.set_resolution(planning).expect(validated);
             self.motion_time += started.elapsed();

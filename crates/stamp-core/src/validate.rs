@@ -4,10 +4,19 @@ use crate::planner::RobotValidity;
 use crate::problem::Problem;
 use crate::report::Solution;
 use motion::space::CompoundSpace;
-use motion::{Subspace, check_path};
+use motion::{Resolution, Subspace, check_path};
 
 /// How much finer than planning the final collision check is.
 pub const VALIDATION_REFINEMENT: f64 = 4.0;
+
+/// The resolution of the final check: [`VALIDATION_REFINEMENT`]× finer than planning, with the
+/// problem's segment counting.
+pub fn validation_resolution(parameters: &crate::Parameters) -> Resolution {
+    Resolution {
+        fraction: parameters.resolution / VALIDATION_REFINEMENT,
+        counting: parameters.segment_counting,
+    }
+}
 
 /// Checks that the solution executes in sequence from the initial state to a goal, that each plan
 /// moves only its space's joints and ends in its target's Q(v), and that every plan is
@@ -20,7 +29,7 @@ pub fn validate_solution(
 ) -> Result<(), String> {
     let graph = &problem.task;
     let checker = RobotValidity::new(problem.robot.clone(), problem.scene.clone(), None);
-    let resolution = problem.parameters.resolution / VALIDATION_REFINEMENT;
+    let resolution = validation_resolution(&problem.parameters);
     let mut state = solution.initial_state.clone();
     if state != problem.initial_state {
         return Err("the solution does not start at the initial state".into());

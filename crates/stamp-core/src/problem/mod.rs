@@ -196,6 +196,8 @@ pub struct Parameters {
     pub records: RecordsMode,
     /// Motion-validation resolution, as a fraction of each space's maximum extent.
     pub resolution: f64,
+    /// How a motion is divided into checked states (OMPL's per-component rule by default).
+    pub segment_counting: SegmentCounting,
     /// RRT-Connect range as a fraction of each space's maximum extent.
     pub range_fraction: f64,
     /// Shortcut found plans before recording them.
@@ -216,6 +218,7 @@ impl Default for Parameters {
             budget: BudgetMode::WallClock,
             records: RecordsMode::Chain,
             resolution: 0.01,
+            segment_counting: SegmentCounting::PerComponent,
             range_fraction: 0.2,
             simplify: true,
             mdp: MdpParameters::default(),
@@ -224,6 +227,7 @@ impl Default for Parameters {
     }
 }
 
+pub use motion::SegmentCounting;
 use resolve::*;
 use schema::RawProblem;
 use spans::Source;

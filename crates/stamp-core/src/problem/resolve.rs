@@ -572,6 +572,17 @@ pub(super) fn resolve_parameters(
         p.records = RecordsMode::parse(r.get_ref())
             .map_err(|message| src.invalid(r.span(), "parameters.records", message))?;
     }
+    if let Some(c) = &raw.segment_counting {
+        p.segment_counting = SegmentCounting::parse(c.get_ref()).ok_or_else(|| {
+            let names: Vec<&str> = SegmentCounting::ALL.iter().map(|c| c.name()).collect();
+            let message = format!(
+                "unknown segment counting '{}' (expected one of {})",
+                c.get_ref(),
+                names.join(", ")
+            );
+            src.invalid(c.span(), "parameters.segment_counting", message)
+        })?;
+    }
     let positive =
         |v: &Option<Spanned<f64>>, key: &str, target: &mut f64| -> Result<(), ProblemError> {
             if let Some(v) = v {

@@ -202,6 +202,7 @@ pub(super) struct RawParameters {
     pub(super) seed: Option<u64>,
     pub(super) iterations: Option<Spanned<u64>>,
     pub(super) resolution: Option<Spanned<f64>>,
+    pub(super) segment_counting: Option<Spanned<String>>,
     pub(super) range: Option<Spanned<f64>>,
     pub(super) simplify: Option<bool>,
     #[serde(default)]

@@ -1,14 +1,22 @@
-//! The default selector: the paper's MDP (Eq. 1–3, path by argmax T·R) with a stall guard.
-//! After [`STALL_PROPOSALS`] proposals in a row without a new plan, proposals come from the MDP
-//! with Fail dominant ([`MdpDominant`]) until a plan is found.
+//! The default selector: the paper's MDP (Eq. 1–3), its path read by each successor's
+//! contribution T·(R + γV − R_Fail), with a stall guard. After [`STALL_PROPOSALS`] proposals in
+//! a row without a new plan, proposals come from the MDP with Fail dominant ([`MdpDominant`])
+//! until a plan is found.
 //!
-//! Why: the paper's MDP can prefer an option that keeps failing, or one known infeasible from
-//! where the chain stands (see [`with_dominant_fail`](super::model::with_dominant_fail)), and a
-//! bound on how long it may do so makes the run give way within that many proposals. The two
-//! MDPs are kept apart, so that switching between them rebuilds neither.
+//! Why the contribution: the paper's argmax T·R (and T·(R + γV)) multiplies T by a negative
+//! number wherever a successor is worth less than nothing, and then prefers the successor that
+//! is *less* likely to be reached: on layered graphs it walks into dark plans. Shifting by
+//! R_Fail makes every term the successor's gain over failing, so a likelier and better
+//! successor always wins (decisions.md D12).
+//!
+//! Why the guard: the paper's MDP can prefer an option that keeps failing, or one known
+//! infeasible from where the chain stands (see
+//! [`with_dominant_fail`](super::model::with_dominant_fail)), and a bound on how long it may do
+//! so makes the run give way within that many proposals (D8). The two MDPs are kept apart, so
+//! that switching between them rebuilds neither.
 
+use super::incremental::{Extraction, MdpProposer};
 use super::mdp_dominant::MdpDominant;
-use super::mdp_paper::MdpPaper;
 use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
 use tmm_graph::{EdgeId, Tmm};
 
@@ -19,7 +27,7 @@ pub const STALL_PROPOSALS: u32 = 8;
 /// The `mdp` selector of one run.
 #[derive(Debug)]
 pub struct Mdp {
-    paper: MdpPaper,
+    paper: MdpProposer,
     dominant: MdpDominant,
     /// Proposals in a row that led to no plan, this one included.
     proposals_without_plan: u32,
@@ -31,7 +39,7 @@ impl Mdp {
     /// The selector for a run with these priors and constants.
     pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Self {
         Self {
-            paper: MdpPaper::new(setup),
+            paper: MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution),
             dominant: MdpDominant::new(setup),
             proposals_without_plan: 0,
             plans_seen: 0,
@@ -53,7 +61,7 @@ impl<G> TaskPathSelector<G> for Mdp {
         if self.proposals_without_plan >= STALL_PROPOSALS {
             self.dominant.propose(tmm, progress)
         } else {
-            self.paper.propose(tmm, progress)
+            self.paper.propose(tmm)
         }
     }
 }

@@ -74,11 +74,11 @@ registry! {
     Dijkstra: "dijkstra", "Dij.", [0x1f, 0x6f, 0xd0],
         "Dijkstra over edge costs, the earlier TMM work",
         |s| boxed(Dijkstra::new(s)?);
-    /// The paper's MDP with a stall guard: Fail dominant after
-    /// [`STALL_PROPOSALS`](super::mdp::STALL_PROPOSALS) proposals in a row without a plan, until
-    /// a plan is found. The default.
+    /// The paper's MDP, path by each successor's contribution T·(R + γV − R_Fail), with a stall
+    /// guard: Fail dominant after [`STALL_PROPOSALS`](super::mdp::STALL_PROPOSALS) proposals in
+    /// a row without a plan, until a plan is found. The default.
     Mdp: "mdp", "MDP", [0xe0, 0x40, 0x10],
-        "the paper's MDP, Fail dominant after proposals without a plan (the default)",
+        "the paper's MDP, path by contribution, Fail dominant after proposals without a plan (the default)",
         |s| boxed(Mdp::new(s));
     /// The paper's MDP as written (Fail rewarded −10000), path extracted by argmax T·R.
     MdpPaper: "mdp-paper", "MDP-P", [0x7b, 0x3f, 0xa0],
