@@ -1,8 +1,8 @@
 //! Problem files (TOML, `format = 1`, documented in `docs/problem-format.md`) and the resolved
 //! [`Problem`] they describe: world, robot, uncertainty map, task graph and parameters.
 //!
-//! Errors name the file, the line and the key at fault. The file as written is [`schema`], where
-//! its parts are [`spans`], and turning it into a [`Problem`] is [`resolve`].
+//! Errors name the file, the line and the key at fault. The file as written is the module `schema`,
+//! where its parts are `spans`, and turning it into a [`Problem`] is `resolve`.
 
 mod resolve;
 mod schema;

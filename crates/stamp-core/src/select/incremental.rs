@@ -305,7 +305,7 @@ struct Buffers {
 /// ([`mdp::Mdp::set_outcome_values`]: an edge's record feeds its own row's T and, through the
 /// pair-level `sol` and `p`, R in every option's row of that vertex), and re-solve only the
 /// states those rows affect ([`mdp::SolverWorkspace::resolve`]). A different TMM, other priors or other
-/// parameters rebuild it. Results are bit for bit those of a fresh [`build_mdp`] every time.
+/// parameters rebuild it. Results are bit for bit those of a fresh [`build_mdp`](super::model::build_mdp) every time.
 #[derive(Debug, Default)]
 pub struct MdpSelector {
     cached: Option<Kept>,
