@@ -76,6 +76,7 @@ pub fn run_one(
         seed: Some(seed),
         iterations,
         records,
+        ..RunOverrides::default()
     };
     stamp_core::solve(problem, &overrides)
         .map_err(|e| format!("{} (run {run}, seed {seed}): {e}", problem.path.display()))

@@ -247,6 +247,7 @@ pub(crate) mod tests {
                 selections: 2,
             },
             solution: solution_value,
+            slices: Vec::new(),
         }
     }
 

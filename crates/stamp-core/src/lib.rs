@@ -12,6 +12,7 @@ pub mod planner;
 pub mod problem;
 pub mod region;
 pub mod report;
+pub mod runlog;
 pub mod select;
 pub mod validate;
 

@@ -36,6 +36,7 @@ pub use crate::options::option_subspace;
 use crate::problem::{BudgetMode, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
+use crate::runlog::{EdgeName, NoPlanReason, SelectorView, SliceOutcome, SliceRecord};
 use crate::select::{self, RunProgress, SelectorSetup, TaskPathSelector};
 use collision::CollisionScene;
 use motion::space::{CompoundSpace, StateSpace};
@@ -139,8 +140,9 @@ struct RecordedPlan {
 
 /// What is known about planning one edge from one start state.
 enum Attempt {
-    /// The goal set is empty from this start.
-    Infeasible,
+    /// The goal set is empty from this start: this group (an index into the layouts) is held
+    /// by the edge's option and violates the target's constraint.
+    Infeasible(usize),
     /// A planner, paused between slices, and its plan once found.
     Planning(Box<EdgePlanner>, Option<RecordedPlan>),
 }
@@ -309,6 +311,9 @@ pub struct RunOverrides {
     pub iterations: Option<u64>,
     /// Which records the selectors read.
     pub records: Option<RecordsMode>,
+    /// Whether to keep the run log ([`RunReport::slices`]); off by default, and then nothing of
+    /// it is computed.
+    pub record_slices: bool,
 }
 
 /// One run of Algorithm 1 on a problem.
@@ -337,6 +342,54 @@ pub struct Run<'p> {
     time_spent: f64,
     motion_time: Duration,
     select_time: Duration,
+    /// Whether to keep the run log.
+    record_slices: bool,
+    /// The run log, when kept.
+    log: Option<Vec<SliceRecord>>,
+    /// Per TMM edge (by index): what planning it has cost and shown, from every start.
+    tally: Vec<EdgeTally>,
+}
+
+/// What one call of TMM-MotionPlan came to.
+#[derive(Debug, Clone, Copy)]
+enum Tried {
+    /// A plan is recorded (found now, or earlier from the same start).
+    Plan,
+    /// No plan, for this reason.
+    NoPlan(NoPlanReason),
+    /// The edge is infeasible from the start: this group (a layout index) blocks it.
+    Infeasible(usize),
+}
+
+/// A proposal as the run log shows it: its edges and what the selector read it from.
+struct Shown {
+    proposal: Vec<EdgeName>,
+    view: Option<SelectorView>,
+}
+
+/// What planning one TMM edge has cost and shown over a run, from every start state.
+#[derive(Debug, Clone, Default)]
+struct EdgeTally {
+    /// Planner slices run.
+    slices: u64,
+    /// Budget charged.
+    time: f64,
+    /// Plans found.
+    plans: u64,
+    /// Slices in which no valid goal state was sampled.
+    goal_sampling: u64,
+    /// Plans found and then rejected by the final check.
+    rejected: u64,
+    /// Start states it was first tried from.
+    starts: u64,
+    /// Groups (layout indices) that made it infeasible from some start.
+    infeasible: std::collections::BTreeSet<usize>,
+}
+
+/// Why an edge is infeasible from a start, in words: `group` is held by the edge's option and
+/// its value at the start violates the target vertex's constraint.
+fn infeasible_reason(group: &str) -> String {
+    format!("{group} target unreachable without moving {group}")
 }
 
 impl<'p> Run<'p> {
@@ -361,6 +414,7 @@ impl<'p> Run<'p> {
             priors.push(prior);
         }
         let seed = overrides.seed.unwrap_or(p.seed);
+        let edge_count = tmm.edge_count();
         let selector = overrides.selector.unwrap_or(p.selector);
         let task_selector = selector.build(&SelectorSetup {
             tmm: &tmm,
@@ -401,6 +455,9 @@ impl<'p> Run<'p> {
             time_spent: 0.0,
             motion_time: Duration::ZERO,
             select_time: Duration::ZERO,
+            record_slices: overrides.record_slices,
+            log: None,
+            tally: vec![EdgeTally::default(); edge_count],
         })
     }
 
@@ -420,6 +477,11 @@ impl<'p> Run<'p> {
                 break;
             };
             self.trace_proposal(&path);
+            // Shown before the walk, which changes the records the TMM shows.
+            let shown = self.record_slices.then(|| Shown {
+                proposal: path.iter().map(|&e| self.edge_name(e)).collect(),
+                view: self.task_selector.view(&self.tmm),
+            });
             let (edge, start) = match self.select_edge_from_path(&path)? {
                 // HaveSolution: every edge of the proposed path has a plan, chained from the
                 // initial state. ExtractSolution returns that chain.
@@ -430,11 +492,11 @@ impl<'p> Run<'p> {
                 Walk::Gap(edge, start) => (edge, start),
             };
             // The retry is a slice of its own: it too must fit in MaxT.
-            if !self.motion_plan(edge, &start)?
+            if !self.plan_logged(edge, &start, false, &shown)?
                 && self.time_spent < self.max_time
                 && let Some(next) = self.select_edge(edge, &start)
             {
-                self.motion_plan(next, &start)?;
+                self.plan_logged(next, &start, true, &shown)?;
             }
             // Nothing learnt (every option of the proposed pair known infeasible from here): the
             // next proposal would be the same, so give up after a few tries.
@@ -588,7 +650,7 @@ impl<'p> Run<'p> {
             .filter(|&e| match self.attempts.get(&(e, start_key.clone())) {
                 None => true,
                 Some(Attempt::Planning(_, plan)) => plan.is_none(),
-                Some(Attempt::Infeasible) => false,
+                Some(Attempt::Infeasible(_)) => false,
             })
             .collect();
         let uniform: f64 = self.rng.random_range(0.0..1.0);
@@ -604,30 +666,136 @@ impl<'p> Run<'p> {
             .unwrap_or_else(|| format!("edge {edge:?}"))
     }
 
-    /// TMM-MotionPlan: one slice on `edge` from `start`; true when a plan is now recorded.
-    fn motion_plan(&mut self, edge: EdgeId, start: &[f64]) -> Result<bool, RunError> {
+    /// TMM-MotionPlan, tallied and logged: true when a plan is now recorded.
+    fn plan_logged(
+        &mut self,
+        edge: EdgeId,
+        start: &[f64],
+        retry: bool,
+        shown: &Option<Shown>,
+    ) -> Result<bool, RunError> {
+        let (time, slices) = (self.time_spent, self.metrics.slices);
+        let tried = self.motion_plan(edge, start)?;
+        let spent = self.time_spent - time;
+        let sliced = self.metrics.slices - slices;
+        let tally = &mut self.tally[edge.index()];
+        tally.time += spent;
+        tally.slices += sliced;
+        match tried {
+            Tried::Plan if sliced > 0 => tally.plans += 1,
+            Tried::Plan => {}
+            Tried::NoPlan(NoPlanReason::GoalSampling) => tally.goal_sampling += 1,
+            Tried::NoPlan(NoPlanReason::RejectedAtValidation) => tally.rejected += 1,
+            Tried::NoPlan(NoPlanReason::Searching) => {}
+            Tried::Infeasible(group) => {
+                tally.infeasible.insert(group);
+            }
+        }
+        if let Some(shown) = shown {
+            let record = self.slice_record(edge, start, retry, tried, spent, shown);
+            self.log.get_or_insert_with(Vec::new).push(record);
+        }
+        Ok(matches!(tried, Tried::Plan))
+    }
+
+    /// The run log's record of a call of TMM-MotionPlan that has just returned `tried`.
+    fn slice_record(
+        &self,
+        edge: EdgeId,
+        start: &[f64],
+        retry: bool,
+        tried: Tried,
+        spent: f64,
+        shown: &Shown,
+    ) -> SliceRecord {
+        let outcome = match tried {
+            Tried::Plan => {
+                let plan = self.plan_of(edge, start);
+                let states = plan.map(|p| p.states.clone()).unwrap_or_default();
+                SliceOutcome::Plan {
+                    probability: plan.map_or(0.0, |p| p.probability),
+                    length: plan.map_or(0.0, |p| p.length),
+                    base_path: states.iter().map(|s| [s[0], s[1], s[2]]).collect(),
+                    states,
+                }
+            }
+            Tried::NoPlan(reason) => SliceOutcome::NoPlan { reason },
+            Tried::Infeasible(group) => {
+                let group = self.layouts[group].name.clone();
+                SliceOutcome::Infeasible {
+                    reason: infeasible_reason(&group),
+                    group,
+                }
+            }
+        };
+        let tally = &self.tally[edge.index()];
+        SliceRecord {
+            index: self.log.as_ref().map_or(0, Vec::len),
+            slice: self.metrics.slices,
+            selection: self.metrics.selections,
+            proposal: shown.proposal.clone(),
+            edge: self.edge_name(edge),
+            retry,
+            outcome,
+            spent,
+            edge_time: tally.time,
+            edge_attempts: tally.slices,
+            run_time: self.time_spent,
+            selector: shown.view.clone(),
+        }
+    }
+
+    /// `edge` named by its task vertices and option.
+    fn edge_name(&self, edge: EdgeId) -> EdgeName {
+        let graph = self.tmm.task_graph();
+        let name = |v| graph.name(v).unwrap_or_default().to_string();
+        match self.tmm.edge(edge) {
+            Some(e) => EdgeName {
+                from: name(e.from()),
+                to: name(e.to()),
+                option: e.option().name(self.tmm.catalog()),
+            },
+            None => EdgeName {
+                from: String::new(),
+                to: String::new(),
+                option: format!("edge {edge:?}"),
+            },
+        }
+    }
+
+    /// TMM-MotionPlan: one slice on `edge` from `start` (none if the edge is infeasible from
+    /// there or already planned), and what came of it.
+    fn motion_plan(&mut self, edge: EdgeId, start: &[f64]) -> Result<Tried, RunError> {
         let attempt_key = (edge, key(start));
-        if !self.attempts.contains_key(&attempt_key) && !self.start_attempt(&attempt_key, start)? {
-            return Ok(false);
+        if !self.attempts.contains_key(&attempt_key)
+            && let Some(group) = self.start_attempt(&attempt_key, start)?
+        {
+            return Ok(Tried::Infeasible(group));
         }
         match self.attempts.get(&attempt_key) {
             Some(Attempt::Planning(_, None)) => {}
-            Some(Attempt::Planning(_, Some(_))) => return Ok(true),
-            _ => return Ok(false),
+            Some(Attempt::Planning(_, Some(_))) => return Ok(Tried::Plan),
+            Some(Attempt::Infeasible(group)) => return Ok(Tried::Infeasible(*group)),
+            None => return Ok(Tried::NoPlan(NoPlanReason::Searching)),
         }
-        let Some(path) = self.plan_slice(&attempt_key)? else {
-            return Ok(false);
+        let path = match self.plan_slice(&attempt_key)? {
+            Ok(path) => path,
+            Err(reason) => return Ok(Tried::NoPlan(reason)),
         };
         let Some(path) = self.final_check(&attempt_key, path) else {
-            return Ok(false);
+            return Ok(Tried::NoPlan(NoPlanReason::RejectedAtValidation));
         };
         self.record_plan(&attempt_key, path)?;
-        Ok(true)
+        Ok(Tried::Plan)
     }
 
     /// The first time `edge` is planned from `start`: a planner for it, or, if the edge's goal
-    /// set is empty from there, the note that it is infeasible (false).
-    fn start_attempt(&mut self, attempt_key: &AttemptKey, start: &[f64]) -> Result<bool, RunError> {
+    /// set is empty from there, the note that it is infeasible, and the group that makes it so.
+    fn start_attempt(
+        &mut self,
+        attempt_key: &AttemptKey,
+        start: &[f64],
+    ) -> Result<Option<usize>, RunError> {
         let edge = attempt_key.0;
         let e = self
             .tmm
@@ -641,13 +809,14 @@ impl<'p> Run<'p> {
             .payload(to)
             .expect("vertex of the TMM")
             .clone();
+        self.tally[edge.index()].starts += 1;
         let moving = &self.moving_groups[option];
-        if !region.reachable_from(&self.layouts, moving, start) {
+        if let Some(group) = region.blocking_group(&self.layouts, moving, start) {
             self.book
                 .note(&mut self.tmm, edge, &attempt_key.1, Note::Infeasible)?;
             self.attempts
-                .insert(attempt_key.clone(), Attempt::Infeasible);
-            return Ok(false);
+                .insert(attempt_key.clone(), Attempt::Infeasible(group));
+            return Ok(Some(group));
         }
         let subspace = self.subspaces[option].clone();
         let checker = RobotValidity::new(
@@ -675,12 +844,15 @@ impl<'p> Run<'p> {
             attempt_key.clone(),
             Attempt::Planning(Box::new(planner), None),
         );
-        Ok(true)
+        Ok(None)
     }
 
-    /// One slice of the attempt's planner, charged to the run and noted: the path it found, if
-    /// any.
-    fn plan_slice(&mut self, attempt_key: &AttemptKey) -> Result<Option<Path>, RunError> {
+    /// One slice of the attempt's planner, charged to the run and noted: the path it found, or
+    /// why it found none.
+    fn plan_slice(
+        &mut self,
+        attempt_key: &AttemptKey,
+    ) -> Result<Result<Path, NoPlanReason>, RunError> {
         let edge = attempt_key.0;
         // The last slice is cut to what is left of MaxT: in iteration mode, to that fraction of
         // the iterations, so a run never charges more than MaxT.
@@ -690,7 +862,7 @@ impl<'p> Run<'p> {
             BudgetMode::Iterations(n) => Budget::Iterations(sliced_iterations(n, slice / self.dt)),
         };
         let Some(Attempt::Planning(planner, _)) = self.attempts.get_mut(attempt_key) else {
-            return Ok(None);
+            return Ok(Err(NoPlanReason::Searching));
         };
         let started = Instant::now();
         let outcome = planner.solve(budget);
@@ -705,10 +877,10 @@ impl<'p> Run<'p> {
         self.book
             .note(&mut self.tmm, edge, &attempt_key.1, Note::Attempt(charged))?;
         match outcome {
-            Ok(outcome) => Ok(outcome.path),
+            Ok(outcome) => Ok(outcome.path.ok_or(NoPlanReason::Searching)),
             // No valid goal sample yet (e.g. most of the region is blocked): a failed slice; the
             // planner keeps drawing goal samples on the next one.
-            Err(PlanError::GoalSamplingFailed { .. }) => Ok(None),
+            Err(PlanError::GoalSamplingFailed { .. }) => Ok(Err(NoPlanReason::GoalSampling)),
             Err(source) => Err(RunError::Planner {
                 edge: self.edge_label(edge),
                 source,
@@ -819,6 +991,7 @@ impl<'p> Run<'p> {
             seed: self.seed,
             metrics: self.metrics,
             solution,
+            slices: self.log.unwrap_or_default(),
         })
     }
 

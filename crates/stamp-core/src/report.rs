@@ -1,5 +1,6 @@
 //! What one run of Algorithm 1 reports: the paper's metrics and the validated solution.
 
+use crate::runlog::SliceRecord;
 use serde::Serialize;
 
 pub use crate::select::SelectorKind;
@@ -94,4 +95,8 @@ pub struct RunReport {
     pub metrics: Metrics,
     /// The solution, or `None` when MaxT ran out first.
     pub solution: Option<Solution>,
+    /// The run log, one record per call of TMM-MotionPlan, when the run was asked to keep it
+    /// (`RunOverrides::record_slices`); empty otherwise, and then left out of the JSON.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub slices: Vec<SliceRecord>,
 }

@@ -109,6 +109,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         seed: args.seed,
         iterations: args.iterations,
         records: args.records,
+        ..RunOverrides::default()
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;

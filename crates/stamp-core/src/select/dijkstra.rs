@@ -2,6 +2,7 @@
 //! under the documented edge costs, with no notion of probability.
 
 use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
+use crate::runlog::{SelectorView, TaskEdgeCost};
 use serde::Deserialize;
 use tmm_graph::{DijkstraCosts, EdgeId, Tmm};
 
@@ -63,4 +64,44 @@ impl<G> TaskPathSelector<G> for Dijkstra {
     ) -> Result<Option<Vec<EdgeId>>, SelectError> {
         Ok(dijkstra_task_path(tmm, &self.costs))
     }
+
+    fn view(&self, tmm: &Tmm<G>) -> Option<SelectorView> {
+        Some(SelectorView::Dijkstra {
+            edges: task_edge_costs(tmm, &self.costs),
+        })
+    }
+}
+
+/// Per task edge, in declaration order, its cheapest option under `costs` (the first declared
+/// on ties).
+pub fn task_edge_costs<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Vec<TaskEdgeCost> {
+    let graph = tmm.task_graph();
+    let name = |v| graph.name(v).unwrap_or_default().to_string();
+    graph
+        .edges()
+        .iter()
+        .map(|t| {
+            let mut best: Option<(f64, EdgeId)> = None;
+            let mut first = None;
+            for e in tmm.pair_edges(t.from, t.to).into_iter().flatten() {
+                first.get_or_insert(e);
+                let cost = tmm.edge(e).and_then(|edge| costs.edge_cost(edge));
+                if let Some(c) = cost
+                    && best.is_none_or(|(b, _)| c < b)
+                {
+                    best = Some((c, e));
+                }
+            }
+            let shown = best.map(|b| b.1).or(first);
+            TaskEdgeCost {
+                from: name(t.from),
+                to: name(t.to),
+                option: shown
+                    .and_then(|e| tmm.option_of(e))
+                    .map(|o| o.name(tmm.catalog()))
+                    .unwrap_or_default(),
+                cost: best.map(|b| b.0),
+            }
+        })
+        .collect()
 }

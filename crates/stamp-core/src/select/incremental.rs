@@ -11,6 +11,7 @@ use super::model::{
     MdpParameters, PairFacts, RowDraft, TmmMdp, build_from_rows, dimensions, draft_rows,
     option_outcomes, pair_facts,
 };
+use crate::runlog::{SelectorView, VertexValue};
 use mdp::{ActionId, Normalization, SolveOptions, Solver};
 use tmm_graph::{EdgeId, Revision, TaskEdgeId, Tmm, VertexId};
 
@@ -329,6 +330,29 @@ impl MdpSelector {
         self.workspace.solution()
     }
 
+    /// Per task vertex, in declaration order, V(s) and the option the policy chooses there, as
+    /// of the last call (`None` before the first).
+    pub fn vertex_values<G>(&self, tmm: &Tmm<G>) -> Option<Vec<VertexValue>> {
+        let model = self.model()?;
+        let solution = self.solution();
+        let graph = tmm.task_graph();
+        graph
+            .vertex_ids()
+            .map(|v| {
+                let state = model.mdp.state(v.index())?;
+                let action = solution
+                    .action(state)
+                    .and_then(|a| model.action_option[model.mdp.row_of(a)])
+                    .map(|o| tmm.options()[o].name(tmm.catalog()));
+                Some(VertexValue {
+                    vertex: graph.name(v).unwrap_or_default().to_string(),
+                    value: solution.values.get(state.index()).copied()?,
+                    action,
+                })
+            })
+            .collect()
+    }
+
     /// The TMM edges of the extracted path, root to goal, or `None` when the policy leads into a
     /// dead end.
     pub fn select<G>(
@@ -414,6 +438,14 @@ impl MdpProposer {
     pub fn propose<G>(&mut self, tmm: &Tmm<G>) -> Result<Option<Vec<EdgeId>>, SelectError> {
         self.engine
             .select(tmm, &self.priors, &self.params, self.extraction)
+    }
+
+    /// The last proposal's MDP as a run log shows it, under the name `mdp`.
+    pub fn view<G>(&self, tmm: &Tmm<G>, mdp: &str) -> Option<SelectorView> {
+        Some(SelectorView::Mdp {
+            mdp: mdp.to_string(),
+            vertices: self.engine.vertex_values(tmm)?,
+        })
     }
 }
 

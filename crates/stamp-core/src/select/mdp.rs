@@ -33,6 +33,8 @@ pub struct Mdp {
     proposals_without_plan: u32,
     /// The run's plan count when the last proposal was made.
     plans_seen: u64,
+    /// Whether the last proposal came from the MDP with Fail dominant.
+    dominant_last: bool,
 }
 
 impl Mdp {
@@ -43,6 +45,7 @@ impl Mdp {
             dominant: MdpDominant::new(setup),
             proposals_without_plan: 0,
             plans_seen: 0,
+            dominant_last: false,
         }
     }
 }
@@ -58,10 +61,19 @@ impl<G> TaskPathSelector<G> for Mdp {
             self.proposals_without_plan = 0;
         }
         self.proposals_without_plan += 1;
-        if self.proposals_without_plan >= STALL_PROPOSALS {
+        self.dominant_last = self.proposals_without_plan >= STALL_PROPOSALS;
+        if self.dominant_last {
             self.dominant.propose(tmm, progress)
         } else {
             self.paper.propose(tmm)
+        }
+    }
+
+    fn view(&self, tmm: &Tmm<G>) -> Option<crate::runlog::SelectorView> {
+        if self.dominant_last {
+            TaskPathSelector::<G>::view(&self.dominant, tmm)
+        } else {
+            self.paper.view(tmm, "paper")
         }
     }
 }

@@ -31,4 +31,8 @@ impl<G> TaskPathSelector<G> for MdpDominant {
     ) -> Result<Option<Vec<EdgeId>>, SelectError> {
         self.0.propose(tmm)
     }
+
+    fn view(&self, tmm: &Tmm<G>) -> Option<crate::runlog::SelectorView> {
+        self.0.view(tmm, "fail-dominant")
+    }
 }

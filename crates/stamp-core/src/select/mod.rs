@@ -66,6 +66,13 @@ pub trait TaskPathSelector<G = TaskRegion>: Send {
         tmm: &Tmm<G>,
         progress: RunProgress,
     ) -> Result<Option<Vec<EdgeId>>, SelectError>;
+
+    /// What the last proposal was read from (V(s) and actions, or costs), for run logs; `None`
+    /// for a selector that shows nothing or before its first proposal. Only called when a run
+    /// records its slices, so it may allocate.
+    fn view(&self, _tmm: &Tmm<G>) -> Option<crate::runlog::SelectorView> {
+        None
+    }
 }
 
 /// Why no task path could be proposed.

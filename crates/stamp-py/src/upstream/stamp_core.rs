@@ -137,6 +137,7 @@ fn overrides(request: &SolveRequest) -> Result<stamp_core::RunOverrides, String>
         seed: request.seed,
         iterations: request.iterations,
         records: None,
+        record_slices: false,
     })
 }
 
@@ -299,6 +300,7 @@ pub fn report_from_state(state: ReportState) -> Result<RunReport, String> {
         seed,
         metrics,
         solution,
+        slices: Vec::new(),
     })
 }
 
