@@ -248,6 +248,7 @@ pub(crate) mod tests {
             },
             solution: solution_value,
             slices: Vec::new(),
+            activity: Default::default(),
         }
     }
 

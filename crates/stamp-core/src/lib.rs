@@ -6,6 +6,7 @@
 //! knows no file format but the problem file: selectors and feasibility models enter through
 //! their registries (`select::registry`, `feasibility`).
 
+pub mod explain;
 pub mod feasibility;
 pub mod options;
 pub mod planner;
@@ -16,6 +17,7 @@ pub mod runlog;
 pub mod select;
 pub mod validate;
 
+pub use explain::{Explanation, RunActivity, StopReason};
 pub use planner::{RunOverrides, solve};
 pub use problem::{Parameters, Problem, ProblemError, RecordsMode};
 pub use report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};

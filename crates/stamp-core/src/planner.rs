@@ -32,6 +32,7 @@
 //! without a plan. [`RecordsMode::Aggregate`] with [`SelectorKind::MdpPaper`] is the paper's
 //! letter.
 
+use crate::explain::{OptionActivity, RunActivity, StopReason, TaskEdgeActivity};
 pub use crate::options::option_subspace;
 use crate::problem::{BudgetMode, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
@@ -348,6 +349,11 @@ pub struct Run<'p> {
     log: Option<Vec<SliceRecord>>,
     /// Per TMM edge (by index): what planning it has cost and shown, from every start.
     tally: Vec<EdgeTally>,
+    /// The proposal whose walk along recorded plans got furthest (the latest on ties), with
+    /// how many of its edges the walk crossed.
+    route: Option<(usize, Vec<EdgeId>)>,
+    /// Why the run stopped.
+    stop: StopReason,
 }
 
 /// What one call of TMM-MotionPlan came to.
@@ -458,6 +464,8 @@ impl<'p> Run<'p> {
             record_slices: overrides.record_slices,
             log: None,
             tally: vec![EdgeTally::default(); edge_count],
+            route: None,
+            stop: StopReason::MaxTime,
         })
     }
 
@@ -474,6 +482,7 @@ impl<'p> Run<'p> {
             let before = self.progress();
             let Some(path) = self.select_possible_task_path()? else {
                 tracing::debug!(time = self.time_spent, "no task path proposed");
+                self.stop = StopReason::NoProposal;
                 break;
             };
             self.trace_proposal(&path);
@@ -487,6 +496,7 @@ impl<'p> Run<'p> {
                 // initial state. ExtractSolution returns that chain.
                 Walk::Complete(chain) => {
                     solution_chain = Some(chain);
+                    self.stop = StopReason::Accepted;
                     break;
                 }
                 Walk::Gap(edge, start) => (edge, start),
@@ -503,6 +513,7 @@ impl<'p> Run<'p> {
             if before == self.progress() {
                 stalled += 1;
                 if stalled > 64 {
+                    self.stop = StopReason::NothingToLearn;
                     break;
                 }
             } else {
@@ -583,6 +594,9 @@ impl<'p> Run<'p> {
                 exploring.get_or_insert_with(|| (edge, state.clone()));
                 other
             } else {
+                if self.route.as_ref().is_none_or(|(d, _)| chain.len() >= *d) {
+                    self.route = Some((chain.len(), path.to_vec()));
+                }
                 return Ok(Walk::Gap(edge, state));
             };
             let plan = self.plan_of(used, &state).expect("crossings have plans");
@@ -986,13 +1000,71 @@ impl<'p> Run<'p> {
             self.metrics.length = Some(plans.iter().map(|p| p.1).sum());
             self.metrics.prob = Some(chain_probability(&plans));
         }
+        let activity = self.activity();
         Ok(RunReport {
             selector: self.selector,
             seed: self.seed,
             metrics: self.metrics,
+            activity,
             solution,
-            slices: self.log.unwrap_or_default(),
+            slices: self.log.take().unwrap_or_default(),
         })
+    }
+
+    /// The run's tallies per task edge and option, with its most promising route.
+    fn activity(&self) -> RunActivity {
+        let graph = self.tmm.task_graph();
+        let name = |v| graph.name(v).unwrap_or_default().to_string();
+        let mut task_edges: Vec<TaskEdgeActivity> = graph
+            .edges()
+            .iter()
+            .map(|t| TaskEdgeActivity {
+                from: name(t.from),
+                to: name(t.to),
+                ..TaskEdgeActivity::default()
+            })
+            .collect();
+        for (id, e) in self.tmm.edges() {
+            let tally = &self.tally[id.index()];
+            if tally.starts == 0 {
+                continue;
+            }
+            let t = &mut task_edges[e.task_edge().index()];
+            t.slices += tally.slices;
+            t.time += tally.time;
+            t.options.push(OptionActivity {
+                option: e.option().name(self.tmm.catalog()),
+                slices: tally.slices,
+                time: tally.time,
+                plans: tally.plans,
+                starts: tally.starts,
+                goal_sampling_failures: tally.goal_sampling,
+                rejected_plans: tally.rejected,
+                infeasible: tally
+                    .infeasible
+                    .iter()
+                    .map(|&g| infeasible_reason(&self.layouts[g].name))
+                    .collect(),
+            });
+        }
+        let (reached, route) = match &self.route {
+            Some((reached, path)) => (
+                *reached,
+                path.iter()
+                    .filter_map(|&e| Some(self.tmm.edge(e)?.task_edge().index()))
+                    .collect(),
+            ),
+            None => (0, Vec::new()),
+        };
+        RunActivity {
+            stop: self.stop,
+            slices: self.metrics.slices,
+            time_spent: self.time_spent,
+            max_time: self.max_time,
+            task_edges,
+            route,
+            reached,
+        }
     }
 
     fn build_solution(&self, chain: &[EdgeId]) -> Result<Solution, RunError> {

@@ -1,5 +1,6 @@
 //! What one run of Algorithm 1 reports: the paper's metrics and the validated solution.
 
+use crate::explain::{Explanation, RunActivity};
 use crate::runlog::SliceRecord;
 use serde::Serialize;
 
@@ -99,4 +100,17 @@ pub struct RunReport {
     /// (`RunOverrides::record_slices`); empty otherwise, and then left out of the JSON.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub slices: Vec<SliceRecord>,
+    /// What planning each task edge and option cost and showed, for [`RunReport::explanation`];
+    /// not part of the JSON (the explanation is).
+    #[serde(skip)]
+    pub activity: RunActivity,
+}
+
+impl RunReport {
+    /// Why the run found no solution: the most promising partial route, and per task edge the
+    /// options tried with their slices, time, plans, infeasible marks and goal-sampling
+    /// failures. `None` for a run with a solution.
+    pub fn explanation(&self) -> Option<Explanation> {
+        self.solution.is_none().then(|| self.activity.explanation())
+    }
 }

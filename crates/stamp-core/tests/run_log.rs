@@ -141,3 +141,84 @@ fn the_json_carries_the_log_only_when_kept() {
     assert!(first["outcome"]["kind"].is_string());
     assert_eq!(first["selector"]["kind"], "mdp");
 }
+
+/// A run cut short by its budget: 50 iterations a slice, MaxT = 5 s of Δt = 0.5 s.
+fn cut_short(problem: &Problem, selector: SelectorKind) -> RunReport {
+    let overrides = RunOverrides {
+        selector: Some(selector),
+        seed: Some(1),
+        iterations: Some(50),
+        max_time: Some(5.0),
+        record_slices: true,
+        ..RunOverrides::default()
+    };
+    solve(problem, &overrides).unwrap_or_else(|e| panic!("{selector}: {e}"))
+}
+
+#[test]
+fn a_run_cut_short_explains_which_edges_and_options_took_its_slices() {
+    let problem = tuck_band();
+    for selector in [SelectorKind::Mdp, SelectorKind::MdpPaper] {
+        let report = cut_short(&problem, selector);
+        assert!(report.solution.is_none(), "{selector}: solved in 10 slices");
+        let explanation = report
+            .explanation()
+            .expect("no solution, so an explanation");
+        assert_eq!(explanation.stop, stamp_core::StopReason::MaxTime);
+        assert_eq!(explanation.slices, report.metrics.slices);
+        assert!(!explanation.route.is_empty(), "{selector}");
+        assert_eq!(explanation.route[0].activity.from, "ROOT");
+        let edges: Vec<_> = explanation
+            .route
+            .iter()
+            .map(|r| &r.activity)
+            .chain(&explanation.elsewhere)
+            .collect();
+        // Every slice is accounted to one task edge and option, as the log has it.
+        let total: u64 = edges.iter().map(|t| t.slices).sum();
+        assert_eq!(total, report.metrics.slices, "{selector}");
+        let text = explanation.to_string();
+        println!("{selector}:\n{text}");
+        for t in &edges {
+            assert_eq!(t.slices, t.options.iter().map(|o| o.slices).sum::<u64>());
+            for o in &t.options {
+                let logged = report
+                    .slices
+                    .iter()
+                    .filter(|r| {
+                        (&r.edge.from, &r.edge.to, &r.edge.option) == (&t.from, &t.to, &o.option)
+                            && !matches!(r.outcome, SliceOutcome::Infeasible { .. })
+                    })
+                    .count() as u64;
+                assert_eq!(
+                    o.slices, logged,
+                    "{selector}: {} -> {} {}",
+                    t.from, t.to, o.option
+                );
+                if o.slices > 0 {
+                    let line = format!("{}: {} slice", o.option, o.slices);
+                    assert!(text.contains(&line), "{selector}: {line:?} not in\n{text}");
+                }
+                for reason in &o.infeasible {
+                    assert!(text.contains(reason.as_str()));
+                }
+            }
+            assert!(text.contains(&format!("{} -> {}", t.from, t.to)), "{text}");
+        }
+        let json = serde_json::to_value(&explanation).unwrap();
+        assert_eq!(json["stop"], "max_time");
+        assert_eq!(json["route"][0]["from"], "ROOT");
+        assert!(json["route"][0]["options"].is_array());
+    }
+}
+
+#[test]
+fn a_solved_run_has_no_explanation() {
+    let problem = tuck_band();
+    let report = run(&problem, SelectorKind::Dijkstra, false);
+    assert!(report.solution.is_some());
+    assert!(report.explanation().is_none());
+    // The activity is kept but not printed.
+    let json = serde_json::to_value(&report).unwrap();
+    assert!(json.get("activity").is_none());
+}

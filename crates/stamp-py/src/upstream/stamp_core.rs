@@ -301,6 +301,7 @@ pub fn report_from_state(state: ReportState) -> Result<RunReport, String> {
         metrics,
         solution,
         slices: Vec::new(),
+        activity: Default::default(),
     })
 }
 
