@@ -248,6 +248,24 @@ const CASES: &[Case] = &[
     },
 ];
 
+/// Task regions the planner could never reach.
+const REGION_CASES: &[Case] = &[
+    Case {
+        what: "a base region outside the world's bounds",
+        from: "base = { min = [3.5, 1.5], max = [4.2, 2.5] }",
+        to: "base = { min = [6.5, 1.5], max = [7.2, 2.5] }",
+        line_of: "base = { min = [6.5",
+        contains: &["task.vertices", "lies outside world.bounds"],
+    },
+    Case {
+        what: "a base region inside an obstacle",
+        from: "base = { min = [3.5, 1.5], max = [4.2, 2.5] }",
+        to: "base = { min = [2.4, 3.3], max = [2.6, 3.5] }",
+        line_of: "base = { min = [2.4",
+        contains: &["task.vertices[0] (r1).base", "inside obstacle 'crate'"],
+    },
+];
+
 /// Errors found only once the whole initial state is assembled: they belong to `robot.initial`.
 const INITIAL_CASES: &[Case] = &[
     Case {
@@ -255,7 +273,18 @@ const INITIAL_CASES: &[Case] = &[
         from: "center = [2.5, 3.4]",
         to: "center = [1.0, 2.0]",
         line_of: "initial = ",
-        contains: &["robot.initial:", "initial state is invalid"],
+        contains: &[
+            "robot.initial:",
+            "initial state is invalid",
+            "touches obstacle 'crate'",
+        ],
+    },
+    Case {
+        what: "initial base outside the world's bounds",
+        from: "base = [1.0, 2.0, 0.0]",
+        to: "base = [-5.0, 2.0, 0.0]",
+        line_of: "initial = ",
+        contains: &["robot.initial:", "[-5, 2] lies outside world.bounds"],
     },
     Case {
         what: "initial joint value out of limits",
@@ -355,6 +384,42 @@ fn check_cases(cases: &[Case]) {
 #[test]
 fn every_broken_variant_names_file_line_and_key() {
     check_cases(CASES);
+}
+
+#[test]
+fn unreachable_regions_are_refused_naming_the_vertex() {
+    check_cases(REGION_CASES);
+}
+
+/// Every file of `fixtures/tests/bad/` is refused with an error naming its file and a line, and
+/// containing what its first line (`# expect: ...`) says.
+#[test]
+fn the_bad_fixtures_are_refused_with_file_and_line() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/tests/bad");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).expect("fixtures/tests/bad is readable") {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .unwrap_or_else(|| panic!("{}: no '# expect: ' first line", path.display()));
+        let message = Problem::load(&path)
+            .err()
+            .unwrap_or_else(|| panic!("{}: accepted", path.display()))
+            .to_string();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            message.contains(&format!("{name}:")) && message.contains(expect),
+            "{name}: {message}"
+        );
+        seen += 1;
+    }
+    assert!(seen >= 3, "only {seen} bad fixtures");
 }
 
 #[test]

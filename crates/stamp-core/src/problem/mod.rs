@@ -288,10 +288,23 @@ impl Problem {
             },
         )?;
 
-        let task = resolve_task(&src, &robot, &catalog, &layouts, &raw.task)?;
+        let task = resolve_task(&src, (&robot, bounds), &catalog, &layouts, &raw.task)?;
         let parameters = resolve_parameters(&src, &raw.parameters)?;
 
-        check_initial(&src, &raw.robot, &robot, &scene, &initial_state)?;
+        check_regions(
+            &src,
+            &raw.task,
+            (&robot, &layouts, &scene),
+            &task,
+            &initial_state,
+        )?;
+        check_initial(
+            &src,
+            &raw.robot,
+            (&robot, &layouts, bounds),
+            &scene,
+            &initial_state,
+        )?;
 
         Ok(Problem {
             path: path.to_path_buf(),

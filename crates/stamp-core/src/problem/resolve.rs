@@ -102,27 +102,53 @@ pub(super) fn resolve_scene(
     })
 }
 
-/// The initial state must be valid: within limits, clear of the scene and of itself.
+/// The initial state must be valid: the base inside the world's bounds (the planner's state
+/// space is bounded by them), within limits, clear of the scene and of itself.
 pub(super) fn check_initial(
     src: &Source<'_>,
     raw: &RawRobot,
-    robot: &RobotModel,
+    (robot, layouts, bounds): (&RobotModel, &[GroupLayout], [[f64; 2]; 2]),
     scene: &CollisionScene,
     initial_state: &[f64],
 ) -> Result<(), ProblemError> {
+    let span = raw.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
+    let invalid = |reason: String| {
+        src.invalid(
+            span.clone(),
+            "robot.initial",
+            format!("initial state is invalid: {reason}"),
+        )
+    };
+    for layout in layouts.iter().filter(|l| l.is_base) {
+        let [x, y] = [layout.variables[0], layout.variables[1]].map(|i| initial_state[i]);
+        let [[x0, x1], [y0, y1]] = bounds;
+        if !(x0..=x1).contains(&x) || !(y0..=y1).contains(&y) {
+            return Err(invalid(format!(
+                "{} position [{x}, {y}] lies outside world.bounds x = [{x0}, {x1}], y = [{y0}, {y1}]",
+                layout.name
+            )));
+        }
+    }
     if robot.is_state_valid(initial_state, scene) {
         return Ok(());
     }
     let reason = robot
         .first_self_collision(initial_state)
         .map(|(a, b)| format!("links '{a}' and '{b}' collide"))
+        .or_else(|| touched_obstacle(robot, scene, initial_state))
         .unwrap_or_else(|| "the robot touches an obstacle".to_string());
-    let span = raw.initial.as_ref().map(|i| i.span()).unwrap_or(0..0);
-    Err(src.invalid(
-        span,
-        "robot.initial",
-        format!("initial state is invalid: {reason}"),
-    ))
+    Err(invalid(reason))
+}
+
+/// Which obstacle (or wall) the robot touches at `state`, in words, for the error message: the
+/// first of the scene's obstacles that alone collides with it. Only on the error path.
+fn touched_obstacle(robot: &RobotModel, scene: &CollisionScene, state: &[f64]) -> Option<String> {
+    scene.obstacles().iter().find_map(|o| {
+        let alone = CollisionScene::new(vec![o.clone()]).ok()?;
+        robot
+            .in_collision_with_scene(state, &alone)
+            .then(|| format!("the robot touches obstacle '{}'", o.name))
+    })
 }
 
 /// A wall as a box obstacle standing on the ground, and its footprint.
@@ -392,7 +418,7 @@ pub(super) fn resolve_initial(
 
 pub(super) fn resolve_task(
     src: &Source<'_>,
-    robot: &RobotModel,
+    (robot, bounds): (&RobotModel, [[f64; 2]; 2]),
     catalog: &GroupCatalog,
     layouts: &[GroupLayout],
     raw: &RawTask,
@@ -424,7 +450,7 @@ pub(super) fn resolve_task(
                 .map_err(|message| src.invalid(span.clone(), &key, message))?;
             region.constraints[g] = Some(resolve_constraint(
                 src,
-                robot,
+                (robot, bounds),
                 &layouts[g],
                 &target,
                 span,
@@ -460,7 +486,7 @@ pub(super) fn resolve_task(
 
 pub(super) fn resolve_constraint(
     src: &Source<'_>,
-    robot: &RobotModel,
+    (robot, bounds): (&RobotModel, [[f64; 2]; 2]),
     layout: &GroupLayout,
     target: &RawTarget,
     span: Range<usize>,
@@ -499,6 +525,14 @@ pub(super) fn resolve_constraint(
             }
             _ => return Err(invalid("give either min and max, or polygon".into())),
         };
+        // A region wholly outside the bounds has no state the planner can sample.
+        let ([lx, ly], [hx, hy]) = shape.bounding_box();
+        let [[x0, x1], [y0, y1]] = bounds;
+        if hx <= x0 || lx >= x1 || hy <= y0 || ly >= y1 {
+            return Err(invalid(format!(
+                "the base region [{lx}, {ly}]..[{hx}, {hy}] lies outside world.bounds x = [{x0}, {x1}], y = [{y0}, {y1}]"
+            )));
+        }
         if let Some([lo, hi]) = t.theta
             && !(lo.is_finite() && hi.is_finite() && lo <= hi && hi - lo <= 2.0 * PI)
         {
@@ -627,4 +661,60 @@ pub(super) fn resolve_parameters(
             .map_err(|e| src.invalid(d.span(), "parameters.dijkstra", e.to_string()))?;
     }
     Ok(p)
+}
+
+/// A base region that cannot hold a valid state is refused, naming the vertex and the
+/// obstacle: one whose bounding box lies inside an axis-aligned box obstacle's footprint, where
+/// the robot (in its initial arm pose) collides with that obstacle at the region's centre. The
+/// base's origin then lies over the box wherever it is in the region, and the obstacle is at a
+/// height the robot occupies, so every state of the region collides (the planner would spend
+/// MaxT sampling goals there). Rotated boxes and cylinders are not judged.
+pub(super) fn check_regions(
+    src: &Source<'_>,
+    raw: &RawTask,
+    (robot, layouts, scene): (&RobotModel, &[GroupLayout], &CollisionScene),
+    task: &TaskGraph<TaskRegion>,
+    initial_state: &[f64],
+) -> Result<(), ProblemError> {
+    let Some(base) = layouts.iter().position(|l| l.is_base) else {
+        return Ok(());
+    };
+    let layout = &layouts[base];
+    for (i, vertex) in raw.vertices.iter().enumerate() {
+        let name = vertex.get_ref().name.get_ref();
+        let region = task.vertex(name).and_then(|v| task.payload(v));
+        let Some(Some(GroupConstraint::Base(region))) = region.map(|r| &r.constraints[base]) else {
+            continue;
+        };
+        let (min, max) = region.shape.bounding_box();
+        let mut state = initial_state.to_vec();
+        state[layout.variables[0]] = 0.5 * (min[0] + max[0]);
+        state[layout.variables[1]] = 0.5 * (min[1] + max[1]);
+        for o in scene.obstacles() {
+            let collision::ObstacleShape::Box { half_extents: h } = o.shape else {
+                continue;
+            };
+            let c = o.pose.translation.vector;
+            let inside = o.pose.rotation.angle() == 0.0
+                && c.x - h[0] <= min[0]
+                && max[0] <= c.x + h[0]
+                && c.y - h[1] <= min[1]
+                && max[1] <= c.y + h[1];
+            let blocked = inside
+                && CollisionScene::new(vec![o.clone()])
+                    .is_ok_and(|alone| robot.in_collision_with_scene(&state, &alone));
+            if blocked {
+                let key = format!("task.vertices[{i}] ({name}).{}", layout.name);
+                return Err(src.invalid(
+                    src.key_span(vertex.span(), &layout.name),
+                    &key,
+                    format!(
+                        "the base region lies inside obstacle '{}': no state of it is collision-free",
+                        o.name
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
