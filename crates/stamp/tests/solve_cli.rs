@@ -232,7 +232,7 @@ fn an_unsolvable_run_exits_1_with_a_null_solution() {
     assert!(stdout.contains("\"solution\": null"), "{stdout}");
     assert!(stderr_of(&out).contains("no solution"));
 
-    let unreachable = fixture("tests/goal-in-box.toml").display().to_string();
+    let unreachable = fixture("tests/walled-off.toml").display().to_string();
     let out = stamp(&["solve", &unreachable, "--iterations", "300"]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr_of(&out));
 }
