@@ -326,9 +326,9 @@ fn the_last_slice_is_cut_to_what_is_left_of_max_time() {
 
 #[test]
 fn a_goal_inside_an_obstacle_is_refused_at_load() {
-    let err = Problem::load(&fixture("tests/bad/goal-in-box.toml"))
-        .err()
-        .expect("a goal region inside an obstacle is refused");
+    let Err(err) = Problem::load(&fixture("tests/bad/goal-in-box.toml")) else {
+        panic!("a goal region inside an obstacle is refused");
+    };
     assert!(err.to_string().contains("inside obstacle 'block'"), "{err}");
 }
 
