@@ -240,6 +240,8 @@ pub(crate) mod tests {
                 pct: 0.5,
                 length: solution.map(|s| s.0),
                 prob: solution.map(|s| s.1),
+                success_probability: solution.map(|s| s.1),
+                success_probability_with_priors: solution.map(|s| s.1),
                 slices: 4,
                 fallback: false,
                 edges_tried: 3,

@@ -328,6 +328,8 @@ pub struct Run<'p> {
     tmm: Tmm<TaskRegion>,
     subspaces: Vec<Subspace<CompoundSpace>>,
     moving_groups: Vec<Vec<usize>>,
+    /// m(e) per planning option, in the TMM's option order.
+    priors: Vec<f64>,
     layouts: Arc<Vec<GroupLayout>>,
     /// SelectPossibleTaskPath, with what it keeps between proposals.
     task_selector: Box<dyn TaskPathSelector>,
@@ -441,6 +443,7 @@ impl<'p> Run<'p> {
             tmm,
             subspaces,
             moving_groups,
+            priors,
             layouts: Arc::new(problem.layouts.clone()),
             task_selector,
             attempts: HashMap::new(),
@@ -452,6 +455,8 @@ impl<'p> Run<'p> {
                 pct: 0.0,
                 length: None,
                 prob: None,
+                success_probability: None,
+                success_probability_with_priors: None,
                 slices: 0,
                 fallback: false,
                 edges_tried: 0,
@@ -987,8 +992,8 @@ impl<'p> Run<'p> {
             })
             .sum();
         self.metrics.mem = bytes as f64 / (1024.0 * 1024.0);
-        let solution = match chain {
-            Some(chain) => Some(self.build_solution(&chain)?),
+        let solution = match &chain {
+            Some(chain) => Some(self.build_solution(chain)?),
             None => None,
         };
         if let Some(solution) = &solution {
@@ -999,6 +1004,15 @@ impl<'p> Run<'p> {
                 .collect();
             self.metrics.length = Some(plans.iter().map(|p| p.1).sum());
             self.metrics.prob = Some(chain_probability(&plans));
+            let product: f64 = plans.iter().map(|p| p.0).product();
+            self.metrics.success_probability = Some(product);
+            let priors: f64 = chain
+                .iter()
+                .flatten()
+                .flat_map(|&e| self.tmm.edge(e))
+                .map(|e| self.priors[e.option_index()])
+                .product();
+            self.metrics.success_probability_with_priors = Some(product * priors);
         }
         let activity = self.activity();
         Ok(RunReport {

@@ -19,7 +19,16 @@ pub struct Metrics {
     /// `None` when there is no solution.
     pub length: Option<f64>,
     /// Length-weighted probability of feasibility of the solution; `None` without a solution.
+    /// The paper's metric: a mean of the plans' probabilities, not a chance of success.
     pub prob: Option<f64>,
+    /// The product of the solution's plans' probabilities of feasibility: the chance that every
+    /// plan executes if their failures are independent. `None` without a solution. A different
+    /// quantity from `prob` (for plans of 0.5 and 0.5, `prob` is 0.5 and this 0.25).
+    pub success_probability: Option<f64>,
+    /// `success_probability` with each plan's probability multiplied by its option's prior
+    /// m(e) (arm-only, base-only or mixed), the T of Eq. 1 along the solution; `None` without a
+    /// solution.
+    pub success_probability_with_priors: Option<f64>,
     /// Motion-planning slices run (calls of TMM-MotionPlan, including SelectEdge retries).
     pub slices: u64,
     /// Whether the solution is the best complete chain of plans found, returned at MaxT

@@ -222,3 +222,33 @@ fn a_solved_run_has_no_explanation() {
     let json = serde_json::to_value(&report).unwrap();
     assert!(json.get("activity").is_none());
 }
+
+#[test]
+fn success_probability_is_the_product_of_the_plans_probabilities() {
+    let problem = tuck_band();
+    for selector in [SelectorKind::Dijkstra, SelectorKind::Mdp] {
+        let overrides = RunOverrides {
+            selector: Some(selector),
+            seed: Some(1),
+            iterations: Some(1000),
+            ..RunOverrides::default()
+        };
+        let report = solve(&problem, &overrides).unwrap();
+        let solution = report.solution.as_ref().expect("solved");
+        let product: f64 = solution.edges.iter().map(|e| e.probability).product();
+        let m = &report.metrics;
+        assert_eq!(m.success_probability, Some(product), "{selector}");
+        // Every prior m(e) is in (0, 1), so the priors only lower it.
+        let with_priors = m.success_probability_with_priors.unwrap();
+        assert!(with_priors > 0.0 && with_priors < product, "{selector}");
+        // Not the paper's length-weighted mean, unless every plan has the same probability.
+        let same = solution
+            .edges
+            .iter()
+            .all(|e| e.probability == solution.edges[0].probability);
+        assert!(same || m.prob != m.success_probability, "{selector}");
+    }
+    let unsolved = cut_short(&problem, SelectorKind::Mdp);
+    assert_eq!(unsolved.metrics.success_probability, None);
+    assert_eq!(unsolved.metrics.success_probability_with_priors, None);
+}

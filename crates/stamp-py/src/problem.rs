@@ -236,6 +236,19 @@ impl PyRun {
         core::report_summary(&self.report).1
     }
 
+    /// The product of the solution's plans' probabilities of feasibility (None without a
+    /// solution); not the paper's length-weighted `metrics["prob"]`.
+    #[getter]
+    fn success_probability(&self) -> Option<f64> {
+        core::success_probabilities(&self.report).0
+    }
+
+    /// `success_probability` with each plan's probability times its option's prior m(e).
+    #[getter]
+    fn success_probability_with_priors(&self) -> Option<f64> {
+        core::success_probabilities(&self.report).1
+    }
+
     /// The metrics, keyed as in `stamp solve --json` (a new dict on every access).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

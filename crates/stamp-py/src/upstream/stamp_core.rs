@@ -168,6 +168,13 @@ pub fn robot_valid(problem: &Problem, state: &[f64]) -> bool {
     problem.robot.is_state_valid(state, &problem.scene)
 }
 
+/// The solution's chance of success: the product of its plans' probabilities, and the same with
+/// the priors m(e) (`None` without a solution).
+pub fn success_probabilities(report: &RunReport) -> (Option<f64>, Option<f64>) {
+    let m = &report.metrics;
+    (m.success_probability, m.success_probability_with_priors)
+}
+
 /// `(selector, seed, solved, slices)` of a report.
 pub fn report_summary(report: &RunReport) -> (&'static str, u64, bool, u64) {
     (
@@ -213,6 +220,8 @@ pub type MetricsState = (
     f64,
     Option<f64>,
     Option<f64>,
+    Option<f64>,
+    Option<f64>,
     u64,
     bool,
     u64,
@@ -232,6 +241,8 @@ pub fn report_state(report: &RunReport) -> ReportState {
         m.pct,
         m.length,
         m.prob,
+        m.success_probability,
+        m.success_probability_with_priors,
         m.slices,
         m.fallback,
         m.edges_tried,
@@ -273,11 +284,13 @@ pub fn report_from_state(state: ReportState) -> Result<RunReport, String> {
         pct: m.2,
         length: m.3,
         prob: m.4,
-        slices: m.5,
-        fallback: m.6,
-        edges_tried: m.7,
-        plans_found: m.8,
-        selections: m.9,
+        success_probability: m.5,
+        success_probability_with_priors: m.6,
+        slices: m.7,
+        fallback: m.8,
+        edges_tried: m.9,
+        plans_found: m.10,
+        selections: m.11,
     };
     let solution = solution.map(|(joint_names, initial_state, edges)| stamp_core::Solution {
         joint_names,
