@@ -55,6 +55,10 @@ impl Backend for StampCore {
     fn environment(&self, env: &Env) -> Result<Environment, String> {
         Environment::from_problem(&*self.problem(env)?).map_err(|e| e.to_string())
     }
+
+    fn time_limit(&self, env: &Env) -> Result<f64, String> {
+        Ok(self.problem(env)?.parameters.max_time)
+    }
 }
 
 /// One run of Algorithm 1 on `problem` with slice length `dt` (seconds), `selector`, `seed`, and

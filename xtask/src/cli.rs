@@ -33,6 +33,8 @@ pub enum Command {
     Sweep(crate::sweep::SweepArgs),
     /// Joins the outputs of sharded sweeps into one table.
     Merge(crate::sweep::MergeArgs),
+    /// Mutates the fixtures and asserts that `stamp` refuses or survives every mutated input.
+    Fuzz(crate::fuzz::FuzzArgs),
 }
 
 /// Runs used by `--quick` unless `--runs` is given.
@@ -91,6 +93,14 @@ pub struct ReproArgs {
     /// Directory holding ENV/problem.toml [default: WORKSPACE/fixtures].
     #[arg(long, value_name = "DIR")]
     pub fixtures: Option<PathBuf>,
+    /// Keep the runs an interrupted reproduction into the same --out finished (its journal)
+    /// with the same settings, and run only the others.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also write OMPL benchmark logs into DIR: one per environment × Δt, one planner per
+    /// selector (for ompl_benchmark_statistics.py and Planner Arena).
+    #[arg(long, value_name = "DIR")]
+    pub ompl_log: Option<PathBuf>,
 }
 
 fn parse_dt(text: &str) -> Result<f64, String> {
@@ -146,6 +156,10 @@ pub struct ReproPlan {
     pub check_headline: bool,
     /// Records the selectors read, if not each problem's.
     pub records: Option<RecordsMode>,
+    /// Whether to keep the journal's finished runs.
+    pub resume: bool,
+    /// Where OMPL's benchmark logs go.
+    pub ompl_log: Option<PathBuf>,
 }
 
 fn dedup<T: PartialEq + Clone>(items: &[T]) -> Vec<T> {
@@ -248,6 +262,8 @@ impl ReproArgs {
             out,
             check_headline: self.check_headline,
             records: self.records,
+            resume: self.resume,
+            ompl_log: self.ompl_log.clone(),
         })
     }
 }

@@ -9,10 +9,13 @@ mod atomic;
 mod backend;
 mod cli;
 mod figures;
+mod fuzz;
 mod generate;
+mod ompl_log;
 mod outputs;
 mod paper;
 mod repro;
+mod resume;
 mod runner;
 mod seed;
 mod stats;
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
             exit(generate::run(&args).map_err(|e| (e.exit_code(), e.to_string())))
         }
         Command::Sweep(args) => exit(sweep::run(&args).map_err(|e| (e.exit_code(), e.to_string()))),
+        Command::Fuzz(args) => exit(fuzz::run(&args).map_err(|e| (e.exit_code(), e.to_string()))),
         Command::Merge(args) => {
             exit(sweep::merge(&args).map_err(|e| (e.exit_code(), e.to_string())))
         }

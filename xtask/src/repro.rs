@@ -1,17 +1,21 @@
 //! `cargo xtask repro`: runs the grid of jobs, then writes the tables, the CSV, the JSON
 //! summary and the figures, and checks the paper's headline when asked.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use stamp_core::SelectorKind;
 use stamp_figures::{FigureError, PNG_SCALE};
 use thiserror::Error;
 
+use crate::atomic::{Journal, Staged};
 use crate::cli::ReproPlan;
 use crate::figures::{figure_dt, map_figure, representatives, task_graph_figure};
+use crate::ompl_log::{Experiment, Host, LogRun, experiment_name, stage_logs};
 use crate::outputs::{runs_csv, summary_json};
 use crate::paper::paper_table;
-use crate::runner::{Backend, RunFailure, RunRecord, plan_jobs, run_all};
+use crate::resume::{JOURNAL, from_line, settings_key, to_line};
+use crate::runner::{Backend, Job, RunFailure, RunRecord, plan_jobs, run_all_noting};
 use crate::stats::{GroupStats, group_stats};
 use crate::tables::{RunSettings, markdown};
 
@@ -136,13 +140,11 @@ pub fn check_headline(stats: &[GroupStats]) -> Result<String, String> {
     ))
 }
 
-fn write(path: &Path, bytes: &[u8], written: &mut Vec<PathBuf>) -> Result<(), ReproError> {
-    std::fs::write(path, bytes).map_err(|source| ReproError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    written.push(path.to_path_buf());
-    Ok(())
+/// Stages one output; nothing replaces the old outputs until every one is written.
+fn write(staged: &mut Staged, path: &Path, bytes: &[u8]) -> Result<(), ReproError> {
+    staged
+        .write(path, bytes)
+        .map_err(|(path, source)| ReproError::Io { path, source })
 }
 
 fn figure_title(env: &str, what: &str, dt: f64) -> String {
@@ -160,7 +162,7 @@ fn write_figures(
     plan: &ReproPlan,
     backend: &dyn Backend,
     records: &[RunRecord],
-    written: &mut Vec<PathBuf>,
+    staged: &mut Staged,
 ) -> Result<(), ReproError> {
     let Some(dt) = figure_dt(&plan.dts) else {
         return Ok(());
@@ -181,29 +183,181 @@ fn write_figures(
         let map = map_figure(&figure_title(&env.name, "map", dt), &scene, &shown)
             .map_err(figure_error(&map_file))?;
         write(
+            staged,
             &plan.out.join(format!("{map_file}.svg")),
             map.svg().as_bytes(),
-            written,
         )?;
         let png = map.to_png(PNG_SCALE).map_err(figure_error(&map_file))?;
-        write(&plan.out.join(format!("{map_file}.png")), &png, written)?;
+        write(staged, &plan.out.join(format!("{map_file}.png")), &png)?;
 
         let graph_file = format!("{}-task-graph", env.name);
         let graph = task_graph_figure(&figure_title(&env.name, "task graph", dt), &scene, &shown)
             .map_err(figure_error(&graph_file))?;
         write(
+            staged,
             &plan.out.join(format!("{graph_file}.svg")),
             graph.svg().as_bytes(),
-            written,
         )?;
         let png = graph.to_png(PNG_SCALE).map_err(figure_error(&graph_file))?;
-        write(&plan.out.join(format!("{graph_file}.png")), &png, written)?;
+        write(staged, &plan.out.join(format!("{graph_file}.png")), &png)?;
     }
     Ok(())
 }
 
+/// The settings key of every environment's runs (see [`settings_key`]).
+fn settings_of(plan: &ReproPlan) -> Result<HashMap<String, String>, ReproError> {
+    plan.envs
+        .iter()
+        .map(|env| {
+            let text = std::fs::read(&env.problem).map_err(|source| ReproError::Io {
+                path: env.problem.clone(),
+                source,
+            })?;
+            Ok((
+                env.name.clone(),
+                settings_key(plan.iterations, plan.records, &text),
+            ))
+        })
+        .collect()
+}
+
+/// The runs of `journal` that belong to `jobs` and were run with the same settings.
+fn finished_runs(
+    lines: &[String],
+    jobs: &[Job<'_>],
+    settings: &HashMap<String, String>,
+) -> Vec<RunRecord> {
+    let mut done: Vec<RunRecord> = Vec::new();
+    for (key, record) in lines.iter().filter_map(|l| from_line(l)) {
+        let wanted = jobs.iter().any(|j| job_matches(j, &record))
+            && settings.get(&record.env) == Some(&key)
+            && !done.iter().any(|d| same_run(d, &record));
+        if wanted {
+            done.push(record);
+        }
+    }
+    done
+}
+
+fn job_matches(job: &Job<'_>, r: &RunRecord) -> bool {
+    job.env.name == r.env
+        && job.dt == r.dt
+        && job.selector == r.selector
+        && job.run == r.run
+        && job.seed == r.seed
+}
+
+fn same_run(a: &RunRecord, b: &RunRecord) -> bool {
+    (a.env.as_str(), a.dt, a.selector, a.run) == (b.env.as_str(), b.dt, b.selector, b.run)
+}
+
+/// Runs every job not yet in the journal (all of them unless `--resume`), journaling each run
+/// as it ends; returns all the runs in job order and the journal.
+fn run_or_resume(
+    plan: &ReproPlan,
+    backend: &dyn Backend,
+    jobs: &[Job<'_>],
+) -> Result<(Vec<RunRecord>, Journal), ReproError> {
+    let settings = settings_of(plan)?;
+    let path = plan.out.join(JOURNAL);
+    let io = |source| ReproError::Io {
+        path: path.clone(),
+        source,
+    };
+    let (journal, lines) = if plan.resume {
+        Journal::resume(&path).map_err(io)?
+    } else {
+        (Journal::open(&path, true).map_err(io)?, Vec::new())
+    };
+    let done = finished_runs(&lines, jobs, &settings);
+    if plan.resume {
+        eprintln!(
+            "repro: resuming: {} of {} runs already finished",
+            done.len(),
+            jobs.len()
+        );
+    }
+    let todo: Vec<Job<'_>> = jobs
+        .iter()
+        .filter(|j| !done.iter().any(|d| job_matches(j, d)))
+        .cloned()
+        .collect();
+    let note = |record: &RunRecord| {
+        let line = to_line(record, settings.get(&record.env).map_or("", String::as_str));
+        journal
+            .append(&line)
+            .map_err(|(path, e)| format!("cannot append to {}: {e}", path.display()))
+    };
+    let fresh = run_all_noting(backend, &todo, plan.jobs, &note)
+        .map_err(|failure| ReproError::Run { failure })?;
+    let mut all: Vec<RunRecord> = done.into_iter().chain(fresh).collect();
+    let order = |r: &RunRecord| jobs.iter().position(|j| job_matches(j, r));
+    all.sort_by_key(|r| order(r));
+    Ok((all, journal))
+}
+
+/// OMPL's benchmark logs: one experiment per environment × Δt, one planner per selector.
+fn ompl_experiments(
+    plan: &ReproPlan,
+    backend: &dyn Backend,
+    records: &[RunRecord],
+) -> Result<Vec<Experiment>, ReproError> {
+    let mut experiments = Vec::new();
+    for env in &plan.envs {
+        let time_limit = backend
+            .time_limit(env)
+            .map_err(|message| ReproError::FigureData {
+                env: env.name.clone(),
+                message,
+            })?;
+        for &dt in &plan.dts {
+            let planners: Vec<(String, Vec<LogRun>)> = plan
+                .selectors
+                .iter()
+                .map(|&selector| {
+                    let runs = records
+                        .iter()
+                        .filter(|r| r.env == env.name && r.dt == dt && r.selector == selector)
+                        .map(log_run)
+                        .collect();
+                    (selector.name().to_string(), runs)
+                })
+                .collect();
+            let budget = plan.iterations.map_or_else(
+                || format!("wall-clock slices of {dt} s"),
+                |n| format!("{n} planner iterations per slice (Δt = {dt} s nominal)"),
+            );
+            experiments.push(Experiment {
+                name: experiment_name(&env.name, dt),
+                setup: format!("cargo xtask repro: problem {}\nbudget: {budget}\nrecords: {}\nper-run seeds in runs.csv", env.problem.display(), plan.records.map_or("each problem's".to_string(), |r| format!("{r:?}"))),
+                time_limit,
+                runs_per_planner: plan.runs,
+                total_time: planners.iter().flat_map(|(_, runs)| runs.iter().map(|r| r.time)).sum(),
+                planners,
+            });
+        }
+    }
+    Ok(experiments)
+}
+
+fn log_run(r: &RunRecord) -> LogRun {
+    let m = &r.report.metrics;
+    LogRun {
+        time: m.time,
+        memory: m.mem,
+        solved: r.report.solution.is_some(),
+        prob: r.solved_metric(m.prob),
+        length: r.solved_metric(m.length),
+        pct: m.pct,
+        slices: m.slices,
+    }
+}
+
 /// Runs the plan against `backend` and writes every output. The headline check, when asked
-/// for, runs last, so the outputs are there to look at when it fails.
+/// for, runs last, so the outputs are there to look at when it fails. Every run is journaled
+/// as it ends (`runs.journal`, removed once the outputs are in place), and the outputs are
+/// staged and renamed into place together, so an interrupt leaves the old outputs whole and
+/// the finished runs for `--resume`.
 pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, ReproError> {
     std::fs::create_dir_all(&plan.out).map_err(|source| ReproError::Io {
         path: plan.out.clone(),
@@ -216,8 +370,7 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, Repro
         plan.runs,
         plan.iterations,
     );
-    let records =
-        run_all(backend, &jobs, plan.jobs).map_err(|failure| ReproError::Run { failure })?;
+    let (records, journal) = run_or_resume(plan, backend, &jobs)?;
     let stats = group_stats(&records);
     let settings = RunSettings {
         runs: plan.runs,
@@ -226,17 +379,30 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, Repro
     };
     let tables = markdown(&stats, &settings);
 
-    let mut written = Vec::new();
-    write(&plan.out.join("tables.md"), tables.as_bytes(), &mut written)?;
+    let mut staged = Staged::default();
+    write(&mut staged, &plan.out.join("tables.md"), tables.as_bytes())?;
     write(
+        &mut staged,
         &plan.out.join("runs.csv"),
         runs_csv(&records).as_bytes(),
-        &mut written,
     )?;
     if let Some(json) = &plan.json {
-        write(json, summary_json(&stats)?.as_bytes(), &mut written)?;
+        write(&mut staged, json, summary_json(&stats)?.as_bytes())?;
     }
-    write_figures(plan, backend, &records, &mut written)?;
+    write_figures(plan, backend, &records, &mut staged)?;
+    if let Some(dir) = &plan.ompl_log {
+        let experiments = ompl_experiments(plan, backend, &records)?;
+        stage_logs(&mut staged, dir, &experiments, &Host::current())
+            .map_err(|(path, source)| ReproError::Io { path, source })?;
+    }
+    let written = staged
+        .commit()
+        .map_err(|(path, source)| ReproError::Io { path, source })?;
+    let journal_path = plan.out.join(JOURNAL);
+    journal.remove().map_err(|source| ReproError::Io {
+        path: journal_path,
+        source,
+    })?;
     Ok(Outcome {
         stats,
         tables,
@@ -277,8 +443,8 @@ pub fn run(plan: &ReproPlan, backend: &dyn Backend) -> Result<(), ReproError> {
 mod tests {
     use super::*;
     use crate::figures::tests::motivating_env;
+    use crate::runner::Env;
     use crate::runner::tests::{record, report};
-    use crate::runner::{Env, Job};
     use stamp_core::RunReport;
     use stamp_figures::Environment;
 
@@ -363,6 +529,10 @@ mod tests {
         fn environment(&self, _env: &Env) -> Result<Environment, String> {
             Ok(motivating_env())
         }
+
+        fn time_limit(&self, _env: &Env) -> Result<f64, String> {
+            Ok(60.0)
+        }
     }
 
     fn plan(out: PathBuf, json: Option<PathBuf>) -> ReproPlan {
@@ -371,7 +541,8 @@ mod tests {
             dts: vec![0.5],
             envs: vec![Env {
                 name: HEADLINE_ENV.into(),
-                problem: PathBuf::from("unused"),
+                // Any file: only its bytes' fingerprint is read, into the journal's settings.
+                problem: Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"),
             }],
             selectors: vec![SelectorKind::Dijkstra, SelectorKind::Mdp],
             jobs: 2,
@@ -380,6 +551,8 @@ mod tests {
             out,
             check_headline: true,
             records: None,
+            resume: false,
+            ompl_log: None,
         }
     }
 
@@ -440,13 +613,22 @@ mod tests {
             fn environment(&self, env: &Env) -> Result<Environment, String> {
                 Err(format!("{}: never asked, the runs fail first", env.name))
             }
+
+            fn time_limit(&self, _env: &Env) -> Result<f64, String> {
+                Ok(60.0)
+            }
         }
         let dir = tempfile::tempdir().unwrap();
         let err = execute(&plan(dir.path().join("out"), None), &Broken).unwrap_err();
         assert_eq!(err.exit_code(), 1);
         assert_eq!(
             err.to_string(),
-            "run 0 of dijkstra on motivating with Δt = 0.5 s failed: unused: cannot parse"
+            format!(
+                "run 0 of dijkstra on motivating with Δt = 0.5 s failed: {}: cannot parse",
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("Cargo.toml")
+                    .display()
+            )
         );
     }
 }

@@ -46,6 +46,9 @@ pub trait Backend: Sync {
 
     /// What the figures of `env` show.
     fn environment(&self, env: &Env) -> Result<Environment, String>;
+
+    /// MaxT of `env`'s runs, seconds (for OMPL's logs).
+    fn time_limit(&self, env: &Env) -> Result<f64, String>;
 }
 
 /// A finished run with the coordinates that identify it.
@@ -118,10 +121,22 @@ pub fn plan_jobs<'a>(
 
 /// Runs `jobs` on `threads` threads. Results keep the jobs' order whatever the scheduling; the
 /// first failure stops the jobs not yet started and is returned.
+#[cfg(test)]
 pub fn run_all(
     backend: &dyn Backend,
     jobs: &[Job<'_>],
     threads: usize,
+) -> Result<Vec<RunRecord>, RunFailure> {
+    run_all_noting(backend, jobs, threads, &|_| Ok(()))
+}
+
+/// [`run_all`], calling `finished` with each run as soon as it ends (to journal it); an error
+/// of `finished` fails the run.
+pub fn run_all_noting(
+    backend: &dyn Backend,
+    jobs: &[Job<'_>],
+    threads: usize,
+    finished: &(dyn Fn(&RunRecord) -> Result<(), String> + Sync),
 ) -> Result<Vec<RunRecord>, RunFailure> {
     let progress = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(jobs.len() as u64);
@@ -141,13 +156,24 @@ pub fn run_all(
                 if failed.load(Ordering::Relaxed) {
                     return None;
                 }
-                let outcome = backend.run(job).map_err(|message| RunFailure {
-                    env: job.env.name.clone(),
-                    dt: job.dt.to_string(),
-                    selector: job.selector,
-                    run: job.run,
-                    message,
-                });
+                let outcome = backend
+                    .run(job)
+                    .map(|report| RunRecord {
+                        env: job.env.name.clone(),
+                        dt: job.dt,
+                        selector: job.selector,
+                        run: job.run,
+                        seed: job.seed,
+                        report,
+                    })
+                    .and_then(|record| finished(&record).map(|()| record))
+                    .map_err(|message| RunFailure {
+                        env: job.env.name.clone(),
+                        dt: job.dt.to_string(),
+                        selector: job.selector,
+                        run: job.run,
+                        message,
+                    });
                 if outcome.is_err() {
                     failed.store(true, Ordering::Relaxed);
                 }
@@ -165,19 +191,8 @@ pub fn run_all(
     };
     progress.finish_and_clear();
     let mut records = Vec::with_capacity(jobs.len());
-    for (job, outcome) in jobs.iter().zip(outcomes) {
-        match outcome {
-            Some(Ok(report)) => records.push(RunRecord {
-                env: job.env.name.clone(),
-                dt: job.dt,
-                selector: job.selector,
-                run: job.run,
-                seed: job.seed,
-                report,
-            }),
-            Some(Err(failure)) => return Err(failure),
-            None => {}
-        }
+    for outcome in outcomes.into_iter().flatten() {
+        records.push(outcome?);
     }
     Ok(records)
 }
@@ -275,6 +290,10 @@ pub(crate) mod tests {
 
         fn environment(&self, env: &Env) -> Result<Environment, String> {
             Err(format!("{}: no figure data in this test", env.name))
+        }
+
+        fn time_limit(&self, _env: &Env) -> Result<f64, String> {
+            Ok(60.0)
         }
     }
 

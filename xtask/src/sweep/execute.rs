@@ -68,15 +68,27 @@ fn run_one(
 }
 
 /// Runs every job on the current pool; outcomes keep the jobs' order whatever the scheduling.
+/// `finished` is called with each row as soon as its run ends (to journal it); its error fails
+/// the run.
 pub fn run_jobs(
     jobs: &[JobKey<'_>],
     solve: &(dyn Fn(&JobKey<'_>) -> Result<RunReport, String> + Sync),
+    finished: &(dyn Fn(&RunRow) -> Result<(), String> + Sync),
 ) -> Vec<Result<RunRow, RunFailure>> {
     let progress = progress_bar(jobs.len());
     let outcomes = jobs
         .par_iter()
         .map(|job| {
-            let outcome = run_one(job, solve);
+            let outcome = run_one(job, solve).and_then(|row| match finished(&row) {
+                Ok(()) => Ok(row),
+                Err(message) => Err(RunFailure {
+                    problem: job.problem.to_string(),
+                    selector: job.selector,
+                    run: job.run,
+                    seed: job.seed(),
+                    message,
+                }),
+            });
             progress.inc(1);
             outcome
         })
@@ -109,7 +121,7 @@ mod tests {
     fn failures_are_kept_with_their_coordinates_and_do_not_stop_the_rest() {
         let problems = vec!["p".to_string()];
         let jobs = work_list(&problems, &[SelectorKind::Mdp], 4);
-        let outcomes = in_pool(2, || run_jobs(&jobs, &fake));
+        let outcomes = in_pool(2, || run_jobs(&jobs, &fake, &|_| Ok(())));
         assert_eq!(outcomes.len(), 4);
         let row = outcomes[0].as_ref().unwrap();
         assert_eq!(

@@ -30,7 +30,15 @@ use self::inputs::ProblemFile;
 use self::manifest::{Budget, FORMAT, Manifest, ProblemEntry, RunFailure, Settings};
 use self::rows::RunRow;
 use self::shard::{JobKey, Shard, parse_shard, share};
-use crate::atomic::Staged;
+use crate::atomic::{Journal, Staged};
+use crate::ompl_log::{Experiment, Host, LogRun, experiment_name, stage_logs};
+
+pub(crate) use self::execute::in_pool;
+pub(crate) use self::manifest::fingerprint;
+
+/// The journal of finished runs in the output directory: one `runs.csv` line per run, after
+/// the fingerprint of the sweep's settings and shard.
+pub const JOURNAL: &str = "runs.journal";
 
 /// Runs per problem and selector unless `--runs` is given.
 pub const DEFAULT_RUNS: u32 = 10;
@@ -77,6 +85,13 @@ pub struct SweepArgs {
     /// Output directory, created if absent [default: WORKSPACE/target/sweep].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Keep the runs an interrupted sweep into the same --out finished (its journal) with the
+    /// same settings and shard, and run only the others.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also write OMPL benchmark logs into DIR: one per problem, one planner per selector.
+    #[arg(long, value_name = "DIR")]
+    pub ompl_log: Option<PathBuf>,
 }
 
 /// Options of `cargo xtask merge`.
@@ -319,14 +334,29 @@ fn overrides(settings: &Settings, job: &JobKey<'_>) -> RunOverrides {
     }
 }
 
-/// Runs this shard's jobs; returns the finished rows and the failures, in work-list order.
+/// Runs this shard's jobs but those in `done`, calling `finished` with each row as its run
+/// ends; returns the rows (those of `done` first) and the failures, in work-list order.
 fn run_plan(
     plan: &Plan,
     solve: &(dyn Fn(&JobKey<'_>) -> Result<RunReport, String> + Sync),
+    done: Vec<RunRow>,
+    finished: &(dyn Fn(&RunRow) -> Result<(), String> + Sync),
 ) -> (Vec<RunRow>, Vec<RunFailure>) {
     let settings = &plan.manifest.settings;
     settings.with_work_list(|all| {
-        let jobs = share(all, plan.manifest.shard);
+        let mut jobs = share(all, plan.manifest.shard);
+        let before = jobs.len();
+        jobs.retain(|j| {
+            !done
+                .iter()
+                .any(|r| r.key() == (j.problem, j.selector, j.run))
+        });
+        if before > jobs.len() {
+            eprintln!(
+                "sweep: resuming: {} of {before} runs already finished",
+                before - jobs.len()
+            );
+        }
         let shard = plan.manifest.shard.map_or(String::new(), |s| {
             format!(", shard {s}: {} runs", jobs.len())
         });
@@ -339,8 +369,8 @@ fn run_plan(
             plan.threads
         );
         let started = std::time::Instant::now();
-        let outcomes = execute::run_jobs(&jobs, solve);
-        let mut rows = Vec::with_capacity(jobs.len());
+        let outcomes = execute::run_jobs(&jobs, solve, finished);
+        let mut rows = done;
         let mut failures = Vec::new();
         for outcome in outcomes {
             match outcome {
@@ -358,11 +388,57 @@ fn run_plan(
     })
 }
 
+/// What identifies a sweep's runs in its journal: the settings and the shard.
+fn journal_key(manifest: &Manifest) -> Result<String, SweepError> {
+    let text = serde_json::to_string(&(&manifest.settings, manifest.shard.map(|s| s.to_string())))?;
+    Ok(fingerprint(text.as_bytes()))
+}
+
+/// Opens the journal (continued with `--resume`, emptied otherwise) and returns the rows it
+/// holds for this sweep's settings, once each.
+fn open_journal(
+    plan: &Plan,
+    resume: bool,
+    key: &str,
+) -> Result<(Journal, Vec<RunRow>), SweepError> {
+    std::fs::create_dir_all(&plan.out).map_err(io_error(&plan.out))?;
+    let path = plan.out.join(JOURNAL);
+    if !resume {
+        return Ok((
+            Journal::open(&path, true).map_err(io_error(&path))?,
+            Vec::new(),
+        ));
+    }
+    let (journal, lines) = Journal::resume(&path).map_err(io_error(&path))?;
+    let mut done: Vec<RunRow> = Vec::new();
+    for line in &lines {
+        let Some((ours, row)) = line.split_once(',') else {
+            continue;
+        };
+        if ours != key {
+            continue;
+        }
+        if let Ok(row) = rows::parse_row(row)
+            && !done.iter().any(|d| d.key() == row.key())
+        {
+            done.push(row);
+        }
+    }
+    Ok((journal, done))
+}
+
 /// Runs `cargo xtask sweep`.
 pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let mut plan = resolve(args, cores)?;
-    let (rows, failures) = execute::in_pool(plan.threads, || {
+    let key = journal_key(&plan.manifest)?;
+    let (journal, done) = open_journal(&plan, args.resume, &key)?;
+    let note = |row: &RunRow| {
+        journal
+            .append(&format!("{key},{}", rows::to_line(row)))
+            .map_err(|(path, e)| format!("cannot append to {}: {e}", path.display()))
+    };
+    let (rows, failures, budgets) = execute::in_pool(plan.threads, || {
         let problems = load_problems(&plan)?;
         let settings = &plan.manifest.settings;
         let solve = |job: &JobKey<'_>| -> Result<RunReport, String> {
@@ -371,15 +447,103 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
                 .ok_or_else(|| format!("problem {} was not loaded", job.problem))?;
             stamp_core::solve(problem, &overrides(settings, job)).map_err(|e| e.to_string())
         };
-        Ok::<_, SweepError>(run_plan(&plan, &solve))
+        let budgets = problem_budgets(settings, &problems);
+        let (rows, failures) = run_plan(&plan, &solve, done, &note);
+        Ok::<_, SweepError>((rows, failures, budgets))
     })?;
     plan.manifest.failures = failures;
     let (runs, unsolved) = (rows.len(), rows.iter().filter(|r| !r.solved).count());
-    finish(&plan.out, plan.json.as_deref(), &plan.manifest, rows)?;
+    if let Some(dir) = &args.ompl_log {
+        let experiments = ompl_experiments(&plan.manifest, &rows, &budgets);
+        let mut staged = Staged::default();
+        stage_logs(&mut staged, dir, &experiments, &Host::current())
+            .map_err(|(path, source)| SweepError::Io { path, source })?;
+        for path in staged
+            .commit()
+            .map_err(|(path, source)| SweepError::Io { path, source })?
+        {
+            println!("wrote {}", path.display());
+        }
+    }
+    let finished = finish(&plan.out, plan.json.as_deref(), &plan.manifest, rows);
+    // The outputs hold every finished run now (even when some failed): the journal is done.
+    let path = plan.out.join(JOURNAL);
+    journal.remove().map_err(io_error(&path))?;
+    finished?;
     if args.require_solved && unsolved > 0 {
         return Err(SweepError::Unsolved { unsolved, runs });
     }
     Ok(())
+}
+
+/// Each problem's (Δt, MaxT) as its runs use them.
+fn problem_budgets(
+    settings: &Settings,
+    problems: &HashMap<String, Arc<Problem>>,
+) -> HashMap<String, (f64, f64)> {
+    problems
+        .iter()
+        .map(|(name, p)| {
+            let dt = match settings.budget {
+                Budget::WallClock { dt } => dt,
+                _ => p.parameters.dt,
+            };
+            (
+                name.clone(),
+                (dt, settings.max_time.unwrap_or(p.parameters.max_time)),
+            )
+        })
+        .collect()
+}
+
+/// OMPL's benchmark logs of a sweep: one experiment per problem, one planner per selector.
+fn ompl_experiments(
+    manifest: &Manifest,
+    rows: &[RunRow],
+    budgets: &HashMap<String, (f64, f64)>,
+) -> Vec<Experiment> {
+    let settings = &manifest.settings;
+    settings
+        .problems
+        .iter()
+        .map(|problem| {
+            let (dt, time_limit) = budgets.get(&problem.name).copied().unwrap_or((0.0, 0.0));
+            let planners: Vec<(String, Vec<LogRun>)> = settings
+                .selectors
+                .iter()
+                .map(|&selector| {
+                    let runs = rows
+                        .iter()
+                        .filter(|r| r.problem == problem.name && r.selector == selector)
+                        .map(|r| LogRun {
+                            time: r.time,
+                            memory: r.mem,
+                            solved: r.solved,
+                            prob: r.prob,
+                            length: r.length,
+                            pct: r.pct,
+                            slices: r.slices,
+                        })
+                        .collect();
+                    (selector.name().to_string(), runs)
+                })
+                .collect();
+            Experiment {
+                name: experiment_name(&problem.name, dt),
+                setup: format!(
+                    "cargo xtask sweep: problem {}\nbudget: {:?}\nseeds 1 to {}",
+                    problem.path, settings.budget, settings.runs
+                ),
+                time_limit,
+                runs_per_planner: settings.runs,
+                total_time: planners
+                    .iter()
+                    .flat_map(|(_, r)| r.iter().map(|r| r.time))
+                    .sum(),
+                planners,
+            }
+        })
+        .collect()
 }
 
 /// Runs `cargo xtask merge`.
@@ -801,7 +965,8 @@ mod tests {
                 &["ROOT", "r1"],
             )),
         };
-        let (rows, failures) = execute::in_pool(2, || run_plan(&plan, &solve));
+        let (rows, failures) =
+            execute::in_pool(2, || run_plan(&plan, &solve, Vec::new(), &|_| Ok(())));
         assert_eq!((rows.len(), failures.len()), (2, 1));
         plan.manifest.failures = failures;
         let err = finish(&plan.out, None, &plan.manifest, rows).unwrap_err();

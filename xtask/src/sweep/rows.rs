@@ -3,8 +3,6 @@
 //! Numbers are written with Rust's shortest round-trip formatting, so reading a file back gives
 //! the very same `f64`s, and a merge of shards computes exactly what the unsharded sweep did.
 
-use std::fmt::Write as _;
-
 use stamp_core::{RunReport, SelectorKind};
 
 use crate::outputs::csv_field;
@@ -84,27 +82,32 @@ pub fn to_csv(rows: &[RunRow]) -> String {
     let mut out = String::from(HEADER);
     out.push('\n');
     for r in rows {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            csv_field(&r.problem),
-            r.selector.name(),
-            r.run,
-            r.seed,
-            r.solved,
-            optional(r.prob),
-            optional(r.length),
-            r.time,
-            r.slices,
-            r.pct,
-            r.mem,
-            r.edges_tried,
-            r.plans_found,
-            r.selections,
-            r.fallback,
-        );
+        out.push_str(&to_line(r));
+        out.push('\n');
     }
     out
+}
+
+/// One row as a line of the file, without its line break.
+pub fn to_line(r: &RunRow) -> String {
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        csv_field(&r.problem),
+        r.selector.name(),
+        r.run,
+        r.seed,
+        r.solved,
+        optional(r.prob),
+        optional(r.length),
+        r.time,
+        r.slices,
+        r.pct,
+        r.mem,
+        r.edges_tried,
+        r.plans_found,
+        r.selections,
+        r.fallback,
+    )
 }
 
 /// Splits one CSV line into fields, undoing RFC 4180 quoting.
@@ -160,7 +163,7 @@ fn optional_finite(text: &str, column: &str) -> Result<Option<f64>, String> {
 }
 
 /// One data line as a row, checked for consistency (a solved run has prob and length).
-fn parse_row(line: &str) -> Result<RunRow, String> {
+pub fn parse_row(line: &str) -> Result<RunRow, String> {
     let f = split_fields(line)?;
     let columns = HEADER.split(',').count();
     if f.len() != columns {
