@@ -373,4 +373,35 @@ pub(crate) mod tests {
         };
         assert_eq!(rows, [("dijkstra".to_string(), 2), ("mdp".to_string(), 2)]);
     }
+
+    #[test]
+    fn a_quick_repro_s_logs_give_one_row_per_run_in_ompl_s_database() {
+        use clap::Parser as _;
+        let dir = tempfile::tempdir().unwrap();
+        let (out, logs) = (dir.path().join("out"), dir.path().join("logs"));
+        let cli = crate::cli::Cli::try_parse_from([
+            "xtask",
+            "repro",
+            "--quick",
+            "--env",
+            "motivating",
+            "--out",
+            out.to_str().unwrap(),
+            "--ompl-log",
+            logs.to_str().unwrap(),
+        ])
+        .unwrap();
+        let crate::cli::Command::Repro(args) = cli.command else {
+            panic!("not a repro")
+        };
+        let plan = args.resolve(&crate::cli::workspace_root(), 2).unwrap();
+        crate::repro::execute(&plan, &crate::backend::StampCore::new(plan.records)).unwrap();
+        let log = logs.join("motivating-dt0.5.log");
+        let text = std::fs::read_to_string(&log).unwrap();
+        assert_eq!(text.matches(" runs\n").count(), 2, "{text}");
+        let Some(rows) = ompl_rows(&[log], &dir.path().join("b.db")) else {
+            return;
+        };
+        assert_eq!(rows, [("dijkstra".to_string(), 3), ("mdp".to_string(), 3)]);
+    }
 }
