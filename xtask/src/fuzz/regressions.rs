@@ -98,8 +98,11 @@ mod tests {
         huge_tolerance => "huge-tolerance.toml",
         #[ignore = "panic in uncertainty/src/plan.rs:212 (subtract with overflow): a PNG map's origin must keep its cells finite"]
         png_origin_1e308 => "png-origin-1e308.toml",
-        #[ignore = "internal error (invalid start state): the start is not checked against world.bounds at load"]
         start_outside_bounds => "start-outside-bounds.toml",
+        start_in_collision => "start-in-collision.toml",
+        goal_in_box => "goal-in-box.toml",
+        region_inside_obstacle => "region-inside-obstacle.toml",
+        region_outside_bounds => "region-outside-bounds.toml",
         #[ignore = "internal error (solution failed validation): a continuous joint's goal value of 9.2e18 is accepted at load"]
         huge_continuous_goal => "huge-continuous-goal.toml",
         #[ignore = "internal error (invalid start state): an SRDF pose of 1e9 rad for a continuous joint is accepted and lies outside [-pi, pi]"]
