@@ -23,6 +23,6 @@ pub use space::{
 pub use space_information::{PlanError, SpaceInformation};
 pub use subspace::{Subspace, SubspaceError};
 pub use validity::{
-    GoalFn, GoalRegion, GoalState, MotionValidator, Resolution, SegmentCounting,
-    StateValidityChecker, ValidityFn,
+    GoalFn, GoalRegion, GoalState, Motion, MotionCheck, MotionValidator, Resolution,
+    SegmentCounting, StateValidityChecker, ValidityFn,
 };

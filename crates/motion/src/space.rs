@@ -135,6 +135,17 @@ pub trait StateSpace: Send + Sync + Debug {
     fn valid_segment_count(&self, a: &[f64], b: &[f64], fraction: f64) -> usize {
         segments_of(self.distance(a, b), fraction * self.maximum_extent())
     }
+    /// How many components have their own longest valid segment: a compound's top-level
+    /// components, 1 for any other space.
+    fn component_count(&self) -> usize {
+        1
+    }
+    /// [`StateSpace::valid_segment_count`] with a fraction per component
+    /// (`fractions.len() == component_count()`), as OMPL's spaces each keep their own longest
+    /// valid segment fraction.
+    fn valid_segment_count_per(&self, a: &[f64], b: &[f64], fractions: &[f64]) -> usize {
+        self.valid_segment_count(a, b, fractions[0])
+    }
     /// Checks length, finiteness and bounds of a state.
     fn validate_state(&self, state: &[f64]) -> Result<(), StateError> {
         if state.len() != self.dimension() {
@@ -189,6 +200,12 @@ macro_rules! forward_state_space {
             }
             fn valid_segment_count(&self, a: &[f64], b: &[f64], fraction: f64) -> usize {
                 (**self).valid_segment_count(a, b, fraction)
+            }
+            fn component_count(&self) -> usize {
+                (**self).component_count()
+            }
+            fn valid_segment_count_per(&self, a: &[f64], b: &[f64], fractions: &[f64]) -> usize {
+                (**self).valid_segment_count_per(a, b, fractions)
             }
             fn validate_state(&self, state: &[f64]) -> Result<(), StateError> {
                 (**self).validate_state(state)
@@ -606,6 +623,17 @@ impl StateSpace for CompoundSpace {
         // OMPL's CompoundStateSpace: the largest of the components' own counts.
         self.parts()
             .map(|(space, _, r)| space.valid_segment_count(&a[r.clone()], &b[r], fraction))
+            .max()
+            .unwrap_or(1)
+    }
+    fn component_count(&self) -> usize {
+        self.components.len()
+    }
+    fn valid_segment_count_per(&self, a: &[f64], b: &[f64], fractions: &[f64]) -> usize {
+        // Each component at its own fraction; the motion gets the largest count.
+        self.parts()
+            .zip(fractions)
+            .map(|((space, _, r), &f)| space.valid_segment_count(&a[r.clone()], &b[r], f))
             .max()
             .unwrap_or(1)
     }

@@ -239,6 +239,8 @@ impl From<f64> for Resolution {
 pub struct MotionValidator {
     resolution: f64,
     counting: SegmentCounting,
+    /// Per component of the space, its own fraction (empty: every component at `resolution`).
+    components: Vec<f64>,
     queue: VecDeque<(usize, usize)>,
     scratch: Vec<f64>,
 }
@@ -270,6 +272,7 @@ impl MotionValidator {
         MotionValidator {
             resolution: resolution.fraction,
             counting: resolution.counting,
+            components: Vec::new(),
             queue: VecDeque::new(),
             scratch: vec![0.0; space.dimension()],
         }
@@ -285,9 +288,27 @@ impl MotionValidator {
         self.counting
     }
 
+    /// This validator with a fraction of its own for each component of the space (one per
+    /// [`StateSpace::component_count`], each positive and finite: the caller validates, as
+    /// [`crate::SpaceInformation::set_component_resolution`] does). Per-component counting then
+    /// divides each component by its own fraction; the whole-space rule keeps the one
+    /// resolution.
+    pub fn with_component_fractions(mut self, fractions: Vec<f64>) -> Self {
+        self.components = fractions;
+        self
+    }
+
+    /// Each component's own fraction, empty when every component uses [`Self::resolution`].
+    pub fn component_fractions(&self) -> &[f64] {
+        &self.components
+    }
+
     /// Number of segments the motion `a → b` in `space` is divided into (at least 1).
     pub fn segment_count(&self, space: &dyn StateSpace, a: &[f64], b: &[f64]) -> usize {
-        self.counting.count(space, a, b, self.resolution)
+        if self.components.is_empty() || self.counting == SegmentCounting::WholeSpace {
+            return self.counting.count(space, a, b, self.resolution);
+        }
+        space.valid_segment_count_per(a, b, &self.components)
     }
 
     /// Checks the motion `a → b` with `is_valid` on the interpolated states.
@@ -321,6 +342,70 @@ impl MotionValidator {
             }
         }
         true
+    }
+}
+
+/// One motion a [`MotionCheck`] is asked about: two states of the planning space and what
+/// turns them into full states.
+#[derive(Debug, Clone, Copy)]
+pub struct Motion<'a> {
+    /// The planning space (the moving components).
+    pub space: &'a dyn StateSpace,
+    /// Where the motion starts (moving components).
+    pub from: &'a [f64],
+    /// Where it ends (moving components).
+    pub to: &'a [f64],
+    /// The full-state index of each moving component.
+    pub moving: &'a [usize],
+    /// A full state holding the components that do not move (the problem's start).
+    pub held: &'a [f64],
+}
+
+impl Motion<'_> {
+    /// The full state with `sub` as the moving components.
+    pub fn full(&self, sub: &[f64]) -> Vec<f64> {
+        let mut full = self.held.to_vec();
+        for (&index, &value) in self.moving.iter().zip(sub) {
+            full[index] = value;
+        }
+        full
+    }
+}
+
+/// Decides whether the motion between two states is valid: OMPL's `MotionValidator`, which
+/// a user may replace. [`MotionValidator`] (OMPL's discrete one) is the default; a continuous
+/// check of the robot's swept geometry is another.
+pub trait MotionCheck: Send + Sync + std::fmt::Debug {
+    /// Whether `motion` is valid. `is_valid` checks one state of the planning space with the
+    /// problem's validity checker (and counts it); a validator that tests geometry its own way
+    /// need not call it.
+    fn check_motion(
+        &mut self,
+        motion: &Motion<'_>,
+        is_valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> bool;
+
+    /// A boxed copy: a planner is cloned with its validator.
+    fn box_clone(&self) -> Box<dyn MotionCheck>;
+}
+
+impl Clone for Box<dyn MotionCheck> {
+    fn clone(&self) -> Self {
+        self.box_clone()
+    }
+}
+
+impl MotionCheck for MotionValidator {
+    fn check_motion(
+        &mut self,
+        motion: &Motion<'_>,
+        is_valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> bool {
+        MotionValidator::check_motion(self, motion.space, motion.from, motion.to, is_valid)
+    }
+
+    fn box_clone(&self) -> Box<dyn MotionCheck> {
+        Box::new(self.clone())
     }
 }
 

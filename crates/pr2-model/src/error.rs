@@ -231,6 +231,9 @@ pub enum ModelError {
         /// Its upper limit.
         upper: f64,
     },
+    /// Settings of a swept motion check that cannot be used.
+    #[error("bad swept-check settings: {0}")]
+    BadSweptSettings(String),
     /// A `NAME=VALUE` assignment that does not parse.
     #[error("bad joint assignment '{text}': {problem}")]
     BadAssignment {

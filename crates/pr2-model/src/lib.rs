@@ -31,7 +31,7 @@ mod urdf;
 
 pub use collision::{
     CollisionModel, CollisionSubset, CollisionWorkspace, LinkShape, MISSING_MESH_FALLBACK_RADIUS,
-    PairSkipReason, ShapeKind,
+    PairSkipReason, ShapeKind, SweptSettings, SweptVerdict, SweptWorkspace,
 };
 pub use error::{ModelError, SourceLocation};
 pub use fk::LinkPoses;

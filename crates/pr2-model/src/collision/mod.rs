@@ -10,12 +10,13 @@
 //!
 //! Building is a chain of steps: `shapes` (URDF geometry to parry shapes), the bounds the checks
 //! use, then `pairs` (which pairs to check). `checks` holds the tests, `workspace` their scratch
-//! space, `robot` the public checks on [`RobotModel`].
+//! space, `robot` the public checks on [`RobotModel`], `swept` the continuous check of a motion.
 
 mod checks;
 mod pairs;
 mod robot;
 mod shapes;
+mod swept;
 #[cfg(test)]
 mod tests;
 mod workspace;
@@ -30,6 +31,8 @@ use parry3d::bounding_volume::Aabb;
 use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 use std::path::Path;
+
+pub use swept::{SweptSettings, SweptVerdict, SweptWorkspace};
 
 /// Radius (m) of the sphere that replaces a missing mesh under
 /// [`crate::MissingMesh::WarnAndUsePrimitive`].
