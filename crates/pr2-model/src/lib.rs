@@ -30,8 +30,9 @@ mod summary;
 mod urdf;
 
 pub use collision::{
-    CollisionModel, CollisionSubset, CollisionWorkspace, LinkShape, MISSING_MESH_FALLBACK_RADIUS,
-    PairSkipReason, ShapeKind, SweptSettings, SweptVerdict, SweptWorkspace,
+    CollisionModel, CollisionSubset, CollisionWorkspace, LinkShape, LinkSphere,
+    MISSING_MESH_FALLBACK_RADIUS, PairSkipReason, ShapeKind, SphereModel, SphereScene,
+    SweptSettings, SweptVerdict, SweptWorkspace,
 };
 pub use error::{ModelError, SourceLocation};
 pub use fk::LinkPoses;

@@ -10,12 +10,13 @@
 //!
 //! Building is a chain of steps: `shapes` (URDF geometry to parry shapes), the bounds the checks
 //! use, then `pairs` (which pairs to check). `checks` holds the tests, `workspace` their scratch
-//! space, `robot` the public checks on [`RobotModel`], `swept` the continuous check of a motion.
+//! space, `robot` the public checks on [`RobotModel`], `swept` the continuous check of a motion, `spheres` the conservative sphere model.
 
 mod checks;
 mod pairs;
 mod robot;
 mod shapes;
+mod spheres;
 mod swept;
 #[cfg(test)]
 mod tests;
@@ -32,6 +33,7 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 use std::path::Path;
 
+pub use spheres::{LinkSphere, SphereModel, SphereScene};
 pub use swept::{SweptSettings, SweptVerdict, SweptWorkspace};
 
 /// Radius (m) of the sphere that replaces a missing mesh under

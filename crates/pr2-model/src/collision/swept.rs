@@ -613,8 +613,14 @@ mod tests {
         let mut workspace = model.swept_workspace();
         let settings = SweptSettings::default();
         let first = model.check_path_swept(&path, &scene, &settings, &mut workspace);
-        assert!(matches!(first, Ok(Some((1, SweptVerdict::Collides { .. })))), "{first:?}");
-        assert!(matches!(model.check_path_swept(&path[..2], &scene, &settings, &mut workspace), Ok(None)));
+        assert!(
+            matches!(first, Ok(Some((1, SweptVerdict::Collides { .. })))),
+            "{first:?}"
+        );
+        assert!(matches!(
+            model.check_path_swept(&path[..2], &scene, &settings, &mut workspace),
+            Ok(None)
+        ));
         // Back again it is caught too; a turn that stops short of the corner's reach is free. A
         // corner points at the post at ±π/4 and ±3π/4: 2.9 → −2.9 the short way (across ±π) stays
         // clear, the long way would not; 2.9 → −2.0 the short way passes −3π/4.
