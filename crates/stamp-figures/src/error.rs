@@ -104,4 +104,7 @@ pub enum FigureError {
     /// A PNG could not be encoded.
     #[error("PNG encoding failed: {0}")]
     PngEncode(String),
+    /// The run report's data could not be written as JSON.
+    #[error("run report: {0}")]
+    Report(String),
 }

@@ -18,7 +18,7 @@ pub struct Figure {
 }
 
 impl Figure {
-    fn from_canvas(canvas: &Canvas) -> Result<Self, FigureError> {
+    pub(crate) fn from_canvas(canvas: &Canvas) -> Result<Self, FigureError> {
         Ok(Figure {
             svg: canvas.to_svg()?,
             size: [canvas.width, canvas.height],

@@ -84,13 +84,14 @@ fn validate(env: &Environment, runs: &[ShownRun]) -> Result<(), FigureError> {
 }
 
 /// The world → picture transform of the map.
-struct Frame {
-    min: [f64; 2],
-    max: [f64; 2],
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub(crate) struct Frame {
+    pub min: [f64; 2],
+    pub max: [f64; 2],
     /// Pixels per metre.
-    ppm: f64,
+    pub ppm: f64,
     /// The map's top-left corner in the picture.
-    origin: [f64; 2],
+    pub origin: [f64; 2],
 }
 
 impl Frame {
@@ -115,6 +116,16 @@ pub(crate) fn layout(
     title: &str,
     runs: &[ShownRun],
 ) -> Result<Canvas, FigureError> {
+    layout_framed(env, title, runs).map(|(canvas, _)| canvas)
+}
+
+/// The map figure and its world → picture transform, for drawing more over it (the run
+/// report's replay).
+pub(crate) fn layout_framed(
+    env: &Environment,
+    title: &str,
+    runs: &[ShownRun],
+) -> Result<(Canvas, Frame), FigureError> {
     validate(env, runs)?;
     let world = env.bounds.size();
     let frame = Frame {
@@ -144,14 +155,15 @@ pub(crate) fn layout(
     });
     let mut footer = Footer::new(MARGIN, map_y + map_h + 8.0, map_w.max(240.0));
     footer_items(env, runs, &frame, &mut footer, &mut items);
-    Ok(Canvas {
+    let canvas = Canvas {
         width: (map_x + map_w + MARGIN)
             .max(footer.widest() + MARGIN)
             .max(title_width(title)),
         height: footer.bottom() + MARGIN,
         title: (!title.is_empty()).then(|| title.to_string()),
         items,
-    })
+    };
+    Ok((canvas, frame))
 }
 
 /// Everything drawn inside the map's frame, bottom layer first.
@@ -308,7 +320,7 @@ fn nice_length(limit: f64) -> f64 {
 }
 
 /// Area centroid of a simple polygon; the vertex mean when the area vanishes.
-fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+pub(crate) fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
     let n = points.len();
     let mut area2 = 0.0;
     let mut c = [0.0, 0.0];

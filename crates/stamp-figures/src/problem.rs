@@ -64,9 +64,9 @@ fn obstacle_outlines(problem: &Problem) -> Vec<Polygon> {
         .collect()
 }
 
-/// The ground outline of every task region, labelled by vertex name: the base region of each
-/// vertex that has one, and for the root (whose state is the initial state) the base
-/// footprint there.
+/// The ground outline of every task region that constrains the base, labelled by vertex name.
+/// The root has no region (its state is the initial state): figures show the robot's start
+/// instead.
 fn region_outlines(problem: &Problem) -> Vec<Region> {
     let graph = &problem.task;
     let mut regions = Vec::new();
@@ -84,22 +84,27 @@ fn region_outlines(problem: &Problem) -> Vec<Region> {
                 });
             }
         }
-        if v == graph.root()
-            && let [x, y, ..] = problem.initial_state[..]
-        {
-            let d = PR2_BASE_SIDE / 2.0;
-            regions.push(Region {
-                label,
-                outline: vec![
-                    [x - d, y - d],
-                    [x + d, y - d],
-                    [x + d, y + d],
-                    [x - d, y + d],
-                ],
-            });
-        }
     }
     regions
+}
+
+/// The robot's base pose `[x, y, θ]` at the start, when the state begins with a planar base.
+pub fn start_pose(problem: &Problem) -> Option<[f64; 3]> {
+    match problem.initial_state[..] {
+        [x, y, theta, ..] => Some([x, y, theta]),
+        _ => None,
+    }
+}
+
+/// The square base footprint of side [`PR2_BASE_SIDE`] at `pose`, corners in order.
+pub fn footprint(pose: [f64; 3]) -> Polygon {
+    let [x, y, theta] = pose;
+    let (s, c) = theta.sin_cos();
+    let d = PR2_BASE_SIDE / 2.0;
+    [[-d, -d], [d, -d], [d, d], [-d, d]]
+        .iter()
+        .map(|[u, v]| [x + c * u - s * v, y + s * u + c * v])
+        .collect()
 }
 
 #[cfg(test)]
@@ -111,6 +116,19 @@ mod tests {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("../../fixtures/motivating/problem.toml");
         Problem::load(&path).expect("the motivating fixture loads")
+    }
+
+    #[test]
+    fn the_footprint_is_the_base_square_turned_by_the_heading() {
+        let square = footprint([1.0, 2.0, 0.0]);
+        let d = PR2_BASE_SIDE / 2.0;
+        assert_eq!(square[0], [1.0 - d, 2.0 - d]);
+        let turned = footprint([0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+        assert!((turned[0][0] - d).abs() < 1e-12 && (turned[0][1] + d).abs() < 1e-12);
+        assert_eq!(
+            start_pose(&motivating()).unwrap()[..2],
+            motivating().initial_state[..2]
+        );
     }
 
     #[test]
@@ -134,10 +152,11 @@ mod tests {
         assert_eq!(env.obstacles.len(), problem.obstacles.len());
         assert!(env.obstacles.iter().all(|o| o.len() >= 4));
         let root = problem.task.name(problem.task.root()).unwrap();
-        let root_region = env.regions.iter().find(|r| r.label == root).unwrap();
-        let [x, y] = [problem.initial_state[0], problem.initial_state[1]];
-        assert!((root_region.outline[0][0] - (x - PR2_BASE_SIDE / 2.0)).abs() < 1e-12);
-        assert!((root_region.outline[2][1] - (y + PR2_BASE_SIDE / 2.0)).abs() < 1e-12);
+        assert!(
+            env.regions.iter().all(|r| r.label != root),
+            "the root has no region"
+        );
+        assert!(!env.regions.is_empty());
         assert_eq!(env.task.names(), problem.task.vertex_names());
     }
 }

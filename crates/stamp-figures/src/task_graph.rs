@@ -14,6 +14,9 @@ use crate::layout::{
 use crate::scene::{ShownRun, TaskDiagram};
 use crate::text::text_width;
 
+/// The polyline an edge is drawn along, in picture coordinates.
+pub(crate) type Route = Vec<[f64; 2]>;
+
 /// Vertical distance between vertices of one layer.
 const ROW_GAP: f64 = 58.0;
 /// Vertical radius of a vertex ellipse.
@@ -154,6 +157,16 @@ pub(crate) fn layout(
     title: &str,
     runs: &[ShownRun],
 ) -> Result<Canvas, FigureError> {
+    layout_routed(diagram, title, runs).map(|(canvas, _)| canvas)
+}
+
+/// The task-graph figure and, per edge of the diagram (in its order), the polyline it is drawn
+/// along, for highlighting more over it (the run report's replay).
+pub(crate) fn layout_routed(
+    diagram: &TaskDiagram,
+    title: &str,
+    runs: &[ShownRun],
+) -> Result<(Canvas, Vec<Route>), FigureError> {
     let highlights = runs
         .iter()
         .map(|run| path_edges(diagram, run))
@@ -171,14 +184,18 @@ pub(crate) fn layout(
         (placement.right - MARGIN).max(240.0),
     );
     legend_items(runs, &mut footer, &mut items);
-    Ok(Canvas {
+    let canvas = Canvas {
         width: (placement.right + MARGIN)
             .max(footer.widest() + MARGIN)
             .max(title_width(title)),
         height: footer.bottom().max(placement.bottom) + MARGIN,
         title: (!title.is_empty()).then(|| title.to_string()),
         items,
-    })
+    };
+    let routes = (0..diagram.edges.len())
+        .map(|e| placement.polyline(e))
+        .collect();
+    Ok((canvas, routes))
 }
 
 /// Highlights go underneath the edges, side by side when several share an edge.

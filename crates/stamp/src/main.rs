@@ -5,10 +5,12 @@
 //! (2 for bad input, 1 for "no solution", never a panic).
 
 mod error;
+mod files;
 mod mdp_cmd;
 mod output;
 mod robot_cmd;
 mod solve_cmd;
+mod trajectory_file;
 
 use clap::{Parser, Subcommand};
 use error::CliError;

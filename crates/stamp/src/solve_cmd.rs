@@ -1,6 +1,8 @@
 //! `stamp solve`: run Algorithm 1 on a problem file.
 
 use crate::error::CliError;
+use crate::files::OutputFile;
+use crate::trajectory_file;
 use clap::Args;
 use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
 use std::path::{Path, PathBuf};
@@ -30,9 +32,10 @@ pub struct SolveArgs {
     /// paper's letter).
     #[arg(long, value_name = "MODE", value_parser = RecordsMode::parse)]
     records: Option<RecordsMode>,
-    /// Print the report as JSON.
-    #[arg(long)]
-    json: bool,
+    /// Print the report as JSON; `--json=FILE` writes it to FILE instead and prints the
+    /// readable summary (the `=` is required, so `--json` never takes the problem file).
+    #[arg(long, value_name = "FILE", num_args = 0..=1, require_equals = true)]
+    json: Option<Option<PathBuf>>,
     /// Trace the run on standard error: every proposed task path, rejected plans, the fallback
     /// (the planner's debug events; RUST_LOG=stamp_core=trace adds every edge's record). Without
     /// it, RUST_LOG selects what is traced.
@@ -44,6 +47,31 @@ pub struct SolveArgs {
     /// Draw the same figure to this PNG file.
     #[arg(long, value_name = "OUT")]
     png: Option<PathBuf>,
+    /// Write the solution as a time-parameterised ROS JointTrajectory (.csv, .json or .yaml).
+    #[arg(long, value_name = "OUT")]
+    trajectory: Option<PathBuf>,
+    /// MoveIt joint_limits.yaml overriding the trajectory's velocity and acceleration limits.
+    #[arg(long, value_name = "FILE", requires = "trajectory")]
+    limits: Option<PathBuf>,
+}
+
+impl SolveArgs {
+    /// Every output file asked for, with its flag.
+    fn output_files(&self) -> Vec<OutputFile> {
+        let mut out = Vec::new();
+        let flags = [
+            ("--svg", &self.svg),
+            ("--png", &self.png),
+            ("--trajectory", &self.trajectory),
+        ];
+        for (flag, path) in flags {
+            out.extend(path.as_deref().map(|p| OutputFile::new(flag, p)));
+        }
+        if let Some(Some(path)) = &self.json {
+            out.push(OutputFile::new("--json", path));
+        }
+        out
+    }
 }
 
 /// The long help of `--selector`, from the selector registry.
@@ -90,18 +118,21 @@ fn install_tracing(trace: bool) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Runs `stamp solve`.
+/// Runs `stamp solve`: checks every output before planning, plans, writes the outputs, prints
+/// the result, and only then reports an output that could not be written (exit 2, naming it).
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
     install_tracing(args.trace)?;
     let problem = Problem::load(&args.problem).map_err(CliError::bad_input)?;
-    for out in args.svg.iter().chain(&args.png) {
-        if out.is_dir() {
-            return Err(CliError::bad_input(format!(
-                "{}: is a directory",
-                out.display()
-            )));
-        }
+    for out in args.output_files() {
+        out.check()?;
     }
+    let limits = match &args.trajectory {
+        Some(path) => {
+            trajectory_file::check_format(path)?;
+            Some(trajectory_file::limits(&problem, args.limits.as_deref())?)
+        }
+        None => None,
+    };
     let overrides = RunOverrides {
         selector: args.selector,
         dt: args.dt,
@@ -112,17 +143,34 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;
-    if args.svg.is_some() || args.png.is_some() {
-        draw(&problem, &report, args.svg.as_deref(), args.png.as_deref())?;
-    }
-    let text = if args.json {
+    let json = || {
         let mut json = serde_json::to_string_pretty(&report).expect("reports serialise");
         json.push('\n');
         json
-    } else {
-        readable(&problem, &report)
+    };
+    let mut failures = Vec::new();
+    if args.svg.is_some() || args.png.is_some() {
+        failures.extend(draw(&problem, &report, &args).err());
+    }
+    if let (Some(path), Some(limits)) = (&args.trajectory, &limits) {
+        failures.extend(write_trajectory(&problem, &report, limits, path).err());
+    }
+    // The JSON goes to its file; if that fails, to stdout, so the result is not lost.
+    let text = match &args.json {
+        Some(None) => json(),
+        Some(Some(path)) => match OutputFile::new("--json", path).write(json().as_bytes()) {
+            Ok(()) => readable(&problem, &report),
+            Err(e) => {
+                failures.push(e);
+                json()
+            }
+        },
+        None => readable(&problem, &report),
     };
     crate::output::write_stdout(&text)?;
+    if let Some(first) = failures.into_iter().next() {
+        return Err(first);
+    }
     match report.solution {
         Some(_) => Ok(()),
         None => Err(CliError::NoResult(format!(
@@ -134,12 +182,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
 }
 
 /// Writes the map figure of the run to the SVG and PNG files asked for.
-fn draw(
-    problem: &Problem,
-    report: &RunReport,
-    svg: Option<&Path>,
-    png: Option<&Path>,
-) -> Result<(), CliError> {
+fn draw(problem: &Problem, report: &RunReport, args: &SolveArgs) -> Result<(), CliError> {
     let drawing_error = |e: stamp_figures::FigureError| {
         CliError::Internal(format!("drawing the figure of {}: {e}", problem.name))
     };
@@ -148,20 +191,35 @@ fn draw(
         .into_iter()
         .collect();
     let figure = stamp_figures::map_figure(&env, &problem.name, &runs).map_err(drawing_error)?;
-    let write = |path: &Path, bytes: &[u8]| {
-        std::fs::write(path, bytes)
-            .map_err(|e| CliError::bad_input(format!("{}: cannot write: {e}", path.display())))
-    };
-    if let Some(path) = svg {
-        write(path, figure.svg().as_bytes())?;
+    if let Some(path) = &args.svg {
+        OutputFile::new("--svg", path).write(figure.svg().as_bytes())?;
     }
-    if let Some(path) = png {
+    if let Some(path) = &args.png {
         let bytes = figure
             .to_png(stamp_figures::PNG_SCALE)
             .map_err(drawing_error)?;
-        write(path, &bytes)?;
+        OutputFile::new("--png", path).write(&bytes)?;
     }
     Ok(())
+}
+
+/// Writes the solution's trajectory to `path`; without a solution there is none to write.
+fn write_trajectory(
+    problem: &Problem,
+    report: &RunReport,
+    limits: &trajectory::Limits,
+    path: &Path,
+) -> Result<(), CliError> {
+    let Some(solution) = &report.solution else {
+        eprintln!(
+            "stamp: --trajectory {}: not written: no solution",
+            path.display()
+        );
+        return Ok(());
+    };
+    let plans = trajectory_file::timed_plans(problem, solution, limits)?;
+    let joined = trajectory_file::joined(&plans)?;
+    OutputFile::new("--trajectory", path).write(&trajectory_file::encode(&joined, path)?)
 }
 
 fn readable(problem: &Problem, report: &RunReport) -> String {
@@ -181,12 +239,13 @@ fn readable(problem: &Problem, report: &RunReport) -> String {
             for edge in &solution.edges {
                 let _ = writeln!(
                     out,
-                    "  {:>8} → {:<8} space {:<26} {:>4} states  length {:>7.3}  prob {:.3}",
+                    "  {:>8} → {:<8} space {:<26} {:>4} states  length {:>7.3} {:<5}  prob {:.3}",
                     edge.from,
                     edge.to,
                     edge.space.join("+"),
                     edge.states.len(),
                     edge.length,
+                    length_unit(problem, &edge.moved_joints),
                     edge.probability
                 );
             }
@@ -194,14 +253,18 @@ fn readable(problem: &Problem, report: &RunReport) -> String {
         None => out.push_str("no solution\n"),
     }
     let m = &report.metrics;
+    // Units: a solution's length adds each plan's length in its own space's metric (metres of
+    // base travel and prismatic joints, radians of revolute joints and of the base's heading,
+    // weighted), so it is "m+rad"; prob is the length-weighted mean of the plans' probabilities.
     let _ = writeln!(
         out,
         "time {:.3} s   mem {:.3} MB   pct {:.3} ms   length {}   prob {}",
         m.time,
         m.mem,
         m.pct,
-        m.length.map_or("-".into(), |l| format!("{l:.3}")),
-        m.prob.map_or("-".into(), |p| format!("{p:.3}")),
+        m.length.map_or("-".into(), |l| format!("{l:.3} m+rad")),
+        m.prob
+            .map_or("-".into(), |p| format!("{p:.3} (length-weighted)")),
     );
     let _ = writeln!(
         out,
@@ -212,4 +275,28 @@ fn readable(problem: &Problem, report: &RunReport) -> String {
         out.push_str("no proposal accepted by MaxT: the best complete chain of plans found\n");
     }
     out
+}
+
+/// The unit of a plan's length from the kinds of joints it moves: metres for the base's
+/// position and prismatic joints, radians for revolute and continuous joints and the base's
+/// heading (the base's metric adds both).
+fn length_unit(problem: &Problem, moved: &[String]) -> &'static str {
+    use pr2_model::JointKind;
+    let (mut metres, mut radians) = (false, false);
+    for v in problem.robot.variables() {
+        if !moved.contains(&v.name) {
+            continue;
+        }
+        match v.kind {
+            JointKind::Prismatic => metres = true,
+            JointKind::Planar if !v.wraps => metres = true,
+            JointKind::Revolute | JointKind::Continuous | JointKind::Planar => radians = true,
+            JointKind::Fixed => {}
+        }
+    }
+    match (metres, radians) {
+        (true, true) => "m+rad",
+        (true, false) => "m",
+        _ => "rad",
+    }
 }

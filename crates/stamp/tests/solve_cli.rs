@@ -155,6 +155,103 @@ fn readable_output_shows_the_task_path_and_metrics() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("task path ROOT → r0 → r1 → r2"), "{text}");
     assert!(text.contains("slices"), "{text}");
+    // Units: seconds, megabytes, milliseconds, the mixed length and the kind of prob.
+    for unit in [
+        " s   mem ",
+        " MB   pct ",
+        " ms   length ",
+        " m+rad   prob ",
+        "(length-weighted)",
+    ] {
+        assert!(text.contains(unit), "{unit:?} in {text}");
+    }
+}
+
+#[test]
+fn unwritable_outputs_are_refused_before_planning() {
+    let problem = motivating();
+    for flag in ["--svg", "--png", "--trajectory"] {
+        let out = stamp(&["solve", &problem, flag, "/nonexistent/dir/out.json"]);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {}", stderr_of(&out));
+        let stderr = stderr_of(&out);
+        assert!(
+            stderr.contains(flag) && stderr.contains("/nonexistent/dir/out.json"),
+            "{stderr}"
+        );
+        assert!(
+            out.stdout.is_empty(),
+            "{flag}: nothing planned, nothing printed"
+        );
+    }
+    let out = stamp(&["solve", &problem, "--json=/nonexistent/dir/out.json"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr_of(&out));
+    let out = stamp(&["solve", &problem, "--trajectory", "/tmp/out.txt"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr_of(&out).contains("unknown trajectory format"));
+}
+
+#[test]
+fn json_to_a_file_leaves_the_summary_on_stdout() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("run.json");
+    let (_, printed) = solve_json(&[]);
+    let problem = motivating();
+    let arg = format!("--json={}", file.display());
+    let out = stamp(&[
+        "solve",
+        &problem,
+        "--iterations",
+        "300",
+        "--seed",
+        "1",
+        &arg,
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("task path ROOT"));
+    let written: Value = serde_json::from_slice(&std::fs::read(&file).unwrap()).unwrap();
+    assert_eq!(without_measurements(written), without_measurements(printed));
+}
+
+#[test]
+fn the_trajectory_is_written_in_all_three_formats_alike() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let problem = motivating();
+    let mut points = Vec::new();
+    for ext in ["csv", "json", "yaml"] {
+        let file = dir.path().join(format!("plan.{ext}"));
+        let out = stamp(&[
+            "solve",
+            &problem,
+            "--iterations",
+            "300",
+            "--seed",
+            "1",
+            "--trajectory",
+            file.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{ext}: {}", stderr_of(&out));
+        let text = std::fs::read_to_string(&file).expect("written");
+        points.push(match ext {
+            "csv" => {
+                assert!(
+                    text.starts_with("time_from_start,base_x/position,"),
+                    "{ext}"
+                );
+                text.lines().count() - 1
+            }
+            "json" => {
+                let json: Value = serde_json::from_str(&text).expect("JSON");
+                assert_eq!(json["joint_names"][0], "base_x");
+                json["points"].as_array().unwrap().len()
+            }
+            _ => {
+                assert!(text.starts_with("joint_names:"), "{ext}");
+                text.matches("time_from_start:").count()
+            }
+        });
+    }
+    assert!(points[0] > 10, "{points:?}");
+    assert!(points.iter().all(|n| *n == points[0]), "{points:?}");
 }
 
 #[test]
