@@ -68,10 +68,15 @@ impl OutputFile {
                 self.path.display()
             ))
         };
-        let mut file = tempfile::Builder::new()
-            .prefix(".stamp-")
-            .tempfile_in(folder_of(&self.path))
-            .map_err(fail)?;
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".stamp-");
+        // A temporary file is private (0600); the output is an ordinary file.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let mut file = builder.tempfile_in(folder_of(&self.path)).map_err(fail)?;
         file.write_all(bytes)
             .and_then(|()| file.flush())
             .map_err(fail)?;

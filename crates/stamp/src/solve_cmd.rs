@@ -47,6 +47,10 @@ pub struct SolveArgs {
     /// Draw the same figure to this PNG file.
     #[arg(long, value_name = "OUT")]
     png: Option<PathBuf>,
+    /// Write the HTML run report to this file: one self-contained page replaying the run slice
+    /// by slice (map, task graph, proposals, outcomes, selector values, the solution).
+    #[arg(long, value_name = "OUT")]
+    report: Option<PathBuf>,
     /// Write the solution as a time-parameterised ROS JointTrajectory (.csv, .json or .yaml).
     #[arg(long, value_name = "OUT")]
     trajectory: Option<PathBuf>,
@@ -62,6 +66,7 @@ impl SolveArgs {
         let flags = [
             ("--svg", &self.svg),
             ("--png", &self.png),
+            ("--report", &self.report),
             ("--trajectory", &self.trajectory),
         ];
         for (flag, path) in flags {
@@ -140,7 +145,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         seed: args.seed,
         iterations: args.iterations,
         records: args.records,
-        ..RunOverrides::default()
+        record_slices: args.report.is_some(),
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;
@@ -152,6 +157,9 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     let mut failures = Vec::new();
     if args.svg.is_some() || args.png.is_some() {
         failures.extend(draw(&problem, &report, &args).err());
+    }
+    if let Some(path) = &args.report {
+        failures.extend(write_report(&problem, &report, path).err());
     }
     if let (Some(path), Some(limits)) = (&args.trajectory, &limits) {
         failures.extend(write_trajectory(&problem, &report, limits, path).err());
@@ -202,6 +210,14 @@ fn draw(problem: &Problem, report: &RunReport, args: &SolveArgs) -> Result<(), C
         OutputFile::new("--png", path).write(&bytes)?;
     }
     Ok(())
+}
+
+/// Writes the HTML run report to `path`.
+fn write_report(problem: &Problem, report: &RunReport, path: &Path) -> Result<(), CliError> {
+    let html = stamp_figures::run_report(problem, report).map_err(|e| {
+        CliError::Internal(format!("building the run report of {}: {e}", problem.name))
+    })?;
+    OutputFile::new("--report", path).write(html.as_bytes())
 }
 
 /// Writes the solution's trajectory to `path`; without a solution there is none to write.

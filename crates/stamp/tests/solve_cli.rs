@@ -170,7 +170,7 @@ fn readable_output_shows_the_task_path_and_metrics() {
 #[test]
 fn unwritable_outputs_are_refused_before_planning() {
     let problem = motivating();
-    for flag in ["--svg", "--png", "--trajectory"] {
+    for flag in ["--svg", "--png", "--trajectory", "--report"] {
         let out = stamp(&["solve", &problem, flag, "/nonexistent/dir/out.json"]);
         assert_eq!(out.status.code(), Some(2), "{flag}: {}", stderr_of(&out));
         let stderr = stderr_of(&out);
@@ -376,4 +376,65 @@ fn trace_prints_proposals_on_stderr_and_leaves_the_report_alone() {
         .output()
         .expect("the stamp binary runs");
     assert!(String::from_utf8_lossy(&out.stderr).contains("P = ROOT -> "));
+}
+
+/// The report's embedded run data.
+fn report_data(html: &str) -> Value {
+    let start = html
+        .find(r#"<script id="run-data" type="application/json">"#)
+        .expect("the run data");
+    let body = &html[start..];
+    let body = &body[body.find('>').unwrap() + 1..body.find("</script>").unwrap()];
+    serde_json::from_str(body).expect("the run data is JSON")
+}
+
+#[test]
+fn a_report_of_a_run_to_max_t_is_self_contained_and_small() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("run.html");
+    let problem = fixture("office2/problem.toml").display().to_string();
+    let out = stamp(&[
+        "solve",
+        &problem,
+        "--iterations",
+        "3",
+        "--dt",
+        "0.5",
+        "--max-time",
+        "150",
+        "--report",
+        file.to_str().unwrap(),
+    ]);
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        stderr_of(&out)
+    );
+    let html = std::fs::read_to_string(&file).expect("the report is written");
+    assert!(html.len() < 5_000_000, "{} bytes", html.len());
+    // Nothing is fetched: the only URL is the SVG namespace.
+    let urls = html.matches("http").count();
+    assert_eq!(
+        urls,
+        html.matches("http://www.w3.org/2000/svg").count(),
+        "no external URL"
+    );
+    assert!(!html.contains(" src="), "no external script or image");
+    let data = report_data(&html);
+    let slices = data["slices"].as_array().expect("slices");
+    // A run to MaxT of 300 nominal slices; infeasible marks are records that run no slice.
+    assert!(slices.len() >= 300, "{} records", slices.len());
+    assert_eq!(slices.last().unwrap()["slice"], 300);
+    for s in slices {
+        assert!(s["proposal"].as_array().is_some_and(|p| !p.is_empty()));
+        assert!(s["edge"]["option"].is_string() && s["outcome"]["kind"].is_string());
+        assert!(s["edge_time"].as_f64().is_some());
+    }
+    assert!(
+        data["regions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r["label"] != "ROOT")
+    );
 }
