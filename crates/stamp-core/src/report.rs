@@ -1,5 +1,6 @@
 //! What one run of Algorithm 1 reports: the paper's metrics and the validated solution.
 
+use crate::explain::{Explanation, RunActivity};
 use crate::runlog::SliceRecord;
 use serde::Serialize;
 
@@ -18,7 +19,16 @@ pub struct Metrics {
     /// `None` when there is no solution.
     pub length: Option<f64>,
     /// Length-weighted probability of feasibility of the solution; `None` without a solution.
+    /// The paper's metric: a mean of the plans' probabilities, not a chance of success.
     pub prob: Option<f64>,
+    /// The product of the solution's plans' probabilities of feasibility: the chance that every
+    /// plan executes if their failures are independent. `None` without a solution. A different
+    /// quantity from `prob` (for plans of 0.5 and 0.5, `prob` is 0.5 and this 0.25).
+    pub success_probability: Option<f64>,
+    /// `success_probability` with each plan's probability multiplied by its option's prior
+    /// m(e) (arm-only, base-only or mixed), the T of Eq. 1 along the solution; `None` without a
+    /// solution.
+    pub success_probability_with_priors: Option<f64>,
     /// Motion-planning slices run (calls of TMM-MotionPlan, including SelectEdge retries).
     pub slices: u64,
     /// Whether the solution is the best complete chain of plans found, returned at MaxT
@@ -99,4 +109,17 @@ pub struct RunReport {
     /// (`RunOverrides::record_slices`); empty otherwise, and then left out of the JSON.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub slices: Vec<SliceRecord>,
+    /// What planning each task edge and option cost and showed, for [`RunReport::explanation`];
+    /// not part of the JSON (the explanation is).
+    #[serde(skip)]
+    pub activity: RunActivity,
+}
+
+impl RunReport {
+    /// Why the run found no solution: the most promising partial route, and per task edge the
+    /// options tried with their slices, time, plans, infeasible marks and goal-sampling
+    /// failures. `None` for a run with a solution.
+    pub fn explanation(&self) -> Option<Explanation> {
+        self.solution.is_none().then(|| self.activity.explanation())
+    }
 }
