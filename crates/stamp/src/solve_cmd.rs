@@ -149,8 +149,14 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;
+    // The JSON report, with the explanation of a run without a solution as "explanation".
     let json = || {
-        let mut json = serde_json::to_string_pretty(&report).expect("reports serialise");
+        let mut value = serde_json::to_value(&report).expect("reports serialise");
+        if let (Some(explanation), Some(object)) = (report.explanation(), value.as_object_mut()) {
+            let explanation = serde_json::to_value(explanation).expect("explanations serialise");
+            object.insert("explanation".into(), explanation);
+        }
+        let mut json = serde_json::to_string_pretty(&value).expect("JSON values serialise");
         json.push('\n');
         json
     };
@@ -267,7 +273,15 @@ fn readable(problem: &Problem, report: &RunReport) -> String {
                 );
             }
         }
-        None => out.push_str("no solution\n"),
+        None => match report.explanation() {
+            Some(explanation) => {
+                let _ = write!(out, "{explanation}");
+                if !out.ends_with('\n') {
+                    out.push('\n');
+                }
+            }
+            None => out.push_str("no solution\n"),
+        },
     }
     let m = &report.metrics;
     // Units: a solution's length adds each plan's length in its own space's metric (metres of

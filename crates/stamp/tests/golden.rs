@@ -63,6 +63,9 @@ fn run(problem: &Path, selector: &str, seed: u64) -> String {
     for key in MEASURED {
         metrics.remove(key);
     }
+    // The explanation of a run without a solution is derived from the run, an output added
+    // beside the behaviour these files record; its own tests are in solve_cli.rs.
+    report.as_object_mut().map(|r| r.remove("explanation"));
     serde_json::to_string(&report).expect("a JSON value serialises")
 }
 

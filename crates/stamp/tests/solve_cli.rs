@@ -438,3 +438,21 @@ fn a_report_of_a_run_to_max_t_is_self_contained_and_small() {
             .all(|r| r["label"] != "ROOT")
     );
 }
+
+#[test]
+fn a_run_without_a_solution_explains_itself_in_text_and_json() {
+    let problem = fixture("tests/walled-off.toml").display().to_string();
+    let out = stamp(&["solve", &problem, "--iterations", "300"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr_of(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("most promising route: ROOT -> pen"), "{text}");
+    assert!(text.contains("ROOT -> pen: 10 slices"), "{text}");
+    let out = stamp(&["solve", &problem, "--iterations", "300", "--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let json: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!(json["solution"].is_null());
+    assert!(json["explanation"].is_object(), "{json}");
+    // A solved run has none.
+    let (_, solved) = solve_json(&[]);
+    assert!(solved.get("explanation").is_none());
+}
