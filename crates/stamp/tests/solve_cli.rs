@@ -155,6 +155,103 @@ fn readable_output_shows_the_task_path_and_metrics() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("task path ROOT → r0 → r1 → r2"), "{text}");
     assert!(text.contains("slices"), "{text}");
+    // Units: seconds, megabytes, milliseconds, the mixed length and the kind of prob.
+    for unit in [
+        " s   mem ",
+        " MB   pct ",
+        " ms   length ",
+        " m+rad   prob ",
+        "(length-weighted)",
+    ] {
+        assert!(text.contains(unit), "{unit:?} in {text}");
+    }
+}
+
+#[test]
+fn unwritable_outputs_are_refused_before_planning() {
+    let problem = motivating();
+    for flag in ["--svg", "--png", "--trajectory", "--report"] {
+        let out = stamp(&["solve", &problem, flag, "/nonexistent/dir/out.json"]);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {}", stderr_of(&out));
+        let stderr = stderr_of(&out);
+        assert!(
+            stderr.contains(flag) && stderr.contains("/nonexistent/dir/out.json"),
+            "{stderr}"
+        );
+        assert!(
+            out.stdout.is_empty(),
+            "{flag}: nothing planned, nothing printed"
+        );
+    }
+    let out = stamp(&["solve", &problem, "--json=/nonexistent/dir/out.json"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr_of(&out));
+    let out = stamp(&["solve", &problem, "--trajectory", "/tmp/out.txt"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr_of(&out).contains("unknown trajectory format"));
+}
+
+#[test]
+fn json_to_a_file_leaves_the_summary_on_stdout() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("run.json");
+    let (_, printed) = solve_json(&[]);
+    let problem = motivating();
+    let arg = format!("--json={}", file.display());
+    let out = stamp(&[
+        "solve",
+        &problem,
+        "--iterations",
+        "300",
+        "--seed",
+        "1",
+        &arg,
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("task path ROOT"));
+    let written: Value = serde_json::from_slice(&std::fs::read(&file).unwrap()).unwrap();
+    assert_eq!(without_measurements(written), without_measurements(printed));
+}
+
+#[test]
+fn the_trajectory_is_written_in_all_three_formats_alike() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let problem = motivating();
+    let mut points = Vec::new();
+    for ext in ["csv", "json", "yaml"] {
+        let file = dir.path().join(format!("plan.{ext}"));
+        let out = stamp(&[
+            "solve",
+            &problem,
+            "--iterations",
+            "300",
+            "--seed",
+            "1",
+            "--trajectory",
+            file.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{ext}: {}", stderr_of(&out));
+        let text = std::fs::read_to_string(&file).expect("written");
+        points.push(match ext {
+            "csv" => {
+                assert!(
+                    text.starts_with("time_from_start,base_x/position,"),
+                    "{ext}"
+                );
+                text.lines().count() - 1
+            }
+            "json" => {
+                let json: Value = serde_json::from_str(&text).expect("JSON");
+                assert_eq!(json["joint_names"][0], "base_x");
+                json["points"].as_array().unwrap().len()
+            }
+            _ => {
+                assert!(text.starts_with("joint_names:"), "{ext}");
+                text.matches("time_from_start:").count()
+            }
+        });
+    }
+    assert!(points[0] > 10, "{points:?}");
+    assert!(points.iter().all(|n| *n == points[0]), "{points:?}");
 }
 
 #[test]
@@ -279,4 +376,83 @@ fn trace_prints_proposals_on_stderr_and_leaves_the_report_alone() {
         .output()
         .expect("the stamp binary runs");
     assert!(String::from_utf8_lossy(&out.stderr).contains("P = ROOT -> "));
+}
+
+/// The report's embedded run data.
+fn report_data(html: &str) -> Value {
+    let start = html
+        .find(r#"<script id="run-data" type="application/json">"#)
+        .expect("the run data");
+    let body = &html[start..];
+    let body = &body[body.find('>').unwrap() + 1..body.find("</script>").unwrap()];
+    serde_json::from_str(body).expect("the run data is JSON")
+}
+
+#[test]
+fn a_report_of_a_run_to_max_t_is_self_contained_and_small() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("run.html");
+    let problem = fixture("office2/problem.toml").display().to_string();
+    let out = stamp(&[
+        "solve",
+        &problem,
+        "--iterations",
+        "3",
+        "--dt",
+        "0.5",
+        "--max-time",
+        "150",
+        "--report",
+        file.to_str().unwrap(),
+    ]);
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        stderr_of(&out)
+    );
+    let html = std::fs::read_to_string(&file).expect("the report is written");
+    assert!(html.len() < 5_000_000, "{} bytes", html.len());
+    // Nothing is fetched: the only URL is the SVG namespace.
+    let urls = html.matches("http").count();
+    assert_eq!(
+        urls,
+        html.matches("http://www.w3.org/2000/svg").count(),
+        "no external URL"
+    );
+    assert!(!html.contains(" src="), "no external script or image");
+    let data = report_data(&html);
+    let slices = data["slices"].as_array().expect("slices");
+    // A run to MaxT of 300 nominal slices; infeasible marks are records that run no slice.
+    assert!(slices.len() >= 300, "{} records", slices.len());
+    assert_eq!(slices.last().unwrap()["slice"], 300);
+    for s in slices {
+        assert!(s["proposal"].as_array().is_some_and(|p| !p.is_empty()));
+        assert!(s["edge"]["option"].is_string() && s["outcome"]["kind"].is_string());
+        assert!(s["edge_time"].as_f64().is_some());
+    }
+    assert!(
+        data["regions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|r| r["label"] != "ROOT")
+    );
+}
+
+#[test]
+fn a_run_without_a_solution_explains_itself_in_text_and_json() {
+    let problem = fixture("tests/walled-off.toml").display().to_string();
+    let out = stamp(&["solve", &problem, "--iterations", "300"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr_of(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("most promising route: ROOT -> pen"), "{text}");
+    assert!(text.contains("ROOT -> pen: 10 slices"), "{text}");
+    let out = stamp(&["solve", &problem, "--iterations", "300", "--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let json: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!(json["solution"].is_null());
+    assert!(json["explanation"].is_object(), "{json}");
+    // A solved run has none.
+    let (_, solved) = solve_json(&[]);
+    assert!(solved.get("explanation").is_none());
 }
