@@ -458,7 +458,7 @@ impl MdpBuilder {
             SymbolicSparseRowMat::new_checked(row_count, state_count, row_ptr, None, col_idx);
         let transitions = SparseRowMat::new(symbolic, probabilities);
         let terminal = self.terminal;
-        let (sweep_order, cycle) = depth_first_order(&transitions, &state_rows);
+        let (sweep_order, cycle) = sweep_order(&transitions, &state_rows);
         let (predecessor_ptr, predecessors) = predecessor_lists(&transitions, &state_rows);
         Ok(Mdp {
             state_names: self.state_names,
@@ -593,6 +593,55 @@ fn positions(order: &[usize]) -> Vec<usize> {
         position[s] = i;
     }
     position
+}
+
+/// The order backward induction and Gauss–Seidel sweep states in, and the first cycle met, if
+/// any: descending state index when every possible transition leads to a higher-numbered state
+/// (ascending when every one leads lower), else the depth-first post-order.
+///
+/// Any reverse topological order gives the same values to the bit (each state is computed once,
+/// from its successors' final values), but not the same speed: a depth-first post-order jumps
+/// about the CSR arrays, while a monotone one reads them as one stream, which on a 100 000-state
+/// MDP makes the backward-induction pass several times faster. A planner numbering its
+/// states along its task graph gets the monotone order.
+fn sweep_order(
+    transitions: &SparseRowMat<usize, f64>,
+    state_rows: &[usize],
+) -> (Vec<usize>, Option<Vec<StateId>>) {
+    match monotone_order(transitions, state_rows) {
+        Some(order) => (order, None),
+        None => depth_first_order(transitions, state_rows),
+    }
+}
+
+/// Descending indices if every positive-probability transition leads to a higher index,
+/// ascending if every one leads to a lower index (descending if there is none), else `None`.
+fn monotone_order(
+    transitions: &SparseRowMat<usize, f64>,
+    state_rows: &[usize],
+) -> Option<Vec<usize>> {
+    let state_count = state_rows.len() - 1;
+    let row_ptr = transitions.symbolic().row_ptr();
+    let col_idx = transitions.symbolic().col_idx();
+    let probabilities = transitions.val();
+    let (mut upward, mut downward) = (true, true);
+    for state in 0..state_count {
+        let edges = row_ptr[state_rows[state]]..row_ptr[state_rows[state + 1]];
+        for (&next, &p) in col_idx[edges.clone()].iter().zip(&probabilities[edges]) {
+            if p > 0.0 {
+                upward &= next > state;
+                downward &= next < state;
+            }
+        }
+        if !(upward || downward) {
+            return None;
+        }
+    }
+    Some(if upward {
+        (0..state_count).rev().collect()
+    } else {
+        (0..state_count).collect()
+    })
 }
 
 /// Depth-first post-order of all states over positive-probability transitions (every state after
@@ -859,7 +908,7 @@ impl Mdp {
     }
 
     fn redo_order(&mut self) {
-        let (order, cycle) = depth_first_order(&self.transitions, &self.state_rows);
+        let (order, cycle) = sweep_order(&self.transitions, &self.state_rows);
         self.sweep_position = positions(&order);
         self.sweep_order = order;
         self.cycle = cycle;
@@ -1139,8 +1188,10 @@ impl Mdp {
     }
 
     /// States in a reverse topological order on an acyclic MDP (every state after all states it
-    /// can reach): the depth-first post-order of the last build or of the last update that
-    /// broke the order; updates that keep it valid keep it.
+    /// can reach), as of the last build or of the last update that broke the order (updates
+    /// that keep it valid keep it): descending state index when every possible transition leads
+    /// to a higher-numbered state, ascending when every one leads lower, else the depth-first
+    /// post-order.
     pub fn reverse_topological_order(&self) -> &[usize] {
         &self.sweep_order
     }
@@ -1494,7 +1545,8 @@ mod tests {
 
     #[test]
     fn updates_keep_a_valid_order_and_find_a_cycle_they_close() {
-        // x → y → z, with y's "back" to x impossible at first and a forward w → z made possible.
+        // x → y → z and x → w → z, with w's "back" to x impossible at first and y → w made
+        // possible.
         let mut b = MdpBuilder::new();
         let x = b.add_state("x", false).unwrap();
         let y = b.add_state("y", false).unwrap();
@@ -1502,25 +1554,50 @@ mod tests {
         let z = b.add_state("z", true).unwrap();
         b.add_action(x, "go", [outcome(y, 0.5, 0.0), outcome(w, 0.5, 0.0)])
             .unwrap();
-        let back = b
-            .add_action(y, "back", [outcome(x, 0.0, 0.0), outcome(z, 1.0, 0.0)])
-            .unwrap();
         let on = b
-            .add_action(w, "on", [outcome(y, 0.0, 0.0), outcome(z, 1.0, 0.0)])
+            .add_action(y, "on", [outcome(w, 0.0, 0.0), outcome(z, 1.0, 0.0)])
+            .unwrap();
+        let back = b
+            .add_action(w, "back", [outcome(x, 0.0, 0.0), outcome(z, 1.0, 0.0)])
             .unwrap();
         let mut mdp = b.build(Normalization::Normalize).unwrap();
+        // Every possible transition leads to a higher index: the order is descending.
+        assert_eq!(mdp.reverse_topological_order(), &[3, 2, 1, 0]);
         let before = mdp.reverse_topological_order().to_vec();
-        // w → y respects the order (y comes before w): kept as it is, still acyclic.
+        // y → w respects the order (w comes before y): kept as it is, still acyclic.
         mdp.set_outcome_values(on, &[0.5, 0.5], &[0.0, 0.0], Normalization::Normalize)
             .unwrap();
         assert_eq!(mdp.reverse_topological_order(), &before[..]);
         assert!(mdp.is_acyclic());
-        let position = |order: &[usize], s: StateId| order.iter().position(|&t| t == s.0).unwrap();
-        let order = mdp.reverse_topological_order();
-        assert!(position(order, y) < position(order, w) && position(order, w) < position(order, x));
-        // y → x closes a cycle: the order is redone and the cycle found.
+        // w → x closes a cycle: the order is redone and the cycle found.
         mdp.set_outcome_values(back, &[0.5, 0.5], &[0.0, 0.0], Normalization::Normalize)
             .unwrap();
         assert!(!mdp.is_acyclic());
+    }
+
+    #[test]
+    fn the_sweep_order_is_monotone_when_the_numbering_allows_it() {
+        // Downward: b → a, c → b; then a numbering that needs the depth-first order.
+        let mut b = MdpBuilder::new();
+        let a = b.add_state("a", true).unwrap();
+        let s1 = b.add_state("b", false).unwrap();
+        let s2 = b.add_state("c", false).unwrap();
+        b.add_action(s1, "go", [outcome(a, 1.0, 0.0)]).unwrap();
+        b.add_action(s2, "go", [outcome(s1, 1.0, 0.0), outcome(s2, 0.0, 0.0)])
+            .unwrap();
+        let downward = b.build(Normalization::Normalize).unwrap();
+        assert_eq!(downward.reverse_topological_order(), &[0, 1, 2]);
+        let mut b = MdpBuilder::new();
+        let p = b.add_state("p", false).unwrap();
+        let q = b.add_state("q", true).unwrap();
+        let r = b.add_state("r", false).unwrap();
+        b.add_action(p, "go", [outcome(q, 1.0, 0.0)]).unwrap();
+        b.add_action(r, "go", [outcome(p, 1.0, 0.0)]).unwrap();
+        let mixed = b.build(Normalization::Normalize).unwrap();
+        let order = mixed.reverse_topological_order();
+        let position = |s: StateId| order.iter().position(|&t| t == s.0).unwrap();
+        assert_eq!(order.len(), 3);
+        assert!(position(q) < position(p) && position(p) < position(r));
+        assert!(mixed.is_acyclic());
     }
 }

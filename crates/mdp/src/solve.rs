@@ -4,6 +4,7 @@
 use crate::model::{ActionId, Mdp, StateId};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
+use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
 
@@ -241,10 +242,17 @@ impl SolverWorkspace {
         let n = mdp.state_count();
         self.basis = None;
         let solution = &mut self.solution;
-        solution.values.clear();
-        solution.values.resize(n, 0.0);
-        solution.policy.clear();
-        solution.policy.resize(n, None);
+        // Backward induction writes every state's value and action; the others start from
+        // V = 0 and no policy. Either way no value of an earlier solve survives.
+        if solver == Solver::BackwardInduction && mdp.is_acyclic() {
+            solution.values.resize(n, 0.0);
+            solution.policy.resize(n, None);
+        } else {
+            solution.values.clear();
+            solution.values.resize(n, 0.0);
+            solution.policy.clear();
+            solution.policy.resize(n, None);
+        }
         solution.solver = solver;
         solution.iterations = 0;
         solution.converged = false;
@@ -388,6 +396,8 @@ struct Kernel<'a> {
     expected_rewards: &'a [f64],
     /// Per row: whether the action may be chosen (see [`Mdp::set_action_enabled`]).
     enabled: &'a [bool],
+    /// From this many states on, sweeps run in parallel ([`PARALLEL_STATES`]; tests vary it).
+    parallel_from: usize,
 }
 
 impl<'a> Kernel<'a> {
@@ -400,6 +410,7 @@ impl<'a> Kernel<'a> {
             probabilities: transitions.val(),
             expected_rewards: mdp.expected_rewards(),
             enabled: mdp.enabled_rows(),
+            parallel_from: PARALLEL_STATES,
         }
     }
 
@@ -452,11 +463,42 @@ impl<'a> Kernel<'a> {
         best
     }
 
+    /// One Jacobi sweep over the states `first..first + current.len()`: `current[i]` becomes
+    /// the best Q of state `first + i` from `previous` (0 where no action is enabled); returns
+    /// the range of the change.
+    fn jacobi_sweep(
+        &self,
+        first: usize,
+        gamma: f64,
+        previous: &[f64],
+        current: &mut [f64],
+    ) -> Change {
+        let mut change = Change::new();
+        for (i, value) in current.iter_mut().enumerate() {
+            let s = first + i;
+            let new = self.best(s, gamma, previous).map_or(0.0, |(q, _)| q);
+            change.add(new - previous[s]);
+            *value = new;
+        }
+        change
+    }
+
     fn greedy(&self, gamma: f64, values: &[f64], policy: &mut [Option<ActionId>]) {
-        for (s, slot) in policy.iter_mut().enumerate() {
-            *slot = self
-                .best(s, gamma, values)
-                .map(|(_, index)| action_id(s, index));
+        let fill = |first: usize, slots: &mut [Option<ActionId>]| {
+            for (i, slot) in slots.iter_mut().enumerate() {
+                let s = first + i;
+                *slot = self
+                    .best(s, gamma, values)
+                    .map(|(_, index)| action_id(s, index));
+            }
+        };
+        if policy.len() >= self.parallel_from {
+            policy
+                .par_chunks_mut(CHUNK_STATES)
+                .enumerate()
+                .for_each(|(chunk, slots)| fill(chunk * CHUNK_STATES, slots));
+        } else {
+            fill(0, policy);
         }
     }
 }
@@ -481,6 +523,14 @@ impl Change {
     fn add(&mut self, delta: f64) {
         self.min = self.min.min(delta);
         self.max = self.max.max(delta);
+    }
+
+    /// The range of two parts of a sweep (both include the initial 0, as the whole does).
+    fn merge(self, other: Self) -> Self {
+        Self {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
     }
 
     /// Records the sweep in `solution`; true if iteration should stop.
@@ -518,12 +568,17 @@ fn backward_induction(
             cycle: names,
         });
     }
-    // Every state comes after all states it reaches, so one pass is exact.
+    // Every state comes after all states it reaches, so one pass is exact. The order holds
+    // every state once, so this writes every value and action (0 and `None` where no action is
+    // enabled).
+    let (values, policy) = (&mut solution.values, &mut solution.policy);
     for &s in mdp.reverse_topological_order() {
-        if let Some((q, index)) = kernel.best(s, gamma, &solution.values) {
-            solution.values[s] = q;
-            solution.policy[s] = Some(action_id(s, index));
-        }
+        let (value, action) = match kernel.best(s, gamma, values) {
+            Some((q, index)) => (q, Some(action_id(s, index))),
+            None => (0.0, None),
+        };
+        values[s] = value;
+        policy[s] = action;
     }
     solution.iterations = 1;
     solution.converged = true;
@@ -546,18 +601,32 @@ fn jacobi_value_iteration(
         // `previous` holds V_{k−1}; values receives V_k.
         std::mem::swap(&mut solution.values, previous);
         let (current, previous) = (&mut solution.values, &*previous);
-        let mut change = Change::new();
-        for (s, value) in current.iter_mut().enumerate() {
-            let new = kernel.best(s, gamma, previous).map_or(0.0, |(q, _)| q);
-            change.add(new - previous[s]);
-            *value = new;
-        }
+        let change = if n >= kernel.parallel_from {
+            current
+                .par_chunks_mut(CHUNK_STATES)
+                .enumerate()
+                .map(|(chunk, values)| {
+                    kernel.jacobi_sweep(chunk * CHUNK_STATES, gamma, previous, values)
+                })
+                .reduce(Change::new, Change::merge)
+        } else {
+            kernel.jacobi_sweep(0, gamma, previous, current)
+        };
         if change.finish(threshold, solution)? {
             break;
         }
     }
     Ok(())
 }
+
+/// From this many states on, a value-iteration sweep (and the greedy policy after it) runs on
+/// rayon's threads, in chunks of [`CHUNK_STATES`]: below it, the hand-off costs more than the
+/// sweep. States are independent within a Jacobi sweep and the change's minimum and maximum do
+/// not depend on the order they are taken in, so the result is the same to the bit.
+const PARALLEL_STATES: usize = 16_384;
+
+/// States per parallel task of a sweep.
+const CHUNK_STATES: usize = 4_096;
 
 fn gauss_seidel_value_iteration(
     mdp: &Mdp,
@@ -937,6 +1006,47 @@ mod tests {
                     Ok(fresh) => assert_eq!(&fresh, again.unwrap(), "{solver}"),
                     Err(err) => assert_eq!(again.unwrap_err(), err),
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn parallel_sweeps_give_the_sequential_result_to_the_bit() {
+        for mdp in [
+            crate::testing::TmmShape::cyclic(3_000, 7).build().unwrap(),
+            crate::testing::TmmShape::acyclic(3_000, 8).build().unwrap(),
+        ] {
+            let run = |parallel_from: usize| {
+                let kernel = Kernel {
+                    parallel_from,
+                    ..Kernel::new(&mdp)
+                };
+                let mut solution = MdpSolution {
+                    values: vec![0.0; mdp.state_count()],
+                    policy: vec![None; mdp.state_count()],
+                    ..MdpSolution::default()
+                };
+                let threshold = 0.01 * 0.05 / 0.95;
+                let mut previous = Vec::new();
+                jacobi_value_iteration(
+                    &kernel,
+                    0.95,
+                    threshold,
+                    10_000,
+                    &mut solution,
+                    &mut previous,
+                )
+                .unwrap();
+                kernel.greedy(0.95, &solution.values, &mut solution.policy);
+                solution
+            };
+            let (sequential, parallel) = (run(usize::MAX), run(0));
+            assert!(sequential.converged && sequential.iterations > 3);
+            assert_eq!(sequential.iterations, parallel.iterations);
+            assert_eq!(sequential.policy, parallel.policy);
+            assert_eq!(sequential.last_span.to_bits(), parallel.last_span.to_bits());
+            for (a, b) in sequential.values.iter().zip(&parallel.values) {
+                assert_eq!(a.to_bits(), b.to_bits());
             }
         }
     }

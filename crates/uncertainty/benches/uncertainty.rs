@@ -1,12 +1,13 @@
 //! Benchmarks: point lookup, probability of a 10 000-state plan, distance transform of a
-//! 1000 × 1000 grid.
+//! 1000 × 1000 grid, painting a 366 m × 50 m hall with 10 to 1000 areas.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use uncertainty::{
-    Bounds2, DistanceFalloff, FeasibilityMap, Lookup, ValueRange, Wall2d, WallSpec,
-    distance_to_walls, plan_probability, squared_distance_transform,
+    Area, AreasSpec, Bounds2, DistanceFalloff, FeasibilityMap, Lookup, Probability, Shape,
+    ValueRange, Wall2d, WallSpec, areas, distance_to_walls, plan_probability,
+    squared_distance_transform,
 };
 
 /// A deterministic stream of numbers in [0, 1) (64-bit LCG, top 53 bits).
@@ -137,5 +138,48 @@ fn bench_distance(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_lookup, bench_plan, bench_distance);
+/// A 366 m × 50 m hall at 0.1 m (3660 × 500 cells) with `count` dark discs of radius 0.8–2 m
+/// at random places, hard-edged or with a 0.5 m soft edge.
+fn hall(count: usize, soft_edge: f64) -> AreasSpec {
+    let mut rng = Lcg(17);
+    let areas = (0..count)
+        .map(|_| Area {
+            shape: Shape::Circle {
+                center: [rng.next() * 366.0, rng.next() * 50.0],
+                radius: 0.8 + rng.next() * 1.2,
+            },
+            value: Probability::new(0.1 + rng.next() * 0.5).expect("in [0, 1]"),
+        })
+        .collect();
+    AreasSpec {
+        bounds: Bounds2::new([0.0, 0.0], [366.0, 50.0]),
+        resolution: 0.1,
+        background: Probability::ONE,
+        areas,
+        soft_edge,
+        range: ValueRange::PAPER,
+    }
+}
+
+fn bench_areas(c: &mut Criterion) {
+    let mut group = c.benchmark_group("areas/hall_3660x500");
+    group.sample_size(20);
+    for count in [10, 100, 1000] {
+        for (label, soft_edge) in [("hard", 0.0), ("soft", 0.5)] {
+            let spec = hall(count, soft_edge);
+            group.bench_function(format!("{count}_discs_{label}"), |b| {
+                b.iter(|| black_box(areas(&spec)))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_lookup,
+    bench_plan,
+    bench_distance,
+    bench_areas
+);
 criterion_main!(benches);

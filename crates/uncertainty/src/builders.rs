@@ -284,6 +284,11 @@ pub struct AreasSpec {
 /// edge of width `w`, an area's weight is smoothstep of `1/2 − sd/w` clamped to [0, 1] (`sd` the
 /// signed distance to its border, negative inside) and the cell blends toward the area's value
 /// by that weight.
+///
+/// An area is evaluated only over the cells whose centres lie within its bounding box widened by
+/// `w/2` and one cell: everywhere else its weight is 0, so the cost grows with the cells the
+/// areas cover, not with cells × areas, and every cell gets the value painting it with every
+/// area would give, bit for bit.
 pub fn areas(spec: &AreasSpec) -> Result<FeasibilityMap, MapError> {
     let grid = Grid::covering(spec.bounds, spec.resolution)?;
     if !(spec.soft_edge.is_finite() && spec.soft_edge >= 0.0) {
@@ -296,32 +301,128 @@ pub fn areas(spec: &AreasSpec) -> Result<FeasibilityMap, MapError> {
             .validate()
             .map_err(|reason| MapError::InvalidArea { index, reason })?;
     }
-    let mut values = Vec::with_capacity(grid.len());
-    for row in 0..grid.height() {
-        for column in 0..grid.width() {
+    let mut values = vec![spec.background.get(); grid.len()];
+    for area in &spec.areas {
+        paint_area(&grid, area, spec.soft_edge, &mut values);
+    }
+    // Saturating and clamping into the range in one pass: what `FeasibilityMap::new` would check
+    // and clamp, for values that are probabilities by construction.
+    for value in &mut values {
+        *value = spec.range.clamp(Probability::saturating(*value)).get();
+    }
+    Ok(FeasibilityMap::from_clamped(grid, values, spec.range))
+}
+
+/// The weight of an area at a cell centre `sd` from its border (negative inside): smoothstep of
+/// `1/2 − sd/w` clamped to [0, 1] with a soft edge `w > 0`, else 1 inside (border included) and
+/// 0 outside. It is 0 wherever `sd ≥ w/2`.
+fn area_weight(sd: f64, soft_edge: f64) -> f64 {
+    if soft_edge > 0.0 {
+        let t = (0.5 - sd / soft_edge).clamp(0.0, 1.0);
+        t * t * (3.0 - 2.0 * t)
+    } else if sd <= 0.0 {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// Blends one area into `values` over the cells it can reach.
+fn paint_area(grid: &Grid, area: &Area, soft_edge: f64, values: &mut [f64]) {
+    // The weight is 0 from w/2 outside the border on; a further cell of margin keeps rounding in
+    // the distances (ulps) from ever leaving out a cell whose weight is not 0.
+    let reach = soft_edge / 2.0 + grid.resolution();
+    let Some((columns, rows)) = cells_near(grid, area.shape.aabb(), reach) else {
+        return;
+    };
+    let target = area.value.get();
+    let circle = match area.shape {
+        Shape::Circle { center, radius } => Some(CircleBands::new(center, radius, soft_edge)),
+        _ => None,
+    };
+    for row in rows {
+        for column in columns.clone() {
             let centre = grid.cell_center(column, row);
-            let mut value = spec.background.get();
-            for area in &spec.areas {
-                let sd = area.shape.signed_distance(centre);
-                let weight = if spec.soft_edge > 0.0 {
-                    let t = (0.5 - sd / spec.soft_edge).clamp(0.0, 1.0);
-                    t * t * (3.0 - 2.0 * t)
-                } else if sd <= 0.0 {
-                    1.0
-                } else {
-                    0.0
-                };
-                // Full weight assigns exactly, so hard-edged areas keep their literal value.
-                if weight >= 1.0 {
-                    value = area.value.get();
-                } else if weight > 0.0 {
-                    value += (area.value.get() - value) * weight;
-                }
+            let weight = match circle.as_ref().and_then(|c| c.certain_weight(centre)) {
+                Some(weight) => weight,
+                None => area_weight(area.shape.signed_distance(centre), soft_edge),
+            };
+            let value = &mut values[grid.index(column, row)];
+            // Full weight assigns exactly, so hard-edged areas keep their literal value.
+            if weight >= 1.0 {
+                *value = target;
+            } else if weight > 0.0 {
+                *value += (target - *value) * weight;
             }
-            values.push(Probability::saturating(value).get());
         }
     }
-    FeasibilityMap::new(grid, values, spec.range)
+}
+
+/// The column and row ranges of the cells whose centres lie within `reach` of `aabb` (a superset
+/// by up to one cell per side); `None` if no cell does.
+fn cells_near(
+    grid: &Grid,
+    aabb: Bounds2,
+    reach: f64,
+) -> Option<(
+    std::ops::RangeInclusive<usize>,
+    std::ops::RangeInclusive<usize>,
+)> {
+    let [x0, y0] = grid.origin();
+    let r = grid.resolution();
+    // Cell c's centre is origin + (c + 1/2)·r; the bounds are floats (possibly huge), so they are
+    // clamped before becoming indices.
+    let range = |lo: f64, hi: f64, origin: f64, count: usize| {
+        let first = ((lo - reach - origin) / r - 0.5).floor();
+        let last = ((hi + reach - origin) / r - 0.5).ceil();
+        let top = (count - 1) as f64;
+        (last >= 0.0 && first <= top).then(|| first.max(0.0) as usize..=last.min(top) as usize)
+    };
+    let columns = range(aabb.min[0], aabb.max[0], x0, grid.width())?;
+    let rows = range(aabb.min[1], aabb.max[1], y0, grid.height())?;
+    Some((columns, rows))
+}
+
+/// A circle's weight decided from the squared distance to its centre where that is beyond doubt:
+/// 0 well outside `radius + w/2`, 1 well inside `radius − w/2`; in the band between (relative
+/// width 1e-9 on each side, far above the ulps of the exact test) the exact signed distance
+/// decides. Saves a `hypot` on almost every cell of a circle's box.
+struct CircleBands {
+    center: [f64; 2],
+    /// Squared distances beyond which the weight is 0.
+    outside: f64,
+    /// Squared distances below which the weight is 1 (negative when no such disc exists).
+    inside: f64,
+}
+
+impl CircleBands {
+    const SLACK: f64 = 1e-9;
+
+    fn new(center: [f64; 2], radius: f64, soft_edge: f64) -> Self {
+        let outer = radius + soft_edge / 2.0;
+        let inner = radius - soft_edge / 2.0;
+        Self {
+            center,
+            outside: outer * outer * (1.0 + Self::SLACK),
+            inside: if inner > 0.0 {
+                inner * inner * (1.0 - Self::SLACK)
+            } else {
+                -1.0
+            },
+        }
+    }
+
+    fn certain_weight(&self, p: [f64; 2]) -> Option<f64> {
+        let (dx, dy) = (p[0] - self.center[0], p[1] - self.center[1]);
+        let d2 = dx * dx + dy * dy;
+        if d2 > self.outside {
+            Some(0.0)
+        } else if d2 < self.inside {
+            Some(1.0)
+        } else {
+            None
+        }
+    }
 }
 
 /// Where a PNG image lies on the ground plane.
@@ -432,6 +533,7 @@ fn decode_png(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     fn room(falloff: DistanceFalloff) -> WallSpec {
         // A 10 m × 6 m room, 0.1 m walls along all four sides.
@@ -666,6 +768,101 @@ pub(crate) mod tests {
             areas(&area_spec(Vec::new(), -1.0)),
             Err(MapError::InvalidSoftEdge { .. })
         ));
+    }
+
+    /// The definition `areas` implements: every area evaluated at every cell centre.
+    fn areas_everywhere(spec: &AreasSpec) -> FeasibilityMap {
+        let grid = Grid::covering(spec.bounds, spec.resolution).expect("valid grid");
+        let mut values = Vec::with_capacity(grid.len());
+        for row in 0..grid.height() {
+            for column in 0..grid.width() {
+                let centre = grid.cell_center(column, row);
+                let mut value = spec.background.get();
+                for area in &spec.areas {
+                    let weight = area_weight(area.shape.signed_distance(centre), spec.soft_edge);
+                    if weight >= 1.0 {
+                        value = area.value.get();
+                    } else if weight > 0.0 {
+                        value += (area.value.get() - value) * weight;
+                    }
+                }
+                values.push(Probability::saturating(value).get());
+            }
+        }
+        FeasibilityMap::new(grid, values, spec.range).expect("probabilities")
+    }
+
+    fn any_shape() -> impl Strategy<Value = Shape> {
+        let point = || [-3.0..13.0f64, -3.0..13.0f64];
+        prop_oneof![
+            (point(), 0.0..4.0f64).prop_map(|(center, radius)| Shape::Circle { center, radius }),
+            (point(), [0.0..5.0f64, 0.0..5.0f64]).prop_map(|(min, size)| Shape::Rectangle {
+                min,
+                max: [min[0] + size[0], min[1] + size[1]],
+            }),
+            (point(), [0.0..5.0f64, 0.0..5.0f64], -4.0..4.0f64).prop_map(
+                |(center, size, angle)| Shape::OrientedRectangle {
+                    center,
+                    size,
+                    angle
+                }
+            ),
+            proptest::collection::vec(point(), 3..7)
+                .prop_map(|vertices| Shape::Polygon { vertices }),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Painting each area over its box only changes no cell's bits: the soft edge, areas
+        /// partly or wholly off the map and circles decided by squared distance included.
+        #[test]
+        fn painting_boxes_only_is_bit_identical_to_painting_everywhere(
+            shapes in proptest::collection::vec(any_shape(), 0..6),
+            levels in proptest::collection::vec(0.0..=1.0f64, 6),
+            soft_edge in prop_oneof![Just(0.0), 0.0..3.0f64],
+            resolution in prop_oneof![Just(0.1), 0.05..0.7f64],
+        ) {
+            let areas_list = shapes
+                .into_iter()
+                .zip(levels)
+                .map(|(shape, level)| Area { shape, value: p(level) })
+                .collect();
+            let spec = AreasSpec {
+                resolution,
+                background: p(0.9),
+                ..area_spec(areas_list, soft_edge)
+            };
+            let map = areas(&spec).expect("valid spec");
+            let expected = areas_everywhere(&spec);
+            prop_assert_eq!(map.values().len(), expected.values().len());
+            for (i, (got, want)) in map.values().iter().zip(expected.values()).enumerate() {
+                prop_assert_eq!(got.to_bits(), want.to_bits(), "cell {}", i);
+            }
+        }
+    }
+
+    #[test]
+    fn an_area_off_the_map_paints_nothing_and_a_huge_one_everything() {
+        let far = Area {
+            shape: Shape::Circle {
+                center: [1e300, -1e300],
+                radius: 1.0,
+            },
+            value: p(0.2),
+        };
+        let map = areas(&area_spec(vec![far], 0.5)).expect("valid");
+        assert!(map.values().iter().all(|&v| v == 1.0));
+        let huge = Area {
+            shape: Shape::Rectangle {
+                min: [-1e300, -1e300],
+                max: [1e300, 1e300],
+            },
+            value: p(0.4),
+        };
+        let map = areas(&area_spec(vec![huge], 0.0)).expect("valid");
+        assert!(map.values().iter().all(|&v| v == 0.4));
     }
 
     /// Test PNGs, encoded with the same crate that decodes them.

@@ -296,6 +296,32 @@ impl Shape {
             Self::Polygon { vertices } => polygon_signed_distance(vertices, p),
         }
     }
+
+    /// The smallest axis-aligned rectangle holding the shape (a polygon's: its vertices'); every
+    /// point outside it has a positive signed distance at least its distance to the rectangle.
+    pub fn aabb(&self) -> Bounds2 {
+        match self {
+            Self::Circle { center, radius } => Bounds2::new(
+                [center[0] - radius, center[1] - radius],
+                [center[0] + radius, center[1] + radius],
+            ),
+            Self::Rectangle { min, max } => Bounds2::new(*min, *max),
+            Self::OrientedRectangle {
+                center,
+                size,
+                angle,
+            } => OrientedBox::new(*center, *size, *angle).aabb(),
+            Self::Polygon { vertices } => {
+                let mut min = [f64::INFINITY; 2];
+                let mut max = [f64::NEG_INFINITY; 2];
+                for v in vertices {
+                    min = [min[0].min(v[0]), min[1].min(v[1])];
+                    max = [max[0].max(v[0]), max[1].max(v[1])];
+                }
+                Bounds2::new(min, max)
+            }
+        }
+    }
 }
 
 fn finite<'a>(mut numbers: impl Iterator<Item = &'a f64>) -> bool {
@@ -385,6 +411,52 @@ mod tests {
                 "at {p:?}"
             );
         }
+    }
+
+    #[test]
+    fn points_outside_a_shapes_aabb_are_outside_the_shape() {
+        let shapes = [
+            Shape::Circle {
+                center: [1.0, -2.0],
+                radius: 0.5,
+            },
+            Shape::Rectangle {
+                min: [0.0, 0.0],
+                max: [2.0, 1.0],
+            },
+            Shape::OrientedRectangle {
+                center: [0.0, 0.0],
+                size: [2.0, 1.0],
+                angle: 0.3,
+            },
+            Shape::Polygon {
+                vertices: vec![[0.0, 0.0], [3.0, 0.5], [1.0, 2.0]],
+            },
+        ];
+        for shape in &shapes {
+            let b = shape.aabb();
+            assert!(b.is_valid(), "{shape:?}");
+            let [w, h] = b.size();
+            // Just outside each side, and each corner, the signed distance is positive.
+            for (fx, fy) in [
+                (-0.01, 0.5),
+                (1.01, 0.5),
+                (0.5, -0.01),
+                (0.5, 1.01),
+                (1.01, 1.01),
+            ] {
+                let p = [b.min[0] + fx * w, b.min[1] + fy * h];
+                assert!(shape.signed_distance(p) > 0.0, "{shape:?} at {p:?}");
+            }
+            // The rectangle is tight: its centre lines touch the shape.
+            let c = [(b.min[0] + b.max[0]) / 2.0, (b.min[1] + b.max[1]) / 2.0];
+            assert!(
+                shape.signed_distance([b.min[0], c[1]]) < w * 0.5,
+                "{shape:?}"
+            );
+        }
+        let circle = shapes[0].aabb();
+        assert_eq!(circle, Bounds2::new([0.5, -2.5], [1.5, -1.5]));
     }
 
     #[test]

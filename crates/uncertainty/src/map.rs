@@ -237,6 +237,19 @@ impl FeasibilityMap {
         })
     }
 
+    /// A map from values the caller has already made probabilities clamped into `range` (as
+    /// [`FeasibilityMap::new`] would), saving a builder a second pass over every cell.
+    pub(crate) fn from_clamped(grid: Grid, values: Vec<f64>, range: ValueRange) -> Self {
+        debug_assert_eq!(values.len(), grid.len());
+        Self {
+            grid,
+            values,
+            range,
+            lookup: Lookup::default(),
+            outside: OutsideValue::default(),
+        }
+    }
+
     /// A map with every cell at `value` (clamped into `range`).
     pub fn uniform(grid: Grid, value: Probability, range: ValueRange) -> Self {
         Self {
