@@ -157,7 +157,7 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("select_mdp_kept/{label}"), |b| {
             b.iter_custom(|iterations| {
                 time_planning(&mut planning, iterations, |tmm| {
-                    let path = selector.select(tmm, &priors, &params, Extraction::Paper);
+                    let path = selector.select(tmm, (&priors, None), &params, Extraction::Paper);
                     black_box(path.expect("the MDP solves"));
                 })
             })

@@ -49,6 +49,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tmm_graph::{EdgeId, EdgeRecord, PlanningOption, Tmm, TmmError, VertexId};
+use uncertainty::Probability;
 
 /// Validity of full PR2 states: joint limits, the static scene and self-collision, through the
 /// robot model. Planning in a subspace checks only what the moving joints can affect.
@@ -362,9 +363,11 @@ impl<'p> Run<'p> {
         }
         let seed = overrides.seed.unwrap_or(p.seed);
         let selector = overrides.selector.unwrap_or(p.selector);
+        let plan_bounds = plan_bounds(problem)?;
         let task_selector = selector.build(&SelectorSetup {
             tmm: &tmm,
             priors: &priors,
+            plan_bounds: &plan_bounds,
             parameters: p,
         })?;
         Ok(Self {
@@ -896,6 +899,30 @@ fn option_group_names(option: PlanningOption, layouts: &[GroupLayout]) -> Vec<St
         .indices()
         .map(|g| layouts[g].name.clone())
         .collect()
+}
+
+/// Per task edge, the most the feasibility model allows any plan for it: the lower of its two
+/// ends' bounds, where the root's end is the initial state itself (every plan from the root
+/// starts there).
+fn plan_bounds(problem: &Problem) -> Result<Vec<f64>, RunError> {
+    let graph = &problem.task;
+    let model = &problem.feasibility;
+    let at_root = model
+        .plan_probability(std::slice::from_ref(&problem.initial_state))
+        .map_err(|source| RunError::Feasibility {
+            edge: "the initial state".into(),
+            source,
+        })?;
+    let bound = |v: VertexId| match graph.payload(v) {
+        _ if v == graph.root() => at_root,
+        Some(region) => model.region_bound(region),
+        None => Probability::ONE,
+    };
+    Ok(graph
+        .edges()
+        .iter()
+        .map(|e| bound(e.from).min(bound(e.to)).get())
+        .collect())
 }
 
 /// Runs Algorithm 1 once.

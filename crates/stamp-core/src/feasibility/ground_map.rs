@@ -2,8 +2,9 @@
 //! the robot's base passes over (segments between states included).
 
 use super::{FeasibilityError, FeasibilityInputs, FeasibilityModel};
+use crate::region::{GroupConstraint, TaskRegion};
 use std::sync::Arc;
-use uncertainty::{FeasibilityMap, Probability};
+use uncertainty::{FeasibilityMap, OutsideValue, Probability};
 
 /// The ground-plane map under the base's path. The base's x and y are the first two values of
 /// a full state (the robot model's state layout puts the base's variables first).
@@ -39,6 +40,50 @@ impl FeasibilityModel for GroundMap {
         let base_xy = plan.iter().map(|s| [s[0], s[1]]);
         Ok(uncertainty::plan_probability(&self.map, base_xy)?)
     }
+
+    /// The brightest value the map can give anywhere in the region's base area: the largest
+    /// cell within one cell of its bounding box (both lookups read only cells that near), and
+    /// the outside value where the box leaves the map. A region that leaves the base free
+    /// bounds nothing.
+    fn region_bound(&self, region: &TaskRegion) -> Probability {
+        let Some(base) = region.constraints.iter().find_map(|c| match c {
+            Some(GroupConstraint::Base(base)) => Some(base),
+            _ => None,
+        }) else {
+            return Probability::ONE;
+        };
+        let (lo, hi) = base.shape.bounding_box();
+        brightest_near(&self.map, lo, hi)
+    }
+}
+
+/// The largest value `map` gives at any point of the box `lo`–`hi`.
+fn brightest_near(map: &FeasibilityMap, lo: [f64; 2], hi: [f64; 2]) -> Probability {
+    let [c0, r0] = map.grid().to_cell_coordinates(lo[0], lo[1]);
+    let [c1, r1] = map.grid().to_cell_coordinates(hi[0], hi[1]);
+    if ![c0, r0, c1, r1].iter().all(|v| v.is_finite()) {
+        return Probability::ONE;
+    }
+    let (w, h) = (map.width() as f64, map.height() as f64);
+    let leaves_map = c0 < 0.0 || r0 < 0.0 || c1 >= w || r1 >= h;
+    let outside = match map.outside() {
+        _ if !leaves_map => 0.0,
+        OutsideValue::RangeMinimum => map.range().min().get(),
+        // The border cells are among those read below.
+        OutsideValue::NearestEdge => 0.0,
+        OutsideValue::Value(v) => v.get(),
+    };
+    let clamp = |v: f64, n: f64| (v.floor() - 1.0).clamp(0.0, n - 1.0) as usize;
+    let clamp_hi = |v: f64, n: f64| (v.floor() + 1.0).clamp(0.0, n - 1.0) as usize;
+    let mut best = outside;
+    for row in clamp(r0, h)..=clamp_hi(r1, h) {
+        for column in clamp(c0, w)..=clamp_hi(c1, w) {
+            if let Some(p) = map.cell(column, row) {
+                best = best.max(p.get());
+            }
+        }
+    }
+    Probability::saturating(best)
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@
 
 pub mod ground_map;
 
-use crate::region::GroupLayout;
+use crate::region::{GroupLayout, TaskRegion};
 use collision::CollisionScene;
 use pr2_model::RobotModel;
 use std::fmt::Debug;
@@ -25,6 +25,14 @@ pub const DEFAULT_MODEL: &str = "ground-map";
 pub trait FeasibilityModel: Debug + Send + Sync {
     /// The probability that `plan` (full states, in order, at least one) can be executed.
     fn plan_probability(&self, plan: &[Vec<f64>]) -> Result<Probability, FeasibilityError>;
+
+    /// An upper bound on the probability of any plan that starts or ends in `region` (a
+    /// plan's probability can be no higher than at its ends). The default knows nothing: 1.
+    /// Selectors read it as the most an edge without a plan can give (decisions.md D17).
+    fn region_bound(&self, region: &TaskRegion) -> Probability {
+        let _ = region;
+        Probability::ONE
+    }
 }
 
 /// What a feasibility model may be built from.

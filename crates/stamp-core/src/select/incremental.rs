@@ -8,8 +8,8 @@
 
 use super::SelectError;
 use super::model::{
-    MdpParameters, PairFacts, RowDraft, TmmMdp, build_from_rows, dimensions, draft_rows,
-    option_outcomes, pair_facts,
+    MdpParameters, PairFacts, RowDraft, TmmMdp, UntriedBounds, build_from_rows, dimensions,
+    draft_rows, option_outcomes, pair_facts,
 };
 use mdp::{ActionId, Normalization, SolveOptions, Solver};
 use tmm_graph::{EdgeId, Revision, TaskEdgeId, Tmm, VertexId};
@@ -58,6 +58,7 @@ struct Kept {
     full_dim: f64,
     revision: Revision,
     priors: Vec<f64>,
+    untried: Option<Vec<f64>>,
     params: MdpParameters,
 }
 
@@ -65,7 +66,7 @@ impl Kept {
     fn new<G>(
         tmm: &Tmm<G>,
         rows: &[RowDraft],
-        priors: &[f64],
+        (priors, untried): (&[f64], UntriedBounds<'_>),
         params: &MdpParameters,
     ) -> Result<Self, mdp::MdpError> {
         let (model, actions) = build_from_rows(tmm, rows)?;
@@ -117,6 +118,7 @@ impl Kept {
             full_dim,
             revision: tmm.revision(),
             priors: priors.to_vec(),
+            untried: untried.map(<[f64]>::to_vec),
             params: *params,
         })
     }
@@ -164,7 +166,7 @@ impl Kept {
                 &buffers.pairs,
                 o,
                 dims,
-                &self.priors,
+                (&self.priors, self.untried.as_deref()),
                 &self.params,
                 |k, p, r| {
                     probabilities[column_of[k] - start] = p;
@@ -334,7 +336,7 @@ impl MdpSelector {
     pub fn select<G>(
         &mut self,
         tmm: &Tmm<G>,
-        priors: &[f64],
+        (priors, untried): (&[f64], UntriedBounds<'_>),
         params: &MdpParameters,
         extraction: Extraction,
     ) -> Result<Option<Vec<EdgeId>>, SelectError> {
@@ -346,7 +348,10 @@ impl MdpSelector {
         }
         // Revisions name their TMM instance, so another TMM (or a clone) is never taken for ours.
         let reusable = self.cached.as_ref().is_some_and(|kept| {
-            kept.revision.is_of(tmm) && kept.priors == priors && kept.params == *params
+            kept.revision.is_of(tmm)
+                && kept.priors == priors
+                && kept.untried.as_deref() == untried
+                && kept.params == *params
         });
         if reusable {
             let kept = self.cached.as_mut().expect("checked above");
@@ -357,8 +362,9 @@ impl MdpSelector {
             }
         } else {
             self.cached = None;
-            draft_rows(tmm, priors, params, &mut self.buffers.rows);
-            self.cached = Some(Kept::new(tmm, &self.buffers.rows, priors, params)?);
+            let given = (priors, untried);
+            draft_rows(tmm, given, params, &mut self.buffers.rows);
+            self.cached = Some(Kept::new(tmm, &self.buffers.rows, given, params)?);
         }
         let kept = self.cached.as_ref().expect("built above");
         let options = SolveOptions {
@@ -380,7 +386,7 @@ pub fn mdp_task_path<G>(
     params: &MdpParameters,
     extraction: Extraction,
 ) -> Result<Option<Vec<EdgeId>>, SelectError> {
-    MdpSelector::new().select(tmm, priors, params, extraction)
+    MdpSelector::new().select(tmm, (priors, None), params, extraction)
 }
 
 /// An MDP selector's whole state for one run: the kept MDP, the run's priors m(e), the MDP
@@ -390,6 +396,7 @@ pub fn mdp_task_path<G>(
 pub struct MdpProposer {
     engine: MdpSelector,
     priors: Vec<f64>,
+    untried: Option<Vec<f64>>,
     params: MdpParameters,
     extraction: Extraction,
 }
@@ -400,9 +407,17 @@ impl MdpProposer {
         Self {
             engine: MdpSelector::new(),
             priors: priors.to_vec(),
+            untried: None,
             params,
             extraction,
         }
+    }
+
+    /// The same, giving each edge without a plan the chance its task edge's bound allows
+    /// instead of the constant h (decisions.md D17): `bounds[t]` for task edge `t`.
+    pub fn with_untried_bounds(mut self, bounds: &[f64]) -> Self {
+        self.untried = Some(bounds.to_vec());
+        self
     }
 
     /// The MDP constants it uses.
@@ -413,7 +428,12 @@ impl MdpProposer {
     /// The path the MDP of `tmm`'s current records proposes.
     pub fn propose<G>(&mut self, tmm: &Tmm<G>) -> Result<Option<Vec<EdgeId>>, SelectError> {
         self.engine
-            .select(tmm, &self.priors, &self.params, self.extraction)
+            .select(
+                tmm,
+                (&self.priors, self.untried.as_deref()),
+                &self.params,
+                self.extraction,
+            )
     }
 }
 
@@ -439,7 +459,7 @@ mod tests {
                 _ => tmm.record_attempt(e, 2.0).unwrap(),
             }
             for extraction in [Extraction::Paper, Extraction::Lookahead] {
-                let cached = selector.select(&tmm, &pri, &p, extraction).unwrap();
+                let cached = selector.select(&tmm, (&pri, None), &p, extraction).unwrap();
                 let fresh = mdp_task_path(&tmm, &pri, &p, extraction).unwrap();
                 assert_eq!(cached, fresh, "step {step}");
                 // The kept MDP equals a fresh one: same rows, numbers and available actions.
@@ -532,7 +552,7 @@ mod tests {
                     Change::Clone => tmm = tmm.clone(),
                     Change::Select => {
                         for extraction in [Extraction::Paper, Extraction::Lookahead] {
-                            let kept = selector.select(&tmm, &pri, &p, extraction).unwrap();
+                            let kept = selector.select(&tmm, (&pri, None), &p, extraction).unwrap();
                             let fresh = mdp_task_path(&tmm, &pri, &p, extraction).unwrap();
                             prop_assert_eq!(kept, fresh, "step {}", step);
                             assert_same_as_fresh(&selector, &tmm, &pri, &p);
@@ -554,7 +574,7 @@ mod tests {
             a.record_attempt(a.edge_ids().nth(round).unwrap(), 1.0)
                 .unwrap();
             for (tmm, pri) in [(&a, &pri_a), (&b, &pri_b)] {
-                let kept = selector.select(tmm, pri, &p, Extraction::Paper).unwrap();
+                let kept = selector.select(tmm, (pri, None), &p, Extraction::Paper).unwrap();
                 assert_eq!(
                     kept,
                     mdp_task_path(tmm, pri, &p, Extraction::Paper).unwrap()
@@ -565,10 +585,10 @@ mod tests {
         }
         let mut other = pri_a.clone();
         other[0] = 0.5;
-        selector.select(&a, &other, &p, Extraction::Paper).unwrap();
+        selector.select(&a, (&other, None), &p, Extraction::Paper).unwrap();
         assert_same_as_fresh(&selector, &a, &other, &p);
         assert!(matches!(
-            selector.select(&a, &other[..3], &p, Extraction::Paper),
+            selector.select(&a, (&other[..3], None), &p, Extraction::Paper),
             Err(SelectError::Priors {
                 expected: 7,
                 found: 3

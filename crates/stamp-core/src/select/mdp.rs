@@ -39,8 +39,9 @@ impl Mdp {
     /// The selector for a run with these priors and constants.
     pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Self {
         Self {
-            paper: MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution),
-            dominant: MdpDominant::new(setup),
+            paper: MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution)
+                .with_untried_bounds(setup.plan_bounds),
+            dominant: MdpDominant::bounded(setup),
             proposals_without_plan: 0,
             plans_seen: 0,
         }

@@ -21,6 +21,12 @@ impl MdpDominant {
             Extraction::Contribution,
         ))
     }
+
+    /// The same with each edge without a plan given its plan bound as Eq. 1's h (D17), as the
+    /// default selector's stall guard proposes.
+    pub fn bounded<G>(setup: &SelectorSetup<'_, G>) -> Self {
+        Self(Self::new(setup).0.with_untried_bounds(setup.plan_bounds))
+    }
 }
 
 impl<G> TaskPathSelector<G> for MdpDominant {

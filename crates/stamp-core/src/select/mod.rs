@@ -29,8 +29,8 @@ pub(crate) mod testing;
 pub use dijkstra::{DijkstraParameters, dijkstra_task_path};
 pub use incremental::{Extraction, MdpProposer, MdpSelector, mdp_task_path};
 pub use model::{
-    MdpParameters, TmmMdp, build_mdp, edge_transition, largest_transition_reward, reward_r0,
-    transition_reward, with_dominant_fail,
+    MdpParameters, TmmMdp, UntriedBounds, build_mdp, edge_transition, largest_transition_reward,
+    reward_r0, transition_reward, with_dominant_fail,
 };
 pub use registry::{SELECTORS, SelectorConstructor, SelectorEntry, SelectorKind};
 
@@ -52,6 +52,9 @@ pub struct SelectorSetup<'a, G = TaskRegion> {
     pub tmm: &'a Tmm<G>,
     /// m(e) per planning option, in the TMM's option order.
     pub priors: &'a [f64],
+    /// Per task edge (by index), an upper bound on the probability of any plan for it, from
+    /// the feasibility model (1 where it knows none); see [`UntriedBounds`].
+    pub plan_bounds: &'a [f64],
     /// The run's parameters (the MDP constants and Dijkstra costs among them).
     pub parameters: &'a Parameters,
 }

@@ -143,8 +143,10 @@ pub fn largest_transition_reward(params: &MdpParameters, full_dim: usize) -> f64
     r0.max(params.xi) * full_dim as f64
 }
 
-/// T(s, Space(e), s') of Eq. 1 for one edge, before normalisation.
-pub fn edge_transition<G>(tmm: &Tmm<G>, edge: EdgeId, prior: f64, params: &MdpParameters) -> f64 {
+/// T(s, Space(e), s') of Eq. 1 for one edge, before normalisation, with `h` the chance Eq. 1
+/// gives the edge while it has no plan (the paper's constant [`MdpParameters::h`], or the
+/// edge's [`UntriedBounds`] entry).
+pub fn edge_transition<G>(tmm: &Tmm<G>, edge: EdgeId, prior: f64, h: f64) -> f64 {
     let Some(e) = tmm.edge(edge) else { return 0.0 };
     let r = e.record();
     if r.solved {
@@ -152,8 +154,18 @@ pub fn edge_transition<G>(tmm: &Tmm<G>, edge: EdgeId, prior: f64, params: &MdpPa
     } else if r.infeasible {
         0.0
     } else {
-        prior * params.h / (1.0 + r.time_spent)
+        prior * h / (1.0 + r.time_spent)
     }
+}
+
+/// Per task edge (by index), the most a plan for it can be worth: what the default selector
+/// gives Eq. 1's `h` for an edge without a plan, instead of the paper's constant (decisions.md
+/// D17). `None` wherever the constant is meant.
+pub type UntriedBounds<'a> = Option<&'a [f64]>;
+
+/// The `h` of Eq. 1 for the edges of task edge `t`.
+fn untried_chance(untried: UntriedBounds<'_>, t: TaskEdgeId, params: &MdpParameters) -> f64 {
+    untried.map_or(params.h, |u| u.get(t.index()).copied().unwrap_or(f64::NAN))
 }
 
 /// R(s, a, s') of Eq. 3 for a transition into a task vertex.
@@ -281,14 +293,14 @@ pub(super) fn dimensions<G>(tmm: &Tmm<G>) -> (Vec<f64>, f64) {
 
 /// Eq. 1 and 3 for option `o` (of dimension `dim`, in a space of dimension `full_dim`) at the
 /// vertex whose pairs are given: calls `outcome(k, T, R)` for the k-th out-edge, in out-edge
-/// order, and returns the Fail mass Σ (1 − T). A missing prior is NaN, which the MDP refuses as
-/// a probability.
+/// order, and returns the Fail mass Σ (1 − T). A missing prior or bound is NaN, which the MDP
+/// refuses as a probability.
 pub(super) fn option_outcomes<G>(
     tmm: &Tmm<G>,
     pairs: &[PairFacts],
     o: usize,
     (dim, full_dim): (f64, f64),
-    priors: &[f64],
+    (priors, untried): (&[f64], UntriedBounds<'_>),
     params: &MdpParameters,
     mut outcome: impl FnMut(usize, f64, f64),
 ) -> f64 {
@@ -298,7 +310,8 @@ pub(super) fn option_outcomes<G>(
         let edge = tmm
             .edge_for(pair.task_edge, o)
             .expect("every task edge has every option");
-        let probability = edge_transition(tmm, edge, prior, params);
+        let h = untried_chance(untried, pair.task_edge, params);
+        let probability = edge_transition(tmm, edge, prior, h);
         fail_mass += 1.0 - probability;
         let reward = pair_reward(pair.solved, pair.best, pair.r0, (dim, full_dim), params);
         outcome(k, probability, reward);
@@ -313,7 +326,7 @@ pub(super) fn option_outcomes<G>(
 /// with certainty) is enabled only when no option is.
 pub(super) fn draft_rows<G>(
     tmm: &Tmm<G>,
-    priors: &[f64],
+    (priors, untried): (&[f64], UntriedBounds<'_>),
     params: &MdpParameters,
     rows: &mut Vec<RowDraft>,
 ) {
@@ -343,7 +356,8 @@ pub(super) fn draft_rows<G>(
             let index = next_row(rows, v.index(), Some(o));
             let row = &mut rows[index];
             let dims = (dims[o], full_dim);
-            let fail_mass = option_outcomes(tmm, &pairs, o, dims, priors, params, |k, p, r| {
+            let given = (priors, untried);
+            let fail_mass = option_outcomes(tmm, &pairs, o, dims, given, params, |k, p, r| {
                 row.outcomes.push((pairs[k].to.index(), p, r));
             });
             row.enabled = row
@@ -411,7 +425,7 @@ pub fn build_mdp<G>(
     params: &MdpParameters,
 ) -> Result<TmmMdp, mdp::MdpError> {
     let mut rows = Vec::new();
-    draft_rows(tmm, priors, params, &mut rows);
+    draft_rows(tmm, (priors, None), params, &mut rows);
     build_from_rows(tmm, &rows).map(|(model, _)| model)
 }
 
@@ -439,13 +453,13 @@ mod tests {
         let direct_base = edge(&tmm, "ROOT", "r2", "base");
         let base_o = tmm.edge(direct_base).unwrap().option_index();
         // Unplanned: T = m·h = 0.9·0.5; R = −ξ·3.
-        assert!((edge_transition(&tmm, direct_base, pri[base_o], &p) - 0.45).abs() < 1e-12);
+        assert!((edge_transition(&tmm, direct_base, pri[base_o], p.h) - 0.45).abs() < 1e-12);
         let root = tmm.root();
         let r2 = tmm.task_graph().vertex("r2").unwrap();
         assert!((transition_reward(&tmm, root, r2, 3, &p) + 0.15).abs() < 1e-12);
         // After 3 units without a plan: T = 0.9·0.5/4.
         tmm.record_attempt(direct_base, 3.0).unwrap();
-        assert!((edge_transition(&tmm, direct_base, pri[base_o], &p) - 0.1125).abs() < 1e-12);
+        assert!((edge_transition(&tmm, direct_base, pri[base_o], p.h) - 0.1125).abs() < 1e-12);
         // A plan of probability 0.1 on the arm-only edge makes the *pair* solved for every space.
         let direct_arm = edge(&tmm, "ROOT", "r2", "left_arm");
         tmm.record_plan(direct_arm, 0.1, 2.0).unwrap();
@@ -454,7 +468,7 @@ mod tests {
         assert!((transition_reward(&tmm, root, r2, 3, &p) - r0 * 3.0).abs() < 1e-9);
         assert!((transition_reward(&tmm, root, r2, 17, &p) - r0 * 17.0).abs() < 1e-9);
         // The base edge itself is still unsolved: its T is unchanged.
-        assert!((edge_transition(&tmm, direct_base, pri[base_o], &p) - 0.1125).abs() < 1e-12);
+        assert!((edge_transition(&tmm, direct_base, pri[base_o], p.h) - 0.1125).abs() < 1e-12);
         // p > P_C: d = dim(X) − dim(a).
         tmm.record_plan(direct_arm, 0.9, 2.0).unwrap();
         let r0 = reward_r0(0.9, &p);
@@ -462,7 +476,7 @@ mod tests {
         // An infeasible edge sends all its mass to Fail.
         let blocked = edge(&tmm, "ROOT", "r0", "right_arm");
         tmm.mark_infeasible(blocked).unwrap();
-        assert_eq!(edge_transition(&tmm, blocked, 0.99, &p), 0.0);
+        assert_eq!(edge_transition(&tmm, blocked, 0.99, p.h), 0.0);
     }
 
     #[test]

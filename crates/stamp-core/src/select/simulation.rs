@@ -68,9 +68,11 @@ fn selector(sim: Sim, setup: &SelectorSetup<'_, ()>) -> Box<dyn TaskPathSelector
 fn simulate(tmm: &mut Tmm<()>, oracles: &[Oracle], sim: Sim, limit: usize) -> Option<usize> {
     let pri = priors(tmm);
     let parameters = Parameters::default();
+    let bounds = vec![1.0; tmm.task_graph().edge_count()];
     let setup = SelectorSetup {
         tmm,
         priors: &pri,
+        plan_bounds: &bounds,
         parameters: &parameters,
     };
     let mut selector = selector(sim, &setup);
