@@ -146,4 +146,33 @@ mod tests {
             })
         ));
     }
+
+    /// A 10 × 10 map of 1 m cells, bright (1.0) except a dark (0.2) block of columns 0–4.
+    fn half_dark(outside: OutsideValue) -> FeasibilityMap {
+        let grid = uncertainty::Grid::new([0.0, 0.0], 1.0, 10, 10).unwrap();
+        let values = (0..100)
+            .map(|i| if i % 10 < 5 { 0.2 } else { 1.0 })
+            .collect();
+        FeasibilityMap::new(grid, values, uncertainty::ValueRange::PAPER)
+            .unwrap()
+            .with_outside(outside)
+    }
+
+    #[test]
+    fn a_region_is_bounded_by_the_brightest_cell_it_can_reach() {
+        let map = half_dark(OutsideValue::RangeMinimum);
+        // Deep in the dark half: only dark cells are within one cell.
+        assert_eq!(brightest_near(&map, [0.5, 2.0], [2.5, 4.0]).get(), 0.2);
+        // One cell from the bright half: a lookup there may read a bright cell.
+        assert_eq!(brightest_near(&map, [3.5, 2.0], [4.5, 4.0]).get(), 1.0);
+        // Leaving the map adds the outside value: the range minimum bounds nothing more…
+        assert_eq!(brightest_near(&map, [-3.0, 2.0], [1.0, 4.0]).get(), 0.2);
+        // …a fixed outside value does.
+        let lit = half_dark(OutsideValue::Value(Probability::new(0.7).unwrap()));
+        assert_eq!(brightest_near(&lit, [-3.0, 2.0], [1.0, 4.0]).get(), 0.7);
+        // Every point of the box reads at most the bound.
+        for (x, y) in [(0.5, 2.0), (2.5, 4.0), (1.7, 3.3)] {
+            assert!(map.value_at(x, y).get() <= brightest_near(&map, [0.5, 2.0], [2.5, 4.0]).get());
+        }
+    }
 }

@@ -427,13 +427,12 @@ impl MdpProposer {
 
     /// The path the MDP of `tmm`'s current records proposes.
     pub fn propose<G>(&mut self, tmm: &Tmm<G>) -> Result<Option<Vec<EdgeId>>, SelectError> {
-        self.engine
-            .select(
-                tmm,
-                (&self.priors, self.untried.as_deref()),
-                &self.params,
-                self.extraction,
-            )
+        self.engine.select(
+            tmm,
+            (&self.priors, self.untried.as_deref()),
+            &self.params,
+            self.extraction,
+        )
     }
 }
 
@@ -443,6 +442,31 @@ mod tests {
     use crate::select::model::build_mdp;
     use crate::select::testing::{layered, motivating, paper, priors};
     use proptest::prelude::*;
+
+    #[test]
+    fn untried_bounds_replace_h_edge_by_edge() {
+        let mut tmm = motivating();
+        let pri = priors(&tmm);
+        let p = paper();
+        let n = tmm.task_graph().edge_count();
+        // Bounds equal to h everywhere are the paper's constant, through every kind of record.
+        let same = vec![p.h; n];
+        // Bounds of 0 leave only edges with a plan worth proposing.
+        let nothing = vec![0.0; n];
+        let (mut a, mut b, mut c) = (MdpSelector::new(), MdpSelector::new(), MdpSelector::new());
+        let edges: Vec<EdgeId> = tmm.edge_ids().collect();
+        for (step, &e) in edges.iter().enumerate().take(12) {
+            let bounded = a.select(&tmm, (&pri, Some(&same)), &p, Extraction::Contribution);
+            let constant = b.select(&tmm, (&pri, None), &p, Extraction::Contribution);
+            assert_eq!(bounded.unwrap(), constant.unwrap(), "step {step}");
+            let path = c.select(&tmm, (&pri, Some(&nothing)), &p, Extraction::Contribution);
+            for edge in path.unwrap().into_iter().flatten() {
+                let record = tmm.edge(edge).unwrap().record();
+                assert!(record.solved, "step {step}: untried edge {edge:?} proposed");
+            }
+            tmm.record_plan(e, 0.6, 2.0).unwrap();
+        }
+    }
 
     #[test]
     fn the_cached_selector_matches_a_fresh_build_as_records_change() {
@@ -574,7 +598,9 @@ mod tests {
             a.record_attempt(a.edge_ids().nth(round).unwrap(), 1.0)
                 .unwrap();
             for (tmm, pri) in [(&a, &pri_a), (&b, &pri_b)] {
-                let kept = selector.select(tmm, (pri, None), &p, Extraction::Paper).unwrap();
+                let kept = selector
+                    .select(tmm, (pri, None), &p, Extraction::Paper)
+                    .unwrap();
                 assert_eq!(
                     kept,
                     mdp_task_path(tmm, pri, &p, Extraction::Paper).unwrap()
@@ -585,7 +611,9 @@ mod tests {
         }
         let mut other = pri_a.clone();
         other[0] = 0.5;
-        selector.select(&a, (&other, None), &p, Extraction::Paper).unwrap();
+        selector
+            .select(&a, (&other, None), &p, Extraction::Paper)
+            .unwrap();
         assert_same_as_fresh(&selector, &a, &other, &p);
         assert!(matches!(
             selector.select(&a, (&other[..3], None), &p, Extraction::Paper),

@@ -38,10 +38,27 @@ pub struct Mdp {
 impl Mdp {
     /// The selector for a run with these priors and constants.
     pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Self {
-        Self {
-            paper: MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution)
+        Self::with(
+            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution),
+            MdpDominant::new(setup),
+        )
+    }
+
+    /// The `mdp-optimistic` variant: the same, with every edge without a plan given the most
+    /// its plan bound allows as Eq. 1's h (decisions.md D17). It finds brighter routes on
+    /// small task graphs and explores too widely to finish large ones within the budget.
+    pub fn optimistic<G>(setup: &SelectorSetup<'_, G>) -> Self {
+        Self::with(
+            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution)
                 .with_untried_bounds(setup.plan_bounds),
-            dominant: MdpDominant::bounded(setup),
+            MdpDominant::bounded(setup),
+        )
+    }
+
+    fn with(paper: MdpProposer, dominant: MdpDominant) -> Self {
+        Self {
+            paper,
+            dominant,
             proposals_without_plan: 0,
             plans_seen: 0,
         }

@@ -92,6 +92,11 @@ registry! {
     MdpLookahead: "mdp-lookahead", "MDP-LA", [0x1a, 0x9a, 0x3a],
         "the paper's MDP, path by argmax T·(R + γV)",
         |s| boxed(MdpLookahead::new(s));
+    /// The default with optimistic priors: an edge without a plan is worth what the
+    /// feasibility model allows any plan for it (decisions.md D17).
+    MdpOptimistic: "mdp-optimistic", "MDP-O", [0x00, 0x8c, 0x8c],
+        "the default MDP, with each edge without a plan worth the most the map allows",
+        |s| boxed(Mdp::optimistic(s));
 }
 
 impl SelectorKind {
