@@ -278,8 +278,13 @@ impl TaskRegion {
 }
 
 fn sample_interval<R: rand::Rng + ?Sized>(rng: &mut R, lo: f64, hi: f64) -> f64 {
-    if hi > lo {
+    if hi > lo && (hi - lo).is_finite() {
         rng.random_range(lo..hi)
+    } else if hi > lo {
+        // An interval wider than f64's range (a huge tolerance): `lo..hi` refuses its width,
+        // a convex combination does not.
+        let u: f64 = rng.random();
+        lo * (1.0 - u) + hi * u
     } else {
         lo
     }

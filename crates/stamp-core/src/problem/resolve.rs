@@ -5,6 +5,7 @@
 use super::schema::*;
 use super::spans::Source;
 use super::*;
+use crate::region::angle_difference;
 /// The feasibility model the file names (`uncertainty.model`), built from the problem.
 pub(super) fn resolve_feasibility(
     src: &Source<'_>,
@@ -582,6 +583,12 @@ pub(super) fn resolve_constraint(
             )));
         }
     }
+    // A continuous joint's target is an angle: kept in (−π, π], where its state lives.
+    let values = values
+        .iter()
+        .zip(&layout.wraps)
+        .map(|(&v, &wraps)| if wraps { angle_difference(v, 0.0) } else { v })
+        .collect();
     let tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(invalid("tolerance must be positive".into()));
