@@ -72,6 +72,10 @@ struct Line {
     pct: Exact,
     length: Option<Exact>,
     prob: Option<Exact>,
+    #[serde(default)]
+    success_probability: Option<Exact>,
+    #[serde(default)]
+    success_probability_with_priors: Option<Exact>,
     slices: u64,
     fallback: bool,
     edges_tried: u64,
@@ -111,6 +115,8 @@ pub fn to_line(record: &RunRecord, settings: &str) -> String {
         pct: Exact(m.pct),
         length: m.length.map(Exact),
         prob: m.prob.map(Exact),
+        success_probability: m.success_probability.map(Exact),
+        success_probability_with_priors: m.success_probability_with_priors.map(Exact),
         slices: m.slices,
         fallback: m.fallback,
         edges_tried: m.edges_tried,
@@ -175,6 +181,8 @@ pub fn from_line(text: &str) -> Option<(String, RunRecord)> {
                 pct: line.pct.0,
                 length: line.length.map(|e| e.0),
                 prob: line.prob.map(|e| e.0),
+                success_probability: line.success_probability.map(|e| e.0),
+                success_probability_with_priors: line.success_probability_with_priors.map(|e| e.0),
                 slices: line.slices,
                 fallback: line.fallback,
                 edges_tried: line.edges_tried,
@@ -182,6 +190,8 @@ pub fn from_line(text: &str) -> Option<(String, RunRecord)> {
                 selections: line.selections,
             },
             solution,
+            slices: Vec::new(),
+            activity: Default::default(),
         },
     };
     Some((line.settings, record))
