@@ -383,6 +383,11 @@ mod tests {
         let report = solve(&problem, &request).unwrap();
         assert!(report.solution.is_some());
         let back = report_from_state(report_state(&report)).unwrap();
-        assert_eq!(back, report);
+        // The per-edge tallies behind the explanation stay with the run that made them.
+        let travelling = RunReport {
+            activity: Default::default(),
+            ..report.clone()
+        };
+        assert_eq!(back, travelling);
     }
 }
