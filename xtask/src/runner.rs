@@ -130,7 +130,8 @@ pub fn run_all(
     run_all_noting(backend, jobs, threads, &|_| Ok(()))
 }
 
-/// [`run_all`], calling `finished` with each run as soon as it ends (to journal it); an error
+/// Runs `jobs` on `threads` threads as `run_all` does (results in the jobs' order, the first
+/// failure stops the rest), calling `finished` with each run as soon as it ends (to journal it); an error
 /// of `finished` fails the run.
 pub fn run_all_noting(
     backend: &dyn Backend,
