@@ -11,7 +11,13 @@ use std::collections::HashMap;
 
 /// `stamp solve --json`'s output for a report, trailing newline included.
 pub fn report_json(report: &RunReport) -> Result<String, String> {
-    let mut json = serde_json::to_string_pretty(report).map_err(|e| e.to_string())?;
+    let mut value = serde_json::to_value(report).map_err(|e| e.to_string())?;
+    // A run without a solution carries its explanation as "explanation", as the command's.
+    if let (Some(explanation), Some(object)) = (report.explanation(), value.as_object_mut()) {
+        let explanation = serde_json::to_value(explanation).map_err(|e| e.to_string())?;
+        object.insert("explanation".into(), explanation);
+    }
+    let mut json = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
     json.push('\n');
     Ok(json)
 }
