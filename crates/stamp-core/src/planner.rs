@@ -502,6 +502,12 @@ impl<'p> Run<'p> {
             let (edge, start) = match self.select_edge_from_path(&path)? {
                 // HaveSolution: every edge of the proposed path has a plan, chained from the
                 // initial state. ExtractSolution returns that chain.
+                Walk::Complete(chain) if self.task_selector.completing() => {
+                    self.offer_fallback(chain);
+                    solution_chain = self.fallback.take().map(|(_, best)| best);
+                    self.stop = StopReason::Accepted;
+                    break;
+                }
                 Walk::Complete(chain) => {
                     solution_chain = Some(chain);
                     self.stop = StopReason::Accepted;
@@ -509,6 +515,7 @@ impl<'p> Run<'p> {
                 }
                 Walk::Gap(edge, start) => (edge, start),
             };
+            tracing::debug!(time = self.time_spent, "plan {}", self.edge_label(edge));
             // The retry is a slice of its own: it too must fit in MaxT.
             if !self.plan_logged(edge, &start, false, &shown)?
                 && self.time_spent < self.max_time
@@ -568,6 +575,9 @@ impl<'p> Run<'p> {
         let started = Instant::now();
         let progress = RunProgress {
             plans_found: self.metrics.plans_found,
+            spent: self.time_spent,
+            max_time: self.max_time,
+            slice: self.dt,
         };
         let path = self.task_selector.propose(&self.tmm, progress)?;
         self.select_time += started.elapsed();

@@ -100,9 +100,11 @@ fn the_log_changes_nothing_and_accounts_for_every_slice() {
                 }
             }
             match (&r.selector, selector) {
-                (Some(SelectorView::Dijkstra { edges }), SelectorKind::Dijkstra) => {
-                    assert_eq!(edges.len(), task_edges)
-                }
+                // The guarded MDPs complete a run with Dijkstra when its budget runs low.
+                (
+                    Some(SelectorView::Dijkstra { edges }),
+                    SelectorKind::Dijkstra | SelectorKind::Mdp | SelectorKind::MdpHalf,
+                ) => assert_eq!(edges.len(), task_edges),
                 (Some(SelectorView::Mdp { vertices: v, mdp }), _)
                     if selector != SelectorKind::Dijkstra =>
                 {

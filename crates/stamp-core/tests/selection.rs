@@ -84,3 +84,16 @@ fn on_a_layered_task_graph_the_default_is_not_below_dijkstra() {
         "MDP {mdp:.3} ± {mdp_spread:.3}, Dijkstra {dijkstra:.3} ± {dijkstra_spread:.3}"
     );
 }
+
+#[test]
+fn on_a_long_task_graph_the_default_completes_a_chain_within_the_budget() {
+    // 30 layers of 8 vertices: exploring for brighter plans would take the whole budget and
+    // leave no complete chain; the budget guard completes one, as Dijkstra does.
+    let problem = problem("layers-30x8.toml");
+    for seed in [1, 2, 3] {
+        let dijkstra = run(&problem, SelectorKind::Dijkstra, seed);
+        assert!(accepted(&dijkstra), "Dijkstra seed {seed}");
+        let report = run(&problem, problem.parameters.selector, seed);
+        assert!(accepted(&report), "seed {seed}: {:?}", report.metrics);
+    }
+}

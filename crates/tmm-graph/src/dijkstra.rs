@@ -17,8 +17,8 @@ use std::collections::BinaryHeap;
 
 use thiserror::Error;
 
-use crate::task_graph::VertexId;
-use crate::tmm::{EdgeId, Tmm, TmmEdge};
+use crate::task_graph::{TaskEdgeId, VertexId};
+use crate::tmm::{EdgeId, Revision, Tmm, TmmEdge};
 
 /// Why a [`DijkstraCosts`] was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
@@ -183,6 +183,90 @@ impl PartialOrd for Frontier {
 /// predecessor edge is replaced only by a strictly cheaper one, or by an equally cheap one with a
 /// smaller id while the vertex is unsettled.
 pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<TaskPath> {
+    search(tmm, |task_edge| cheapest_option(tmm, task_edge, costs))
+}
+
+/// [`dijkstra_task_path`] kept between calls: each task edge's cheapest option is kept and
+/// recomputed only for the edges whose records changed since the last call
+/// ([`Tmm::changes_since`]), so a call costs the search over the task graph, not a look at every
+/// TMM edge. The paths are those of [`dijkstra_task_path`], tie for tie.
+#[derive(Debug, Clone)]
+pub struct KeptDijkstra {
+    costs: DijkstraCosts,
+    /// Per task edge (by index): its cheapest option and that option's cost, if any.
+    cheapest: Vec<Option<(f64, EdgeId)>>,
+    /// The TMM revision `cheapest` is up to date with; `None` before the first call.
+    revision: Option<Revision>,
+}
+
+impl KeptDijkstra {
+    /// Kept Dijkstra under these costs.
+    pub fn new(costs: DijkstraCosts) -> Self {
+        Self {
+            costs,
+            cheapest: Vec::new(),
+            revision: None,
+        }
+    }
+
+    /// The costs it selects with.
+    pub fn costs(&self) -> &DijkstraCosts {
+        &self.costs
+    }
+
+    /// The cheapest root-to-goal path of `tmm` under the costs, as [`dijkstra_task_path`].
+    pub fn task_path<G>(&mut self, tmm: &Tmm<G>) -> Option<TaskPath> {
+        self.update(tmm);
+        let cheapest = &self.cheapest;
+        search(tmm, |task_edge| cheapest[task_edge.index()])
+    }
+
+    fn update<G>(&mut self, tmm: &Tmm<G>) {
+        let task_edges = tmm.task_graph().edge_count();
+        match self.revision.and_then(|r| tmm.changes_since(r)) {
+            Some(changed) if self.cheapest.len() == task_edges => {
+                for &id in changed {
+                    if let Some(edge) = tmm.edge(id) {
+                        let t = edge.task_edge();
+                        self.cheapest[t.index()] = cheapest_option(tmm, t, &self.costs);
+                    }
+                }
+            }
+            _ => {
+                self.cheapest = (0..task_edges)
+                    .map(|t| cheapest_option(tmm, TaskEdgeId(t), &self.costs))
+                    .collect();
+            }
+        }
+        self.revision = Some(tmm.revision());
+    }
+}
+
+/// The cheapest option of `task_edge` under `costs` and its cost (the smallest id on ties), or
+/// `None` if every option is left out.
+fn cheapest_option<G>(
+    tmm: &Tmm<G>,
+    task_edge: TaskEdgeId,
+    costs: &DijkstraCosts,
+) -> Option<(f64, EdgeId)> {
+    let mut cheapest: Option<(f64, EdgeId)> = None;
+    for id in tmm.task_edge_range(task_edge) {
+        let Some(edge_cost) = tmm.edge(id).and_then(|e| costs.edge_cost(e)) else {
+            continue;
+        };
+        if cheapest.is_none_or(|(c, _)| edge_cost < c) {
+            cheapest = Some((edge_cost, id));
+        }
+    }
+    cheapest
+}
+
+/// Dijkstra's algorithm from the root over task edges, each crossed by the option `cheapest`
+/// gives it (parallel edges share their target, so only the cheapest is relaxed).
+fn search<G>(
+    tmm: &Tmm<G>,
+    cheapest: impl Fn(TaskEdgeId) -> Option<(f64, EdgeId)>,
+) -> Option<TaskPath> {
     let n = tmm.vertex_count();
     let mut best = vec![f64::INFINITY; n];
     let mut predecessor: Vec<Option<EdgeId>> = vec![None; n];
@@ -194,6 +278,7 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Task
         cost: 0.0,
         vertex: root.index(),
     });
+    let task_graph = tmm.task_graph();
     while let Some(Frontier { cost, vertex }) = heap.pop() {
         if settled[vertex] {
             continue;
@@ -203,7 +288,6 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Task
         if tmm.is_goal(v) {
             return Some(trace(tmm, v, cost, &predecessor));
         }
-        let task_graph = tmm.task_graph();
         for &task_edge in task_graph.out_edges(v).unwrap_or(&[]) {
             let Some(to) = task_graph.edge(task_edge).map(|e| e.to.index()) else {
                 continue;
@@ -211,17 +295,7 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Task
             if settled[to] {
                 continue;
             }
-            // Parallel edges share their target: relax only the cheapest (smallest id on ties).
-            let mut cheapest: Option<(f64, EdgeId)> = None;
-            for id in tmm.task_edge_range(task_edge) {
-                let Some(edge_cost) = tmm.edge(id).and_then(|e| costs.edge_cost(e)) else {
-                    continue;
-                };
-                if cheapest.is_none_or(|(c, _)| edge_cost < c) {
-                    cheapest = Some((edge_cost, id));
-                }
-            }
-            let Some((edge_cost, id)) = cheapest else {
+            let Some((edge_cost, id)) = cheapest(task_edge) else {
                 continue;
             };
             let candidate = cost + edge_cost;
@@ -442,5 +516,68 @@ mod tests {
             Err(CostsError::InfeasiblePenalty(_))
         ));
         assert!(DijkstraCosts::new(1.0, 0.0, f64::INFINITY).is_ok());
+    }
+
+    /// One change to a TMM's records, as planning makes them.
+    #[derive(Debug, Clone)]
+    enum Change {
+        Attempt(usize, f64),
+        Plan(usize, f64, f64),
+        Infeasible(usize),
+        /// Put the record of one edge on another, as chain records do.
+        Copy(usize, usize),
+        Reset,
+    }
+
+    fn change() -> impl proptest::strategy::Strategy<Value = Change> {
+        use proptest::prelude::*;
+        prop_oneof![
+            4 => (any::<usize>(), 0.0f64..3.0).prop_map(|(e, t)| Change::Attempt(e, t)),
+            3 => (any::<usize>(), 0.0f64..=1.0, 0.0f64..20.0)
+                .prop_map(|(e, p, l)| Change::Plan(e, p, l)),
+            2 => any::<usize>().prop_map(Change::Infeasible),
+            2 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Change::Copy(a, b)),
+            1 => Just(Change::Reset),
+        ]
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 128,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(5),
+            ..proptest::test_runner::Config::default()
+        })]
+
+        /// Kept between calls, Dijkstra proposes what it proposes afresh, after any changes.
+        #[test]
+        fn kept_dijkstra_proposes_what_dijkstra_proposes(
+            vertices in 3usize..12,
+            extra in 0usize..6,
+            penalty in proptest::prop_oneof![proptest::strategy::Just(1.0), proptest::strategy::Just(f64::INFINITY)],
+            changes in proptest::collection::vec(
+                proptest::collection::vec(change(), 0..4), 1..24),
+        ) {
+            use proptest::prop_assert_eq;
+            let graph = crate::testing::layered(vertices, vertices - 1 + extra.min(vertices - 2));
+            let mut tmm = Tmm::with_all_options(graph, pr2_catalog()).unwrap();
+            let costs = DijkstraCosts::new(2.0, 0.01, penalty).unwrap();
+            let mut kept = KeptDijkstra::new(costs);
+            let n = tmm.edge_count();
+            for batch in changes {
+                for c in batch {
+                    match c {
+                        Change::Attempt(e, t) => tmm.record_attempt(EdgeId(e % n), t).unwrap(),
+                        Change::Plan(e, p, l) => tmm.record_plan(EdgeId(e % n), p, l).unwrap(),
+                        Change::Infeasible(e) => tmm.mark_infeasible(EdgeId(e % n)).unwrap(),
+                        Change::Copy(a, b) => {
+                            let record = *tmm.edge(EdgeId(a % n)).unwrap().record();
+                            tmm.set_record(EdgeId(b % n), record).unwrap();
+                        }
+                        Change::Reset => tmm.reset_records(),
+                    }
+                }
+                prop_assert_eq!(kept.task_path(&tmm), dijkstra_task_path(&tmm, &costs));
+            }
+        }
     }
 }

@@ -73,7 +73,7 @@ mod tmm;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 
-pub use dijkstra::{CostsError, DijkstraCosts, TaskPath, dijkstra_task_path};
+pub use dijkstra::{CostsError, DijkstraCosts, KeptDijkstra, TaskPath, dijkstra_task_path};
 pub use options::{
     GROUP_SEPARATOR, GroupCatalog, GroupSet, JointGroup, MAX_ENUMERATED_GROUPS, MAX_GROUPS,
     OptionDisplay, OptionError, PlanningOption, all_nonempty_options,

@@ -4,7 +4,7 @@
 use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
 use crate::runlog::{SelectorView, TaskEdgeCost};
 use serde::Deserialize;
-use tmm_graph::{DijkstraCosts, EdgeId, Tmm};
+use tmm_graph::{DijkstraCosts, EdgeId, KeptDijkstra, Tmm};
 
 /// Costs of the Dijkstra selector (see `tmm_graph::DijkstraCosts`).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -41,17 +41,18 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Vec<
     tmm_graph::dijkstra_task_path(tmm, costs).map(|p| p.edges().to_vec())
 }
 
-/// The Dijkstra selector of one run.
+/// The Dijkstra selector of one run: Dijkstra kept between calls, so that a call redoes only
+/// the task edges whose records changed.
 #[derive(Debug, Clone)]
 pub struct Dijkstra {
-    costs: DijkstraCosts,
+    kept: KeptDijkstra,
 }
 
 impl Dijkstra {
     /// The selector for a run with these parameters.
     pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Result<Self, SelectError> {
         Ok(Self {
-            costs: setup.parameters.dijkstra.costs()?,
+            kept: KeptDijkstra::new(setup.parameters.dijkstra.costs()?),
         })
     }
 }
@@ -62,12 +63,12 @@ impl<G> TaskPathSelector<G> for Dijkstra {
         tmm: &Tmm<G>,
         _progress: RunProgress,
     ) -> Result<Option<Vec<EdgeId>>, SelectError> {
-        Ok(dijkstra_task_path(tmm, &self.costs))
+        Ok(self.kept.task_path(tmm).map(|p| p.edges().to_vec()))
     }
 
     fn view(&self, tmm: &Tmm<G>) -> Option<SelectorView> {
         Some(SelectorView::Dijkstra {
-            edges: task_edge_costs(tmm, &self.costs),
+            edges: task_edge_costs(tmm, self.kept.costs()),
         })
     }
 }

@@ -1,7 +1,14 @@
-//! The default selector: the paper's MDP (Eq. 1–3), its path read by each successor's
-//! contribution T·(R + γV − R_Fail), with a stall guard. After [`STALL_PROPOSALS`] proposals in
-//! a row without a new plan, proposals come from the MDP with Fail dominant ([`MdpDominant`])
-//! until a plan is found.
+//! The default selector: the MDP of Eq. 1–3 with each edge without a plan worth its plan bound
+//! (the most the feasibility model allows any plan for it, decisions.md D17, where the paper has
+//! a constant h), its path read by each successor's contribution T·(R + γV − R_Fail), with a
+//! stall guard and a budget guard. After [`STALL_PROPOSALS`] proposals in a row without a new
+//! plan, proposals come from the MDP with Fail dominant ([`MdpDominant`]) until a plan is found;
+//! once the budget runs low, from Dijkstra. [`Mdp::half`] is the same with the paper's constant
+//! h (`mdp-half`).
+//!
+//! Why the bound: with h = ½ any plan at p > ½ beats every untried edge, so the first mediocre
+//! chain the MDP meets is kept; bounded by the map, it explores only edges that could be
+//! brighter.
 //!
 //! Why the contribution: the paper's argmax T·R (and T·(R + γV)) multiplies T by a negative
 //! number wherever a successor is worth less than nothing, and then prefers the successor that
@@ -14,9 +21,20 @@
 //! [`with_dominant_fail`](super::model::with_dominant_fail)), and a bound on how long it may do
 //! so makes the run give way within that many proposals (D8). The two MDPs are kept apart, so
 //! that switching between them rebuilds neither.
+//!
+//! Why the budget guard: on a large task graph the MDP keeps exploring for brighter plans while
+//! the budget runs out, and a run that ends at MaxT with no complete chain returns nothing where
+//! Dijkstra, blind to probabilities, completes one. Once the budget left would no longer cover
+//! the longest task path at the pace plans have come so far (with a margin of
+//! [`BUDGET_MARGIN`]), the selector proposes Dijkstra's paths for the rest of the run (D18), and
+//! the run returns the most probable complete chain it holds: the one Dijkstra's path completes
+//! or one the exploration found. The walk along Dijkstra's paths crosses vertex pairs by the
+//! plans the exploration found, the most probable first.
 
+use super::dijkstra::Dijkstra;
 use super::incremental::{Extraction, MdpProposer};
 use super::mdp_dominant::MdpDominant;
+use super::model::longest_task_path;
 use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
 use tmm_graph::{EdgeId, Tmm};
 
@@ -24,47 +42,78 @@ use tmm_graph::{EdgeId, Tmm};
 /// dominant (until the next plan).
 pub const STALL_PROPOSALS: u32 = 8;
 
+/// How many times the budget the unplanned edges of Dijkstra's path would take at the run's
+/// pace must be left for the `mdp` selector to go on exploring.
+pub const BUDGET_MARGIN: f64 = 2.0;
+
+/// Which of its proposers the `mdp` selector used last.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Proposer {
+    Paper,
+    Dominant,
+    Dijkstra,
+}
+
 /// The `mdp` selector of one run.
 #[derive(Debug)]
 pub struct Mdp {
     paper: MdpProposer,
     dominant: MdpDominant,
+    /// What completes a run once the budget runs low.
+    dijkstra: Dijkstra,
+    /// The most edges of a task path: no path has more unplanned edges.
+    longest: usize,
     /// Proposals in a row that led to no plan, this one included.
     proposals_without_plan: u32,
     /// The run's plan count when the last proposal was made.
     plans_seen: u64,
-    /// Whether the last proposal came from the MDP with Fail dominant.
-    dominant_last: bool,
+    /// Where the last proposal came from; once Dijkstra, for the rest of the run.
+    last: Proposer,
 }
 
 impl Mdp {
-    /// The selector for a run with these priors and constants.
-    pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Self {
+    /// The selector for a run with these priors and constants: each edge without a plan is
+    /// given the most its plan bound allows as Eq. 1's h (decisions.md D17).
+    pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Result<Self, SelectError> {
         Self::with(
-            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution),
-            MdpDominant::new(setup),
-        )
-    }
-
-    /// The `mdp-optimistic` variant: the same, with every edge without a plan given the most
-    /// its plan bound allows as Eq. 1's h (decisions.md D17). It finds brighter routes on
-    /// small task graphs and explores too widely to finish large ones within the budget.
-    pub fn optimistic<G>(setup: &SelectorSetup<'_, G>) -> Self {
-        Self::with(
+            setup,
             MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution)
                 .with_untried_bounds(setup.plan_bounds),
             MdpDominant::bounded(setup),
         )
     }
 
-    fn with(paper: MdpProposer, dominant: MdpDominant) -> Self {
-        Self {
+    /// The `mdp-half` variant: the same with Eq. 1's constant h for every edge without a plan,
+    /// the paper's ½ by default. It plans about a third as many slices and keeps the first
+    /// chain of plans brighter than h it meets.
+    pub fn half<G>(setup: &SelectorSetup<'_, G>) -> Result<Self, SelectError> {
+        Self::with(
+            setup,
+            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution),
+            MdpDominant::new(setup),
+        )
+    }
+
+    fn with<G>(
+        setup: &SelectorSetup<'_, G>,
+        paper: MdpProposer,
+        dominant: MdpDominant,
+    ) -> Result<Self, SelectError> {
+        Ok(Self {
             paper,
             dominant,
+            dijkstra: Dijkstra::new(setup)?,
+            longest: longest_task_path(setup.tmm),
             proposals_without_plan: 0,
             plans_seen: 0,
-            dominant_last: false,
-        }
+            last: Proposer::Paper,
+        })
+    }
+
+    /// Whether the budget left no longer covers, with the margin, the longest task path at the
+    /// run's pace.
+    fn budget_runs_low(&self, progress: RunProgress) -> bool {
+        progress.left() <= self.longest as f64 * BUDGET_MARGIN * progress.pace()
     }
 }
 
@@ -79,19 +128,83 @@ impl<G> TaskPathSelector<G> for Mdp {
             self.proposals_without_plan = 0;
         }
         self.proposals_without_plan += 1;
-        self.dominant_last = self.proposals_without_plan >= STALL_PROPOSALS;
-        if self.dominant_last {
-            self.dominant.propose(tmm, progress)
-        } else {
-            self.paper.propose(tmm)
+        if self.last != Proposer::Dijkstra && self.budget_runs_low(progress) {
+            tracing::debug!(
+                left = progress.left(),
+                "budget runs low: Dijkstra completes the run"
+            );
+            self.last = Proposer::Dijkstra;
+        } else if self.last != Proposer::Dijkstra {
+            self.last = if self.proposals_without_plan >= STALL_PROPOSALS {
+                Proposer::Dominant
+            } else {
+                Proposer::Paper
+            };
+        }
+        match self.last {
+            Proposer::Paper => self.paper.propose(tmm),
+            Proposer::Dominant => self.dominant.propose(tmm, progress),
+            Proposer::Dijkstra => self.dijkstra.propose(tmm, progress),
         }
     }
 
     fn view(&self, tmm: &Tmm<G>) -> Option<crate::runlog::SelectorView> {
-        if self.dominant_last {
-            TaskPathSelector::<G>::view(&self.dominant, tmm)
-        } else {
-            self.paper.view(tmm, "paper")
+        match self.last {
+            Proposer::Paper => self.paper.view(tmm, "paper"),
+            Proposer::Dominant => TaskPathSelector::<G>::view(&self.dominant, tmm),
+            Proposer::Dijkstra => TaskPathSelector::<G>::view(&self.dijkstra, tmm),
         }
+    }
+
+    fn completing(&self) -> bool {
+        self.last == Proposer::Dijkstra
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::Parameters;
+    use crate::select::dijkstra_task_path;
+    use crate::select::testing::{layered, priors};
+
+    fn progress(spent: f64) -> RunProgress {
+        RunProgress {
+            plans_found: 2,
+            spent,
+            max_time: 60.0,
+            slice: 0.5,
+        }
+    }
+
+    #[test]
+    fn once_the_budget_runs_low_it_completes_with_dijkstra_for_the_rest_of_the_run() {
+        let tmm = layered(6, &[(0, 1), (2, 0)]);
+        let pri = priors(&tmm);
+        let parameters = Parameters::default();
+        let bounds = vec![1.0; tmm.task_graph().edge_count()];
+        let setup = SelectorSetup {
+            tmm: &tmm,
+            priors: &pri,
+            plan_bounds: &bounds,
+            parameters: &parameters,
+        };
+        let mut mdp = Mdp::new(&setup).unwrap();
+        let dijkstra = dijkstra_task_path(&tmm, &parameters.dijkstra.costs().unwrap());
+        // Five edges on the longest path. Two plans in 1 s: a pace of one slice (0.5 s), a
+        // reserve of 5 · 2 · 0.5 = 5 s of the 59 s left. Two plans in 55 s: a pace of 27.5 s.
+        assert_eq!(mdp.longest, 5);
+        mdp.propose(&tmm, progress(1.0)).unwrap();
+        assert!(!TaskPathSelector::<()>::completing(&mdp));
+        let late = mdp.propose(&tmm, progress(55.0)).unwrap();
+        assert!(TaskPathSelector::<()>::completing(&mdp));
+        assert_eq!(late, dijkstra);
+        // For the rest of the run, even where the pace has fallen since.
+        let faster = RunProgress {
+            plans_found: 100,
+            ..progress(50.0)
+        };
+        mdp.propose(&tmm, faster).unwrap();
+        assert!(TaskPathSelector::<()>::completing(&mdp));
     }
 }

@@ -30,7 +30,7 @@ pub use dijkstra::{DijkstraParameters, dijkstra_task_path};
 pub use incremental::{Extraction, MdpProposer, MdpSelector, mdp_task_path};
 pub use model::{
     MdpParameters, TmmMdp, UntriedBounds, build_mdp, edge_transition, largest_transition_reward,
-    reward_r0, transition_reward, with_dominant_fail,
+    longest_task_path, reward_r0, transition_reward, with_dominant_fail,
 };
 pub use registry::{SELECTORS, SelectorConstructor, SelectorEntry, SelectorKind};
 
@@ -43,6 +43,25 @@ use tmm_graph::{EdgeId, Tmm};
 pub struct RunProgress {
     /// Motion plans found and recorded so far.
     pub plans_found: u64,
+    /// Budget consumed so far, in the budget's unit (seconds, or nominal slices × Δt).
+    pub spent: f64,
+    /// The run's budget MaxT, in the same unit.
+    pub max_time: f64,
+    /// The length Δt of a slice, in the same unit.
+    pub slice: f64,
+}
+
+impl RunProgress {
+    /// The budget left before MaxT.
+    pub fn left(&self) -> f64 {
+        (self.max_time - self.spent).max(0.0)
+    }
+
+    /// The budget a plan has cost so far, on average over the run: budget spent per plan found,
+    /// at least one slice.
+    pub fn pace(&self) -> f64 {
+        (self.spent / self.plans_found.max(1) as f64).max(self.slice)
+    }
 }
 
 /// What a selector is built from at the start of a run.
@@ -75,6 +94,13 @@ pub trait TaskPathSelector<G = TaskRegion>: Send {
     /// records its slices, so it may allocate.
     fn view(&self, _tmm: &Tmm<G>) -> Option<crate::runlog::SelectorView> {
         None
+    }
+
+    /// Whether the last proposal was made only to complete a chain of plans before the budget
+    /// runs out. Accepted, it is then not the run's answer by itself: the run returns the most
+    /// probable complete chain it holds, this one or one found while exploring.
+    fn completing(&self) -> bool {
+        false
     }
 }
 

@@ -116,14 +116,7 @@ const DOMINANCE: f64 = 1e6;
 /// edge fails, the lower its T and the more it is proposed. A bright plan's reward collected
 /// before a hopeless continuation has the same effect; so has the discount.
 pub fn with_dominant_fail<G>(tmm: &Tmm<G>, params: &MdpParameters) -> MdpParameters {
-    let graph = tmm.task_graph();
-    let mut depth = vec![0usize; graph.vertex_count()];
-    for &v in graph.topological_order() {
-        for &w in graph.successors(v).unwrap_or_default() {
-            depth[w.index()] = depth[w.index()].max(depth[v.index()] + 1);
-        }
-    }
-    let longest = depth.iter().copied().max().unwrap_or(0).max(1) as f64;
+    let longest = longest_task_path(tmm).max(1) as f64;
     let largest = largest_transition_reward(params, tmm.max_dimension());
     MdpParameters {
         fail_reward: params
@@ -132,6 +125,18 @@ pub fn with_dominant_fail<G>(tmm: &Tmm<G>, params: &MdpParameters) -> MdpParamet
         gamma: 1.0,
         ..*params
     }
+}
+
+/// The most edges of any task path (the task graph is acyclic).
+pub fn longest_task_path<G>(tmm: &Tmm<G>) -> usize {
+    let graph = tmm.task_graph();
+    let mut depth = vec![0usize; graph.vertex_count()];
+    for &v in graph.topological_order() {
+        for &w in graph.successors(v).unwrap_or_default() {
+            depth[w.index()] = depth[w.index()].max(depth[v.index()] + 1);
+        }
+    }
+    depth.into_iter().max().unwrap_or(0)
 }
 
 /// The largest |R| Eq. 3 can give a transition into a task vertex: |R⁰(p)| · dim(X) at p = 0 or

@@ -74,12 +74,14 @@ registry! {
     Dijkstra: "dijkstra", "Dij.", [0x1f, 0x6f, 0xd0],
         "Dijkstra over edge costs, the earlier TMM work",
         |s| boxed(Dijkstra::new(s)?);
-    /// The paper's MDP, path by each successor's contribution T·(R + γV − R_Fail), with a stall
-    /// guard: Fail dominant after [`STALL_PROPOSALS`](super::mdp::STALL_PROPOSALS) proposals in
-    /// a row without a plan, until a plan is found. The default.
+    /// The MDP of Eq. 1–3 with each edge without a plan worth its plan bound (D17), path by
+    /// each successor's contribution T·(R + γV − R_Fail), with a stall guard (Fail dominant
+    /// after [`STALL_PROPOSALS`](super::mdp::STALL_PROPOSALS) proposals in a row without a
+    /// plan) and a budget guard (Dijkstra completes the run when the budget runs low). The
+    /// default.
     Mdp: "mdp", "MDP", [0xe0, 0x40, 0x10],
-        "the paper's MDP, path by contribution, Fail dominant after proposals without a plan (the default)",
-        |s| boxed(Mdp::new(s));
+        "the MDP with each untried edge worth its plan bound, path by contribution, with stall and budget guards (the default)",
+        |s| boxed(Mdp::new(s)?);
     /// The paper's MDP as written (Fail rewarded −10000), path extracted by argmax T·R.
     MdpPaper: "mdp-paper", "MDP-P", [0x7b, 0x3f, 0xa0],
         "the paper's MDP as written, path by argmax T·R",
@@ -92,11 +94,11 @@ registry! {
     MdpLookahead: "mdp-lookahead", "MDP-LA", [0x1a, 0x9a, 0x3a],
         "the paper's MDP, path by argmax T·(R + γV)",
         |s| boxed(MdpLookahead::new(s));
-    /// The default with optimistic priors: an edge without a plan is worth what the
-    /// feasibility model allows any plan for it (decisions.md D17).
-    MdpOptimistic: "mdp-optimistic", "MDP-O", [0x00, 0x8c, 0x8c],
-        "the default MDP, with each edge without a plan worth the most the map allows",
-        |s| boxed(Mdp::optimistic(s));
+    /// The default with Eq. 1's constant h (½) for every edge without a plan: a named
+    /// variant, the default before D17.
+    MdpHalf: "mdp-half", "MDP-H", [0x00, 0x8c, 0x8c],
+        "the default MDP with Eq. 1's constant h for every untried edge",
+        |s| boxed(Mdp::half(s)?);
 }
 
 impl SelectorKind {

@@ -56,7 +56,7 @@ fn selector(sim: Sim, setup: &SelectorSetup<'_, ()>) -> Box<dyn TaskPathSelector
         Sim::Dijkstra => Box::new(Dijkstra::new(setup).unwrap()),
         Sim::Paper => Box::new(MdpPaper::new(setup)),
         Sim::Dominant => Box::new(MdpDominant::new(setup)),
-        Sim::Guarded => Box::new(Mdp::new(setup)),
+        Sim::Guarded => Box::new(Mdp::new(setup).unwrap()),
     }
 }
 
@@ -76,9 +76,14 @@ fn simulate(tmm: &mut Tmm<()>, oracles: &[Oracle], sim: Sim, limit: usize) -> Op
         parameters: &parameters,
     };
     let mut selector = selector(sim, &setup);
-    let mut progress = RunProgress::default();
+    let mut progress = RunProgress {
+        max_time: limit as f64 * 0.5,
+        slice: 0.5,
+        ..RunProgress::default()
+    };
     let mut fallback = false;
     for slice in 0..limit {
+        progress.spent = slice as f64 * 0.5;
         let path = selector.propose(tmm, progress).unwrap()?;
         let open = |e: &EdgeId| !tmm.edge(*e).unwrap().record().solved;
         let crossed = |e: &EdgeId| {
@@ -221,6 +226,35 @@ proptest! {
                     "Dijkstra in {dijkstra:?} slices, {sim:?} not in {LIMIT}"
                 );
             }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(13),
+        ..ProptestConfig::default()
+    })]
+
+    /// Under a tight budget the default MDP selector accepts a proposal within it whenever
+    /// Dijkstra accepts one within a quarter of it: the budget guard leaves the end of the
+    /// budget to completing a chain, on long task graphs where exploring would take it all.
+    #[test]
+    fn under_a_tight_budget_the_default_mdp_completes_whenever_dijkstra_does_early(
+        vertices in 3usize..16,
+        extra in prop::collection::vec((0usize..16, 0usize..4), 0..12),
+        oracles in prop::collection::vec(oracle(), 1..64),
+        limit in 16usize..160,
+    ) {
+        let tmm = layered(vertices, &extra);
+        let dijkstra = simulate(&mut tmm.clone(), &oracles, Sim::Dijkstra, limit);
+        if dijkstra.is_some_and(|n| 4 * n < limit) {
+            let mdp = simulate(&mut tmm.clone(), &oracles, Sim::Guarded, limit);
+            prop_assert!(
+                mdp.is_some_and(|n| n < limit),
+                "Dijkstra in {dijkstra:?} slices, the default MDP not in {limit}"
+            );
         }
     }
 }
