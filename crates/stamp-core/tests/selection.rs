@@ -83,6 +83,11 @@ fn on_a_layered_task_graph_the_default_is_not_below_dijkstra() {
         mdp >= dijkstra - spread,
         "MDP {mdp:.3} ± {mdp_spread:.3}, Dijkstra {dijkstra:.3} ± {dijkstra_spread:.3}"
     );
+    // Its routes differ in brightness: the default finds the brighter one.
+    assert!(
+        mdp >= dijkstra + 0.1,
+        "MDP {mdp:.3}, Dijkstra {dijkstra:.3}"
+    );
 }
 
 #[test]

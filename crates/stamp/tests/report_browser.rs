@@ -109,6 +109,18 @@ async fn text(client: &Client, id: &str) -> String {
         .expect("element text")
 }
 
+/// The proposed task path P of the slice shown, with each edge's option, as the slice panel
+/// lists it.
+async fn proposal_with_options(client: &Client) -> String {
+    let script = r##"
+        const terms = [...document.querySelectorAll("#slice dt")];
+        const term = terms.find((t) => t.textContent === "proposed path P");
+        return term ? term.nextElementSibling.textContent : "";
+    "##;
+    let value = client.execute(script, vec![]).await.expect("script runs");
+    value.as_str().unwrap_or_default().to_string()
+}
+
 async fn click(client: &Client, id: &str) {
     client
         .find(Locator::Id(id))
@@ -202,7 +214,10 @@ async fn the_office1_report_replays_in_headless_chromium() {
         &client.screenshot().await.unwrap(),
     );
 
-    // Step until the proposed path changes; the counter changes at every step.
+    // Step until the proposed path changes (its vertices or an edge's option); the counter
+    // changes at every step.
+    let first_proposal = proposal_with_options(&client).await;
+    assert!(!first_proposal.is_empty(), "the slice panel lists P");
     let total: usize = first_counter
         .rsplit(' ')
         .next()
@@ -216,7 +231,9 @@ async fn the_office1_report_replays_in_headless_chromium() {
         let counter = text(&client, "counter").await;
         assert_ne!(counter, previous, "the counter moves");
         previous = counter;
-        if text(&client, "proposal-path").await != first_path {
+        if text(&client, "proposal-path").await != first_path
+            || proposal_with_options(&client).await != first_proposal
+        {
             changed = true;
             break;
         }

@@ -396,6 +396,10 @@ fn a_report_of_a_run_to_max_t_is_self_contained_and_small() {
     let out = stamp(&[
         "solve",
         &problem,
+        // With three iterations a slice, the default's budget guard completes a chain in about
+        // 60 slices; the constant-h variant keeps exploring to MaxT.
+        "--selector",
+        "mdp-half",
         "--iterations",
         "3",
         "--dt",
