@@ -44,6 +44,17 @@ pub enum ModelError {
         /// The XML parser's description.
         message: String,
     },
+    /// Elements nested deeper than [`crate::MAX_XML_DEPTH`] (refused before parsing, whose
+    /// recursion such nesting would overflow).
+    #[error("{file}:{line}: XML elements nested deeper than {limit} levels")]
+    XmlTooDeep {
+        /// The file.
+        file: String,
+        /// 1-based line of the first element past the limit.
+        line: u32,
+        /// The deepest nesting read.
+        limit: usize,
+    },
     /// urdf-rs rejected the URDF (structure or values), message passed through.
     #[error("{file}: invalid URDF: {message}")]
     Urdf {

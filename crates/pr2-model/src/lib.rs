@@ -28,6 +28,7 @@ mod pr2;
 mod srdf;
 mod summary;
 mod urdf;
+mod xml;
 
 pub use collision::{
     CollisionModel, CollisionSubset, CollisionWorkspace, LinkShape, LinkSphere,
@@ -47,3 +48,4 @@ pub use summary::{
     CollisionSummary, FkSummary, GroupSummary, JointSummary, PoseSummary, RobotSummary,
     parse_assignments,
 };
+pub use xml::MAX_XML_DEPTH;

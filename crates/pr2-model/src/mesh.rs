@@ -1,6 +1,7 @@
 //! Mesh files: `package://` resolution through a search path, and STL (binary and ASCII) reading.
 
 use crate::error::ModelError;
+use crate::xml::parse_xml;
 use std::path::{Path, PathBuf};
 
 /// Resolves a URDF mesh `uri` to candidate files, in search order.
@@ -38,7 +39,8 @@ fn dir_is_package(dir: &Path, package: &str) -> bool {
         return true;
     }
     std::fs::read_to_string(dir.join("package.xml")).is_ok_and(|manifest| {
-        roxmltree::Document::parse(&manifest).is_ok_and(|doc| {
+        // A manifest that cannot be read names no package.
+        parse_xml(&manifest, "package.xml").is_ok_and(|doc| {
             doc.root_element()
                 .children()
                 .find(|n| n.has_tag_name("name"))

@@ -2,7 +2,7 @@
 //! named group states and disabled collision pairs. Names are checked against the URDF later.
 
 use crate::error::{ModelError, SourceLocation};
-use crate::urdf::{line_of, parse_xml};
+use crate::xml::{Lines, parse_xml};
 
 /// A `<virtual_joint>` element.
 pub(crate) struct SrdfVirtualJoint {
@@ -61,14 +61,14 @@ fn required<'a>(
 /// Source locations of a parsed document's nodes.
 struct Locator<'a> {
     file: &'a str,
-    doc: &'a roxmltree::Document<'a>,
+    lines: Lines,
 }
 
 impl Locator<'_> {
     fn location(&self, node: roxmltree::Node<'_, '_>) -> SourceLocation {
         SourceLocation {
             file: self.file.to_owned(),
-            line: line_of(self.doc, node),
+            line: self.lines.line_of(node),
         }
     }
 }
@@ -77,7 +77,10 @@ impl Srdf {
     /// Parses SRDF `text`; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, ModelError> {
         let doc = parse_xml(text, file)?;
-        let locator = Locator { file, doc: &doc };
+        let locator = Locator {
+            file,
+            lines: Lines::new(text),
+        };
         let root = doc.root_element();
         if root.tag_name().name() != "robot" {
             return Err(ModelError::BadSrdf {
@@ -251,5 +254,21 @@ mod tests {
             Srdf::parse(text, "r.srdf"),
             Err(ModelError::BadSrdf { .. })
         ));
+    }
+
+    #[test]
+    fn many_elements_are_located_in_linear_time() {
+        // 20 000 poses of 8 located elements each in 1.3 MB: a scan from the start of the text
+        // per element (~10¹¹ bytes) took minutes; an index of line starts takes milliseconds.
+        let pose = "<group_state name=\"p\" group=\"g\">\n".to_owned()
+            + &"  <joint name=\"j\" value=\"0.5\"/>\n".repeat(7)
+            + "</group_state>\n";
+        let text = format!("<robot name=\"r\">\n{}</robot>", pose.repeat(20_000));
+        let started = std::time::Instant::now();
+        let srdf = Srdf::parse(&text, "r.srdf").expect("valid SRDF");
+        let elapsed = started.elapsed();
+        assert_eq!(srdf.group_states.len(), 20_000);
+        assert_eq!(srdf.group_states[19_999].location.line, 2 + 19_999 * 9);
+        assert!(elapsed.as_secs_f64() < 5.0, "took {elapsed:?}");
     }
 }

@@ -1,6 +1,7 @@
 //! Reading URDF text: well-formedness and line numbers through roxmltree, content through urdf-rs.
 
 use crate::error::{ModelError, SourceLocation};
+use crate::xml::{Lines, parse_xml};
 use std::collections::HashMap;
 
 /// A parsed URDF plus where each link and joint element starts, for error messages.
@@ -15,13 +16,14 @@ impl UrdfDocument {
     /// Parses `text`; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, ModelError> {
         let doc = parse_xml(text, file)?;
+        let lines = Lines::new(text);
         let mut link_lines = HashMap::new();
         let mut joint_lines = HashMap::new();
         for node in doc.root_element().children().filter(|n| n.is_element()) {
             let Some(name) = node.attribute("name") else {
                 continue;
             };
-            let line = line_of(&doc, node);
+            let line = lines.line_of(node);
             match node.tag_name().name() {
                 "link" if link_lines.insert(name.to_owned(), line).is_some() => {
                     return Err(ModelError::DuplicateName {
@@ -73,27 +75,6 @@ impl UrdfDocument {
             line: self.joint_lines.get(name).copied().unwrap_or(0),
         }
     }
-}
-
-/// Parses XML, turning roxmltree's error into [`ModelError::Xml`] with its position.
-pub(crate) fn parse_xml<'a>(
-    text: &'a str,
-    file: &str,
-) -> Result<roxmltree::Document<'a>, ModelError> {
-    roxmltree::Document::parse(text).map_err(|err| {
-        let pos = err.pos();
-        ModelError::Xml {
-            file: file.to_owned(),
-            line: pos.row,
-            column: pos.col,
-            message: err.to_string(),
-        }
-    })
-}
-
-/// The 1-based line on which `node` starts.
-pub(crate) fn line_of(doc: &roxmltree::Document<'_>, node: roxmltree::Node<'_, '_>) -> u32 {
-    doc.text_pos_at(node.range().start).row
 }
 
 #[cfg(test)]

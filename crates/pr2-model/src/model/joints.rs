@@ -48,9 +48,12 @@ fn model_joint(
     let bounds = match kind {
         JointKind::Revolute | JointKind::Prismatic => {
             let (lower, upper) = (joint.limit.lower, joint.limit.upper);
-            if !(lower.is_finite() && upper.is_finite() && lower <= upper) {
+            // The width too must be finite: planners measure distances across the range.
+            if !(lower.is_finite() && upper.is_finite() && (upper - lower).is_finite())
+                || lower > upper
+            {
                 return Err(bad(format!(
-                    "limits [{lower}, {upper}] are not a finite interval"
+                    "limits [{lower:?}, {upper:?}] are not a finite interval"
                 )));
             }
             Some(Bounds { lower, upper })

@@ -136,6 +136,9 @@ fn planar_joint_elsewhere_is_unsupported() {
 fn bad_limits_and_zero_axis_are_rejected() {
     let urdf = arm("").replace(r#"lower="-1" upper="1""#, r#"lower="1" upper="-1""#);
     assert!(matches!(load(&urdf), Err(ModelError::BadJoint { joint, .. }) if joint == "j1"));
+    // Finite ends, but a width past f64's range.
+    let urdf = arm("").replace(r#"lower="-1" upper="1""#, r#"lower="-1e308" upper="1e308""#);
+    assert!(matches!(load(&urdf), Err(ModelError::BadJoint { joint, .. }) if joint == "j1"));
     let urdf = arm("").replace(r#"<axis xyz="1 0 0"/>"#, r#"<axis xyz="0 0 0"/>"#);
     assert!(matches!(load(&urdf), Err(ModelError::BadJoint { joint, .. }) if joint == "j2"));
 }
