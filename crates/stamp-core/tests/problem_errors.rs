@@ -74,6 +74,27 @@ const CASES: &[Case] = &[
         contains: &["invalid type"],
     },
     Case {
+        what: "a planning option listed twice",
+        from: "[robot]\n",
+        to: "[robot]\noptions = [\"base\", \"left_arm\", \"base\"]\n",
+        line_of: "options = ",
+        contains: &["robot.options", "'base' is listed twice"],
+    },
+    Case {
+        what: "one planning option written two ways",
+        from: "[robot]\n",
+        to: "[robot]\noptions = [\"base+left_arm\", \"left_arm+base\"]\n",
+        line_of: "options = ",
+        contains: &["robot.options", "is the same option as 'base+left_arm'"],
+    },
+    Case {
+        what: "a map whose origin puts the world beyond its cells' reach",
+        from: "bounds = { min = [0.0, 0.0], max = [5.0, 4.0] }\nresolution = 0.1",
+        to: "bounds = { min = [1e15, 0.0], max = [1.000000000000005e15, 4.0] }\nresolution = 0.1",
+        line_of: "[uncertainty.map]",
+        contains: &["uncertainty.map", "more than 2^40 cells"],
+    },
+    Case {
         what: "unsupported format version",
         from: "format = 1",
         to: "format = 2",
@@ -403,8 +424,8 @@ fn the_bad_fixtures_are_refused_with_file_and_line() {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
-        // Files without the line are regressions the fuzzer found and the xtask suite runs
-        // through the command line (some are not fixed yet); this test checks the messages.
+        // Files without the line are regressions the fuzzer found that the xtask suite runs
+        // through the command line; this test checks the messages of those with it.
         let Some(expect) = text
             .lines()
             .next()
@@ -424,6 +445,28 @@ fn the_bad_fixtures_are_refused_with_file_and_line() {
         seen += 1;
     }
     assert!(seen >= 3, "only {seen} bad fixtures");
+}
+
+#[test]
+fn continuous_joints_of_the_initial_state_are_angles_in_the_half_open_circle() {
+    let text = BASE.replacen(
+        "base = [1.0, 2.0, 0.0], left_arm = \"untuck\"",
+        "base = [1.0, 2.0, 7.0], left_arm = [0.4, 1.0, 0.0, -2.05, 1e9, -0.1, -3.5]",
+        1,
+    );
+    let problem = load(&text).expect("any angle is a valid initial value");
+    let value = |joint: &str| {
+        let i = problem.robot.joint_index(joint).expect("a PR2 joint");
+        problem.initial_state[i]
+    };
+    let pi = std::f64::consts::PI;
+    assert_eq!(
+        value("l_forearm_roll_joint"),
+        stamp_core::region::angle_difference(1e9, 0.0)
+    );
+    assert!(value("l_forearm_roll_joint").abs() <= pi);
+    assert!((value("l_wrist_roll_joint") - (2.0 * pi - 3.5)).abs() < 1e-12);
+    assert!((problem.initial_state[2] - (7.0 - 2.0 * pi)).abs() < 1e-12, "base heading");
 }
 
 #[test]

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::distance::squared_distance_transform;
 use crate::error::MapError;
 use crate::geometry::{Bounds2, Shape, Wall2d};
-use crate::map::{FeasibilityMap, Grid};
+use crate::map::{FeasibilityMap, Grid, MAX_CELLS};
 use crate::probability::{Probability, ValueRange};
 
 /// The shape of the distance-to-probability curve between the bright and the dark distance.
@@ -108,7 +108,17 @@ pub fn distance_to_walls(spec: &WallSpec) -> Result<FeasibilityMap, MapError> {
             .map_err(|reason| MapError::InvalidWall { index, reason })?;
     }
     let resolution = grid.resolution();
-    let margin = (spec.falloff.dark_distance / resolution).ceil() as usize + 1;
+    let margin_cells = (spec.falloff.dark_distance / resolution).ceil();
+    // The raster is at least 2·margin cells wide; a margin that alone passes the limit would
+    // overflow the sizes below.
+    if margin_cells >= MAX_CELLS as f64 {
+        return Err(MapError::FalloffTooWide {
+            dark: spec.falloff.dark_distance,
+            resolution,
+            limit: MAX_CELLS,
+        });
+    }
+    let margin = margin_cells as usize + 1;
     let raster = Grid::new(
         [
             grid.origin()[0] - margin as f64 * resolution,
@@ -277,6 +287,11 @@ pub struct AreasSpec {
     pub range: ValueRange,
 }
 
+/// The most cell evaluations [`areas`] makes (each area counts the cells of its box): ten maps
+/// of [`MAX_CELLS`], a few seconds of painting, so thousands of map-wide areas on a fine grid fail
+/// with [`MapError::TooMuchPainting`] instead of running for minutes.
+pub const MAX_PAINTED_CELLS: usize = 10 * MAX_CELLS;
+
 /// A map painted from explicit areas over a background (the paper's Fig. 4).
 ///
 /// Each cell is decided at its centre. Areas are painted in order, each over the result so far:
@@ -300,6 +315,18 @@ pub fn areas(spec: &AreasSpec) -> Result<FeasibilityMap, MapError> {
         area.shape
             .validate()
             .map_err(|reason| MapError::InvalidArea { index, reason })?;
+    }
+    let reach = area_reach(&grid, spec.soft_edge);
+    let painted = spec.areas.iter().fold(0usize, |total, area| {
+        let cells = cells_near(&grid, area.shape.aabb(), reach)
+            .map_or(0, |(columns, rows)| columns.count() * rows.count());
+        total.saturating_add(cells)
+    });
+    if painted > MAX_PAINTED_CELLS {
+        return Err(MapError::TooMuchPainting {
+            cells: painted,
+            limit: MAX_PAINTED_CELLS,
+        });
     }
     let mut values = vec![spec.background.get(); grid.len()];
     for area in &spec.areas {
@@ -327,11 +354,16 @@ fn area_weight(sd: f64, soft_edge: f64) -> f64 {
     }
 }
 
+/// How far beyond its box an area's weight can be above 0: it is 0 from w/2 outside the border
+/// on, and a further cell of margin keeps rounding in the distances (ulps) from ever leaving out
+/// a cell whose weight is not 0.
+fn area_reach(grid: &Grid, soft_edge: f64) -> f64 {
+    soft_edge / 2.0 + grid.resolution()
+}
+
 /// Blends one area into `values` over the cells it can reach.
 fn paint_area(grid: &Grid, area: &Area, soft_edge: f64, values: &mut [f64]) {
-    // The weight is 0 from w/2 outside the border on; a further cell of margin keeps rounding in
-    // the distances (ulps) from ever leaving out a cell whose weight is not 0.
-    let reach = soft_edge / 2.0 + grid.resolution();
+    let reach = area_reach(grid, soft_edge);
     let Some((columns, rows)) = cells_near(grid, area.shape.aabb(), reach) else {
         return;
     };
@@ -603,6 +635,48 @@ pub(crate) mod tests {
             ..DistanceFalloff::default()
         };
         assert!(f.validate().is_err());
+    }
+
+    #[test]
+    fn thousands_of_map_wide_areas_on_a_fine_grid_are_refused() {
+        let wide = Area {
+            shape: Shape::Circle {
+                center: [5.0, 5.0],
+                radius: 100.0,
+            },
+            value: Probability::new(0.5).expect("probability"),
+        };
+        let spec = |count: usize| AreasSpec {
+            bounds: Bounds2::new([0.0, 0.0], [10.0, 10.0]),
+            resolution: 0.002,
+            background: Probability::ONE,
+            areas: vec![wide.clone(); count],
+            soft_edge: 0.0,
+            range: ValueRange::PAPER,
+        };
+        // 25 million cells per area.
+        assert!(matches!(
+            areas(&spec(11)),
+            Err(MapError::TooMuchPainting { cells, limit })
+                if cells == 11 * 25_000_000 && limit == MAX_PAINTED_CELLS
+        ));
+    }
+
+    #[test]
+    fn a_dark_distance_past_the_cell_limit_is_refused() {
+        for dark in [1e300, 1e7] {
+            let falloff = DistanceFalloff {
+                dark_distance: dark,
+                ..DistanceFalloff::default()
+            };
+            assert!(
+                matches!(
+                    distance_to_walls(&room(falloff)),
+                    Err(MapError::FalloffTooWide { .. } | MapError::TooLarge { .. })
+                ),
+                "dark_distance {dark}"
+            );
+        }
     }
 
     #[test]

@@ -19,6 +19,47 @@ pub enum MapError {
         /// The rejected origin.
         origin: [f64; 2],
     },
+    /// A rectangle the map must rate lies farther than [`crate::MAX_CELL_DISTANCE`] cells from
+    /// the map's origin (or overflows to infinity in cell units).
+    #[error(
+        "the area {min:?}-{max:?} lies more than 2^40 cells of {resolution} m from the map origin \
+         {origin:?}: place the map nearer or use coarser cells"
+    )]
+    OutOfReach {
+        /// Lower-left corner of the area.
+        min: [f64; 2],
+        /// Upper-right corner of the area.
+        max: [f64; 2],
+        /// The map's origin.
+        origin: [f64; 2],
+        /// The map's resolution.
+        resolution: f64,
+    },
+    /// The raster of a distance-to-walls map, which reaches `dark_distance` beyond the map to
+    /// see walls just outside it, would have more than [`crate::MAX_CELLS`] cells.
+    #[error(
+        "dark_distance {dark:?} m spans more than {limit} cells of {resolution} m: the raster that \
+         sees walls up to dark_distance beyond the map would exceed the limit of {limit} cells"
+    )]
+    FalloffTooWide {
+        /// The falloff's dark distance.
+        dark: f64,
+        /// The map's resolution.
+        resolution: f64,
+        /// The limit on cells.
+        limit: usize,
+    },
+    /// The areas of an areas map cover more than [`crate::MAX_PAINTED_CELLS`] cells in all.
+    #[error(
+        "the areas cover {cells} cells in all (a cell counted once per area covering it), more \
+         than the limit of {limit}: use fewer or smaller areas, or coarser cells"
+    )]
+    TooMuchPainting {
+        /// Cells the areas' boxes cover, summed over the areas.
+        cells: usize,
+        /// The limit.
+        limit: usize,
+    },
     /// Width or height was zero.
     #[error("map must have at least one cell, got {width} x {height}")]
     Empty {
@@ -138,6 +179,15 @@ pub enum PlanProbabilityError {
     /// A state's ground-plane position was NaN or infinite.
     #[error("plan state {index} has non-finite position {position:?}")]
     NonFiniteState {
+        /// Position of the state in the plan.
+        index: usize,
+        /// The position given.
+        position: [f64; 2],
+    },
+    /// A state's ground-plane position lies farther than [`crate::MAX_CELL_DISTANCE`] cells
+    /// from the map's origin.
+    #[error("plan state {index} at {position:?} lies more than 2^40 cells from the map")]
+    FarFromMap {
         /// Position of the state in the plan.
         index: usize,
         /// The position given.

@@ -32,13 +32,13 @@ mod probability;
 mod spec;
 
 pub use builders::{
-    Area, AreasSpec, DistanceFalloff, FalloffProfile, PngPlacement, WallSpec, areas,
-    distance_to_walls, from_png, from_png_file,
+    Area, AreasSpec, DistanceFalloff, FalloffProfile, MAX_PAINTED_CELLS, PngPlacement, WallSpec,
+    areas, distance_to_walls, from_png, from_png_file,
 };
 pub use distance::squared_distance_transform;
 pub use error::{MapError, PlanProbabilityError, PriorError, SolutionProbabilityError};
 pub use geometry::{Bounds2, Shape, Wall2d};
-pub use map::{FeasibilityMap, Grid, Lookup, MAX_CELLS, OutsideValue};
+pub use map::{FeasibilityMap, Grid, Lookup, MAX_CELL_DISTANCE, MAX_CELLS, OutsideValue};
 pub use plan::{plan_probability, solution_probability};
 pub use priors::Priors;
 pub use probability::{Probability, ProbabilityError, ValueRange};

@@ -11,6 +11,12 @@ use crate::probability::{Probability, ValueRange};
 /// fails with [`MapError::TooLarge`] instead of exhausting memory.
 pub const MAX_CELLS: usize = 25_000_000;
 
+/// The farthest a point may lie from a map's origin, in cells (2⁴⁰), for the map to rate it:
+/// cell coordinates then keep a fraction of a cell's precision and stay far inside the `i64`
+/// cell indices the plan walk uses. A map placed or scaled so that the world's bounds lie
+/// farther is refused ([`Grid::check_reach`]).
+pub const MAX_CELL_DISTANCE: f64 = 1_099_511_627_776.0;
+
 /// The placement of a grid on the ground plane.
 ///
 /// Cell `(column, row)` covers `[x0 + column·r, x0 + (column+1)·r) × [y0 + row·r, y0 + (row+1)·r)`
@@ -147,6 +153,27 @@ impl Grid {
             (x - self.origin[0]) / self.resolution,
             (y - self.origin[1]) / self.resolution,
         ]
+    }
+
+    /// Whether every point of `bounds` lies within [`MAX_CELL_DISTANCE`] cells of the origin
+    /// (and `bounds` is valid), else [`MapError::OutOfReach`].
+    pub fn check_reach(&self, bounds: Bounds2) -> Result<(), MapError> {
+        let corners = [bounds.min, bounds.max];
+        let within = bounds.is_valid()
+            && corners.iter().all(|&[x, y]| {
+                let [cx, cy] = self.to_cell_coordinates(x, y);
+                cx.abs() <= MAX_CELL_DISTANCE && cy.abs() <= MAX_CELL_DISTANCE
+            });
+        if within {
+            Ok(())
+        } else {
+            Err(MapError::OutOfReach {
+                min: bounds.min,
+                max: bounds.max,
+                origin: self.origin,
+                resolution: self.resolution,
+            })
+        }
     }
 
     /// The cell holding a point, or `None` outside the grid (or for NaN).
@@ -420,6 +447,22 @@ mod tests {
         FeasibilityMap::new(grid, vec![0.2, 0.4, 0.6, 0.8], ValueRange::PAPER)
             .expect("valid values")
             .with_lookup(lookup)
+    }
+
+    #[test]
+    fn reach_is_bounded_in_cells() {
+        let grid = Grid::new([1e308, 0.0], 0.1, 50, 40).expect("valid grid");
+        let world = Bounds2::new([0.0, 0.0], [5.0, 4.0]);
+        assert!(matches!(
+            grid.check_reach(world),
+            Err(MapError::OutOfReach { .. })
+        ));
+        let near = Grid::new([0.0, 0.0], 0.1, 50, 40).expect("valid grid");
+        assert!(near.check_reach(world).is_ok());
+        let far = Bounds2::new([0.0, 0.0], [2.0 * MAX_CELL_DISTANCE * 0.1, 4.0]);
+        assert!(near.check_reach(far).is_err());
+        let tiny = Grid::new([0.0, 0.0], 1e-300, 50, 40).expect("valid grid");
+        assert!(tiny.check_reach(world).is_err());
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The probability of feasibility of a motion plan and of a whole solution.
 
 use crate::error::{PlanProbabilityError, SolutionProbabilityError};
-use crate::map::{FeasibilityMap, Lookup};
+use crate::map::{FeasibilityMap, Lookup, MAX_CELL_DISTANCE};
 use crate::probability::Probability;
 
 /// How close (in cells) a point must be to a grid line to count as on it.
@@ -40,11 +40,15 @@ pub fn plan_probability(
         if !(position[0].is_finite() && position[1].is_finite()) {
             return Err(PlanProbabilityError::NonFiniteState { index, position });
         }
+        let cell = grid.to_cell_coordinates(position[0], position[1]);
+        // Beyond this the cell indices of the walk below would overflow.
+        if !cell.iter().all(|c| c.abs() <= MAX_CELL_DISTANCE) {
+            return Err(PlanProbabilityError::FarFromMap { index, position });
+        }
         if darkest == Some(floor) {
             // Nothing can be darker; keep validating the remaining states.
             continue;
         }
-        let cell = grid.to_cell_coordinates(position[0], position[1]);
         let value = match previous {
             None => walker.at_point(cell),
             Some(start) => walker.segment_minimum(start, cell),
@@ -261,6 +265,21 @@ mod tests {
 
     fn p(v: f64) -> Probability {
         Probability::new(v).expect("valid probability")
+    }
+
+    #[test]
+    fn states_too_far_from_the_map_are_errors() {
+        let map = map_with_dark_cell(Lookup::Nearest);
+        let far = [1.5, 1e300];
+        assert_eq!(
+            plan_probability(&map, [[0.5, 0.5], far]),
+            Err(PlanProbabilityError::FarFromMap {
+                index: 1,
+                position: far
+            })
+        );
+        // Far outside but within reach: the outside value.
+        assert_eq!(plan_probability(&map, [[0.5, 0.5], [1e9, 0.5]]), Ok(p(0.1)));
     }
 
     #[test]

@@ -274,6 +274,13 @@ impl Problem {
             .map
             .get_ref()
             .build(path.parent().unwrap_or(Path::new(".")), &footprints)
+            .map_err(|e| src.invalid(map_span.clone(), "uncertainty.map", e.to_string()))?;
+        // The planner rates base paths anywhere in the world: all of it must be within the
+        // map's reach in cells (a map placed at 1e308, or with cells of 1e-300 m, is not).
+        let world =
+            uncertainty::Bounds2::new([bounds[0][0], bounds[1][0]], [bounds[0][1], bounds[1][1]]);
+        map.grid()
+            .check_reach(world)
             .map_err(|e| src.invalid(map_span, "uncertainty.map", e.to_string()))?;
         let priors = raw.uncertainty.priors.unwrap_or(Priors::PAPER);
         let (robot, scene, map) = (Arc::new(robot), Arc::new(scene), Arc::new(map));

@@ -289,6 +289,29 @@ pub(super) fn resolve_robot(src: &Source<'_>, raw: &RawRobot) -> Result<RobotMod
     }
 }
 
+/// Why a group's box of variable `bounds` is too wide for the planner, which measures distances
+/// across it (its diagonal must be finite), naming the widest variable; `None` if it is not.
+fn too_wide(
+    group: &str,
+    members: &[usize],
+    bounds: &[[f64; 2]],
+    variables: &[pr2_model::StateVariable],
+) -> Option<String> {
+    let diagonal: f64 = bounds.iter().map(|[lo, hi]| (hi - lo) * (hi - lo)).sum();
+    if diagonal.is_finite() {
+        return None;
+    }
+    let (k, [lo, hi]) = bounds
+        .iter()
+        .enumerate()
+        .max_by(|a, b| (a.1[1] - a.1[0]).total_cmp(&(b.1[1] - b.1[0])))?;
+    Some(format!(
+        "group '{group}': the range [{lo:e}, {hi:e}] of '{}' is too wide to measure distances \
+         across",
+        variables[members[k]].name
+    ))
+}
+
 pub(super) fn resolve_groups(
     src: &Source<'_>,
     robot: &RobotModel,
@@ -325,6 +348,9 @@ pub(super) fn resolve_groups(
                 }
             });
         }
+        if let Some(problem) = too_wide(&group.name, &group.variables, &var_bounds, variables) {
+            return Err(src.invalid(span.clone(), "robot.groups", problem));
+        }
         layouts.push(GroupLayout {
             name: group.name.clone(),
             variables: group.variables.clone(),
@@ -353,13 +379,26 @@ pub(super) fn resolve_options(
             if list.get_ref().is_empty() {
                 return Err(src.invalid(list.span(), "robot.options", "needs at least one option"));
             }
-            list.get_ref()
-                .iter()
-                .map(|o| {
-                    PlanningOption::parse(o.get_ref(), catalog)
-                        .map_err(|e| src.invalid(o.span(), "robot.options", e.to_string()))
-                })
-                .collect()
+            let mut options: Vec<PlanningOption> = Vec::new();
+            for o in list.get_ref() {
+                let option = PlanningOption::parse(o.get_ref(), catalog)
+                    .map_err(|e| src.invalid(o.span(), "robot.options", e.to_string()))?;
+                // The same groups in any order are one option; the multigraph has one edge each.
+                if let Some(first) = options.iter().position(|&p| p == option) {
+                    return Err(src.invalid(
+                        o.span(),
+                        "robot.options",
+                        match list.get_ref()[first].get_ref() {
+                            before if before == o.get_ref() => {
+                                format!("'{before}' is listed twice")
+                            }
+                            before => format!("'{}' is the same option as '{before}'", o.get_ref()),
+                        },
+                    ));
+                }
+                options.push(option);
+            }
+            Ok(options)
         }
     }
 }
@@ -409,6 +448,13 @@ pub(super) fn resolve_initial(
             }
         } else {
             return Err(src.invalid(span, &key, format!("no group or joint named '{name}'")));
+        }
+    }
+    // An angle that wraps (the base's heading, a continuous joint) is kept in (−π, π], where the
+    // planner's states live, as task targets are; a named pose may give any angle.
+    for (value, variable) in state.iter_mut().zip(robot.variables()) {
+        if variable.wraps && value.is_finite() {
+            *value = angle_difference(*value, 0.0);
         }
     }
     robot
