@@ -1,6 +1,7 @@
 //! The `stamp` binary the fuzzer runs, and the regression inputs of its findings:
 //! `fixtures/tests/bad/` holds one file per finding (its kind from its extension, run as the
-//! fuzzer ran it), and each must be refused with exit status 2 and a message.
+//! fuzzer ran it). Most must be refused with exit status 2 and a message; a few, found when the
+//! program failed on an input it should solve, must end as a solve does (exit status 0 or 1).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -50,9 +51,18 @@ mod tests {
         })
     }
 
-    /// Runs `fixtures/tests/bad/NAME` as the fuzzer ran it and asserts exit status 2 with a
-    /// message.
-    fn refused(name: &str) {
+    /// How a regression input must end.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    enum Expect {
+        /// Refused: exit status 2 with a message.
+        Refused,
+        /// Solved or not (exit status 0 or 1): the input is legitimate.
+        Survives,
+    }
+
+    /// Runs `fixtures/tests/bad/NAME` as the fuzzer ran it and asserts the ending `expect`
+    /// names.
+    fn check(name: &str, expect: Expect) {
         let file = bad_dir().join(name);
         let kind = Kind::of_file(&file).unwrap_or_else(|| panic!("{name}: unknown extension"));
         let input = std::fs::read(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
@@ -62,11 +72,15 @@ mod tests {
             let dir = tempfile::tempdir().unwrap();
             let args = prepare(dir.path(), kind, &input, &companions, via_problem, 50).unwrap();
             let outcome = runner().run(dir.path(), &args).unwrap();
-            assert_eq!(
-                outcome.ending,
-                Ending::Fine(2),
-                "stamp {} on {name}: {}",
+            let fine = match expect {
+                Expect::Refused => outcome.ending == Ending::Fine(2),
+                Expect::Survives => matches!(outcome.ending, Ending::Fine(0 | 1)),
+            };
+            assert!(
+                fine,
+                "stamp {} on {name}: expected {expect:?}, got {:?}: {}",
                 args.join(" "),
+                outcome.ending,
                 outcome.stderr
             );
             if !matches!(kind, Kind::Urdf | Kind::Srdf) {
@@ -75,38 +89,37 @@ mod tests {
         }
     }
 
-    /// One test per regression file; the unfixed ones are ignored with the reason.
+    /// One test per regression file: `test => "file"` must be refused, `test => survives
+    /// "file"` must end as a solve does.
     macro_rules! regressions {
-        ($($(#[$attr:meta])* $test:ident => $file:literal,)*) => {
+        (@expect) => { Expect::Refused };
+        (@expect survives) => { Expect::Survives };
+        ($($test:ident => $($survives:ident)? $file:literal,)*) => {
             const LISTED: &[&str] = &[$($file),*];
             $(
-                $(#[$attr])*
                 #[test]
                 fn $test() {
-                    refused($file);
+                    check($file, regressions!(@expect $($survives)?));
                 }
             )*
         };
     }
 
     regressions! {
-        #[ignore = "stack overflow (SIGABRT) in the URDF reader of pr2-model: the XML is read without a depth limit"]
         deep_nesting_urdf => "deep-nesting.urdf",
-        #[ignore = "stack overflow (SIGABRT) in the SRDF reader of pr2-model: the XML is read without a depth limit"]
         deep_nesting_srdf => "deep-nesting.srdf",
-        #[ignore = "panic in stamp-core/src/region.rs:282 (unwrap of NonFinite): a goal tolerance must be finite at load"]
-        huge_tolerance => "huge-tolerance.toml",
-        #[ignore = "panic in uncertainty/src/plan.rs:212 (subtract with overflow): a PNG map's origin must keep its cells finite"]
+        huge_tolerance => survives "huge-tolerance.toml",
         png_origin_1e308 => "png-origin-1e308.toml",
         start_outside_bounds => "start-outside-bounds.toml",
         start_in_collision => "start-in-collision.toml",
         goal_in_box => "goal-in-box.toml",
         region_inside_obstacle => "region-inside-obstacle.toml",
         region_outside_bounds => "region-outside-bounds.toml",
-        #[ignore = "internal error (solution failed validation): a continuous joint's goal value of 9.2e18 is accepted at load"]
-        huge_continuous_goal => "huge-continuous-goal.toml",
-        #[ignore = "internal error (invalid start state): an SRDF pose of 1e9 rad for a continuous joint is accepted and lies outside [-pi, pi]"]
-        continuous_pose_1e9 => "continuous-pose-1e9.srdf",
+        huge_continuous_goal => survives "huge-continuous-goal.toml",
+        continuous_pose_1e9 => survives "continuous-pose-1e9.srdf",
+        duplicate_option => "duplicate-option.toml",
+        joint_range_inf => "joint-range-inf.urdf",
+        huge_dark_distance => "huge-dark-distance.toml",
     }
 
     #[test]
