@@ -2,10 +2,10 @@
 //! geometry; ships the project's own PR2 model.
 //!
 //! - [`RobotModel`] loads a URDF (through urdf-rs, with roxmltree for well-formedness and line
-//!   numbers) and an optional SRDF: a kinematic tree of revolute, continuous, prismatic and fixed
-//!   joints below a planar base (MoveIt's virtual `world_joint`), joint groups, named poses and
-//!   disabled collision pairs. Without an SRDF the PR2 defaults apply (`base`, `left_arm`,
-//!   `right_arm`, `torso`).
+//!   numbers, after a bound on element nesting, [`MAX_XML_DEPTH`]) and an optional SRDF: a
+//!   kinematic tree of revolute, continuous, prismatic and fixed joints below a planar base
+//!   (MoveIt's virtual `world_joint`), joint groups, named poses and disabled collision pairs.
+//!   Without an SRDF the PR2 defaults apply (`base`, `left_arm`, `right_arm`, `torso`).
 //! - The full state is a flat `&[f64]`: `base_x, base_y, base_theta`, then the planning groups'
 //!   joints in group order, then the other actuated joints in URDF order.
 //! - [`RobotModel::fk`] and [`RobotModel::fk_update`] give every link's world pose on nalgebra

@@ -466,7 +466,10 @@ fn continuous_joints_of_the_initial_state_are_angles_in_the_half_open_circle() {
     );
     assert!(value("l_forearm_roll_joint").abs() <= pi);
     assert!((value("l_wrist_roll_joint") - (2.0 * pi - 3.5)).abs() < 1e-12);
-    assert!((problem.initial_state[2] - (7.0 - 2.0 * pi)).abs() < 1e-12, "base heading");
+    assert!(
+        (problem.initial_state[2] - (7.0 - 2.0 * pi)).abs() < 1e-12,
+        "base heading"
+    );
 }
 
 #[test]

@@ -287,10 +287,10 @@ pub struct AreasSpec {
     pub range: ValueRange,
 }
 
-/// The most cell evaluations [`areas`] makes (each area counts the cells of its box): ten maps
+/// The most cell evaluations [`areas`] makes (each area counts the cells of its box): forty maps
 /// of [`MAX_CELLS`], a few seconds of painting, so thousands of map-wide areas on a fine grid fail
 /// with [`MapError::TooMuchPainting`] instead of running for minutes.
-pub const MAX_PAINTED_CELLS: usize = 10 * MAX_CELLS;
+pub const MAX_PAINTED_CELLS: usize = 40 * MAX_CELLS;
 
 /// A map painted from explicit areas over a background (the paper's Fig. 4).
 ///
@@ -656,9 +656,9 @@ pub(crate) mod tests {
         };
         // 25 million cells per area.
         assert!(matches!(
-            areas(&spec(11)),
+            areas(&spec(41)),
             Err(MapError::TooMuchPainting { cells, limit })
-                if cells == 11 * 25_000_000 && limit == MAX_PAINTED_CELLS
+                if cells == 41 * 25_000_000 && limit == MAX_PAINTED_CELLS
         ));
     }
 

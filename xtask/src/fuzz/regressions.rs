@@ -120,6 +120,8 @@ mod tests {
         duplicate_option => "duplicate-option.toml",
         joint_range_inf => "joint-range-inf.urdf",
         huge_dark_distance => "huge-dark-distance.toml",
+        deep_nesting_toml => "deep-nesting.toml",
+        many_areas => "many-areas.toml",
     }
 
     #[test]
