@@ -122,6 +122,7 @@ mod tests {
         huge_dark_distance => "huge-dark-distance.toml",
         deep_nesting_toml => "deep-nesting.toml",
         many_areas => "many-areas.toml",
+        huge_initial_heading => survives "huge-initial-heading.toml",
     }
 
     #[test]
