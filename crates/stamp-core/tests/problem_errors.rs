@@ -74,6 +74,13 @@ const CASES: &[Case] = &[
         contains: &["invalid type"],
     },
     Case {
+        what: "an RRT-Connect range past the whole space",
+        from: "seed = 3",
+        to: "seed = 3\nrange = 1e308",
+        line_of: "range = ",
+        contains: &["parameters.range", "in (0, 1], got 1e308"],
+    },
+    Case {
         what: "a planning option listed twice",
         from: "[robot]\n",
         to: "[robot]\noptions = [\"base\", \"left_arm\", \"base\"]\n",

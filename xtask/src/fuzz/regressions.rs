@@ -123,6 +123,7 @@ mod tests {
         deep_nesting_toml => "deep-nesting.toml",
         many_areas => "many-areas.toml",
         huge_initial_heading => survives "huge-initial-heading.toml",
+        huge_range => "huge-range.toml",
     }
 
     #[test]

@@ -306,8 +306,9 @@ fn too_wide(
         .enumerate()
         .max_by(|a, b| (a.1[1] - a.1[0]).total_cmp(&(b.1[1] - b.1[0])))?;
     Some(format!(
-        "group '{group}': the range [{lo:e}, {hi:e}] of '{}' is too wide to measure distances \
-         across",
+        "group '{group}': the range [{}, {}] of '{}' is too wide to measure distances across",
+        readable(*lo),
+        readable(*hi),
         variables[members[k]].name
     ))
 }
@@ -689,6 +690,18 @@ pub(super) fn resolve_parameters(
     positive(&raw.max_time, "parameters.max_time", &mut p.max_time)?;
     positive(&raw.resolution, "parameters.resolution", &mut p.resolution)?;
     positive(&raw.range, "parameters.range", &mut p.range_fraction)?;
+    // A fraction of a space's extent: a step beyond the whole space is the whole space, and a
+    // huge fraction overflows the planner's range to infinity.
+    if let Some(range) = raw.range.as_ref().filter(|r| *r.get_ref() > 1.0) {
+        return Err(src.invalid(
+            range.span(),
+            "parameters.range",
+            format!(
+                "must be a fraction of the planning space's extent in (0, 1], got {}",
+                readable(*range.get_ref())
+            ),
+        ));
+    }
     if let Some(seed) = raw.seed {
         p.seed = seed;
     }
