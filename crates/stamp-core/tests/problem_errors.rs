@@ -81,6 +81,13 @@ const CASES: &[Case] = &[
         contains: &["parameters.range", "in (0, 1], got 1e308"],
     },
     Case {
+        what: "a motion-check resolution of the smallest subnormal",
+        from: "seed = 3",
+        to: "seed = 3\nresolution = 5e-324",
+        line_of: "resolution = 5e-324",
+        contains: &["parameters.resolution", "at least 1e-4", "got 5e-324"],
+    },
+    Case {
         what: "a planning option listed twice",
         from: "[robot]\n",
         to: "[robot]\noptions = [\"base\", \"left_arm\", \"base\"]\n",

@@ -124,6 +124,7 @@ mod tests {
         many_areas => "many-areas.toml",
         huge_initial_heading => survives "huge-initial-heading.toml",
         huge_range => "huge-range.toml",
+        tiny_resolution => "tiny-resolution.toml",
     }
 
     #[test]

@@ -48,6 +48,10 @@ fn group_values_problem(
     ))
 }
 
+/// The finest motion-check resolution a problem may ask for (a fraction of each space's extent,
+/// a hundredth of OMPL's default 0.01): at most about 10⁴ checked states per motion.
+const MIN_RESOLUTION: f64 = 1e-4;
+
 /// A user's number for a message: plain notation, scientific when plain would be unreadable.
 fn readable(v: f64) -> String {
     if v.is_finite() && v != 0.0 && !(1e-6..1e9).contains(&v.abs()) {
@@ -692,6 +696,22 @@ pub(super) fn resolve_parameters(
     positive(&raw.range, "parameters.range", &mut p.range_fraction)?;
     // A fraction of a space's extent: a step beyond the whole space is the whole space, and a
     // huge fraction overflows the planner's range to infinity.
+    // Each motion is checked in up to 1/resolution segments: below MIN_RESOLUTION one check
+    // runs for minutes (and the segment count overflows near f64's smallest numbers).
+    if let Some(r) = raw
+        .resolution
+        .as_ref()
+        .filter(|r| *r.get_ref() < MIN_RESOLUTION)
+    {
+        return Err(src.invalid(
+            r.span(),
+            "parameters.resolution",
+            format!(
+                "must be at least {MIN_RESOLUTION:e} of the planning space's extent, got {}",
+                readable(*r.get_ref())
+            ),
+        ));
+    }
     if let Some(range) = raw.range.as_ref().filter(|r| *r.get_ref() > 1.0) {
         return Err(src.invalid(
             range.span(),
