@@ -125,6 +125,7 @@ mod tests {
         huge_initial_heading => survives "huge-initial-heading.toml",
         huge_range => "huge-range.toml",
         tiny_resolution => "tiny-resolution.toml",
+        box_past_f32 => "box-past-f32.urdf",
     }
 
     #[test]

@@ -13,7 +13,7 @@ use parry3d::shape::SharedShape;
 use super::{LinkBox, LinkShape, MISSING_MESH_FALLBACK_RADIUS, ShapeKind};
 use crate::error::ModelError;
 use crate::mesh::{candidate_paths, read_stl};
-use crate::model::{LoadOptions, MissingMesh, urdf_pose};
+use crate::model::{LoadOptions, MissingMesh, pose_fits_f32, urdf_pose};
 use crate::urdf::UrdfDocument;
 
 /// Every link's shapes, grouped by link in model order (`shapes[link_shapes[l].0..link_shapes[l].1]`
@@ -88,6 +88,15 @@ impl ShapeReader<'_> {
         collision: &urdf_rs::Collision,
     ) -> Result<ReadShape, ModelError> {
         let origin = urdf_pose(&collision.origin);
+        if !pose_fits_f32(&origin) {
+            return Err(ModelError::BadGeometry {
+                link: urdf_link.name.clone(),
+                problem: "collision origin is not finite (in the single precision of collision \
+                          checks)"
+                    .to_owned(),
+                location: self.doc.link_at(&urdf_link.name),
+            });
+        }
         let positive = |what: &str, value: f64| positive_size(self.doc, urdf_link, what, value);
         Ok(match &collision.geometry {
             urdf_rs::Geometry::Box { size } => {
@@ -184,19 +193,23 @@ impl ShapeReader<'_> {
     }
 }
 
-/// `value` as f32 when positive and finite, else a [`ModelError::BadGeometry`] naming `what`.
+/// `value` as f32 when positive and finite as an f32 (the collision checks' precision: 1e39
+/// would be infinite there, 1e-50 zero), else a [`ModelError::BadGeometry`] naming `what`.
 fn positive_size(
     doc: &UrdfDocument,
     urdf_link: &urdf_rs::Link,
     what: &str,
     value: f64,
 ) -> Result<f32, ModelError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value as f32)
+    let single = value as f32;
+    if single.is_finite() && single > 0.0 {
+        Ok(single)
     } else {
         Err(ModelError::BadGeometry {
             link: urdf_link.name.clone(),
-            problem: format!("{what} must be positive and finite, got {value}"),
+            problem: format!(
+                "{what} must be positive and finite in single precision, got {value:?}"
+            ),
             location: doc.link_at(&urdf_link.name),
         })
     }

@@ -705,6 +705,28 @@ fn flat_meshes_and_bad_sizes_are_rejected() {
 }
 
 #[test]
+fn sizes_and_origins_past_single_precision_are_rejected() {
+    // Finite in f64, but infinite (or zero) in the f32 of collision checks, where every test
+    // against them would silently fail.
+    for (geometry, origin) in [
+        (r#"<box size="1e39 1 1"/>"#, "0 0 0"),
+        (r#"<sphere radius="1e-50"/>"#, "0 0 0"),
+        (r#"<box size="1 1 1"/>"#, "1e39 0 0"),
+        (r#"<box size="1 1 1"/>"#, "nan 0 0"),
+    ] {
+        let urdf = format!(
+            r#"<robot name="b"><link name="a"><collision><origin xyz="{origin}"/><geometry>{geometry}</geometry></collision></link></robot>"#
+        );
+        let err = RobotModel::from_urdf_str(&urdf, None, &LoadOptions::default())
+            .expect_err("out of single precision");
+        assert!(
+            matches!(&err, ModelError::BadGeometry { link, .. } if link == "a"),
+            "{geometry} at {origin}: {err}"
+        );
+    }
+}
+
+#[test]
 fn adjacent_srdf_and_default_pairs_are_skipped() {
     let urdf = r#"<robot name="s">
 <link name="a"><collision><geometry><box size="1 1 1"/></geometry></collision></link>

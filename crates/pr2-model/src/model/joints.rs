@@ -3,7 +3,7 @@
 use nalgebra::{Unit, Vector3};
 
 use super::tree::UrdfTree;
-use super::{Bounds, Joint, JointKind, JointValue, urdf_pose};
+use super::{Bounds, Joint, JointKind, JointValue, pose_fits_f32, urdf_pose};
 use crate::error::ModelError;
 use crate::urdf::UrdfDocument;
 
@@ -69,14 +69,10 @@ fn model_joint(
         }
     };
     let origin = urdf_pose(&joint.origin);
-    if !origin
-        .translation
-        .vector
-        .iter()
-        .chain(origin.rotation.coords.iter())
-        .all(|v| v.is_finite())
-    {
-        return Err(bad("origin is not finite".to_owned()));
+    if !pose_fits_f32(&origin) {
+        return Err(bad(
+            "origin is not finite (in the single precision of collision checks)".to_owned(),
+        ));
     }
     Ok(Joint {
         name: joint.name.clone(),

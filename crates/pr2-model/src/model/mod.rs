@@ -278,6 +278,15 @@ pub struct RobotModel {
     pub(crate) warnings: Vec<String>,
 }
 
+/// Whether every component of `pose` is finite in single precision: collision checks run on
+/// parry's f32, where a translation past `f32::MAX` (3.4e38) becomes infinite and every test
+/// against it silently fails.
+pub(crate) fn pose_fits_f32(pose: &Isometry3<f64>) -> bool {
+    (pose.translation.vector.iter())
+        .chain(pose.rotation.coords.iter())
+        .all(|&v| v.is_finite() && v.abs() <= f64::from(f32::MAX))
+}
+
 pub(crate) fn urdf_pose(pose: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = pose.xyz.0;
     let [roll, pitch, yaw] = pose.rpy.0;
