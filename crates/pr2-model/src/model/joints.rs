@@ -3,7 +3,7 @@
 use nalgebra::{Unit, Vector3};
 
 use super::tree::UrdfTree;
-use super::{Bounds, Joint, JointKind, JointValue, urdf_pose};
+use super::{Bounds, Joint, JointKind, JointValue, pose_fits_f32, urdf_pose};
 use crate::error::ModelError;
 use crate::urdf::UrdfDocument;
 
@@ -48,9 +48,12 @@ fn model_joint(
     let bounds = match kind {
         JointKind::Revolute | JointKind::Prismatic => {
             let (lower, upper) = (joint.limit.lower, joint.limit.upper);
-            if !(lower.is_finite() && upper.is_finite() && lower <= upper) {
+            // The width too must be finite: planners measure distances across the range.
+            if !(lower.is_finite() && upper.is_finite() && (upper - lower).is_finite())
+                || lower > upper
+            {
                 return Err(bad(format!(
-                    "limits [{lower}, {upper}] are not a finite interval"
+                    "limits [{lower:?}, {upper:?}] are not a finite interval"
                 )));
             }
             Some(Bounds { lower, upper })
@@ -66,14 +69,10 @@ fn model_joint(
         }
     };
     let origin = urdf_pose(&joint.origin);
-    if !origin
-        .translation
-        .vector
-        .iter()
-        .chain(origin.rotation.coords.iter())
-        .all(|v| v.is_finite())
-    {
-        return Err(bad("origin is not finite".to_owned()));
+    if !pose_fits_f32(&origin) {
+        return Err(bad(
+            "origin is not finite (in the single precision of collision checks)".to_owned(),
+        ));
     }
     Ok(Joint {
         name: joint.name.clone(),
