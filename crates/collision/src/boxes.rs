@@ -101,6 +101,56 @@ pub fn oriented_boxes_separated(a: &OrientedBox, b: &OrientedBox, margin: f32) -
     false
 }
 
+/// A lower bound on the distance between two boxes: the largest gap between their projections
+/// onto the 15 axes of the separating-axis test (each a unit axis, so a projection gap never
+/// exceeds the distance), less a rounding allowance, and 0 when no axis separates them. Exact
+/// when the closest features are faces; smaller for edges and corners.
+///
+/// Why not parry's distance: for two nearly face-parallel boxes its f32 GJK was seen to answer
+/// 24 mm, then 1 mm, then 24 mm again for poses 0.25 mm apart, so a clearance it gives cannot
+/// bound a motion. This bound is continuous in the poses.
+pub fn box_distance_lower_bound(a: &OrientedBox, b: &OrientedBox) -> f32 {
+    /// Rounding allowance (m) of the f32 projections at room scale.
+    const ROUNDING: f32 = 1e-5;
+    /// Edge pairs closer to parallel than this add nothing the face axes miss.
+    const PARALLEL: f32 = 1e-3;
+    let (ea, eb) = (a.half_extents, b.half_extents);
+    let r = a.axes.transpose() * b.axes;
+    let t = a.axes.transpose() * (b.center - a.center);
+    let dot = |i: usize, j: usize| r.col(j)[i];
+    let abs_dot = |i: usize, j: usize| dot(i, j).abs() + PARALLEL_SLACK;
+    let mut gap = f32::NEG_INFINITY;
+    for i in 0..3 {
+        let rb = eb.x * abs_dot(i, 0) + eb.y * abs_dot(i, 1) + eb.z * abs_dot(i, 2);
+        gap = gap.max(t[i].abs() - ea[i] - rb);
+    }
+    for j in 0..3 {
+        let ra = ea.x * abs_dot(0, j) + ea.y * abs_dot(1, j) + ea.z * abs_dot(2, j);
+        let d = t.x * dot(0, j) + t.y * dot(1, j) + t.z * dot(2, j);
+        gap = gap.max(d.abs() - ra - eb[j]);
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            // |aᵢ × bⱼ|, from the components of bⱼ across aᵢ: sqrt(1 − dot²) cancels
+            // catastrophically in f32 for nearly parallel edges (4 % short at a 1.4 mrad angle),
+            // and a short length inflates the gap it divides.
+            let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+            let length = dot(i1, j).hypot(dot(i2, j));
+            if length < PARALLEL {
+                continue;
+            }
+            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+            let ra = ea[i1] * abs_dot(i2, j) + ea[i2] * abs_dot(i1, j);
+            let rb = eb[j1] * abs_dot(i, j2) + eb[j2] * abs_dot(i, j1);
+            let d = t[i2] * dot(i1, j) - t[i1] * dot(i2, j);
+            // The allowance comes off before the division: dividing by a short cross axis
+            // would magnify the rounding as well as the gap.
+            gap = gap.max((d.abs() - ra - rb - ROUNDING) / length + ROUNDING);
+        }
+    }
+    (gap - ROUNDING).max(0.0)
+}
+
 /// Whether two posed cuboids intersect (touching counts): parry's `intersection_test` answer for
 /// a cuboid pair, by a separating-axis test that stops at the first separating axis.
 #[inline]
@@ -202,6 +252,84 @@ mod tests {
                     "ours {ours}, parry {theirs}, signed distance {signed}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn distance_bound_is_the_gap_of_facing_boxes_and_zero_when_they_touch() {
+        let unit = Cuboid::new(Vector::new(0.5, 0.5, 0.5));
+        let at = |x: f64, yaw: f64| {
+            OrientedBox::from_cuboid(&unit, &cuboid_pose(x, 0.2, 0.0, 0.0, 0.0, yaw))
+        };
+        let origin = at(0.0, 0.0);
+        let apart = box_distance_lower_bound(&origin, &at(1.3, 0.0));
+        assert!((apart - 0.3).abs() < 1e-4, "{apart}");
+        assert_eq!(box_distance_lower_bound(&origin, &at(0.9, 0.0)), 0.0);
+        assert_eq!(box_distance_lower_bound(&origin, &at(1.0, 0.0)), 0.0);
+        // A corner towards a face: the bound is positive and below the corner's distance.
+        let turned = box_distance_lower_bound(&origin, &at(1.3, std::f64::consts::FRAC_PI_4));
+        let corner = 1.3 - 0.5 * std::f64::consts::SQRT_2 - 0.5;
+        assert!(
+            turned > 0.0 && f64::from(turned) <= corner + 1e-6,
+            "{turned} vs {corner}"
+        );
+    }
+
+    /// The 27 points of a box's {−1, 0, 1}³ grid of half extents, in the world.
+    fn grid_points(b: &OrientedBox) -> Vec<Vector> {
+        let mut points = Vec::with_capacity(27);
+        for i in [-1.0f32, 0.0, 1.0] {
+            for j in [-1.0f32, 0.0, 1.0] {
+                for k in [-1.0f32, 0.0, 1.0] {
+                    let local = Vector::new(i, j, k) * b.half_extents;
+                    points.push(b.center + b.axes * local);
+                }
+            }
+        }
+        points
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 512,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(3),
+            ..proptest::test_runner::Config::default()
+        })]
+
+        /// The bound never exceeds the distance (which no pair of the boxes' points beats), is
+        /// zero exactly when the boxes intersect, and moves no more than the box does.
+        #[test]
+        fn distance_bound_is_a_continuous_lower_bound(
+            ha in proptest::array::uniform3(0.01f32..1.0),
+            hb in proptest::array::uniform3(0.01f32..1.0),
+            centre in proptest::array::uniform3(-3.0f64..3.0),
+            ra in proptest::array::uniform3(-3.2f64..3.2),
+            rb in proptest::array::uniform3(-3.2f64..3.2),
+            shift in proptest::array::uniform3(-0.01f64..0.01),
+        ) {
+            let a = OrientedBox::from_cuboid(
+                &Cuboid::new(Vector::from(ha)),
+                &cuboid_pose(0.0, 0.0, 0.0, ra[0], ra[1], ra[2]),
+            );
+            let place = |c: [f64; 3]| OrientedBox::from_cuboid(
+                &Cuboid::new(Vector::from(hb)),
+                &cuboid_pose(c[0], c[1], c[2], rb[0], rb[1], rb[2]),
+            );
+            let b = place(centre);
+            let bound = box_distance_lower_bound(&a, &b);
+            let (pa, pb) = (grid_points(&a), grid_points(&b));
+            let sampled = pa
+                .iter()
+                .flat_map(|p| pb.iter().map(move |q| (*p - *q).length()))
+                .fold(f32::INFINITY, f32::min);
+            proptest::prop_assert!(bound <= sampled + 1e-5, "bound {bound}, points {sampled}");
+            if a.intersects(&b) {
+                proptest::prop_assert_eq!(bound, 0.0);
+            }
+            let moved = place([centre[0] + shift[0], centre[1] + shift[1], centre[2] + shift[2]]);
+            let step = (shift[0].powi(2) + shift[1].powi(2) + shift[2].powi(2)).sqrt() as f32;
+            let change = (box_distance_lower_bound(&a, &moved) - bound).abs();
+            proptest::prop_assert!(change <= step + 1e-5, "moved {step}, bound changed {change}");
         }
     }
 }

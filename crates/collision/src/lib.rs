@@ -17,7 +17,9 @@ pub mod boxes;
 pub mod convert;
 pub mod scene;
 
-pub use boxes::{OrientedBox, cuboids_intersect, oriented_boxes_separated};
+pub use boxes::{
+    OrientedBox, box_distance_lower_bound, cuboids_intersect, oriented_boxes_separated,
+};
 pub use scene::{CollisionScene, Obstacle, ObstacleShape, SceneError};
 
 /// The parry version this crate is built on, re-exported so dependants share it.

@@ -14,7 +14,7 @@ use parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d::query;
 use parry3d::shape::{Cuboid, Cylinder, Shape};
 
-use crate::boxes::OrientedBox;
+use crate::boxes::{OrientedBox, box_distance_lower_bound};
 use crate::convert::{aabb_gap, pose_from_isometry};
 
 /// The geometry of an obstacle, in its own frame.
@@ -97,6 +97,8 @@ pub struct CollisionScene {
     poses: Vec<Pose>,
     /// The world box of each box obstacle, for the cuboid fast path.
     boxes: Vec<Option<OrientedBox>>,
+    /// Each obstacle's box, or the box around it (a cylinder's), for clearance bounds.
+    bounds: Vec<OrientedBox>,
     aabbs: Vec<Aabb>,
     bvh: Bvh,
 }
@@ -129,6 +131,7 @@ impl CollisionScene {
         let mut poses = Vec::with_capacity(obstacles.len());
         let mut aabbs = Vec::with_capacity(obstacles.len());
         let mut boxes = Vec::with_capacity(obstacles.len());
+        let mut bounds = Vec::with_capacity(obstacles.len());
         for (index, obstacle) in obstacles.iter().enumerate() {
             let name = obstacle.name.as_str();
             let iso = &obstacle.pose;
@@ -166,6 +169,15 @@ impl CollisionScene {
                 }
             };
             aabbs.push(shape.compute_aabb(&pose));
+            let half = match obstacle.shape {
+                ObstacleShape::Box { half_extents: h } => h,
+                ObstacleShape::Cylinder {
+                    radius,
+                    half_height,
+                } => [radius, radius, half_height],
+            };
+            let half = Vector::new(half[0] as f32, half[1] as f32, half[2] as f32);
+            bounds.push(OrientedBox::from_cuboid(&Cuboid::new(half), &world));
             boxes.push(
                 shape
                     .as_cuboid()
@@ -180,6 +192,7 @@ impl CollisionScene {
             shapes,
             poses,
             boxes,
+            bounds,
             aabbs,
             bvh,
         })
@@ -265,8 +278,36 @@ impl CollisionScene {
             .any(|(shape, pose)| self.intersects(shape, pose))
     }
 
-    /// Clearance between `shape` at `pose` and the nearest obstacle: 0 when intersecting,
-    /// `f64::INFINITY` for an empty scene.
+    /// A lower bound on the clearance between the box `query` and the nearest obstacle,
+    /// continuous in the box's pose: [`box_distance_lower_bound`] against each obstacle's box
+    /// (a cylinder's enclosing box); 0 when they intersect, `f64::INFINITY` for an empty scene.
+    /// What a motion's clearance is proven with; [`CollisionScene::distance`] measures.
+    pub fn clearance_lower_bound(&self, query: &OrientedBox) -> f64 {
+        let aabb = query.aabb();
+        let mut order: Vec<(f64, usize)> = self
+            .aabbs
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (aabb_gap(&aabb, b), i))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut best = f64::INFINITY;
+        for (lower_bound, index) in order {
+            if lower_bound >= best || best == 0.0 {
+                break;
+            }
+            best = best.min(f64::from(box_distance_lower_bound(
+                query,
+                &self.bounds[index],
+            )));
+        }
+        best
+    }
+
+    /// Clearance between `shape` at `pose` and the nearest obstacle by parry's distance query:
+    /// 0 when intersecting, `f64::INFINITY` for an empty scene. Near a contact between nearly
+    /// parallel faces parry's f32 answer can jump by centimetres between close poses; bound a
+    /// motion with [`CollisionScene::clearance_lower_bound`] instead.
     pub fn distance(&self, shape: &dyn Shape, pose: &Pose) -> f64 {
         let aabb = shape.compute_aabb(pose);
         let mut order: Vec<(f64, usize)> = self

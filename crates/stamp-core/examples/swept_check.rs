@@ -20,9 +20,19 @@ fn main() {
     };
     let seeds = take(&mut args, "--seeds", 3);
     let refine = take(&mut args, "--refine", 40) as f64;
-    let (mut plans, mut bad) = (0, 0);
+    // `--no-swept`: plan without the swept check, to see what it catches.
+    let swept = match args.iter().position(|a| a == "--no-swept") {
+        Some(i) => {
+            args.remove(i);
+            false
+        }
+        None => true,
+    };
+    let (mut plans, mut bad, mut runs, mut solved, mut probability) = (0, 0, 0, 0, 0.0);
     for file in &args {
-        let problem = Problem::load(std::path::Path::new(file)).unwrap_or_else(|e| panic!("{e}"));
+        let mut problem =
+            Problem::load(std::path::Path::new(file)).unwrap_or_else(|e| panic!("{e}"));
+        problem.parameters.swept_check = swept;
         let checker = RobotValidity::new(problem.robot.clone(), problem.scene.clone(), None);
         let full = problem.initial_state.len();
         for seed in 1..=seeds {
@@ -32,9 +42,12 @@ fn main() {
                 ..RunOverrides::default()
             };
             let report = solve(&problem, &overrides).unwrap_or_else(|e| panic!("{e}"));
+            runs += 1;
             let Some(solution) = report.solution else {
                 continue;
             };
+            solved += 1;
+            probability += report.metrics.prob.unwrap_or(0.0);
             for edge in &solution.edges {
                 let groups: Vec<usize> = edge
                     .space
@@ -46,6 +59,7 @@ fn main() {
                 plans += 1;
                 if let Err(e) = motion::check_path(&subspace, &checker, &edge.states, resolution) {
                     bad += 1;
+                    explain(&problem, &edge.states, e.segment, e.fraction);
                     println!(
                         "{file} seed {seed} {} -> {} [{}]: {e}",
                         edge.from,
@@ -57,6 +71,36 @@ fn main() {
         }
     }
     println!(
-        "{bad} of {plans} plans have an invalid state at 1/{refine} of the planning resolution"
+        "{bad} of {plans} plans have an invalid state at 1/{refine} of the planning resolution; \
+         {solved} of {runs} runs solved, mean prob {:.3}",
+        probability / f64::from(solved.max(1))
+    );
+}
+
+/// What the state at `fraction` of segment `segment` touches, and what the swept check says of
+/// the segment.
+fn explain(problem: &Problem, path: &[Vec<f64>], segment: usize, fraction: f64) {
+    let (a, b) = (&path[segment], &path[segment + 1]);
+    let mut q: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| x + (y - x) * fraction)
+        .collect();
+    let turn = (b[2] - a[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    q[2] = a[2] + turn * fraction;
+    let robot = &problem.robot;
+    let mut workspace = robot.swept_workspace();
+    let verdict = robot.check_motion_swept(
+        a,
+        b,
+        &problem.scene,
+        &pr2_model::SweptSettings::default(),
+        &mut workspace,
+    );
+    println!(
+        "    self: {:?}, scene: {}, swept: {verdict:?}",
+        robot.first_self_collision(&q),
+        robot.in_collision_with_scene(&q, &problem.scene)
     );
 }

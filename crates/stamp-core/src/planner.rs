@@ -929,8 +929,10 @@ impl<'p> Run<'p> {
         let edge = attempt_key.0;
         let fine = crate::validate::validation_resolution(&self.problem.parameters);
         let full = RobotValidity::new(self.problem.robot.clone(), self.problem.scene.clone(), None);
+        let swept = self.problem.parameters.swept_check;
         let passes = |path: &[Vec<f64>], planner: &EdgePlanner| {
             motion::check_path(planner.space_information().subspace(), &full, path, fine).is_ok()
+                && (!swept || crate::validate::swept_free(self.problem, path).is_ok())
         };
         let Some(Attempt::Planning(planner, _)) = self.attempts.get_mut(attempt_key) else {
             return None;

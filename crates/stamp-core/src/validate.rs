@@ -18,6 +18,24 @@ pub fn validation_resolution(parameters: &crate::Parameters) -> Resolution {
     }
 }
 
+/// Whether `path` (full states) is proven collision-free at every instant of every segment, not
+/// only at checked states: [`pr2_model::RobotModel::check_path_swept`] with its default
+/// settings, a contact not ruled out counting as a collision. Why a swept check and not a finer
+/// resolution: any resolution leaves the motion between two checked states unchecked, and
+/// a base box turning next to a wall was seen inside it by 5–10 mm there.
+pub fn swept_free(problem: &Problem, path: &[Vec<f64>]) -> Result<(), String> {
+    let robot = &problem.robot;
+    let mut workspace = robot.swept_workspace();
+    let settings = pr2_model::SweptSettings::default();
+    match robot.check_path_swept(path, &problem.scene, &settings, &mut workspace) {
+        Ok(None) => Ok(()),
+        Ok(Some((segment, verdict))) => Err(format!(
+            "segment {segment} is not proven collision-free by the swept check: {verdict:?}"
+        )),
+        Err(e) => Err(format!("the swept check refused the path: {e}")),
+    }
+}
+
 /// Checks that the solution executes in sequence from the initial state to a goal, that each plan
 /// moves only its space's joints and ends in its target's Q(v), and that every plan is
 /// collision-free at [`VALIDATION_REFINEMENT`]× the planning resolution with full (not subset)
@@ -63,6 +81,9 @@ pub fn validate_solution(
         check_path(subspace, &checker, &edge.states, resolution).map_err(|e| {
             format!("{here} collides when re-checked at {VALIDATION_REFINEMENT}× resolution: {e}")
         })?;
+        if problem.parameters.swept_check {
+            swept_free(problem, &edge.states).map_err(|e| format!("{here}: {e}"))?;
+        }
         let to = graph
             .vertex(&edge.to)
             .ok_or_else(|| format!("{here} ends in an unknown vertex"))?;

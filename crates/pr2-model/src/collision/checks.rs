@@ -5,8 +5,10 @@ use collision::convert::{aabb_from_f64, pose_from_isometry};
 use collision::{CollisionScene, OrientedBox, oriented_boxes_separated};
 use nalgebra::Vector3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
-use parry3d::math::{Mat3, Pose, Vector};
+use parry3d::math::{Mat3, Pose, Rotation, Vector};
+
 use parry3d::query;
+use std::f32::consts::FRAC_PI_8;
 
 use super::{CollisionModel, CollisionWorkspace, bound_margin};
 
@@ -134,6 +136,36 @@ impl CollisionModel {
         hit
     }
 
+    /// Boxes that each contain shape `s` where the workspace last posed it, so that the largest
+    /// of their distance bounds bounds the shape's (what a swept check proves clearances with):
+    /// a box is its own, a cylinder has four square prisms turned by 22.5° about its axis (their
+    /// intersection, a 16-sided prism, lies within 2 % of the radius of the cylinder). `None`
+    /// for a shape only parry's distance measures (a convex mesh).
+    pub(super) fn bounding_boxes(
+        &self,
+        s: usize,
+        workspace: &CollisionWorkspace,
+    ) -> Option<BoundingBoxes> {
+        let shape = &self.shapes[s].shape;
+        let pose = &workspace.shape_poses[s];
+        if shape.as_cuboid().is_some() {
+            let only = posed_box(&self.local_aabbs[s], pose);
+            return Some(BoundingBoxes {
+                boxes: [only; 4],
+                len: 1,
+            });
+        }
+        let cylinder = shape.as_cylinder()?;
+        let half_extents = Vector::new(cylinder.radius, cylinder.half_height, cylinder.radius);
+        // parry's cylinders stand along their frame's y axis.
+        let boxes = [0.0f32, 1.0, 2.0, 3.0].map(|k| OrientedBox {
+            center: pose.translation,
+            axes: Mat3::from_quat(pose.rotation * Rotation::from_rotation_y(k * FRAC_PI_8)),
+            half_extents,
+        });
+        Some(BoundingBoxes { boxes, len: 4 })
+    }
+
     /// Whether any of `pairs` intersects.
     pub(super) fn self_collides(
         &self,
@@ -155,17 +187,35 @@ impl CollisionModel {
     }
 }
 
+/// One to four oriented boxes, each containing the same shape.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct BoundingBoxes {
+    boxes: [OrientedBox; 4],
+    len: usize,
+}
+
+impl BoundingBoxes {
+    /// The boxes.
+    pub(super) fn as_slice(&self) -> &[OrientedBox] {
+        &self.boxes[..self.len]
+    }
+}
+
+/// The shape-frame box `bounds` at `pose`, as an oriented box in the world.
+fn posed_box(bounds: &Aabb, pose: &Pose) -> OrientedBox {
+    OrientedBox {
+        center: pose * bounds.center(),
+        axes: Mat3::from_quat(pose.rotation),
+        half_extents: bounds.half_extents(),
+    }
+}
+
 /// Whether the boxes `a` at `pa` and `b` at `pb` (shape-frame AABBs, so oriented boxes around
 /// the shapes) are more than the bound margin apart along one of the separating-axis test's 15
 /// axes: a proof, far cheaper than GJK, that the shapes inside do not touch. Near-parallel
 /// edges give degenerate cross axes, which never prove anything, so the answer stays safe.
 pub(super) fn boxes_apart(a: &Aabb, pa: &Pose, b: &Aabb, pb: &Pose) -> bool {
-    let oriented = |bounds: &Aabb, pose: &Pose| OrientedBox {
-        center: pose * bounds.center(),
-        axes: Mat3::from_quat(pose.rotation),
-        half_extents: bounds.half_extents(),
-    };
-    let (oa, ob) = (oriented(a, pa), oriented(b, pb));
+    let (oa, ob) = (posed_box(a, pa), posed_box(b, pb));
     let magnitude = oa
         .center
         .abs()

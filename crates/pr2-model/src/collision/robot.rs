@@ -19,7 +19,7 @@ impl RobotModel {
 
     /// Brings `workspace` to `state`; false when the state is malformed (wrong length, non-finite
     /// values), which every check then treats as a collision.
-    fn pose_all(&self, state: &[f64], workspace: &mut CollisionWorkspace) -> bool {
+    pub(super) fn pose_all(&self, state: &[f64], workspace: &mut CollisionWorkspace) -> bool {
         !state.iter().any(|v| !v.is_finite()) && workspace.update(self, state).is_ok()
     }
 

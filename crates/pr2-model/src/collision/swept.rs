@@ -15,8 +15,8 @@
 //! which a caller that needs a proof treats as a collision.
 
 use collision::CollisionScene;
+use collision::box_distance_lower_bound;
 use collision::convert::aabb_gap;
-use parry3d::query;
 use std::f64::consts::TAU;
 
 use super::{BOUND_MARGIN, CollisionWorkspace};
@@ -415,11 +415,18 @@ impl RobotModel {
         collision.pose_link_shapes(link, workspace);
         let (start, end) = collision.link_shapes[link];
         (start..end)
-            .map(|s| {
-                scene.distance(
+            .map(|s| match collision.bounding_boxes(s, workspace) {
+                // parry's f32 distance near nearly parallel faces can be centimetres too large,
+                // so where boxes hold the shape its clearance is their separating-axis bound.
+                Some(boxes) => boxes
+                    .as_slice()
+                    .iter()
+                    .map(|b| scene.clearance_lower_bound(b))
+                    .fold(0.0, f64::max),
+                None => scene.distance(
                     collision.shapes[s].shape.as_ref(),
                     &workspace.shape_poses[s],
-                )
+                ),
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -440,15 +447,7 @@ impl RobotModel {
                 if gap >= best {
                     continue;
                 }
-                let d = query::distance(
-                    &workspace.shape_poses[sx],
-                    collision.shapes[sx].shape.as_ref(),
-                    &workspace.shape_poses[sy],
-                    collision.shapes[sy].shape.as_ref(),
-                )
-                // A pair parry cannot measure is never proven clear.
-                .map_or(0.0, |d| f64::from(d.distance.max(0.0)));
-                best = best.min(d);
+                best = best.min(shape_distance(collision, sx, sy, workspace));
             }
         }
         best
@@ -521,6 +520,37 @@ impl RobotModel {
 fn shortest_turn(a: f64, b: f64) -> f64 {
     let d = (b - a).rem_euclid(TAU);
     if d > TAU / 2.0 { d - TAU } else { d }
+}
+
+/// A lower bound on the distance between shapes `x` and `y` where the workspace posed them:
+/// the best separating-axis bound between boxes holding them (parry's f32 GJK is not a bound
+/// near parallel faces), parry's distance when either is a shape no box holds; a pair parry
+/// cannot measure is never proven clear.
+fn shape_distance(
+    collision: &super::CollisionModel,
+    x: usize,
+    y: usize,
+    workspace: &CollisionWorkspace,
+) -> f64 {
+    if let (Some(bx), Some(by)) = (
+        collision.bounding_boxes(x, workspace),
+        collision.bounding_boxes(y, workspace),
+    ) {
+        let bound = bx
+            .as_slice()
+            .iter()
+            .flat_map(|a| by.as_slice().iter().map(|b| box_distance_lower_bound(a, b)))
+            .fold(0.0, f32::max);
+        return f64::from(bound);
+    }
+    let (sx, sy) = (&collision.shapes[x], &collision.shapes[y]);
+    parry3d::query::distance(
+        &workspace.shape_poses[x],
+        sx.shape.as_ref(),
+        &workspace.shape_poses[y],
+        sy.shape.as_ref(),
+    )
+    .map_or(0.0, |d| f64::from(d.distance.max(0.0)))
 }
 
 #[cfg(test)]
@@ -784,6 +814,100 @@ mod tests {
         assert!(
             clear >= 40 && colliding >= 15,
             "{clear} clear, {colliding} colliding, {near} near"
+        );
+    }
+
+    #[test]
+    fn bounding_boxes_hold_their_cylinders() {
+        // Points on a cylinder's rims (its farthest points from its axis and centre) lie in
+        // every one of its boxes, whatever the state poses it at.
+        let (model, tucked) = tucked();
+        let collision = &model.collision;
+        let mut workspace = model.collision_workspace();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let options = options(&model);
+        let mut cylinders = 0;
+        for k in 0..20 {
+            let state = nearby(&model, &tucked, &options[k % options.len()], &mut rng);
+            assert!(model.pose_all(&state, &mut workspace));
+            for s in 0..collision.shapes.len() {
+                let Some(cylinder) = collision.shapes[s].shape.as_cylinder() else {
+                    continue;
+                };
+                cylinders += 1;
+                collision.pose_link_shapes(collision.shapes[s].link, &mut workspace);
+                let boxes = collision
+                    .bounding_boxes(s, &workspace)
+                    .expect("a cylinder's boxes");
+                let pose = &workspace.shape_poses[s];
+                for i in 0..64 {
+                    let angle = i as f32 * std::f32::consts::TAU / 64.0;
+                    for y in [-cylinder.half_height, cylinder.half_height] {
+                        let local = parry3d::math::Vector::new(
+                            cylinder.radius * angle.cos(),
+                            y,
+                            cylinder.radius * angle.sin(),
+                        );
+                        let point = pose * local;
+                        for b in boxes.as_slice() {
+                            let inside = b.axes.transpose() * (point - b.center);
+                            let excess = (inside.abs() - b.half_extents).max_element();
+                            assert!(excess < 1e-5, "a rim point {excess} m outside a box");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(cylinders > 0, "the PR2 model has cylinders");
+    }
+
+    #[test]
+    fn shape_distances_never_exceed_parrys_where_parry_is_reliable() {
+        // Far from contact parry's distance is accurate; the bound must stay below it there,
+        // and stay close (a 16-sided prism is within 2 % of a cylinder's radius of it).
+        let (model, tucked) = tucked();
+        let collision = &model.collision;
+        let mut workspace = model.collision_workspace();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6);
+        let options = options(&model);
+        let (mut compared, mut close) = (0, 0);
+        for k in 0..30 {
+            let state = nearby(&model, &tucked, &options[k % options.len()], &mut rng);
+            assert!(model.pose_all(&state, &mut workspace));
+            for &(x, y) in &collision.pairs {
+                collision.pose_link_shapes(x, &mut workspace);
+                collision.pose_link_shapes(y, &mut workspace);
+                for sx in collision.link_shapes[x].0..collision.link_shapes[x].1 {
+                    for sy in collision.link_shapes[y].0..collision.link_shapes[y].1 {
+                        let exact = parry3d::query::distance(
+                            &workspace.shape_poses[sx],
+                            collision.shapes[sx].shape.as_ref(),
+                            &workspace.shape_poses[sy],
+                            collision.shapes[sy].shape.as_ref(),
+                        )
+                        .expect("parry measures boxes and cylinders")
+                        .distance;
+                        if !(0.02..0.5).contains(&exact) {
+                            continue;
+                        }
+                        let bound = shape_distance(collision, sx, sy, &workspace);
+                        // 1e-5: parry's own f32 answer is no more exact than that.
+                        assert!(
+                            bound <= f64::from(exact) + 1e-5,
+                            "{bound} > {exact}: {:?} against {:?}",
+                            collision.bounding_boxes(sx, &workspace),
+                            collision.bounding_boxes(sy, &workspace)
+                        );
+                        compared += 1;
+                        close += usize::from(bound >= 0.5 * f64::from(exact));
+                    }
+                }
+            }
+        }
+        assert!(compared > 100, "only {compared} shape pairs compared");
+        assert!(
+            2 * close >= compared,
+            "{close} of {compared} bounds within half of parry's"
         );
     }
 

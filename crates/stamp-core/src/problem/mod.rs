@@ -202,6 +202,9 @@ pub struct Parameters {
     pub range_fraction: f64,
     /// Shortcut found plans before recording them.
     pub simplify: bool,
+    /// Prove each plan collision-free between its checked states too (a swept check of every
+    /// segment, `RobotModel::check_path_swept`) before recording it and before reporting it.
+    pub swept_check: bool,
     /// MDP constants.
     pub mdp: MdpParameters,
     /// Dijkstra costs.
@@ -221,6 +224,7 @@ impl Default for Parameters {
             segment_counting: SegmentCounting::PerComponent,
             range_fraction: 0.2,
             simplify: true,
+            swept_check: true,
             mdp: MdpParameters::default(),
             dijkstra: DijkstraParameters::default(),
         }

@@ -734,6 +734,9 @@ pub(super) fn resolve_parameters(
     if let Some(s) = raw.simplify {
         p.simplify = s;
     }
+    if let Some(s) = raw.swept_check {
+        p.swept_check = s;
+    }
     if let Some(mdp) = &raw.mdp {
         p.mdp = *mdp.get_ref();
         p.mdp

@@ -205,6 +205,7 @@ pub(super) struct RawParameters {
     pub(super) segment_counting: Option<Spanned<String>>,
     pub(super) range: Option<Spanned<f64>>,
     pub(super) simplify: Option<bool>,
+    pub(super) swept_check: Option<bool>,
     #[serde(default)]
     pub(super) mdp: Option<Spanned<MdpParameters>>,
     #[serde(default)]
