@@ -20,7 +20,7 @@ pub mod scene;
 pub use boxes::{
     OrientedBox, box_distance_lower_bound, cuboids_intersect, oriented_boxes_separated,
 };
-pub use scene::{CollisionScene, Obstacle, ObstacleShape, SceneError};
+pub use scene::{CollisionScene, MAX_SCENE_EXTENT, Obstacle, ObstacleShape, SceneError};
 
 /// The parry version this crate is built on, re-exported so dependants share it.
 pub use parry3d;

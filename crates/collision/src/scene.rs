@@ -63,8 +63,11 @@ impl Obstacle {
 /// What was wrong with an obstacle handed to [`CollisionScene::new`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SceneError {
-    /// A size (half extent, radius or half height) was zero, negative or not finite.
-    #[error("obstacle {index} ({name:?}): {field} must be positive and finite, got {value}")]
+    /// A size (half extent, radius or half height) was zero, negative, not finite or past
+    /// [`MAX_SCENE_EXTENT`].
+    #[error(
+        "obstacle {index} ({name:?}): {field} must be positive and at most {MAX_SCENE_EXTENT} m, got {value}"
+    )]
     InvalidSize {
         /// Position of the obstacle in the input list.
         index: usize,
@@ -75,8 +78,11 @@ pub enum SceneError {
         /// The offending value.
         value: f64,
     },
-    /// The pose contained a NaN or infinite component.
-    #[error("obstacle {index} ({name:?}): pose is not finite")]
+    /// The pose contained a NaN or infinite component, or a position past
+    /// [`MAX_SCENE_EXTENT`] from the origin.
+    #[error(
+        "obstacle {index} ({name:?}): pose is not finite or lies beyond {MAX_SCENE_EXTENT} m of the origin"
+    )]
     NonFinitePose {
         /// Position of the obstacle in the input list.
         index: usize,
@@ -111,8 +117,13 @@ impl std::fmt::Debug for CollisionScene {
     }
 }
 
+/// How far (m) from the origin a scene may reach, in each coordinate of a pose and in each size.
+/// Queries run in parry's f32, which resolves 1 mm at 16 km and is left with no digits at all for
+/// a wall 1e15 m long (parry's GJK panicked on one); 10 km holds any building and a wide campus.
+pub const MAX_SCENE_EXTENT: f64 = 10_000.0;
+
 fn check_size(index: usize, name: &str, field: &'static str, value: f64) -> Result<(), SceneError> {
-    if value.is_finite() && value > 0.0 {
+    if value > 0.0 && value <= MAX_SCENE_EXTENT {
         Ok(())
     } else {
         Err(SceneError::InvalidSize {
@@ -135,7 +146,11 @@ impl CollisionScene {
         for (index, obstacle) in obstacles.iter().enumerate() {
             let name = obstacle.name.as_str();
             let iso = &obstacle.pose;
-            let finite = iso.translation.vector.iter().all(|v| v.is_finite())
+            let finite = iso
+                .translation
+                .vector
+                .iter()
+                .all(|v| v.abs() <= MAX_SCENE_EXTENT)
                 && iso.rotation.coords.iter().all(|v| v.is_finite());
             if !finite {
                 return Err(SceneError::NonFinitePose {
@@ -508,5 +523,26 @@ mod tests {
                 name: "lost".into()
             }
         );
+        // Finite, but past what f32 queries resolve: a wall 1e15 m long, or one far away.
+        let err = CollisionScene::new(vec![Obstacle::axis_aligned_box(
+            "long wall",
+            [0.0; 3],
+            [0.1, 5e14, 1.0],
+        )])
+        .unwrap_err();
+        assert!(matches!(
+            err,
+            SceneError::InvalidSize {
+                field: "half_extents[1]",
+                ..
+            }
+        ));
+        let err = CollisionScene::new(vec![Obstacle::axis_aligned_box(
+            "far wall",
+            [2e4, 0.0, 0.0],
+            [0.1; 3],
+        )])
+        .unwrap_err();
+        assert!(matches!(err, SceneError::NonFinitePose { index: 0, .. }));
     }
 }

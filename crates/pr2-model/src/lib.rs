@@ -40,8 +40,8 @@ pub use fk::LinkPoses;
 pub use mesh::binary_stl_bytes;
 pub use model::{
     BASE_DOF, BASE_VARIABLES, BaseJoint, Bounds, DEFAULT_BASE_JOINT, DEFAULT_PLANNING_GROUPS,
-    GroupJoints, Joint, JointKind, JointValue, Link, LoadOptions, MissingMesh, NamedPose,
-    PR2_LEFT_ARM, PR2_RIGHT_ARM, RobotModel, StateVariable,
+    GroupJoints, Joint, JointKind, JointValue, Link, LoadOptions, MAX_ROBOT_REACH, MissingMesh,
+    NamedPose, PR2_LEFT_ARM, PR2_RIGHT_ARM, RobotModel, StateVariable,
 };
 pub use pr2::{PR2_SRDF, PR2_URDF};
 pub use summary::{

@@ -126,6 +126,8 @@ mod tests {
         huge_range => "huge-range.toml",
         tiny_resolution => "tiny-resolution.toml",
         box_past_f32 => "box-past-f32.urdf",
+        huge_link_box => "huge-link-box.urdf",
+        huge_wall => "huge-wall.toml",
     }
 
     #[test]

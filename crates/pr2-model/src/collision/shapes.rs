@@ -13,7 +13,7 @@ use parry3d::shape::SharedShape;
 use super::{LinkBox, LinkShape, MISSING_MESH_FALLBACK_RADIUS, ShapeKind};
 use crate::error::ModelError;
 use crate::mesh::{candidate_paths, read_stl};
-use crate::model::{LoadOptions, MissingMesh, pose_fits_f32, urdf_pose};
+use crate::model::{LoadOptions, MAX_ROBOT_REACH, MissingMesh, pose_within_reach, urdf_pose};
 use crate::urdf::UrdfDocument;
 
 /// Every link's shapes, grouped by link in model order (`shapes[link_shapes[l].0..link_shapes[l].1]`
@@ -88,12 +88,13 @@ impl ShapeReader<'_> {
         collision: &urdf_rs::Collision,
     ) -> Result<ReadShape, ModelError> {
         let origin = urdf_pose(&collision.origin);
-        if !pose_fits_f32(&origin) {
+        if !pose_within_reach(&origin) {
             return Err(ModelError::BadGeometry {
                 link: urdf_link.name.clone(),
-                problem: "collision origin is not finite (in the single precision of collision \
-                          checks)"
-                    .to_owned(),
+                problem: format!(
+                    "collision origin {:?} is not finite or lies beyond {MAX_ROBOT_REACH} m",
+                    collision.origin.xyz.0
+                ),
                 location: self.doc.link_at(&urdf_link.name),
             });
         }
@@ -193,8 +194,8 @@ impl ShapeReader<'_> {
     }
 }
 
-/// `value` as f32 when positive and finite as an f32 (the collision checks' precision: 1e39
-/// would be infinite there, 1e-50 zero), else a [`ModelError::BadGeometry`] naming `what`.
+/// `value` as f32 when positive, at most [`MAX_ROBOT_REACH`] and not zero as an f32 (1e-50
+/// would be), else a [`ModelError::BadGeometry`] naming `what`.
 fn positive_size(
     doc: &UrdfDocument,
     urdf_link: &urdf_rs::Link,
@@ -202,13 +203,13 @@ fn positive_size(
     value: f64,
 ) -> Result<f32, ModelError> {
     let single = value as f32;
-    if single.is_finite() && single > 0.0 {
+    if value <= MAX_ROBOT_REACH && single > 0.0 {
         Ok(single)
     } else {
         Err(ModelError::BadGeometry {
             link: urdf_link.name.clone(),
             problem: format!(
-                "{what} must be positive and finite in single precision, got {value:?}"
+                "{what} must be positive and at most {MAX_ROBOT_REACH} m, got {value:?}"
             ),
             location: doc.link_at(&urdf_link.name),
         })

@@ -713,6 +713,9 @@ fn sizes_and_origins_past_single_precision_are_rejected() {
         (r#"<sphere radius="1e-50"/>"#, "0 0 0"),
         (r#"<box size="1 1 1"/>"#, "1e39 0 0"),
         (r#"<box size="1 1 1"/>"#, "nan 0 0"),
+        // Finite in single precision, but past the robot's reach.
+        (r#"<box size="1 1 9007199254740993"/>"#, "0 0 0"),
+        (r#"<box size="1 1 1"/>"#, "0 1e9 0"),
     ] {
         let urdf = format!(
             r#"<robot name="b"><link name="a"><collision><origin xyz="{origin}"/><geometry>{geometry}</geometry></collision></link></robot>"#

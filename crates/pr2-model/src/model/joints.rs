@@ -3,7 +3,7 @@
 use nalgebra::{Unit, Vector3};
 
 use super::tree::UrdfTree;
-use super::{Bounds, Joint, JointKind, JointValue, pose_fits_f32, urdf_pose};
+use super::{Bounds, Joint, JointKind, JointValue, MAX_ROBOT_REACH, pose_within_reach, urdf_pose};
 use crate::error::ModelError;
 use crate::urdf::UrdfDocument;
 
@@ -28,7 +28,7 @@ pub(super) fn model_joints(
 }
 
 /// One URDF joint checked: finite limits for revolute and prismatic joints, an axis with a
-/// direction for moving joints, a finite origin.
+/// direction for moving joints, an origin within reach (a prismatic travel too).
 fn model_joint(
     doc: &UrdfDocument,
     tree: &UrdfTree<'_>,
@@ -56,6 +56,11 @@ fn model_joint(
                     "limits [{lower:?}, {upper:?}] are not a finite interval"
                 )));
             }
+            if kind == JointKind::Prismatic && upper - lower > MAX_ROBOT_REACH {
+                return Err(bad(format!(
+                    "travel [{lower:?}, {upper:?}] is longer than {MAX_ROBOT_REACH} m"
+                )));
+            }
             Some(Bounds { lower, upper })
         }
         _ => None,
@@ -69,10 +74,11 @@ fn model_joint(
         }
     };
     let origin = urdf_pose(&joint.origin);
-    if !pose_fits_f32(&origin) {
-        return Err(bad(
-            "origin is not finite (in the single precision of collision checks)".to_owned(),
-        ));
+    if !pose_within_reach(&origin) {
+        return Err(bad(format!(
+            "origin {:?} is not finite or lies beyond {MAX_ROBOT_REACH} m",
+            joint.origin.xyz.0
+        )));
     }
     Ok(Joint {
         name: joint.name.clone(),

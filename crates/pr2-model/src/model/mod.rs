@@ -278,13 +278,20 @@ pub struct RobotModel {
     pub(crate) warnings: Vec<String>,
 }
 
-/// Whether every component of `pose` is finite in single precision: collision checks run on
-/// parry's f32, where a translation past `f32::MAX` (3.4e38) becomes infinite and every test
-/// against it silently fails.
-pub(crate) fn pose_fits_f32(pose: &Isometry3<f64>) -> bool {
-    (pose.translation.vector.iter())
-        .chain(pose.rotation.coords.iter())
-        .all(|&v| v.is_finite() && v.abs() <= f64::from(f32::MAX))
+/// How far (m) a robot's geometry may reach: each joint and collision origin's offset, each
+/// collision size and each prismatic joint's travel. Collision checks run in parry's f32, which
+/// resolves 0.06 mm at 1 km but the whole 1 mm bound margin at 16 km (and nothing past
+/// `f32::MAX`), and a swept check's levers grow with the reach: a shoulder box 9e15 m long made
+/// every motion of the arm unresolvable, at 100 000 evaluated states each. No robot comes near.
+pub const MAX_ROBOT_REACH: f64 = 1000.0;
+
+/// Whether `pose`'s translation is finite and within [`MAX_ROBOT_REACH`] and its rotation finite.
+pub(crate) fn pose_within_reach(pose: &Isometry3<f64>) -> bool {
+    pose.translation
+        .vector
+        .iter()
+        .all(|v| v.abs() <= MAX_ROBOT_REACH)
+        && pose.rotation.coords.iter().all(|v| v.is_finite())
 }
 
 pub(crate) fn urdf_pose(pose: &urdf_rs::Pose) -> Isometry3<f64> {

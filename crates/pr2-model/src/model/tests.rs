@@ -139,6 +139,11 @@ fn bad_limits_and_zero_axis_are_rejected() {
     // An origin past single precision, where the collision checks run.
     let urdf = arm("").replace(r#"<origin xyz="0.5 0 0"/>"#, r#"<origin xyz="1e39 0 0"/>"#);
     assert!(matches!(load(&urdf), Err(ModelError::BadJoint { joint, .. }) if joint == "j2"));
+    // Finite in single precision, but past the robot's reach.
+    let urdf = arm("").replace(r#"<origin xyz="0.5 0 0"/>"#, r#"<origin xyz="1e9 0 0"/>"#);
+    assert!(matches!(load(&urdf), Err(ModelError::BadJoint { joint, .. }) if joint == "j2"));
+    let urdf = arm("").replace(r#"lower="0" upper="0.2""#, r#"lower="0" upper="2000""#);
+    assert!(matches!(load(&urdf), Err(ModelError::BadJoint { joint, .. }) if joint == "j2"));
     // Finite ends, but a width past f64's range.
     let urdf = arm("").replace(r#"lower="-1" upper="1""#, r#"lower="-1e308" upper="1e308""#);
     assert!(matches!(load(&urdf), Err(ModelError::BadJoint { joint, .. }) if joint == "j1"));
