@@ -128,6 +128,7 @@ mod tests {
         box_past_f32 => "box-past-f32.urdf",
         huge_link_box => "huge-link-box.urdf",
         huge_wall => "huge-wall.toml",
+        duplicate_wall => "duplicate-wall.toml",
     }
 
     #[test]

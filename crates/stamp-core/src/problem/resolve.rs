@@ -87,24 +87,66 @@ pub(super) fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, P
     Ok((bounds, obstacles, footprints))
 }
 
-/// The obstacles as a collision scene; an obstacle the scene refuses is named by its line.
+/// The obstacles as a collision scene; an obstacle the scene refuses is named by its line, and
+/// so is one that repeats an earlier obstacle exactly (same shape and pose): a copy adds nothing
+/// but the time every check near it spends on it again (1000 copies of a wall made a 5-second
+/// solve take 17).
 pub(super) fn resolve_scene(
     src: &Source<'_>,
     raw: &RawWorld,
     obstacles: &[Obstacle],
 ) -> Result<CollisionScene, ProblemError> {
+    let spans: Vec<_> = raw
+        .walls
+        .iter()
+        .map(|w| w.span())
+        .chain(raw.obstacles.iter().map(|o| o.span()))
+        .collect();
+    let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
+    for (index, obstacle) in obstacles.iter().enumerate() {
+        if let Some(&first) = seen.get(&obstacle_key(obstacle)) {
+            let span = spans.get(index).cloned().unwrap_or(0..0);
+            let first_line = src.line(spans.get(first).cloned().unwrap_or(0..0));
+            return Err(src.invalid(
+                span,
+                "world",
+                format!(
+                    "{:?} repeats {:?} of line {first_line} exactly (same shape and pose)",
+                    obstacle.name, obstacles[first].name
+                ),
+            ));
+        }
+        seen.insert(obstacle_key(obstacle), index);
+    }
     CollisionScene::new(obstacles.to_vec()).map_err(|e| {
         // Scene obstacles are the walls, then the obstacles, in file order.
         let index = match &e {
             collision::SceneError::InvalidSize { index, .. }
             | collision::SceneError::NonFinitePose { index, .. } => *index,
         };
-        let spans = raw.walls.iter().map(|w| w.span());
-        let span = spans
-            .chain(raw.obstacles.iter().map(|o| o.span()))
-            .nth(index);
+        let span = spans.get(index).cloned();
         src.invalid(span.unwrap_or(0..0), "world", e.to_string())
     })
+}
+
+/// An obstacle's shape and pose, bit for bit.
+fn obstacle_key(obstacle: &Obstacle) -> Vec<u64> {
+    let shape = match obstacle.shape {
+        ObstacleShape::Box { half_extents } => {
+            vec![0.0, half_extents[0], half_extents[1], half_extents[2]]
+        }
+        ObstacleShape::Cylinder {
+            radius,
+            half_height,
+        } => vec![1.0, radius, half_height],
+    };
+    let pose = &obstacle.pose;
+    shape
+        .into_iter()
+        .chain(pose.translation.vector.iter().copied())
+        .chain(pose.rotation.coords.iter().copied())
+        .map(f64::to_bits)
+        .collect()
 }
 
 /// The initial state must be valid: the base inside the world's bounds (the planner's state
