@@ -532,3 +532,20 @@ fn the_test_fixtures_load() {
 fn misspelt_keys_in_vertex_targets_are_named() {
     check_cases(TARGET_KEY_CASES);
 }
+
+#[test]
+fn a_file_past_the_size_limit_is_refused_before_it_is_read() {
+    // Sparse: the file claims its size without the disk holding it.
+    let path = std::env::temp_dir().join(format!("stamp-huge-problem-{}.toml", std::process::id()));
+    let file = std::fs::File::create(&path).expect("temp file");
+    file.set_len(stamp_core::problem::MAX_PROBLEM_BYTES + 1)
+        .expect("sparse length");
+    let err = Problem::load(&path).expect_err("too large");
+    std::fs::remove_file(&path).ok();
+    assert!(matches!(err, ProblemError::TooLarge { .. }), "{err:?}");
+    assert!(
+        err.to_string()
+            .contains("more than a problem file may hold"),
+        "{err}"
+    );
+}

@@ -31,9 +31,21 @@ pub const FORMAT_VERSION: u32 = 1;
 /// Default per-joint tolerance of an arm target (radians or metres).
 pub const DEFAULT_TOLERANCE: f64 = 0.05;
 
+/// The largest problem file read (64 MiB): real problems are kilobytes, and parsing a
+/// gigabyte of TOML took seconds only to refuse it.
+pub const MAX_PROBLEM_BYTES: u64 = 64 << 20;
+
 /// What is wrong with a problem file.
 #[derive(Debug, thiserror::Error)]
 pub enum ProblemError {
+    /// The file is larger than [`MAX_PROBLEM_BYTES`].
+    #[error("{path}: {bytes} bytes is more than a problem file may hold ({MAX_PROBLEM_BYTES})")]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// Its size.
+        bytes: u64,
+    },
     /// The file could not be read.
     #[error("{path}: cannot read: {source}")]
     Io {
@@ -239,10 +251,18 @@ use spans::Source;
 impl Problem {
     /// Reads and resolves a problem file.
     pub fn load(path: &Path) -> Result<Self, ProblemError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ProblemError::Io {
+        let io = |source| ProblemError::Io {
             path: path.display().to_string(),
             source,
-        })?;
+        };
+        let bytes = std::fs::metadata(path).map_err(io)?.len();
+        if bytes > MAX_PROBLEM_BYTES {
+            return Err(ProblemError::TooLarge {
+                path: path.display().to_string(),
+                bytes,
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(io)?;
         Self::from_toml_str(&text, path)
     }
 
