@@ -21,7 +21,7 @@ impl From<stamp_core::ProblemError> for ProblemFailure {
     fn from(error: stamp_core::ProblemError) -> Self {
         use stamp_core::ProblemError as E;
         let (path, line) = match &error {
-            E::Io { path, .. } => (path.clone(), 0),
+            E::Io { path, .. } | E::TooLarge { path, .. } => (path.clone(), 0),
             E::Syntax { path, line, .. } | E::Invalid { path, line, .. } => (path.clone(), *line),
         };
         Self {
