@@ -1,7 +1,9 @@
 //! Re-checks every solution of a sweep far finer than the planner and the 4× re-validation do:
-//! `cargo run --release -p stamp-core --example swept_check -- [--seeds N] [--refine K] FILE...`
-//! solves each problem with seeds 1..=N under `--iterations 1000` and checks every plan at the
-//! planning resolution divided by K (default 40), printing the plans with an invalid state.
+//! `cargo run --release -p stamp-core --example swept_check -- [--seeds N] [--refine K]
+//! [--no-swept] FILE...` solves each problem with seeds 1..=N under `--iterations 1000`
+//! (`--no-swept`: with `swept_check = false`) and checks every plan at the planning resolution
+//! divided by K (default 40), printing the plans with an invalid state, what that state
+//! touches and what the swept check says of its segment.
 
 use stamp_core::planner::{RobotValidity, option_subspace};
 use stamp_core::{Problem, RunOverrides, solve};
