@@ -298,25 +298,9 @@ impl CollisionScene {
     /// (a cylinder's enclosing box); 0 when they intersect, `f64::INFINITY` for an empty scene.
     /// What a motion's clearance is proven with; [`CollisionScene::distance`] measures.
     pub fn clearance_lower_bound(&self, query: &OrientedBox) -> f64 {
-        let aabb = query.aabb();
-        let mut order: Vec<(f64, usize)> = self
-            .aabbs
-            .iter()
-            .enumerate()
-            .map(|(i, b)| (aabb_gap(&aabb, b), i))
-            .collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut best = f64::INFINITY;
-        for (lower_bound, index) in order {
-            if lower_bound >= best || best == 0.0 {
-                break;
-            }
-            best = best.min(f64::from(box_distance_lower_bound(
-                query,
-                &self.bounds[index],
-            )));
-        }
-        best
+        self.nearest(&query.aabb(), |index, _| {
+            f64::from(box_distance_lower_bound(query, &self.bounds[index]))
+        })
     }
 
     /// Clearance between `shape` at `pose` and the nearest obstacle by parry's distance query:
@@ -324,30 +308,32 @@ impl CollisionScene {
     /// parallel faces parry's f32 answer can jump by centimetres between close poses; bound a
     /// motion with [`CollisionScene::clearance_lower_bound`] instead.
     pub fn distance(&self, shape: &dyn Shape, pose: &Pose) -> f64 {
-        let aabb = shape.compute_aabb(pose);
+        self.nearest(&shape.compute_aabb(pose), |index, gap| {
+            match query::distance(pose, shape, &self.poses[index], self.shapes[index].as_ref()) {
+                Ok(r) => f64::from(r.distance.max(0.0)),
+                // Unknown pair: the AABB gap is the best safe answer.
+                Err(_) => gap,
+            }
+        })
+    }
+
+    /// The smallest `measure(obstacle, AABB gap)` over the obstacles, visited in order of their
+    /// AABB gap to `aabb` and stopping once a gap cannot beat the best (or the best is 0):
+    /// `f64::INFINITY` for an empty scene.
+    fn nearest(&self, aabb: &Aabb, mut measure: impl FnMut(usize, f64) -> f64) -> f64 {
         let mut order: Vec<(f64, usize)> = self
             .aabbs
             .iter()
             .enumerate()
-            .map(|(i, b)| (aabb_gap(&aabb, b), i))
+            .map(|(i, b)| (aabb_gap(aabb, b), i))
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut best = f64::INFINITY;
-        for (lower_bound, index) in order {
-            if lower_bound >= best {
+        for (gap, index) in order {
+            if gap >= best || best == 0.0 {
                 break;
             }
-            let d =
-                match query::distance(pose, shape, &self.poses[index], self.shapes[index].as_ref())
-                {
-                    Ok(r) => f64::from(r.distance.max(0.0)),
-                    // Unknown pair: the AABB gap is the best safe answer.
-                    Err(_) => lower_bound,
-                };
-            best = best.min(d);
-            if best == 0.0 {
-                break;
-            }
+            best = best.min(measure(index, gap));
         }
         best
     }
