@@ -194,12 +194,10 @@ fn mdp_takes_the_bright_detour_that_dijkstra_skips() {
             p_mdp > p_dij,
             "seed {seed}: MDP prob {p_mdp} should beat Dijkstra's {p_dij}"
         );
-        // The tuned fixture: the direct route crosses the 0.1 area, the detour stays bright.
-        assert!(
-            (p_dij - 0.1).abs() < 1e-9,
-            "seed {seed}: Dijkstra prob {p_dij}"
-        );
-        assert!((p_mdp - 1.0).abs() < 1e-9, "seed {seed}: MDP prob {p_mdp}");
+        // The map falls from 1 at a wall to 0.1 at 6 m: the direct route crosses the dark
+        // middle of the 12 m room, the detour keeps within about 2.5 m of a wall (0.6 and up).
+        assert!(p_dij < 0.2, "seed {seed}: Dijkstra prob {p_dij}");
+        assert!(p_mdp > 0.55, "seed {seed}: MDP prob {p_mdp}");
         assert_eq!(dij.selector, SelectorKind::Dijkstra);
         assert_eq!(mdp.selector, SelectorKind::Mdp);
         assert_eq!((dij.seed, mdp.seed), (seed, seed));

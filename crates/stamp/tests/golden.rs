@@ -21,12 +21,15 @@ fn root() -> PathBuf {
 fn problems() -> Vec<(String, PathBuf)> {
     let fixtures = root().join("fixtures");
     let mut out = Vec::new();
-    for entry in std::fs::read_dir(&fixtures).expect("fixtures/ is readable") {
-        let dir = entry.expect("a fixtures/ entry").path();
-        let problem = dir.join("problem.toml");
-        if problem.is_file() {
-            let name = dir.file_name().unwrap().to_string_lossy().into_owned();
-            out.push((name, problem));
+    // The paper's environments, and their earlier reconstructions under `v1/`.
+    for (dir, prefix) in [(fixtures.clone(), ""), (fixtures.join("v1"), "v1-")] {
+        for entry in std::fs::read_dir(&dir).expect("the fixtures directory is readable") {
+            let dir = entry.expect("a fixtures entry").path();
+            let problem = dir.join("problem.toml");
+            if problem.is_file() {
+                let name = dir.file_name().unwrap().to_string_lossy();
+                out.push((format!("{prefix}{name}"), problem));
+            }
         }
     }
     for entry in std::fs::read_dir(fixtures.join("tests")).expect("fixtures/tests is readable") {

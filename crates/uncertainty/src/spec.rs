@@ -62,6 +62,11 @@ pub enum MapSpec {
         /// Walls in addition to the world's.
         #[serde(default)]
         walls: Vec<Wall2d>,
+        /// Whether the world's obstacles (furniture) count as walls; default true. `false` models
+        /// a localiser whose map holds the building's walls only, so furniture neither helps
+        /// nor hides it.
+        #[serde(default = "default_true")]
+        obstacles: bool,
         /// Value range.
         #[serde(default)]
         range: ValueRange,
@@ -141,11 +146,24 @@ fn default_dark_distance() -> f64 {
     DistanceFalloff::default().dark_distance
 }
 
+fn default_true() -> bool {
+    true
+}
+
 fn default_background() -> Probability {
     Probability::ONE
 }
 
 impl MapSpec {
+    /// Whether [`MapSpec::build`] wants the footprints of the world's obstacles among
+    /// `world_walls`, or those of its walls only (`obstacles = false`).
+    pub fn counts_obstacles(&self) -> bool {
+        match self {
+            Self::DistanceToWalls { obstacles, .. } => *obstacles,
+            _ => true,
+        }
+    }
+
     /// Builds the map. `base_dir` resolves relative PNG paths; `world_walls` are the ground-plane
     /// footprints of the world's obstacles, used by `distance_to_walls` (other builders ignore
     /// them).
@@ -162,6 +180,7 @@ impl MapSpec {
                 dark_distance,
                 profile,
                 walls,
+                obstacles: _,
                 range,
                 lookup,
                 outside,
@@ -276,6 +295,21 @@ mod tests {
         assert_eq!(map.range(), ValueRange::PAPER);
         assert_eq!(map.value_at(0.2, 3.0).get(), 1.0);
         assert!((map.value_at(5.0, 3.0).get() - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn distance_spec_counts_obstacles_unless_told_not_to() {
+        let base = "[map]\nbuilder = \"distance_to_walls\"\nresolution = 0.1\n";
+        assert!(parse(base).expect("valid").counts_obstacles());
+        let walls_only = parse(&format!("{base}obstacles = false\n")).expect("valid");
+        assert!(!walls_only.counts_obstacles());
+        let areas = parse(
+            "[map]\nbuilder = \"areas\"\nresolution = 0.1\n\
+             bounds = { min = [0.0, 0.0], max = [1.0, 1.0] }\n",
+        )
+        .expect("valid");
+        assert!(areas.counts_obstacles());
+        assert!(parse(&format!("{base}obstacles = 1\n")).is_err());
     }
 
     #[test]

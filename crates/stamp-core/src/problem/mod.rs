@@ -293,11 +293,15 @@ impl Problem {
         let initial_state = resolve_initial(&src, &robot, &raw.robot)?;
 
         let map_span = raw.uncertainty.map.span();
-        let map = raw
-            .uncertainty
-            .map
-            .get_ref()
-            .build(path.parent().unwrap_or(Path::new(".")), &footprints)
+        let map_spec = raw.uncertainty.map.get_ref();
+        // Footprints run walls first, then obstacles (`resolve_world`).
+        let map_walls = if map_spec.counts_obstacles() {
+            &footprints[..]
+        } else {
+            &footprints[..raw.world.walls.len()]
+        };
+        let map = map_spec
+            .build(path.parent().unwrap_or(Path::new(".")), map_walls)
             .map_err(|e| src.invalid(map_span.clone(), "uncertainty.map", e.to_string()))?;
         // The planner rates base paths anywhere in the world: all of it must be within the
         // map's reach in cells (a map placed at 1e308, or with cells of 1e-300 m, is not).
