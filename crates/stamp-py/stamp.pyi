@@ -102,7 +102,8 @@ class Run:
     @property
     def metrics(self) -> Dict[str, Any]:
         """Keys as in ``stamp solve --json``: time, mem, pct, length, prob, slices, fallback,
-        edges_tried, plans_found, selections."""
+        edges_tried, plans_found, selections, prob_with_priors, reroutes,
+        pct_value_iteration."""
     @property
     def solution(self) -> Optional["Solution"]: ...
     def to_json(self) -> str:

@@ -81,6 +81,12 @@ struct Line {
     edges_tried: u64,
     plans_found: u64,
     selections: u64,
+    #[serde(default)]
+    prob_with_priors: Option<Exact>,
+    #[serde(default)]
+    reroutes: u64,
+    #[serde(default)]
+    pct_value_iteration: Option<Exact>,
     solution: Option<SolutionLine>,
 }
 
@@ -122,6 +128,9 @@ pub fn to_line(record: &RunRecord, settings: &str) -> String {
         edges_tried: m.edges_tried,
         plans_found: m.plans_found,
         selections: m.selections,
+        prob_with_priors: m.prob_with_priors.map(Exact),
+        reroutes: m.reroutes,
+        pct_value_iteration: m.pct_value_iteration.map(Exact),
         solution: record.report.solution.as_ref().map(|s| SolutionLine {
             joint_names: s.joint_names.clone(),
             initial_state: exact(&s.initial_state),
@@ -188,6 +197,9 @@ pub fn from_line(text: &str) -> Option<(String, RunRecord)> {
                 edges_tried: line.edges_tried,
                 plans_found: line.plans_found,
                 selections: line.selections,
+                prob_with_priors: line.prob_with_priors.map(|e| e.0),
+                reroutes: line.reroutes,
+                pct_value_iteration: line.pct_value_iteration.map(|e| e.0),
             },
             solution,
             slices: Vec::new(),

@@ -34,7 +34,7 @@
 
 use crate::explain::{OptionActivity, RunActivity, StopReason, TaskEdgeActivity};
 pub use crate::options::option_subspace;
-use crate::problem::{BudgetMode, Problem, RecordsMode};
+use crate::problem::{BudgetMode, HaveSolution, Problem, RecordsMode};
 use crate::region::{GroupLayout, TaskRegion};
 use crate::report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};
 use crate::runlog::{EdgeName, NoPlanReason, SelectorView, SliceOutcome, SliceRecord};
@@ -316,6 +316,10 @@ pub struct RunOverrides {
     /// Whether to keep the run log ([`RunReport::slices`]); off by default, and then nothing of
     /// it is computed.
     pub record_slices: bool,
+    /// Whether to measure [`Metrics::pct_value_iteration`]: every call of an MDP selector also
+    /// builds its MDP afresh and solves it by value iteration from scratch, timed apart from
+    /// `pct`. The run's decisions stay the selector's own; off by default.
+    pub value_iteration_pct: bool,
 }
 
 /// One run of Algorithm 1 on a problem.
@@ -348,6 +352,15 @@ pub struct Run<'p> {
     select_time: Duration,
     /// Whether to keep the run log.
     record_slices: bool,
+    /// How HaveSolution is answered.
+    have_solution: HaveSolution,
+    /// The time the selector's MDPs took built afresh and solved by value iteration, when
+    /// measured ([`RunOverrides::value_iteration_pct`]) and the selector has an MDP.
+    value_iteration_time: Option<Duration>,
+    /// Whether to measure it.
+    value_iteration_pct: bool,
+    /// The last proposal, for counting reroutes.
+    last_proposal: Option<Vec<EdgeId>>,
     /// The run log, when kept.
     log: Option<Vec<SliceRecord>>,
     /// Per TMM edge (by index): what planning it has cost and shown, from every start.
@@ -465,11 +478,18 @@ impl<'p> Run<'p> {
                 edges_tried: 0,
                 plans_found: 0,
                 selections: 0,
+                prob_with_priors: None,
+                reroutes: 0,
+                pct_value_iteration: None,
             },
             time_spent: 0.0,
             motion_time: Duration::ZERO,
             select_time: Duration::ZERO,
             record_slices: overrides.record_slices,
+            have_solution: p.have_solution,
+            value_iteration_time: None,
+            value_iteration_pct: overrides.value_iteration_pct,
+            last_proposal: None,
             log: None,
             tally: vec![EdgeTally::default(); edge_count],
             route: None,
@@ -516,12 +536,22 @@ impl<'p> Run<'p> {
                 Walk::Gap(edge, start) => (edge, start),
             };
             tracing::debug!(time = self.time_spent, "plan {}", self.edge_label(edge));
+            let plans_before = self.metrics.plans_found;
             // The retry is a slice of its own: it too must fit in MaxT.
             if !self.plan_logged(edge, &start, false, &shown)?
                 && self.time_spent < self.max_time
                 && let Some(next) = self.select_edge(edge, &start)
             {
                 self.plan_logged(next, &start, true, &shown)?;
+            }
+            // HaveSolution by any chain: only a new plan can complete a chain.
+            if self.have_solution == HaveSolution::AnyChain
+                && self.metrics.plans_found != plans_before
+                && let Some(chain) = self.best_recorded_chain()
+            {
+                solution_chain = Some(chain);
+                self.stop = StopReason::Accepted;
+                break;
             }
             // Nothing learnt (every option of the proposed pair known infeasible from here): the
             // next proposal would be the same, so give up after a few tries.
@@ -582,6 +612,17 @@ impl<'p> Run<'p> {
         let path = self.task_selector.propose(&self.tmm, progress)?;
         self.select_time += started.elapsed();
         self.metrics.selections += 1;
+        if self.value_iteration_pct
+            && let Some(cost) = self.task_selector.value_iteration_cost(&self.tmm)?
+        {
+            *self.value_iteration_time.get_or_insert(Duration::ZERO) += cost;
+        }
+        if let Some(path) = &path {
+            if self.last_proposal.as_ref().is_some_and(|last| last != path) {
+                self.metrics.reroutes += 1;
+            }
+            self.last_proposal = Some(path.clone());
+        }
         Ok(path)
     }
 
@@ -647,6 +688,56 @@ impl<'p> Run<'p> {
             }
         }
         best.map(|(_, e)| e)
+    }
+
+    /// The most probable complete chain of recorded plans (by the reported `prob`, then the
+    /// shorter; the first found on ties), over every chain from the initial state: a
+    /// depth-first search along the plans recorded from each state reached, scored as
+    /// [`offer_fallback`](Self::offer_fallback) scores. `None` while no chain reaches a goal.
+    fn best_recorded_chain(&self) -> Option<Vec<EdgeId>> {
+        type Score = (f64, f64);
+        struct Search<'r, 'p> {
+            run: &'r Run<'p>,
+            chain: Vec<EdgeId>,
+            plans: Vec<(f64, f64)>,
+            best: Option<(Score, Vec<EdgeId>)>,
+        }
+        impl Search<'_, '_> {
+            fn from(&mut self, v: VertexId, state: &[f64]) {
+                let run = self.run;
+                if run.tmm.is_goal(v) {
+                    let score = (
+                        chain_probability(&self.plans),
+                        -self.plans.iter().map(|p| p.1).sum::<f64>(),
+                    );
+                    if self.best.as_ref().is_none_or(|(b, _)| score > *b) {
+                        self.best = Some((score, self.chain.clone()));
+                    }
+                    return;
+                }
+                let out: Vec<EdgeId> = run.tmm.out_edges(v).into_iter().flatten().collect();
+                for edge in out {
+                    let Some(plan) = run.plan_of(edge, state) else {
+                        continue;
+                    };
+                    let (_, to) = run.tmm.endpoints(edge).expect("edge of the TMM");
+                    let end = plan.states.last().expect("plans are non-empty");
+                    self.chain.push(edge);
+                    self.plans.push((plan.probability, plan.length));
+                    self.from(to, end);
+                    self.chain.pop();
+                    self.plans.pop();
+                }
+            }
+        }
+        let mut search = Search {
+            run: self,
+            chain: Vec::new(),
+            plans: Vec::new(),
+            best: None,
+        };
+        search.from(self.tmm.root(), &self.problem.initial_state);
+        search.best.map(|(_, chain)| chain)
     }
 
     /// Keeps `chain` (complete, from the initial state) as the fallback if it is more probable
@@ -998,6 +1089,8 @@ impl<'p> Run<'p> {
     fn finish(mut self, chain: Option<Vec<EdgeId>>) -> Result<RunReport, RunError> {
         self.metrics.time = self.motion_time.as_secs_f64();
         self.metrics.pct = self.select_time.as_secs_f64() * 1e3;
+        self.metrics.pct_value_iteration =
+            self.value_iteration_time.map(|vi| vi.as_secs_f64() * 1e3);
         let bytes: usize = self
             .attempts
             .values()
@@ -1019,6 +1112,16 @@ impl<'p> Run<'p> {
                 .collect();
             self.metrics.length = Some(plans.iter().map(|p| p.1).sum());
             self.metrics.prob = Some(chain_probability(&plans));
+            let weighted: Vec<(f64, f64)> = chain
+                .iter()
+                .flatten()
+                .zip(&plans)
+                .map(|(&e, &(p, length))| {
+                    let option = self.tmm.edge(e).expect("edge of the TMM").option_index();
+                    (self.priors[option] * p, length)
+                })
+                .collect();
+            self.metrics.prob_with_priors = Some(chain_probability(&weighted));
             let product: f64 = plans.iter().map(|p| p.0).product();
             self.metrics.success_probability = Some(product);
             let priors: f64 = chain

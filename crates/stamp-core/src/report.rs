@@ -40,6 +40,19 @@ pub struct Metrics {
     pub plans_found: u64,
     /// Calls of `SelectPossibleTaskPath`.
     pub selections: u64,
+    /// `prob` with each plan's probability multiplied by its option's prior m(e) (arm-only,
+    /// base-only or mixed): Σ m(e)·Prob(u)·Length(u) / Σ Length(u), the same length weighting
+    /// as `prob`; `None` without a solution.
+    pub prob_with_priors: Option<f64>,
+    /// Calls of `SelectPossibleTaskPath` that proposed a different task path (sequence of TMM
+    /// edges) from the previous call's proposal; the first proposal does not count.
+    pub reroutes: u64,
+    /// Milliseconds `SelectPossibleTaskPath` would have spent over the whole run had every call
+    /// of an MDP selector built its MDP afresh and solved it by value iteration from scratch,
+    /// as the paper did (measured beside the run's own incremental solve, whose decisions the
+    /// run keeps). `None` unless asked for (`RunOverrides::value_iteration_pct`), and for a
+    /// selector without an MDP.
+    pub pct_value_iteration: Option<f64>,
 }
 
 /// One motion plan of a solution, for one TMM edge.

@@ -53,6 +53,13 @@ struct Case {
 
 const CASES: &[Case] = &[
     Case {
+        what: "an unknown have_solution",
+        from: "seed = 3",
+        to: "seed = 3\nhave_solution = \"every\"",
+        line_of: "have_solution",
+        contains: &["parameters.have_solution", "every", "proposal, any_chain"],
+    },
+    Case {
         what: "unknown top-level key",
         from: "name = \"base\"\n",
         to: "name = \"base\"\ncolour = \"blue\"\n",
@@ -357,6 +364,56 @@ fn line_of(text: &str, needle: &str) -> usize {
 
 fn load(text: &str) -> Result<Problem, ProblemError> {
     Problem::from_toml_str(text, Path::new(FILE))
+}
+
+#[test]
+fn have_solution_defaults_to_the_proposal_and_reads_any_chain() {
+    use stamp_core::problem::HaveSolution;
+    assert_eq!(
+        load(BASE).unwrap().parameters.have_solution,
+        HaveSolution::Proposal
+    );
+    let any = BASE.replace("seed = 3", "seed = 3\nhave_solution = \"any_chain\"");
+    assert_eq!(
+        load(&any).unwrap().parameters.have_solution,
+        HaveSolution::AnyChain
+    );
+}
+
+#[test]
+fn reversed_task_edges_are_the_same_graph_declared_backwards() {
+    let two = BASE
+        .replace(
+            "edges = [[\"ROOT\", \"r1\"]]",
+            "edges = [[\"ROOT\", \"r0\"], [\"ROOT\", \"r1\"], [\"r0\", \"r1\"]]",
+        )
+        .replace(
+            "[[task.vertices]]\nname = \"r1\"",
+            "[[task.vertices]]\nname = \"r0\"\nbase = { min = [2.0, 1.5], max = [2.6, 2.5] }\n\n[[task.vertices]]\nname = \"r1\"",
+        );
+    let problem = load(&two).unwrap();
+    let reversed = problem.with_task_edges_reversed();
+    let names = |p: &Problem| -> Vec<(String, String)> {
+        let g = &p.task;
+        g.edges()
+            .iter()
+            .map(|e| {
+                (
+                    g.name(e.from).unwrap().to_string(),
+                    g.name(e.to).unwrap().to_string(),
+                )
+            })
+            .collect()
+    };
+    let mut forward = names(&problem);
+    assert_eq!(forward.len(), 3);
+    forward.reverse();
+    assert_eq!(names(&reversed), forward);
+    assert_eq!(reversed.task.vertex_names(), problem.task.vertex_names());
+    assert_eq!(reversed.task.root(), problem.task.root());
+    assert_eq!(reversed.task.goals(), problem.task.goals());
+    assert_eq!(reversed.task.payloads(), problem.task.payloads());
+    assert_eq!(reversed.parameters, problem.parameters);
 }
 
 #[test]

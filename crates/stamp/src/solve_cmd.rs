@@ -146,6 +146,7 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
         iterations: args.iterations,
         records: args.records,
         record_slices: args.report.is_some(),
+        value_iteration_pct: false,
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;

@@ -191,6 +191,53 @@ impl std::fmt::Display for RecordsMode {
     }
 }
 
+/// How Algorithm 1 answers HaveSolution(G_M).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HaveSolution {
+    /// By the proposal: the run ends when the task path SelectPossibleTaskPath proposes has a
+    /// chain of recorded plans from the initial state, and returns that chain.
+    #[default]
+    Proposal,
+    /// By any chain: after every slice that records a plan, a search over every recorded chain
+    /// of plans from the initial state; if one reaches a goal, the run returns the most
+    /// probable (by `prob`, then the shorter). A complete proposal still ends the run too.
+    AnyChain,
+}
+
+impl HaveSolution {
+    /// Every mode, in documentation order.
+    pub const ALL: [HaveSolution; 2] = [Self::Proposal, Self::AnyChain];
+
+    /// The name used in problem files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Proposal => "proposal",
+            Self::AnyChain => "any_chain",
+        }
+    }
+
+    /// Parses a name, or says which names there are.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
+                format!(
+                    "unknown have_solution '{name}' (expected one of {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+impl std::fmt::Display for HaveSolution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Parameters of Algorithm 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameters {
@@ -206,6 +253,8 @@ pub struct Parameters {
     pub budget: BudgetMode,
     /// Which records the selectors read.
     pub records: RecordsMode,
+    /// How HaveSolution is answered.
+    pub have_solution: HaveSolution,
     /// Motion-validation resolution, as a fraction of each space's maximum extent.
     pub resolution: f64,
     /// How a motion is divided into checked states (OMPL's per-component rule by default).
@@ -232,6 +281,7 @@ impl Default for Parameters {
             seed: 1,
             budget: BudgetMode::WallClock,
             records: RecordsMode::Chain,
+            have_solution: HaveSolution::Proposal,
             resolution: 0.01,
             segment_counting: SegmentCounting::PerComponent,
             range_fraction: 0.2,
@@ -249,6 +299,36 @@ use schema::RawProblem;
 use spans::Source;
 
 impl Problem {
+    /// The same problem with its task edges declared in the reverse order (vertices, root and
+    /// goals unchanged). The task graph is the same; what changes is every tie that goes to
+    /// the task edge declared first (Dijkstra's, the MDP's path extraction, the walk's
+    /// crossings), so runs of the two show how much a result rests on declaration order.
+    pub fn with_task_edges_reversed(&self) -> Problem {
+        let graph = &self.task;
+        let mut builder = TaskGraph::builder();
+        for v in graph.vertex_ids() {
+            let payload = graph.payload(v).cloned().unwrap_or_default();
+            builder.add_vertex(graph.name(v).unwrap_or_default(), payload);
+        }
+        for e in graph.edges().iter().rev() {
+            builder.add_edge(
+                graph.name(e.from).unwrap_or_default(),
+                graph.name(e.to).unwrap_or_default(),
+            );
+        }
+        builder.root(graph.name(graph.root()).unwrap_or_default());
+        for &g in graph.goals() {
+            builder.goal(graph.name(g).unwrap_or_default());
+        }
+        let task = builder
+            .build()
+            .expect("the same vertices and edges as a valid task graph, in another order");
+        Problem {
+            task,
+            ..self.clone()
+        }
+    }
+
     /// Reads and resolves a problem file.
     pub fn load(path: &Path) -> Result<Self, ProblemError> {
         let io = |source| ProblemError::Io {

@@ -706,6 +706,10 @@ pub(super) fn resolve_parameters(
         p.records = RecordsMode::parse(r.get_ref())
             .map_err(|message| src.invalid(r.span(), "parameters.records", message))?;
     }
+    if let Some(h) = &raw.have_solution {
+        p.have_solution = HaveSolution::parse(h.get_ref())
+            .map_err(|message| src.invalid(h.span(), "parameters.have_solution", message))?;
+    }
     if let Some(c) = &raw.segment_counting {
         p.segment_counting = SegmentCounting::parse(c.get_ref()).ok_or_else(|| {
             let names: Vec<&str> = SegmentCounting::ALL.iter().map(|c| c.name()).collect();

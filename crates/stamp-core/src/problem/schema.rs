@@ -197,6 +197,7 @@ impl RawTarget {
 pub(super) struct RawParameters {
     pub(super) selector: Option<Spanned<String>>,
     pub(super) records: Option<Spanned<String>>,
+    pub(super) have_solution: Option<Spanned<String>>,
     pub(super) dt: Option<Spanned<f64>>,
     pub(super) max_time: Option<Spanned<f64>>,
     pub(super) seed: Option<u64>,

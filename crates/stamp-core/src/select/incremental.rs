@@ -13,6 +13,7 @@ use super::model::{
 };
 use crate::runlog::{SelectorView, VertexValue};
 use mdp::{ActionId, Normalization, SolveOptions, Solver};
+use std::time::{Duration, Instant};
 use tmm_graph::{EdgeId, Revision, TaskEdgeId, Tmm, VertexId};
 
 /// How a path is read off the MDP's policy.
@@ -459,6 +460,31 @@ impl MdpProposer {
         )
     }
 
+    /// What a proposal costs when the MDP is built afresh from `tmm`'s records and solved by
+    /// value iteration from scratch ([`Solver::ValueIteration`], the same γ and ε), as the
+    /// paper's SelectPossibleTaskPath did at every call: the time of that build and solve. The
+    /// MDP is this proposer's own (its priors, plan bounds and constants); nothing kept changes.
+    pub fn value_iteration_cost<G>(&self, tmm: &Tmm<G>) -> Result<Duration, SelectError> {
+        let started = Instant::now();
+        let mut rows = Vec::new();
+        draft_rows(
+            tmm,
+            (&self.priors, self.untried.as_deref()),
+            &self.params,
+            &mut rows,
+        );
+        let (model, _) = build_from_rows(tmm, &rows)?;
+        let options = SolveOptions {
+            gamma: self.params.gamma,
+            epsilon: self.params.epsilon,
+            max_iterations: 100_000,
+            solver: Solver::ValueIteration,
+        };
+        let solution = mdp::solve(&model.mdp, &options)?;
+        std::hint::black_box(&solution);
+        Ok(started.elapsed())
+    }
+
     /// The last proposal's MDP as a run log shows it, under the name `mdp`.
     pub fn view<G>(&self, tmm: &Tmm<G>, mdp: &str) -> Option<SelectorView> {
         Some(SelectorView::Mdp {
@@ -654,6 +680,37 @@ mod tests {
                 found: 3
             })
         ));
+    }
+
+    #[test]
+    fn the_value_iteration_cost_solves_the_same_mdp_and_changes_nothing_kept() {
+        let mut tmm = motivating();
+        let pri = priors(&tmm);
+        let p = paper();
+        let mut proposer = MdpProposer::new(&pri, p, Extraction::Paper);
+        let mut twin = MdpProposer::new(&pri, p, Extraction::Paper);
+        let edges: Vec<EdgeId> = tmm.edge_ids().collect();
+        for (step, &e) in edges.iter().enumerate().take(8) {
+            let before = proposer.propose(&tmm).unwrap();
+            proposer.value_iteration_cost(&tmm).unwrap();
+            // Measuring leaves the kept MDP as it was: the next proposals agree with a twin's.
+            assert_eq!(before, twin.propose(&tmm).unwrap(), "step {step}");
+            tmm.record_attempt(e, 1.0).unwrap();
+        }
+        // Value iteration from scratch reaches the incremental solver's policy.
+        let fresh = build_mdp(&tmm, &pri, &p).unwrap();
+        let vi = mdp::solve(
+            &fresh.mdp,
+            &SolveOptions {
+                gamma: p.gamma,
+                epsilon: p.epsilon,
+                max_iterations: 100_000,
+                solver: Solver::ValueIteration,
+            },
+        )
+        .unwrap();
+        proposer.propose(&tmm).unwrap();
+        assert_eq!(vi.policy, proposer.engine.solution().policy);
     }
 
     #[test]

@@ -156,6 +156,19 @@ impl<G> TaskPathSelector<G> for Mdp {
         }
     }
 
+    /// The paper's MDP (this selector's, with its plan bounds) at every call, and the MDP
+    /// with Fail dominant while the stall guard proposes from it: the MDP the paper would have
+    /// solved where the budget guard proposes Dijkstra's path.
+    fn value_iteration_cost(
+        &self,
+        tmm: &Tmm<G>,
+    ) -> Result<Option<std::time::Duration>, SelectError> {
+        match self.last {
+            Proposer::Dominant => TaskPathSelector::<G>::value_iteration_cost(&self.dominant, tmm),
+            Proposer::Paper | Proposer::Dijkstra => self.paper.value_iteration_cost(tmm).map(Some),
+        }
+    }
+
     fn completing(&self) -> bool {
         self.last == Proposer::Dijkstra
     }

@@ -29,6 +29,13 @@ impl<G> TaskPathSelector<G> for MdpPaper {
         self.0.propose(tmm)
     }
 
+    fn value_iteration_cost(
+        &self,
+        tmm: &Tmm<G>,
+    ) -> Result<Option<std::time::Duration>, SelectError> {
+        self.0.value_iteration_cost(tmm).map(Some)
+    }
+
     fn view(&self, tmm: &Tmm<G>) -> Option<crate::runlog::SelectorView> {
         self.0.view(tmm, "paper")
     }

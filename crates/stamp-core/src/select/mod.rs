@@ -96,6 +96,18 @@ pub trait TaskPathSelector<G = TaskRegion>: Send {
         None
     }
 
+    /// What the last proposal would have cost had the selector built its MDP afresh from
+    /// `tmm`'s records and solved it by value iteration from scratch, as the paper did at every
+    /// call: the time of that build and solve, measured now, leaving what the selector keeps
+    /// untouched. `None` for a selector without an MDP (the default). Called right after
+    /// [`propose`](Self::propose), only by runs that ask for the measurement.
+    fn value_iteration_cost(
+        &self,
+        _tmm: &Tmm<G>,
+    ) -> Result<Option<std::time::Duration>, SelectError> {
+        Ok(None)
+    }
+
     /// Whether the last proposal was made only to complete a chain of plans before the budget
     /// runs out. Accepted, it is then not the run's answer by itself: the run returns the most
     /// probable complete chain it holds, this one or one found while exploring.

@@ -138,6 +138,7 @@ fn overrides(request: &SolveRequest) -> Result<stamp_core::RunOverrides, String>
         iterations: request.iterations,
         records: None,
         record_slices: false,
+        value_iteration_pct: false,
     })
 }
 
@@ -228,9 +229,19 @@ pub type MetricsState = (
     u64,
     u64,
 );
-/// A report as plain data: `(selector name, seed, metrics, solution)`. Python's pickle keeps
-/// every float exactly, which a JSON round trip through serde_json would not promise.
-pub type ReportState = (String, u64, MetricsState, Option<SolutionState>);
+/// The metrics after the first twelve, as plain data: `(prob_with_priors, reroutes,
+/// pct_value_iteration)`.
+pub type MoreMetricsState = (Option<f64>, u64, Option<f64>);
+/// A report as plain data: `(selector name, seed, metrics, solution, more metrics)`. Python's
+/// pickle keeps every float exactly, which a JSON round trip through serde_json would not
+/// promise.
+pub type ReportState = (
+    String,
+    u64,
+    MetricsState,
+    Option<SolutionState>,
+    MoreMetricsState,
+);
 
 /// A report as plain data.
 pub fn report_state(report: &RunReport) -> ReportState {
@@ -272,12 +283,13 @@ pub fn report_state(report: &RunReport) -> ReportState {
         report.seed,
         metrics,
         solution,
+        (m.prob_with_priors, m.reroutes, m.pct_value_iteration),
     )
 }
 
 /// The report [`report_state`] was made from.
 pub fn report_from_state(state: ReportState) -> Result<RunReport, String> {
-    let (selector, seed, m, solution) = state;
+    let (selector, seed, m, solution, more) = state;
     let metrics = stamp_core::Metrics {
         time: m.0,
         mem: m.1,
@@ -291,6 +303,9 @@ pub fn report_from_state(state: ReportState) -> Result<RunReport, String> {
         edges_tried: m.9,
         plans_found: m.10,
         selections: m.11,
+        prob_with_priors: more.0,
+        reroutes: more.1,
+        pct_value_iteration: more.2,
     };
     let solution = solution.map(|(joint_names, initial_state, edges)| stamp_core::Solution {
         joint_names,
