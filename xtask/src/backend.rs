@@ -10,12 +10,14 @@ use std::sync::{Arc, Mutex};
 use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
 
 use crate::runner::{Backend, Env, Job};
+use crate::variant::Variant;
 use stamp_figures::Environment;
 
-/// Runs stamp-core for every job; each problem file is loaded once and shared by all runs.
+/// Runs stamp-core for every job; each problem file is loaded once (and each variant of it
+/// made once) and shared by all runs.
 #[derive(Debug, Default)]
 pub struct StampCore {
-    problems: Mutex<HashMap<PathBuf, Arc<Problem>>>,
+    problems: Mutex<HashMap<(PathBuf, Option<Variant>), Arc<Problem>>>,
     records: Option<RecordsMode>,
 }
 
@@ -28,20 +30,25 @@ impl StampCore {
         }
     }
 
-    fn problem(&self, env: &Env) -> Result<Arc<Problem>, String> {
+    fn problem(&self, env: &Env, variant: Option<Variant>) -> Result<Arc<Problem>, String> {
         let mut cache = self.problems.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(problem) = cache.get(&env.problem) {
+        let key = (env.problem.clone(), variant);
+        if let Some(problem) = cache.get(&key) {
             return Ok(problem.clone());
         }
-        let problem = Arc::new(Problem::load(&env.problem).map_err(|e| e.to_string())?);
-        cache.insert(env.problem.clone(), problem.clone());
+        let loaded = Problem::load(&env.problem).map_err(|e| e.to_string())?;
+        let problem = Arc::new(match variant {
+            Some(v) => v.apply(&loaded),
+            None => loaded,
+        });
+        cache.insert(key, problem.clone());
         Ok(problem)
     }
 }
 
 impl Backend for StampCore {
     fn run(&self, job: &Job<'_>) -> Result<RunReport, String> {
-        let problem = self.problem(job.env)?;
+        let problem = self.problem(job.env, job.variant)?;
         run_one(
             &problem,
             job.dt,
@@ -53,18 +60,19 @@ impl Backend for StampCore {
     }
 
     fn environment(&self, env: &Env) -> Result<Environment, String> {
-        Environment::from_problem(&*self.problem(env)?).map_err(|e| e.to_string())
+        Environment::from_problem(&*self.problem(env, None)?).map_err(|e| e.to_string())
     }
 
     fn time_limit(&self, env: &Env) -> Result<f64, String> {
-        Ok(self.problem(env)?.parameters.max_time)
+        Ok(self.problem(env, None)?.parameters.max_time)
     }
 }
 
 /// One run of Algorithm 1 on `problem` with slice length `dt` (seconds), `selector`, `seed`, and
 /// `iterations` planner iterations per slice when given (deterministic budget), otherwise
 /// wall-clock slices, and `records` when given. `run` is the run's number within its group,
-/// for messages.
+/// for messages. Every run measures `pct_value_iteration` (the MDP selectors' MDPs also built
+/// afresh and solved by value iteration at every call, timed apart; `None` for Dijkstra).
 pub fn run_one(
     problem: &Problem,
     dt: f64,
@@ -80,6 +88,7 @@ pub fn run_one(
         seed: Some(seed),
         iterations,
         records,
+        value_iteration_pct: true,
         ..RunOverrides::default()
     };
     stamp_core::solve(problem, &overrides)

@@ -8,6 +8,7 @@ use stamp_core::{RecordsMode, SelectorKind};
 use crate::paper::DEFAULT_ENVS;
 use crate::repro::ReproError;
 use crate::runner::Env;
+use crate::variant::Variant;
 
 /// Project chores.
 #[derive(Debug, Parser)]
@@ -86,6 +87,19 @@ pub struct ReproArgs {
     /// Fail unless MDP's mean prob exceeds Dij.'s on `motivating` (the paper's headline).
     #[arg(long)]
     pub check_headline: bool,
+    /// Fail unless every one of the paper's statements S1–S6 that was run holds (see the
+    /// statements at the end of tables.md; statements about environments not run are skipped).
+    #[arg(long)]
+    pub check_statements: bool,
+    /// Also re-run the experiment with one change to the paper's protocol (repeatable, or
+    /// `all`), each into DIR/variants/NAME/ with its own tables.md and runs.csv, and compare
+    /// them in DIR/variants.md.
+    #[arg(long = "variant", value_name = "NAME", value_parser = parse_variant,
+          long_help = format!("Also re-run the experiment with one change to the paper's protocol \
+(repeatable, or `all` for every one), each into OUT/variants/NAME/ with its own tables.md and \
+runs.csv (same seeds), and compare them with the paper's protocol in OUT/variants.md. One of:\n{}",
+                              variant_descriptions()))]
+    pub variants: Vec<String>,
     /// Records the selectors read: chain or aggregate (the paper's letter; with
     /// `--selector mdp-paper`, the paper's algorithm as written) [default: each problem's].
     #[arg(long, value_name = "MODE", value_parser = RecordsMode::parse)]
@@ -115,6 +129,18 @@ fn parse_dt(text: &str) -> Result<f64, String> {
             "Δt must be a positive number of seconds, got {text}"
         ))
     }
+}
+
+fn parse_variant(text: &str) -> Result<String, String> {
+    Variant::parse_list(text).map(|_| text.to_string())
+}
+
+fn variant_descriptions() -> String {
+    Variant::ALL
+        .iter()
+        .map(|v| format!("  {:<15} {}", v.name(), v.description()))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 fn parse_env_name(text: &str) -> Result<String, String> {
@@ -154,6 +180,10 @@ pub struct ReproPlan {
     pub out: PathBuf,
     /// Whether to enforce the headline on `motivating`.
     pub check_headline: bool,
+    /// Whether to enforce the paper's statements S1–S6 (those that were run).
+    pub check_statements: bool,
+    /// The variants to run beside the paper's protocol, in order, without duplicates.
+    pub variants: Vec<Variant>,
     /// Records the selectors read, if not each problem's.
     pub records: Option<RecordsMode>,
     /// Whether to keep the journal's finished runs.
@@ -261,6 +291,14 @@ impl ReproArgs {
             json: self.json.clone(),
             out,
             check_headline: self.check_headline,
+            check_statements: self.check_statements,
+            variants: dedup(
+                &self
+                    .variants
+                    .iter()
+                    .flat_map(|v| Variant::parse_list(v).unwrap_or_default())
+                    .collect::<Vec<_>>(),
+            ),
             records: self.records,
             resume: self.resume,
             ompl_log: self.ompl_log.clone(),
@@ -316,6 +354,8 @@ mod tests {
         );
         assert_eq!(plan.out, ws.path().join("target/repro"));
         assert_eq!(plan.json, None);
+        assert!(!plan.check_statements);
+        assert!(plan.variants.is_empty(), "the paper's protocol alone");
     }
 
     #[test]
@@ -402,6 +442,43 @@ mod tests {
             .resolve(Path::new("/nonexistent"), 1)
             .unwrap();
         assert_eq!(plan.envs[0].problem, fixtures.join("custom/problem.toml"));
+    }
+
+    #[test]
+    fn variants_and_the_statement_check_are_parsed() {
+        let ws = workspace(&[]);
+        let plan = parse(&[
+            "--variant",
+            "no-shortcut",
+            "--variant",
+            "reversed-edges",
+            "--variant",
+            "no-shortcut",
+            "--check-statements",
+        ])
+        .unwrap()
+        .resolve(ws.path(), 1)
+        .unwrap();
+        assert_eq!(
+            plan.variants,
+            vec![Variant::NoShortcut, Variant::ReversedEdges]
+        );
+        assert!(plan.check_statements);
+        let all = parse(&["--variant", "range-0.05", "--variant", "all"])
+            .unwrap()
+            .resolve(ws.path(), 1)
+            .unwrap();
+        assert_eq!(
+            all.variants,
+            vec![
+                Variant::Range005,
+                Variant::AnyChain,
+                Variant::NoShortcut,
+                Variant::Range02,
+                Variant::ReversedEdges
+            ]
+        );
+        assert!(parse(&["--variant", "range-1"]).is_err());
     }
 
     #[test]

@@ -8,6 +8,8 @@
 mod atomic;
 mod backend;
 mod cli;
+mod compare;
+mod fidelity;
 mod figures;
 mod fuzz;
 mod generate;
@@ -21,6 +23,7 @@ mod seed;
 mod stats;
 mod sweep;
 mod tables;
+mod variant;
 
 use std::process::ExitCode;
 

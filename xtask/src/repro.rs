@@ -1,5 +1,6 @@
-//! `cargo xtask repro`: runs the grid of jobs, then writes the tables, the CSV, the JSON
-//! summary and the figures, and checks the paper's headline when asked.
+//! `cargo xtask repro`: runs the grid of jobs (and again for each variant asked for), then
+//! writes the tables, the CSV, the JSON summary, the figures and the comparison of variants,
+//! and checks the paper's headline and statements when asked.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -10,6 +11,8 @@ use thiserror::Error;
 
 use crate::atomic::{Journal, Staged};
 use crate::cli::ReproPlan;
+use crate::compare::Protocol;
+use crate::fidelity::check_statements;
 use crate::figures::{figure_dt, map_figure, representatives, task_graph_figure};
 use crate::ompl_log::{Experiment, Host, LogRun, experiment_name, stage_logs};
 use crate::outputs::{runs_csv, summary_json};
@@ -18,6 +21,7 @@ use crate::resume::{JOURNAL, from_line, settings_key, to_line};
 use crate::runner::{Backend, Job, RunFailure, RunRecord, plan_jobs, run_all_noting};
 use crate::stats::{GroupStats, group_stats};
 use crate::tables::{RunSettings, markdown};
+use crate::variant::Variant;
 
 /// The environment whose result the headline check is about.
 pub const HEADLINE_ENV: &str = "motivating";
@@ -64,6 +68,9 @@ pub enum ReproError {
     /// The paper's headline does not hold (or cannot be checked) on our runs.
     #[error("headline check failed: {0}")]
     Headline(String),
+    /// Some of the paper's statements S1–S6 that were run do not hold on our runs.
+    #[error("statement check failed: {0}")]
+    Statements(String),
 }
 
 impl ReproError {
@@ -85,6 +92,9 @@ pub struct Outcome {
     pub tables: String,
     /// Files written, in order.
     pub written: Vec<PathBuf>,
+    /// The comparison of the variants with the paper's protocol (also in `variants.md`), when
+    /// variants were run.
+    pub comparison: Option<String>,
 }
 
 /// The paper's headline on `motivating`: at every Δt run, MDP's mean prob exceeds Dij.'s.
@@ -204,8 +214,11 @@ fn write_figures(
     Ok(())
 }
 
-/// The settings key of every environment's runs (see [`settings_key`]).
-fn settings_of(plan: &ReproPlan) -> Result<HashMap<String, String>, ReproError> {
+/// The settings key of every environment's runs (see [`settings_key`]) under `variant`.
+fn settings_of(
+    plan: &ReproPlan,
+    variant: Option<Variant>,
+) -> Result<HashMap<String, String>, ReproError> {
     plan.envs
         .iter()
         .map(|env| {
@@ -215,7 +228,7 @@ fn settings_of(plan: &ReproPlan) -> Result<HashMap<String, String>, ReproError> 
             })?;
             Ok((
                 env.name.clone(),
-                settings_key(plan.iterations, plan.records, &text),
+                settings_key(plan.iterations, plan.records, variant, &text),
             ))
         })
         .collect()
@@ -251,15 +264,18 @@ fn same_run(a: &RunRecord, b: &RunRecord) -> bool {
     (a.env.as_str(), a.dt, a.selector, a.run) == (b.env.as_str(), b.dt, b.selector, b.run)
 }
 
-/// Runs every job not yet in the journal (all of them unless `--resume`), journaling each run
-/// as it ends; returns all the runs in job order and the journal.
+/// Runs every job not yet in the journal of `dir` (all of them unless `--resume`), journaling
+/// each run as it ends; returns all the runs in job order and the journal. The jobs' variant
+/// (all the same) is part of the journal's settings.
 fn run_or_resume(
     plan: &ReproPlan,
     backend: &dyn Backend,
     jobs: &[Job<'_>],
+    dir: &Path,
 ) -> Result<(Vec<RunRecord>, Journal), ReproError> {
-    let settings = settings_of(plan)?;
-    let path = plan.out.join(JOURNAL);
+    let variant = jobs.first().and_then(|j| j.variant);
+    let settings = settings_of(plan, variant)?;
+    let path = dir.join(JOURNAL);
     let io = |source| ReproError::Io {
         path: path.clone(),
         source,
@@ -271,8 +287,9 @@ fn run_or_resume(
     };
     let done = finished_runs(&lines, jobs, &settings);
     if plan.resume {
+        let of = variant.map_or(String::new(), |v| format!(" of variant {v}"));
         eprintln!(
-            "repro: resuming: {} of {} runs already finished",
+            "repro: resuming{of}: {} of {} runs already finished",
             done.len(),
             jobs.len()
         );
@@ -353,6 +370,60 @@ fn log_run(r: &RunRecord) -> LogRun {
     }
 }
 
+/// The runs of one variant of the protocol, with where they go.
+struct VariantRuns {
+    variant: Variant,
+    dir: PathBuf,
+    records: Vec<RunRecord>,
+    stats: Vec<GroupStats>,
+    journal: Journal,
+}
+
+/// Runs `jobs` again under each variant of the plan, each journaled in and staged into
+/// `OUT/variants/NAME/` (`tables.md`, `runs.csv`); the seeds are the paper protocol's.
+fn run_variants(
+    plan: &ReproPlan,
+    backend: &dyn Backend,
+    jobs: &[Job<'_>],
+    settings: &RunSettings,
+    staged: &mut Staged,
+) -> Result<Vec<VariantRuns>, ReproError> {
+    let mut out = Vec::with_capacity(plan.variants.len());
+    for &variant in &plan.variants {
+        let dir = plan.out.join("variants").join(variant.name());
+        std::fs::create_dir_all(&dir).map_err(|source| ReproError::Io {
+            path: dir.clone(),
+            source,
+        })?;
+        let changed: Vec<Job<'_>> = jobs
+            .iter()
+            .map(|j| Job {
+                variant: Some(variant),
+                ..j.clone()
+            })
+            .collect();
+        eprintln!("repro: variant {variant}: {} runs", changed.len());
+        let (records, journal) = run_or_resume(plan, backend, &changed, &dir)?;
+        let stats = group_stats(&records);
+        let mut tables = format!(
+            "Variant `{}` of the paper's protocol: {}.\n\n",
+            variant.name(),
+            variant.description()
+        );
+        tables.push_str(&markdown(&stats, settings));
+        write(staged, &dir.join("tables.md"), tables.as_bytes())?;
+        write(staged, &dir.join("runs.csv"), runs_csv(&records).as_bytes())?;
+        out.push(VariantRuns {
+            variant,
+            dir,
+            records,
+            stats,
+            journal,
+        });
+    }
+    Ok(out)
+}
+
 /// Runs the plan against `backend` and writes every output. The headline check, when asked
 /// for, runs last, so the outputs are there to look at when it fails. Every run is journaled
 /// as it ends (`runs.journal`, removed once the outputs are in place), and the outputs are
@@ -370,7 +441,7 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, Repro
         plan.runs,
         plan.iterations,
     );
-    let (records, journal) = run_or_resume(plan, backend, &jobs)?;
+    let (records, journal) = run_or_resume(plan, backend, &jobs, &plan.out)?;
     let stats = group_stats(&records);
     let settings = RunSettings {
         runs: plan.runs,
@@ -395,6 +466,23 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, Repro
         stage_logs(&mut staged, dir, &experiments, &Host::current())
             .map_err(|(path, source)| ReproError::Io { path, source })?;
     }
+    let variants = run_variants(plan, backend, &jobs, &settings, &mut staged)?;
+    let comparison = (!variants.is_empty()).then(|| {
+        let mut protocols = vec![Protocol {
+            variant: None,
+            records: &records,
+            stats: &stats,
+        }];
+        protocols.extend(variants.iter().map(|v| Protocol {
+            variant: Some(v.variant),
+            records: &v.records,
+            stats: &v.stats,
+        }));
+        crate::compare::markdown(&protocols)
+    });
+    if let Some(text) = &comparison {
+        write(&mut staged, &plan.out.join("variants.md"), text.as_bytes())?;
+    }
     let written = staged
         .commit()
         .map_err(|(path, source)| ReproError::Io { path, source })?;
@@ -403,10 +491,17 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, Repro
         path: journal_path,
         source,
     })?;
+    for v in variants {
+        let path = v.dir.join(JOURNAL);
+        v.journal
+            .remove()
+            .map_err(|source| ReproError::Io { path, source })?;
+    }
     Ok(Outcome {
         stats,
         tables,
         written,
+        comparison,
     })
 }
 
@@ -432,8 +527,15 @@ pub fn run(plan: &ReproPlan, backend: &dyn Backend) -> Result<(), ReproError> {
     for path in &outcome.written {
         println!("wrote {}", path.display());
     }
+    if let Some(comparison) = &outcome.comparison {
+        println!("{comparison}");
+    }
     if plan.check_headline {
         let message = check_headline(&outcome.stats).map_err(ReproError::Headline)?;
+        println!("{message}");
+    }
+    if plan.check_statements {
+        let message = check_statements(&outcome.stats).map_err(ReproError::Statements)?;
         println!("{message}");
     }
     Ok(())
@@ -550,6 +652,8 @@ mod tests {
             json,
             out,
             check_headline: true,
+            check_statements: false,
+            variants: Vec::new(),
             records: None,
             resume: false,
             ompl_log: None,
@@ -601,6 +705,123 @@ mod tests {
         let map = std::fs::read_to_string(out.join("motivating-map.svg")).unwrap();
         assert!(map.contains("MDP, run 1 (prob 0.51)"), "{map}");
         assert!(check_headline(&outcome.stats).is_ok());
+    }
+
+    /// Like [`Synthetic`], but MDP's runs under `any-chain` stop at the dark direct chain.
+    struct Varied;
+
+    impl Backend for Varied {
+        fn run(&self, job: &Job<'_>) -> Result<RunReport, String> {
+            let mut report = Synthetic.run(job)?;
+            if job.variant == Some(Variant::AnyChain) && job.selector == SelectorKind::Mdp {
+                report = report_like_dijkstra(job.selector);
+            }
+            // Every run knows its variant through its seed, which must be the protocol's.
+            assert_eq!(
+                job.seed,
+                crate::seed::derive_seed(&job.env.name, job.dt, job.selector, job.run)
+            );
+            Ok(report)
+        }
+
+        fn environment(&self, env: &Env) -> Result<Environment, String> {
+            Synthetic.environment(env)
+        }
+
+        fn time_limit(&self, env: &Env) -> Result<f64, String> {
+            Synthetic.time_limit(env)
+        }
+    }
+
+    fn report_like_dijkstra(selector: SelectorKind) -> RunReport {
+        report(selector, Some((12.5, 0.07)), 0.04, &["ROOT", "r2"])
+    }
+
+    #[test]
+    fn variants_run_into_their_own_directories_and_leave_the_main_outputs_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let alone = dir.path().join("alone");
+        let with = dir.path().join("with");
+        let plain = execute(&plan(alone.clone(), None), &Varied).unwrap();
+        let mut asked = plan(with.clone(), None);
+        asked.variants = vec![Variant::AnyChain, Variant::ReversedEdges];
+        let outcome = execute(&asked, &Varied).unwrap();
+        for file in ["tables.md", "runs.csv"] {
+            assert_eq!(
+                std::fs::read_to_string(alone.join(file)).unwrap(),
+                std::fs::read_to_string(with.join(file)).unwrap(),
+                "{file}"
+            );
+        }
+        assert_eq!(plain.comparison, None);
+        let names: Vec<String> = outcome
+            .written
+            .iter()
+            .map(|p| p.strip_prefix(&with).unwrap().display().to_string())
+            .filter(|n| n.contains("variant"))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "variants/any-chain/tables.md",
+                "variants/any-chain/runs.csv",
+                "variants/reversed-edges/tables.md",
+                "variants/reversed-edges/runs.csv",
+                "variants.md",
+            ]
+        );
+        let tables = std::fs::read_to_string(with.join("variants/any-chain/tables.md")).unwrap();
+        assert!(tables.starts_with("Variant `any-chain` of the paper's protocol"));
+        assert_eq!(
+            std::fs::read_to_string(with.join("variants/any-chain/runs.csv"))
+                .unwrap()
+                .lines()
+                .count(),
+            1 + 6
+        );
+        let comparison = std::fs::read_to_string(with.join("variants.md")).unwrap();
+        assert_eq!(Some(&comparison), outcome.comparison.as_ref());
+        assert!(
+            comparison.contains("| any-chain | fails | not run | fails | holds | not run |"),
+            "{comparison}"
+        );
+        assert!(comparison.contains("broken by any-chain."), "{comparison}");
+        // No journal is left behind, in the output directory or a variant's.
+        for d in [with.clone(), with.join("variants/any-chain")] {
+            assert!(!d.join(JOURNAL).exists(), "{}", d.display());
+        }
+    }
+
+    #[test]
+    fn the_statement_check_fails_the_command_when_a_statement_fails() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut asked = plan(dir.path().join("out"), None);
+        asked.check_headline = false;
+        asked.check_statements = true;
+        asked.selectors = vec![SelectorKind::Dijkstra, SelectorKind::Mdp];
+        // Synthetic: MDP brighter (S1) and longer (S3) on motivating; its memory equals
+        // Dij.'s (S4 holds); S6 holds (value iteration 20 ms against Dij.'s 0.5 ms).
+        run(&asked, &Synthetic).unwrap();
+        // Under Varied's any-chain rule MDP is Dij.: S1 fails, and the command with it.
+        struct Dark;
+        impl Backend for Dark {
+            fn run(&self, job: &Job<'_>) -> Result<RunReport, String> {
+                Ok(report_like_dijkstra(job.selector))
+            }
+            fn environment(&self, env: &Env) -> Result<Environment, String> {
+                Synthetic.environment(env)
+            }
+            fn time_limit(&self, env: &Env) -> Result<f64, String> {
+                Synthetic.time_limit(env)
+            }
+        }
+        let err = run(&asked, &Dark).unwrap_err();
+        assert!(matches!(err, ReproError::Statements(_)), "{err}");
+        assert_eq!(err.exit_code(), 1);
+        assert!(
+            err.to_string().starts_with("statement check failed: S1 ("),
+            "{err}"
+        );
     }
 
     #[test]

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use stamp_core::{Metrics, RecordsMode, RunReport, SelectorKind, Solution, SolutionEdge};
 
 use crate::runner::RunRecord;
+use crate::variant::Variant;
 
 /// The journal's file name in the output directory.
 pub const JOURNAL: &str = "runs.journal";
@@ -91,16 +92,19 @@ struct Line {
 }
 
 /// What makes two runs of the same (environment, Δt, selector, run) interchangeable: the
-/// budget, the records mode and the problem file's contents.
+/// budget, the records mode, the variant of the protocol, the problem file's contents, and
+/// that the run measured `pct_value_iteration`.
 pub fn settings_key(
     iterations: Option<u64>,
     records: Option<RecordsMode>,
+    variant: Option<Variant>,
     problem: &[u8],
 ) -> String {
     let budget = iterations.map_or_else(|| "wall-clock".to_string(), |n| format!("iterations={n}"));
     let records = records.map_or_else(|| "problem's".to_string(), |r| format!("{r:?}"));
+    let variant = variant.map_or("paper's", Variant::name);
     format!(
-        "{budget};records={records};problem={}",
+        "{budget};records={records};variant={variant};problem={};measures=pct_value_iteration",
         crate::sweep::fingerprint(problem)
     )
 }
@@ -237,15 +241,19 @@ mod tests {
     }
 
     #[test]
-    fn settings_differ_by_budget_records_and_problem() {
-        let base = settings_key(Some(50), None, b"p");
-        assert_ne!(base, settings_key(Some(51), None, b"p"));
-        assert_ne!(base, settings_key(None, None, b"p"));
+    fn settings_differ_by_budget_records_variant_and_problem() {
+        let base = settings_key(Some(50), None, None, b"p");
+        assert_ne!(base, settings_key(Some(51), None, None, b"p"));
+        assert_ne!(base, settings_key(None, None, None, b"p"));
         assert_ne!(
             base,
-            settings_key(Some(50), Some(RecordsMode::Aggregate), b"p")
+            settings_key(Some(50), Some(RecordsMode::Aggregate), None, b"p")
         );
-        assert_ne!(base, settings_key(Some(50), None, b"q"));
-        assert_eq!(base, settings_key(Some(50), None, b"p"));
+        assert_ne!(base, settings_key(Some(50), None, None, b"q"));
+        assert_ne!(
+            base,
+            settings_key(Some(50), None, Some(Variant::NoShortcut), b"p")
+        );
+        assert_eq!(base, settings_key(Some(50), None, None, b"p"));
     }
 }

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use stamp_core::{RunReport, SelectorKind};
 
 use crate::seed::derive_seed;
+use crate::variant::Variant;
 use stamp_figures::Environment;
 
 /// One environment of the experiment: a directory of the fixtures with a `problem.toml`.
@@ -36,6 +37,8 @@ pub struct Job<'a> {
     pub seed: u64,
     /// Planner iterations per slice (deterministic budget); `None` for wall-clock slices.
     pub iterations: Option<u64>,
+    /// The change to the paper's protocol the run is made with, if any.
+    pub variant: Option<Variant>,
 }
 
 /// What executes runs and describes environments for the figures.
@@ -111,6 +114,7 @@ pub fn plan_jobs<'a>(
                         run,
                         seed,
                         iterations,
+                        variant: None,
                     });
                 }
             }

@@ -75,6 +75,19 @@ pub struct GroupStats {
     pub length: Option<Estimate>,
     /// Solution probability of feasibility, over solved runs.
     pub prob: Option<Estimate>,
+    /// `prob` with each plan's probability times its option's prior m(e), over solved runs.
+    pub prob_with_priors: Option<Estimate>,
+    /// Time SelectPossibleTaskPath would have taken with the MDP built afresh and solved by
+    /// value iteration at every call, ms, over the runs that measured it.
+    pub pct_value_iteration: Option<Estimate>,
+    /// Slices per run.
+    pub slices: Estimate,
+    /// Slices per edge tried, per run (runs that tried no edge count as 0).
+    pub slices_per_edge: Estimate,
+    /// Proposals per run that differed from the one before.
+    pub reroutes: Estimate,
+    /// Share of runs with more slices than edges tried: some edge took more than one slice.
+    pub multi_slice_share: f64,
 }
 
 /// Groups `records` by (env, Δt, selector) in first-appearance order and summarises each.
@@ -106,6 +119,27 @@ pub fn group_stats(records: &[RunRecord]) -> Vec<GroupStats> {
                 pct: Estimate::of(&metric(&|r| Some(r.report.metrics.pct)))?,
                 length: Estimate::of(&metric(&|r| r.solved_metric(r.report.metrics.length))),
                 prob: Estimate::of(&metric(&|r| r.solved_metric(r.report.metrics.prob))),
+                prob_with_priors: Estimate::of(&metric(&|r| {
+                    r.solved_metric(r.report.metrics.prob_with_priors)
+                })),
+                pct_value_iteration: Estimate::of(&metric(&|r| {
+                    r.report.metrics.pct_value_iteration
+                })),
+                slices: Estimate::of(&metric(&|r| Some(r.report.metrics.slices as f64)))?,
+                slices_per_edge: Estimate::of(&metric(&|r| {
+                    let m = &r.report.metrics;
+                    Some(if m.edges_tried == 0 {
+                        0.0
+                    } else {
+                        m.slices as f64 / m.edges_tried as f64
+                    })
+                }))?,
+                reroutes: Estimate::of(&metric(&|r| Some(r.report.metrics.reroutes as f64)))?,
+                multi_slice_share: group
+                    .iter()
+                    .filter(|r| r.report.metrics.slices > r.report.metrics.edges_tried)
+                    .count() as f64
+                    / group.len() as f64,
             })
         })
         .collect()
@@ -196,10 +230,22 @@ mod tests {
         assert!((mdp.time.mean - 2.0).abs() < 1e-12);
         assert!((mdp.length.unwrap().mean - 12.0).abs() < 1e-12);
         assert!((mdp.prob.unwrap().mean - 0.6).abs() < 1e-12);
+        assert!((mdp.prob_with_priors.unwrap().mean - 0.54).abs() < 1e-12);
+        assert_eq!(mdp.pct_value_iteration.unwrap().mean, 20.0);
+        // Four slices over three edges tried in every synthetic run.
+        assert_eq!(
+            (mdp.slices.mean, mdp.reroutes.mean, mdp.multi_slice_share),
+            (4.0, 1.0, 1.0)
+        );
+        assert!((mdp.slices_per_edge.mean - 4.0 / 3.0).abs() < 1e-12);
         let dij = &stats[1];
         assert_eq!(
             (dij.runs, dij.solved, dij.length, dij.prob),
             (1, 0, None, None)
+        );
+        assert_eq!(
+            (dij.prob_with_priors, dij.pct_value_iteration),
+            (None, None)
         );
     }
 }

@@ -1,5 +1,7 @@
 //! Tables I–IV in the paper's layout (Δt; rows Dij. and MDP; columns time, mem, pct, length,
-//! prob), our mean ± 95% half-width in each cell with the paper's value beside it.
+//! prob), our mean ± 95% half-width in each cell with the paper's value beside it, with the
+//! columns pct VI and prob·m; then the Δt table (where the slice length binds), the fidelity
+//! table and the paper's statements ([`crate::fidelity`]).
 
 use std::fmt::Write as _;
 
@@ -52,8 +54,10 @@ pub fn env_table(env: &str, groups: &[&GroupStats]) -> String {
             let _ = writeln!(out, "## `{env}` (no table in the paper)\n");
         }
     }
-    out.push_str("| Δt (s) | | time (s) | mem (MB) | pct (ms) | length | prob | solved |\n");
-    out.push_str("|---:|:---|---:|---:|---:|---:|---:|---:|\n");
+    out.push_str(
+        "| Δt (s) | | time (s) | mem (MB) | pct (ms) | pct VI (ms) | length | prob | prob·m | solved |\n",
+    );
+    out.push_str("|---:|:---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     let mut previous_dt = None;
     for g in groups {
         let paper: Option<&PaperRow> = paper_row(env, g.dt, g.selector);
@@ -65,13 +69,15 @@ pub fn env_table(env: &str, groups: &[&GroupStats]) -> String {
         previous_dt = Some(g.dt);
         let _ = writeln!(
             out,
-            "| {dt} | {} | {} | {} | {} | {} | {} | {}/{} |",
+            "| {dt} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
             g.selector.label(),
             cell(Some(g.time), paper.map(|p| p.time), 2),
             cell(Some(g.mem), paper.map(|p| p.mem), 2),
             cell(Some(g.pct), paper.map(|p| p.pct), 1),
+            cell(g.pct_value_iteration, None, 1),
             cell(g.length, paper.map(|p| p.length), 2),
-            cell(g.prob, paper.map(|p| p.prob), 2),
+            cell(g.prob, None, 2),
+            cell(g.prob_with_priors, paper.map(|p| p.prob), 2),
             g.solved,
             g.runs,
         );
@@ -95,7 +101,12 @@ pub fn markdown(stats: &[GroupStats], settings: &RunSettings) -> String {
         "Each cell: our mean ± the half-width of its 95% confidence interval (Student t), then the \
          paper's published value in parentheses (Şucan & Kavraki, ICRA 2012, Tables I–IV). \
          length and prob are averaged over solved runs only; `solved` counts runs that found a \
-         solution. pct is the time spent in SelectPossibleTaskPath.\n\n",
+         solution. pct is the time spent in SelectPossibleTaskPath. prob is the text's \
+         definition, the length-weighted mean of the plans' probabilities; prob·m multiplies \
+         each plan's probability by its option's prior m(e) (arm-only 0.99, base-only 0.90, \
+         mixed 0.75), the scale of the paper's published prob, which is shown beside it. pct VI \
+         (MDP rows) is what pct would be with the MDP built afresh and solved by value \
+         iteration from scratch at every call, as the paper did, measured beside the run.\n\n",
     );
     let mut envs: Vec<&str> = Vec::new();
     for g in stats {
@@ -107,6 +118,47 @@ pub fn markdown(stats: &[GroupStats], settings: &RunSettings) -> String {
         let groups: Vec<&GroupStats> = stats.iter().filter(|g| g.env == env).collect();
         out.push_str(&env_table(env, &groups));
         out.push('\n');
+    }
+    out.push_str(&dt_table(stats));
+    out.push('\n');
+    out.push_str(&crate::fidelity::markdown(stats));
+    out
+}
+
+/// Where Δt binds: per environment, Δt and selector, the mean slices per run, slices per edge
+/// tried and reroutes, and the share of runs in which some edge needed more than one slice.
+pub fn dt_table(stats: &[GroupStats]) -> String {
+    let mut out = String::from(
+        "## Where Δt binds
+
+",
+    );
+    out.push_str(
+        "Means per run. An edge planned within one slice makes slices per edge 1; a run with \
+         more slices than edges tried had some edge that needed more than one slice of Δt (or a \
+         SelectEdge retry). reroutes counts proposals that differed from the one before.\n\n",
+    );
+    out.push_str(
+        "| env | Δt (s) | | slices | slices per edge | reroutes | runs with more slices than edges |\n",
+    );
+    out.push_str("|:---|---:|:---|---:|---:|---:|---:|\n");
+    let mut previous: Option<(&str, f64)> = None;
+    for g in stats {
+        let (env, dt) = match previous {
+            Some((e, d)) if e == g.env && d == g.dt => (String::new(), String::new()),
+            Some((e, _)) if e == g.env => (String::new(), format!("{:.2}", g.dt)),
+            _ => (g.env.clone(), format!("{:.2}", g.dt)),
+        };
+        previous = Some((&g.env, g.dt));
+        let _ = writeln!(
+            out,
+            "| {env} | {dt} | {} | {:.2} | {:.2} | {:.2} | {:.0}% |",
+            g.selector.label(),
+            g.slices.mean,
+            g.slices_per_edge.mean,
+            g.reroutes.mean,
+            g.multi_slice_share * 100.0
+        );
     }
     out
 }
@@ -183,9 +235,9 @@ mod tests {
         assert!(
             text.contains("## Table I — the motivating example (`motivating`, the paper's Fig. 2)")
         );
-        assert!(
-            text.contains("| Δt (s) | | time (s) | mem (MB) | pct (ms) | length | prob | solved |")
-        );
+        assert!(text.contains(
+            "| Δt (s) | | time (s) | mem (MB) | pct (ms) | pct VI (ms) | length | prob | prob·m | solved |"
+        ));
         let rows: Vec<&str> = text
             .lines()
             .filter(|l| l.starts_with("| 0.50 |") || l.starts_with("|  | MDP"))
@@ -196,20 +248,30 @@ mod tests {
             "{}",
             rows[0]
         );
+        // Dij. has no value-iteration pct; prob carries no paper value, prob·m the paper's prob.
         assert!(
-            rows[0].ends_with("| 12.50 ± 6.35 (12.52) | 0.10 ± 0.00 (0.07) | 2/2 |"),
+            rows[0]
+                .ends_with("| — | 12.50 ± 6.35 (12.52) | 0.10 ± 0.00 | 0.09 ± 0.00 (0.07) | 2/2 |"),
             "{}",
             rows[0]
         );
         assert!(
-            rows[1].ends_with("| 13.40 (13.38) | 0.60 (0.57) | 1/2 |"),
+            rows[1].ends_with("| 20.0 ± 0.0 | 13.40 (13.38) | 0.60 | 0.54 (0.57) | 1/2 |"),
             "{}",
             rows[1]
         );
         assert!(text.contains("## `custom` (no table in the paper)"));
         assert!(
-            text.contains("| 0.30 | MDP | 0.10 | 0.01 | 0.5 | 1.00 | 1.00 | 1/1 |"),
+            text.contains("| 0.30 | MDP | 0.10 | 0.01 | 0.5 | 20.0 | 1.00 | 1.00 | 0.90 | 1/1 |"),
             "{text}"
         );
+        // The Δt table, the fidelity table and the statements follow.
+        assert!(text.contains(
+            "| motivating | 0.50 | Dij. | 4.00 | 1.33 | 1.00 | 100% |\n|  |  | MDP | 4.00 | 1.33 | 1.00 | 100% |\n| custom | 0.30 | MDP |"
+        ), "{text}");
+        assert!(text.contains("## Fidelity to the paper"));
+        assert!(text.contains("prob·m cells within 0.15 of the paper's prob: 2 of 2."));
+        assert!(text.contains("- **S1** holds:"), "{text}");
+        assert!(text.contains("- **S2** not run:"), "{text}");
     }
 }

@@ -26,7 +26,7 @@ fn read(path: &Path) -> String {
 fn deterministic(csv: &str) -> Vec<String> {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !matches!(header[i], "time" | "pct"))
+        .filter(|&i| !matches!(header[i], "time" | "pct" | "pct_value_iteration"))
         .collect();
     csv.lines()
         .map(|line| {
