@@ -13,11 +13,14 @@ use crate::runner::{Backend, Env, Job};
 use crate::variant::Variant;
 use stamp_figures::Environment;
 
+/// A problem file under a variant of the protocol (`None`: as written).
+type ProblemKey = (PathBuf, Option<Variant>);
+
 /// Runs stamp-core for every job; each problem file is loaded once (and each variant of it
 /// made once) and shared by all runs.
 #[derive(Debug, Default)]
 pub struct StampCore {
-    problems: Mutex<HashMap<(PathBuf, Option<Variant>), Arc<Problem>>>,
+    problems: Mutex<HashMap<ProblemKey, Arc<Problem>>>,
     records: Option<RecordsMode>,
 }
 

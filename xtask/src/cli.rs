@@ -27,6 +27,16 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Runs the paper's experiment and writes Tables I–IV, a CSV of every run and the figures.
+    #[command(
+        long_about = "Runs the paper's experiment (4 environments × Δt 0.1, 0.5, 1, 2 s × \
+Dij. and MDP × 30 runs) and writes into --out: tables.md (also printed) with Tables I–IV (time, \
+mem, pct, pct VI, length, prob, prob·m, solved; the paper's value beside time, mem, pct, length \
+and prob·m), the table of where Δt binds (slices, slices per edge tried, reroutes), the fidelity \
+table (ours / the paper's / the difference per cell; prob·m cells within 0.15) and the paper's \
+statements S1–S6 marked holds, fails or not run; runs.csv (one line per run); the figures; and, \
+when asked, the JSON summary, OMPL's logs and the variants (OUT/variants/NAME/, compared in \
+OUT/variants.md). See docs/REPRODUCTION.md, \"Outputs, checks and variants\"."
+    )]
     Repro(ReproArgs),
     /// Writes generated problem files of a family (office, layers), deterministic from a seed.
     Generate(crate::generate::GenerateArgs),
@@ -78,7 +88,8 @@ pub struct ReproArgs {
     /// Few runs and one Δt, deterministic, for CI.
     #[arg(long)]
     pub quick: bool,
-    /// Also write the group means as JSON to FILE (overwritten if it exists).
+    /// Also write the group means, the fidelity cells and the paper's statements as JSON to
+    /// FILE (overwritten if it exists).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// Output directory, created if absent [default: WORKSPACE/target/repro].

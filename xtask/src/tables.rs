@@ -134,9 +134,12 @@ pub fn dt_table(stats: &[GroupStats]) -> String {
 ",
     );
     out.push_str(
-        "Means per run. An edge planned within one slice makes slices per edge 1; a run with \
-         more slices than edges tried had some edge that needed more than one slice of Δt (or a \
-         SelectEdge retry). reroutes counts proposals that differed from the one before.\n\n",
+        "Means per run. slices per edge is slices / edges_tried, where edges_tried counts every \
+         (TMM edge, start state) first tried, those found infeasible at once (no slice) \
+         included, so it is below 1 where many options cannot reach a vertex's targets. A run \
+         with more slices than edges tried had some edge that needed more than one slice of Δt \
+         (or a SelectEdge retry). reroutes counts proposals that differed from the one \
+         before.\n\n",
     );
     out.push_str(
         "| env | Δt (s) | | slices | slices per edge | reroutes | runs with more slices than edges |\n",
