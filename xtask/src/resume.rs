@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use stamp_core::{Metrics, RecordsMode, RunReport, SelectorKind, Solution, SolutionEdge};
 
 use crate::runner::RunRecord;
+use crate::variant::Variant;
 
 /// The journal's file name in the output directory.
 pub const JOURNAL: &str = "runs.journal";
@@ -81,20 +82,29 @@ struct Line {
     edges_tried: u64,
     plans_found: u64,
     selections: u64,
+    #[serde(default)]
+    prob_with_priors: Option<Exact>,
+    #[serde(default)]
+    reroutes: u64,
+    #[serde(default)]
+    pct_value_iteration: Option<Exact>,
     solution: Option<SolutionLine>,
 }
 
 /// What makes two runs of the same (environment, Δt, selector, run) interchangeable: the
-/// budget, the records mode and the problem file's contents.
+/// budget, the records mode, the variant of the protocol, the problem file's contents, and
+/// that the run measured `pct_value_iteration`.
 pub fn settings_key(
     iterations: Option<u64>,
     records: Option<RecordsMode>,
+    variant: Option<Variant>,
     problem: &[u8],
 ) -> String {
     let budget = iterations.map_or_else(|| "wall-clock".to_string(), |n| format!("iterations={n}"));
     let records = records.map_or_else(|| "problem's".to_string(), |r| format!("{r:?}"));
+    let variant = variant.map_or("paper's", Variant::name);
     format!(
-        "{budget};records={records};problem={}",
+        "{budget};records={records};variant={variant};problem={};measures=pct_value_iteration",
         crate::sweep::fingerprint(problem)
     )
 }
@@ -122,6 +132,9 @@ pub fn to_line(record: &RunRecord, settings: &str) -> String {
         edges_tried: m.edges_tried,
         plans_found: m.plans_found,
         selections: m.selections,
+        prob_with_priors: m.prob_with_priors.map(Exact),
+        reroutes: m.reroutes,
+        pct_value_iteration: m.pct_value_iteration.map(Exact),
         solution: record.report.solution.as_ref().map(|s| SolutionLine {
             joint_names: s.joint_names.clone(),
             initial_state: exact(&s.initial_state),
@@ -188,6 +201,9 @@ pub fn from_line(text: &str) -> Option<(String, RunRecord)> {
                 edges_tried: line.edges_tried,
                 plans_found: line.plans_found,
                 selections: line.selections,
+                prob_with_priors: line.prob_with_priors.map(|e| e.0),
+                reroutes: line.reroutes,
+                pct_value_iteration: line.pct_value_iteration.map(|e| e.0),
             },
             solution,
             slices: Vec::new(),
@@ -225,15 +241,19 @@ mod tests {
     }
 
     #[test]
-    fn settings_differ_by_budget_records_and_problem() {
-        let base = settings_key(Some(50), None, b"p");
-        assert_ne!(base, settings_key(Some(51), None, b"p"));
-        assert_ne!(base, settings_key(None, None, b"p"));
+    fn settings_differ_by_budget_records_variant_and_problem() {
+        let base = settings_key(Some(50), None, None, b"p");
+        assert_ne!(base, settings_key(Some(51), None, None, b"p"));
+        assert_ne!(base, settings_key(None, None, None, b"p"));
         assert_ne!(
             base,
-            settings_key(Some(50), Some(RecordsMode::Aggregate), b"p")
+            settings_key(Some(50), Some(RecordsMode::Aggregate), None, b"p")
         );
-        assert_ne!(base, settings_key(Some(50), None, b"q"));
-        assert_eq!(base, settings_key(Some(50), None, b"p"));
+        assert_ne!(base, settings_key(Some(50), None, None, b"q"));
+        assert_ne!(
+            base,
+            settings_key(Some(50), None, Some(Variant::NoShortcut), b"p")
+        );
+        assert_eq!(base, settings_key(Some(50), None, None, b"p"));
     }
 }
