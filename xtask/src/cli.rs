@@ -31,7 +31,7 @@ pub enum Command {
         long_about = "Runs the paper's experiment (4 environments × Δt 0.1, 0.5, 1, 2 s × \
 Dij. and MDP × 30 runs) and writes into --out: tables.md (also printed) with Tables I–IV (time, \
 mem, pct, pct VI, length, prob, prob·m, solved; the paper's value beside time, mem, pct, length \
-and prob·m), the table of where Δt binds (slices, slices per edge tried, reroutes), the fidelity \
+and prob·m), the table of where Δt binds (slices, slices per plan found, reroutes), the fidelity \
 table (ours / the paper's / the difference per cell; prob·m cells within 0.15) and the paper's \
 statements S1–S6 marked holds, fails or not run; runs.csv (one line per run); the figures; and, \
 when asked, the JSON summary, OMPL's logs and the variants (OUT/variants/NAME/, compared in \

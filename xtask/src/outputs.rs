@@ -86,12 +86,12 @@ pub struct JsonRow {
     pub pct_value_iteration: Option<f64>,
     /// Mean slices per run.
     pub slices: f64,
-    /// Mean slices per edge tried.
-    pub slices_per_edge: f64,
+    /// Mean slices per plan found.
+    pub slices_per_plan: f64,
     /// Mean reroutes per run.
     pub reroutes: f64,
-    /// Share of runs with more slices than edges tried.
-    pub multi_slice_share: f64,
+    /// Share of runs with more slices than plans found.
+    pub unfinished_slice_share: f64,
 }
 
 #[derive(Serialize)]
@@ -125,9 +125,9 @@ pub fn summary_json(stats: &[GroupStats]) -> Result<String, serde_json::Error> {
             prob_with_priors: g.prob_with_priors.map(|e| e.mean),
             pct_value_iteration: g.pct_value_iteration.map(|e| e.mean),
             slices: g.slices.mean,
-            slices_per_edge: g.slices_per_edge.mean,
+            slices_per_plan: g.slices_per_plan.mean,
             reroutes: g.reroutes.mean,
-            multi_slice_share: g.multi_slice_share,
+            unfinished_slice_share: g.unfinished_slice_share,
         })
         .collect();
     let cells = fidelity::cells(stats);
@@ -224,9 +224,9 @@ mod tests {
             "prob_with_priors",
             "pct_value_iteration",
             "slices",
-            "slices_per_edge",
+            "slices_per_plan",
             "reroutes",
-            "multi_slice_share",
+            "unfinished_slice_share",
         ];
         expected.sort();
         let mut keys_sorted = keys.clone();

@@ -82,12 +82,12 @@ pub struct GroupStats {
     pub pct_value_iteration: Option<Estimate>,
     /// Slices per run.
     pub slices: Estimate,
-    /// Slices per edge tried, per run (runs that tried no edge count as 0).
-    pub slices_per_edge: Estimate,
+    /// Slices per plan found, per run (a run without a plan counts its slices).
+    pub slices_per_plan: Estimate,
     /// Proposals per run that differed from the one before.
     pub reroutes: Estimate,
-    /// Share of runs with more slices than edges tried: some edge took more than one slice.
-    pub multi_slice_share: f64,
+    /// Share of runs with more slices than plans found: some slice of Δt ended without a plan.
+    pub unfinished_slice_share: f64,
 }
 
 /// Groups `records` by (env, Δt, selector) in first-appearance order and summarises each.
@@ -126,18 +126,14 @@ pub fn group_stats(records: &[RunRecord]) -> Vec<GroupStats> {
                     r.report.metrics.pct_value_iteration
                 })),
                 slices: Estimate::of(&metric(&|r| Some(r.report.metrics.slices as f64)))?,
-                slices_per_edge: Estimate::of(&metric(&|r| {
+                slices_per_plan: Estimate::of(&metric(&|r| {
                     let m = &r.report.metrics;
-                    Some(if m.edges_tried == 0 {
-                        0.0
-                    } else {
-                        m.slices as f64 / m.edges_tried as f64
-                    })
+                    Some(m.slices as f64 / m.plans_found.max(1) as f64)
                 }))?,
                 reroutes: Estimate::of(&metric(&|r| Some(r.report.metrics.reroutes as f64)))?,
-                multi_slice_share: group
+                unfinished_slice_share: group
                     .iter()
-                    .filter(|r| r.report.metrics.slices > r.report.metrics.edges_tried)
+                    .filter(|r| r.report.metrics.slices > r.report.metrics.plans_found)
                     .count() as f64
                     / group.len() as f64,
             })
@@ -232,12 +228,16 @@ mod tests {
         assert!((mdp.prob.unwrap().mean - 0.6).abs() < 1e-12);
         assert!((mdp.prob_with_priors.unwrap().mean - 0.54).abs() < 1e-12);
         assert_eq!(mdp.pct_value_iteration.unwrap().mean, 20.0);
-        // Four slices over three edges tried in every synthetic run.
+        // Four slices for two plans in every synthetic run.
         assert_eq!(
-            (mdp.slices.mean, mdp.reroutes.mean, mdp.multi_slice_share),
+            (
+                mdp.slices.mean,
+                mdp.reroutes.mean,
+                mdp.unfinished_slice_share
+            ),
             (4.0, 1.0, 1.0)
         );
-        assert!((mdp.slices_per_edge.mean - 4.0 / 3.0).abs() < 1e-12);
+        assert!((mdp.slices_per_plan.mean - 2.0).abs() < 1e-12);
         let dij = &stats[1];
         assert_eq!(
             (dij.runs, dij.solved, dij.length, dij.prob),

@@ -125,8 +125,8 @@ pub fn markdown(stats: &[GroupStats], settings: &RunSettings) -> String {
     out
 }
 
-/// Where Δt binds: per environment, Δt and selector, the mean slices per run, slices per edge
-/// tried and reroutes, and the share of runs in which some edge needed more than one slice.
+/// Where Δt binds: per environment, Δt and selector, the mean slices per run, slices per plan
+/// found and reroutes, and the share of runs in which some slice ended without a plan.
 pub fn dt_table(stats: &[GroupStats]) -> String {
     let mut out = String::from(
         "## Where Δt binds
@@ -134,15 +134,14 @@ pub fn dt_table(stats: &[GroupStats]) -> String {
 ",
     );
     out.push_str(
-        "Means per run. slices per edge is slices / edges_tried, where edges_tried counts every \
-         (TMM edge, start state) first tried, those found infeasible at once (no slice) \
-         included, so it is below 1 where many options cannot reach a vertex's targets. A run \
-         with more slices than edges tried had some edge that needed more than one slice of Δt \
-         (or a SelectEdge retry). reroutes counts proposals that differed from the one \
-         before.\n\n",
+        "Means per run. slices per plan is slices / plans found: 1 when every slice of Δt ends \
+         with a plan, more when plans take several slices (or slices go to edges that never \
+         yield one). A run with more slices than plans had some slice end without a plan: \
+         that is where Δt binds, and where Eq. 1's time term lowers an edge's worth. reroutes \
+         counts proposals that differed from the one before.\n\n",
     );
     out.push_str(
-        "| env | Δt (s) | | slices | slices per edge | reroutes | runs with more slices than edges |\n",
+        "| env | Δt (s) | | slices | slices per plan | reroutes | runs with a slice without a plan |\n",
     );
     out.push_str("|:---|---:|:---|---:|---:|---:|---:|\n");
     let mut previous: Option<(&str, f64)> = None;
@@ -158,9 +157,9 @@ pub fn dt_table(stats: &[GroupStats]) -> String {
             "| {env} | {dt} | {} | {:.2} | {:.2} | {:.2} | {:.0}% |",
             g.selector.label(),
             g.slices.mean,
-            g.slices_per_edge.mean,
+            g.slices_per_plan.mean,
             g.reroutes.mean,
-            g.multi_slice_share * 100.0
+            g.unfinished_slice_share * 100.0
         );
     }
     out
@@ -270,7 +269,7 @@ mod tests {
         );
         // The Δt table, the fidelity table and the statements follow.
         assert!(text.contains(
-            "| motivating | 0.50 | Dij. | 4.00 | 1.33 | 1.00 | 100% |\n|  |  | MDP | 4.00 | 1.33 | 1.00 | 100% |\n| custom | 0.30 | MDP |"
+            "| motivating | 0.50 | Dij. | 4.00 | 2.00 | 1.00 | 100% |\n|  |  | MDP | 4.00 | 2.00 | 1.00 | 100% |\n| custom | 0.30 | MDP |"
         ), "{text}");
         assert!(text.contains("## Fidelity to the paper"));
         assert!(text.contains("prob·m cells within 0.15 of the paper's prob: 2 of 2."));
