@@ -10,8 +10,11 @@
 //! * S4: MDP's mean memory, averaged over Δt, is at least Dij.'s, on every environment run;
 //! * S5: `office2`'s motion time, averaged over Δt, is at least [`S5_FACTOR`] times `office1`'s
 //!   for each selector, and at least [`S5_MIN_SECONDS`] per run;
-//! * S6: MDP's pct with the MDP solved by value iteration from scratch (`pct_value_iteration`),
-//!   averaged over Δt, is at least [`S6_FACTOR`] times Dij.'s pct, on every environment run.
+//! * S6: MDP's median pct with the MDP solved by value iteration from scratch
+//!   (`pct_value_iteration`), averaged over Δt, is at least [`S6_FACTOR`] times Dij.'s median
+//!   pct, on every environment run. Medians, because pct is wall-clock time summed over a run's
+//!   calls: one call the operating system preempts (milliseconds) outweighs a whole run of
+//!   Dijkstra calls (microseconds each) and would decide the comparison by itself.
 //!
 //! A statement whose environments were not run (or, for S6, whose value-iteration pct was not
 //! measured) is "not run", not a failure.
@@ -366,12 +369,12 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
         let p = pairs(stats, env);
         let vi = mean(
             p.iter()
-                .filter_map(|x| x.2.pct_value_iteration.map(|e| e.mean)),
+                .filter_map(|x| x.2.pct_value_iteration.map(|e| e.median)),
         );
         let (Some(vi), Some(dij), Some(incremental)) = (
             vi,
-            mean(p.iter().map(|x| x.1.pct.mean)),
-            mean(p.iter().map(|x| x.2.pct.mean)),
+            mean(p.iter().map(|x| x.1.pct.median)),
+            mean(p.iter().map(|x| x.2.pct.median)),
         ) else {
             continue;
         };
@@ -379,14 +382,14 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
         s6_checks.push((
             ok,
             format!(
-                "{env}: MDP pct by value iteration {vi:.2} ms {} {S6_FACTOR} × Dij. {dij:.2} ms (incremental MDP pct {incremental:.2} ms)",
+                "{env}: median MDP pct by value iteration {vi:.2} ms {} {S6_FACTOR} × Dij. {dij:.2} ms (incremental MDP pct {incremental:.2} ms)",
                 if ok { "≥" } else { "<" }
             ),
         ));
     }
     let s6 = statement(
         "S6",
-        "MDP pct ≫ Dij.'s when the MDP is solved by value iteration from scratch: ≥ 10× on each environment",
+        "MDP pct ≫ Dij.'s when the MDP is solved by value iteration from scratch: median ≥ 10× on each environment",
         s6_checks,
     );
     vec![s1, s2, s3, s4, s5, s6]
@@ -593,7 +596,7 @@ pub(crate) mod tests {
         assert!(
             all[5]
                 .evidence
-                .contains("motivating: MDP pct by value iteration 1.00 ms <")
+                .contains("motivating: median MDP pct by value iteration 1.00 ms <")
         );
         let err = check_statements(&stats).unwrap_err();
         assert!(err.starts_with("S1 ("), "{err}");

@@ -7,6 +7,7 @@
 
 use stamp_core::SelectorKind;
 use statrs::distribution::{ContinuousCDF, StudentsT};
+use statrs::statistics::{Data, Median};
 
 use crate::runner::RunRecord;
 
@@ -19,6 +20,8 @@ pub struct Estimate {
     pub mean: f64,
     /// Half-width of the 95% interval; `None` for a single value (no spread to estimate).
     pub half_width: Option<f64>,
+    /// Sample median (`statrs`), for measurements one outlier can dominate.
+    pub median: f64,
 }
 
 impl Estimate {
@@ -33,10 +36,12 @@ impl Estimate {
             let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
             t_975(n - 1) * (variance / n as f64).sqrt()
         });
+        let median = Data::new(values.to_vec()).median();
         Some(Estimate {
             n,
             mean,
             half_width,
+            median,
         })
     }
 }
@@ -164,13 +169,17 @@ mod tests {
             Some(Estimate {
                 n: 1,
                 mean: 3.0,
-                half_width: None
+                half_width: None,
+                median: 3.0,
             })
         );
         assert_eq!(
             Estimate::of(&[1.0, 1.0, 1.0]).unwrap().half_width,
             Some(0.0)
         );
+        // One outlier moves the mean, not the median.
+        let e = Estimate::of(&[1.0, 2.0, 30.0]).unwrap();
+        assert_eq!((e.mean, e.median), (11.0, 2.0));
     }
 
     #[test]

@@ -178,6 +178,7 @@ mod tests {
             n: 3,
             mean: 0.123,
             half_width: Some(0.0456),
+            median: 0.12,
         };
         assert_eq!(cell(Some(e), Some(0.07), 2), "0.12 ± 0.05 (0.07)");
         assert_eq!(
@@ -185,7 +186,8 @@ mod tests {
                 Some(Estimate {
                     n: 1,
                     mean: 84.55,
-                    half_width: None
+                    half_width: None,
+                    median: 84.55,
                 }),
                 None,
                 1
