@@ -1,5 +1,5 @@
 //! Forward kinematics and validity checks of the project's PR2 in the furnished office of
-//! `fixtures/office2`: the planner's subset checks (base, left arm, base + left arm) and the full
+//! `fixtures/v1/office2`: the planner's subset checks (base, left arm, base + left arm) and the full
 //! check, in free space and beside a desk.
 
 use criterion::{Criterion, criterion_group, criterion_main};

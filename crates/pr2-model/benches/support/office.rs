@@ -1,4 +1,4 @@
-//! The furnished office of `fixtures/office2` (walls and furniture built as the problem loader
+//! The furnished office of `fixtures/v1/office2` (walls and furniture built as the problem loader
 //! builds them) and PR2 states in it, shared by the benchmarks and the instruction-count example.
 
 use collision::{CollisionScene, Obstacle, ObstacleShape};
@@ -12,7 +12,7 @@ fn posed(x: f64, y: f64, z: f64, yaw: f64) -> Isometry3<f64> {
     )
 }
 
-/// `fixtures/office2`: 14 walls (0.1 m thick, 1 m high) and 18 pieces of furniture.
+/// `fixtures/v1/office2`: 14 walls (0.1 m thick, 1 m high) and 18 pieces of furniture.
 pub fn office() -> CollisionScene {
     let walls: [(&str, [f64; 2], [f64; 2]); 14] = [
         ("south", [0.0, 0.05], [20.0, 0.05]),
