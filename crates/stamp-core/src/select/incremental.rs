@@ -16,6 +16,17 @@ use mdp::{ActionId, Normalization, SolveOptions, Solver};
 use std::time::{Duration, Instant};
 use tmm_graph::{EdgeId, Revision, TaskEdgeId, Tmm, VertexId};
 
+/// The options every MDP selector solves with: its γ and ε, and an iteration cap no TMM of
+/// the experiments comes near.
+fn solve_options(params: &MdpParameters, solver: Solver) -> SolveOptions {
+    SolveOptions {
+        gamma: params.gamma,
+        epsilon: params.epsilon,
+        max_iterations: 100_000,
+        solver,
+    }
+}
+
 /// How a path is read off the MDP's policy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Extraction {
@@ -392,12 +403,7 @@ impl MdpSelector {
             self.cached = Some(Kept::new(tmm, &self.buffers.rows, given, params)?);
         }
         let kept = self.cached.as_ref().expect("built above");
-        let options = SolveOptions {
-            gamma: params.gamma,
-            epsilon: params.epsilon,
-            max_iterations: 100_000,
-            solver: Solver::Auto,
-        };
+        let options = solve_options(params, Solver::Auto);
         let solution = self.workspace.resolve(&kept.model.mdp, &options)?;
         Ok(kept.extract(tmm, solution, params, extraction))
     }
@@ -474,12 +480,7 @@ impl MdpProposer {
             &mut rows,
         );
         let (model, _) = build_from_rows(tmm, &rows)?;
-        let options = SolveOptions {
-            gamma: self.params.gamma,
-            epsilon: self.params.epsilon,
-            max_iterations: 100_000,
-            solver: Solver::ValueIteration,
-        };
+        let options = solve_options(&self.params, Solver::ValueIteration);
         let solution = mdp::solve(&model.mdp, &options)?;
         std::hint::black_box(&solution);
         Ok(started.elapsed())
@@ -572,12 +573,7 @@ mod tests {
             new.transition_matrix().val()
         );
         assert_eq!(kept.reward_matrix().val(), new.reward_matrix().val());
-        let options = SolveOptions {
-            gamma: p.gamma,
-            epsilon: p.epsilon,
-            max_iterations: 100_000,
-            solver: Solver::Auto,
-        };
+        let options = solve_options(p, Solver::Auto);
         let fresh = mdp::solve(&new, &options).unwrap();
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&selector.solution().values), bits(&fresh.values));
@@ -699,16 +695,7 @@ mod tests {
         }
         // Value iteration from scratch reaches the incremental solver's policy.
         let fresh = build_mdp(&tmm, &pri, &p).unwrap();
-        let vi = mdp::solve(
-            &fresh.mdp,
-            &SolveOptions {
-                gamma: p.gamma,
-                epsilon: p.epsilon,
-                max_iterations: 100_000,
-                solver: Solver::ValueIteration,
-            },
-        )
-        .unwrap();
+        let vi = mdp::solve(&fresh.mdp, &solve_options(&p, Solver::ValueIteration)).unwrap();
         proposer.propose(&tmm).unwrap();
         assert_eq!(vi.policy, proposer.engine.solution().policy);
     }
