@@ -245,52 +245,14 @@ impl ReproArgs {
         let jobs = self
             .jobs
             .map_or(cores.max(1), |j| usize::try_from(j).unwrap_or(usize::MAX));
-        let fixtures = self
-            .fixtures
-            .clone()
-            .unwrap_or_else(|| workspace.join("fixtures"));
-        if !fixtures.is_dir() {
-            return Err(ReproError::Usage(format!(
-                "fixtures directory {} does not exist",
-                fixtures.display()
-            )));
-        }
-        let mut envs = Vec::with_capacity(names.len());
-        for name in names {
-            let problem = fixtures.join(&name).join("problem.toml");
-            if !problem.is_file() {
-                return Err(ReproError::Usage(format!(
-                    "environment {name:?}: no problem file at {}",
-                    problem.display()
-                )));
-            }
-            envs.push(Env { name, problem });
-        }
+        let envs = locate_envs(names, &self.fixtures_dir(workspace))?;
         let out = self
             .out
             .clone()
             .unwrap_or_else(|| workspace.join("target").join("repro"));
-        if out.exists() && !out.is_dir() {
-            return Err(ReproError::Usage(format!(
-                "--out {} exists and is not a directory",
-                out.display()
-            )));
-        }
+        check_out_dir(&out)?;
         if let Some(json) = &self.json {
-            if json.is_dir() {
-                return Err(ReproError::Usage(format!(
-                    "--json {} is a directory, not a file",
-                    json.display()
-                )));
-            }
-            let parent = json.parent().filter(|p| !p.as_os_str().is_empty());
-            if let Some(parent) = parent.filter(|p| !p.is_dir()) {
-                return Err(ReproError::Usage(format!(
-                    "--json {}: directory {} does not exist",
-                    json.display(),
-                    parent.display()
-                )));
-            }
+            check_json_file(json)?;
         }
         Ok(ReproPlan {
             runs,
@@ -315,6 +277,67 @@ impl ReproArgs {
             ompl_log: self.ompl_log.clone(),
         })
     }
+
+    /// The directory holding one `<env>/problem.toml` per environment.
+    fn fixtures_dir(&self, workspace: &Path) -> PathBuf {
+        self.fixtures
+            .clone()
+            .unwrap_or_else(|| workspace.join("fixtures"))
+    }
+}
+
+/// Each environment's problem file under `fixtures`, which must exist.
+fn locate_envs(names: Vec<String>, fixtures: &Path) -> Result<Vec<Env>, ReproError> {
+    if !fixtures.is_dir() {
+        return Err(ReproError::Usage(format!(
+            "fixtures directory {} does not exist",
+            fixtures.display()
+        )));
+    }
+    names
+        .into_iter()
+        .map(|name| {
+            let problem = fixtures.join(&name).join("problem.toml");
+            if problem.is_file() {
+                Ok(Env { name, problem })
+            } else {
+                Err(ReproError::Usage(format!(
+                    "environment {name:?}: no problem file at {}",
+                    problem.display()
+                )))
+            }
+        })
+        .collect()
+}
+
+/// `--out` may be missing (it is created) or a directory, never a file.
+fn check_out_dir(out: &Path) -> Result<(), ReproError> {
+    if out.exists() && !out.is_dir() {
+        return Err(ReproError::Usage(format!(
+            "--out {} exists and is not a directory",
+            out.display()
+        )));
+    }
+    Ok(())
+}
+
+/// `--json` names a file (new or not) in a directory that exists.
+fn check_json_file(json: &Path) -> Result<(), ReproError> {
+    if json.is_dir() {
+        return Err(ReproError::Usage(format!(
+            "--json {} is a directory, not a file",
+            json.display()
+        )));
+    }
+    let parent = json.parent().filter(|p| !p.as_os_str().is_empty());
+    if let Some(parent) = parent.filter(|p| !p.is_dir()) {
+        return Err(ReproError::Usage(format!(
+            "--json {}: directory {} does not exist",
+            json.display(),
+            parent.display()
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

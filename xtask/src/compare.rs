@@ -78,6 +78,13 @@ pub fn markdown(protocols: &[Protocol<'_>]) -> String {
             let _ = writeln!(out, "- `{}`: {}", v.name(), v.description());
         }
     }
+    means_table(&mut out, protocols);
+    statements_section(&mut out, protocols);
+    out
+}
+
+/// The means of every variant and environment, one row each.
+fn means_table(out: &mut String, protocols: &[Protocol<'_>]) {
     out.push_str(
         "\n| variant | env | Dij. prob·m | MDP prob·m | Dij. length | MDP length | Dij. time (s) | MDP time (s) | Dij. solved | MDP solved |\n",
     );
@@ -107,11 +114,15 @@ pub fn markdown(protocols: &[Protocol<'_>]) -> String {
             );
         }
     }
+}
+
+/// Which of the paper's statements each variant keeps, and a verdict per statement.
+fn statements_section(out: &mut String, protocols: &[Protocol<'_>]) {
     out.push_str("\n## The paper's statements under each variant\n\n");
     let checked: Vec<(&Protocol<'_>, Vec<crate::fidelity::Statement>)> =
         protocols.iter().map(|p| (p, statements(p.stats))).collect();
     let Some((_, first)) = checked.first() else {
-        return out;
+        return;
     };
     out.push_str("| variant |");
     for s in first.iter().take(COMPARED) {
@@ -148,7 +159,6 @@ pub fn markdown(protocols: &[Protocol<'_>]) -> String {
         };
         let _ = writeln!(out, "- **{}** ({}): {verdict}.", s.id, s.claim);
     }
-    out
 }
 
 #[cfg(test)]

@@ -237,7 +237,7 @@ fn mdp_above(
     what: &str,
     value: impl Fn(&GroupStats) -> Option<f64>,
 ) -> Vec<Check> {
-    let mut checks = Vec::new();
+    let mut checks: Vec<Check> = Vec::new();
     for env in CONTRAST_ENVS {
         for (dt, d, m) in pairs(stats, env) {
             checks.push(match (value(d), value(m)) {
@@ -263,16 +263,50 @@ fn mdp_above(
 
 /// The paper's statements about its tables, S1–S6, checked on `stats`.
 pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
-    let prob_m = |g: &GroupStats| g.prob_with_priors.map(|e| e.mean);
-    let s1 = statement(
-        "S1",
-        "MDP prob·m higher than Dij.'s on motivating, office1 and office1-star, at every Δt",
-        mdp_above(stats, "prob·m", prob_m),
-    );
+    vec![
+        statement(
+            "S1",
+            "MDP prob·m higher than Dij.'s on motivating, office1 and office1-star, at every Δt",
+            mdp_above(stats, "prob·m", prob_with_priors),
+        ),
+        statement(
+            "S2",
+            "MDP and Dij. prob·m about equal on office2: |MDP − Dij.| ≤ 0.1 at every Δt",
+            s2_checks(stats),
+        ),
+        statement(
+            "S3",
+            "MDP solutions longer than Dij.'s on motivating, office1 and office1-star, at every Δt",
+            mdp_above(stats, "length", |g| g.length.map(|e| e.mean)),
+        ),
+        statement(
+            "S4",
+            "MDP memory at least Dij.'s (\"slightly higher\"), each environment averaged over Δt",
+            s4_checks(stats),
+        ),
+        statement(
+            "S5",
+            "office2 motion time much higher than office1's: ≥ 10× for each selector and ≥ 1 s per run",
+            s5_checks(stats),
+        ),
+        statement(
+            "S6",
+            "MDP pct ≫ Dij.'s when the MDP is solved by value iteration from scratch: median ≥ 10× on each environment",
+            s6_checks(stats),
+        ),
+    ]
+}
 
-    let s2_checks = pairs(stats, "office2")
+/// A group's mean prob·m, if any of its runs was solved.
+fn prob_with_priors(g: &GroupStats) -> Option<f64> {
+    g.prob_with_priors.map(|e| e.mean)
+}
+
+/// S2: on office2, per Δt, whether MDP and Dij. prob·m lie within [`S2_TOLERANCE`].
+fn s2_checks(stats: &[GroupStats]) -> Vec<Check> {
+    pairs(stats, "office2")
         .into_iter()
-        .map(|(dt, d, m)| match (prob_m(d), prob_m(m)) {
+        .map(|(dt, d, m)| match (prob_with_priors(d), prob_with_priors(m)) {
             (Some(dv), Some(mv)) => {
                 let gap = (mv - dv).abs();
                 (
@@ -291,27 +325,19 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
                 ),
             ),
         })
-        .collect();
-    let s2 = statement(
-        "S2",
-        "MDP and Dij. prob·m about equal on office2: |MDP − Dij.| ≤ 0.1 at every Δt",
-        s2_checks,
-    );
+        .collect()
+}
 
-    let s3 = statement(
-        "S3",
-        "MDP solutions longer than Dij.'s on motivating, office1 and office1-star, at every Δt",
-        mdp_above(stats, "length", |g| g.length.map(|e| e.mean)),
-    );
-
-    let mut s4_checks = Vec::new();
+/// S4: per environment, whether the MDP's memory averaged over Δt is at least Dij.'s.
+fn s4_checks(stats: &[GroupStats]) -> Vec<Check> {
+    let mut checks: Vec<Check> = Vec::new();
     for env in envs(stats) {
         let p = pairs(stats, env);
         if let (Some(d), Some(m)) = (
             mean(p.iter().map(|x| x.1.mem.mean)),
             mean(p.iter().map(|x| x.2.mem.mean)),
         ) {
-            s4_checks.push((
+            checks.push((
                 m >= d,
                 format!(
                     "{env}: MDP {m:.4} MB {} Dij. {d:.4} MB",
@@ -320,13 +346,13 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
             ));
         }
     }
-    let s4 = statement(
-        "S4",
-        "MDP memory at least Dij.'s (\"slightly higher\"), each environment averaged over Δt",
-        s4_checks,
-    );
+    checks
+}
 
-    let mut s5_checks = Vec::new();
+/// S5: per selector, whether office2's motion time is [`S5_FACTOR`] office1's and at least
+/// [`S5_MIN_SECONDS`], over the Δt both were run at.
+fn s5_checks(stats: &[GroupStats]) -> Vec<Check> {
+    let mut checks: Vec<Check> = Vec::new();
     for selector in [SelectorKind::Dijkstra, SelectorKind::Mdp] {
         let dts: Vec<f64> = stats
             .iter()
@@ -343,7 +369,7 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
         };
         if let (Some(t1), Some(t2)) = (time("office1"), time("office2")) {
             let ok = t2 >= S5_FACTOR * t1 && t2 >= S5_MIN_SECONDS;
-            s5_checks.push((
+            checks.push((
                 ok,
                 format!(
                     "{}: office2 {t2:.3} s vs office1 {t1:.3} s ({:.1}×){}",
@@ -358,13 +384,13 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
             ));
         }
     }
-    let s5 = statement(
-        "S5",
-        "office2 motion time much higher than office1's: ≥ 10× for each selector and ≥ 1 s per run",
-        s5_checks,
-    );
+    checks
+}
 
-    let mut s6_checks = Vec::new();
+/// S6: per environment, whether the median MDP pct by value iteration from scratch is
+/// [`S6_FACTOR`] Dij.'s.
+fn s6_checks(stats: &[GroupStats]) -> Vec<Check> {
+    let mut checks: Vec<Check> = Vec::new();
     for env in envs(stats) {
         let p = pairs(stats, env);
         let vi = mean(
@@ -379,7 +405,7 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
             continue;
         };
         let ok = vi >= S6_FACTOR * dij;
-        s6_checks.push((
+        checks.push((
             ok,
             format!(
                 "{env}: median MDP pct by value iteration {vi:.2} ms {} {S6_FACTOR} × Dij. {dij:.2} ms (incremental MDP pct {incremental:.2} ms)",
@@ -387,12 +413,7 @@ pub fn statements(stats: &[GroupStats]) -> Vec<Statement> {
             ),
         ));
     }
-    let s6 = statement(
-        "S6",
-        "MDP pct ≫ Dij.'s when the MDP is solved by value iteration from scratch: median ≥ 10× on each environment",
-        s6_checks,
-    );
-    vec![s1, s2, s3, s4, s5, s6]
+    checks
 }
 
 /// The fidelity table, the prob·m count and the statements, as markdown.

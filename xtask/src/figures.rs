@@ -109,17 +109,6 @@ pub(crate) mod tests {
     /// The motivating example's shape: ROOT → r2 directly, or ROOT → r0 → r1 → r2.
     pub(crate) fn motivating_env() -> Environment {
         let square = |x: f64, y: f64| vec![[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]];
-        let mut graph = tmm_graph::TaskGraph::<()>::builder();
-        for v in ["ROOT", "r0", "r1", "r2"] {
-            graph.add_vertex(v, ());
-        }
-        graph
-            .add_edge("ROOT", "r0")
-            .add_edge("r0", "r1")
-            .add_edge("r1", "r2")
-            .add_edge("ROOT", "r2")
-            .root("ROOT")
-            .goal("r2");
         Environment {
             bounds: Bounds2::new([0.0, 0.0], [10.0, 6.0]),
             raster: Some(GrayRaster::new(2, 1, [0.0, 0.0], 5.0, vec![0.1, 1.0]).unwrap()),
@@ -135,7 +124,7 @@ pub(crate) mod tests {
                 },
             ],
             robot_diameter: stamp_figures::PR2_BASE_SIDE,
-            task: TaskDiagram::from_graph(&graph.build().unwrap()),
+            task: TaskDiagram::from_graph(&tmm_graph::testing::motivating_graph()),
         }
     }
 

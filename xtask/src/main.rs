@@ -23,6 +23,8 @@ mod seed;
 mod stats;
 mod sweep;
 mod tables;
+#[cfg(test)]
+mod testing;
 mod variant;
 
 use std::process::ExitCode;

@@ -12,6 +12,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::atomic::Staged;
+use crate::outputs::optional;
 
 /// The properties of every run, in the order of their values on a run line.
 pub const PROPERTIES: [&str; 7] = [
@@ -110,10 +111,6 @@ fn utc_date(seconds: u64) -> String {
     )
 }
 
-fn field(value: Option<f64>) -> String {
-    value.map_or_else(String::new, |v| v.to_string())
-}
-
 /// The log text of one experiment.
 pub fn render(experiment: &Experiment, host: &Host) -> String {
     let mut out = String::new();
@@ -150,8 +147,8 @@ pub fn render(experiment: &Experiment, host: &Host) -> String {
                 r.time,
                 r.memory,
                 u8::from(r.solved),
-                field(r.prob),
-                field(r.length),
+                optional(r.prob),
+                optional(r.length),
                 r.pct,
                 r.slices
             );

@@ -61,7 +61,7 @@ pub fn runs_csv(records: &[RunRecord]) -> String {
 
 /// One row of the `--json` summary: a group's means.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct JsonRow {
+pub struct ReproSummaryRow {
     /// Environment name.
     pub env: String,
     /// Δt in seconds.
@@ -102,7 +102,7 @@ struct JsonFidelity {
 
 #[derive(Serialize)]
 struct JsonSummary {
-    rows: Vec<JsonRow>,
+    rows: Vec<ReproSummaryRow>,
     fidelity: JsonFidelity,
     statements: Vec<fidelity::Statement>,
 }
@@ -112,7 +112,7 @@ struct JsonSummary {
 pub fn summary_json(stats: &[GroupStats]) -> Result<String, serde_json::Error> {
     let rows = stats
         .iter()
-        .map(|g| JsonRow {
+        .map(|g| ReproSummaryRow {
             env: g.env.clone(),
             dt: g.dt,
             selector: g.selector.name().to_string(),

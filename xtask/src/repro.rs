@@ -18,7 +18,7 @@ use crate::ompl_log::{Experiment, Host, LogRun, experiment_name, stage_logs};
 use crate::outputs::{runs_csv, summary_json};
 use crate::paper::paper_table;
 use crate::resume::{JOURNAL, from_line, settings_key, to_line};
-use crate::runner::{Backend, Job, RunFailure, RunRecord, plan_jobs, run_all_noting};
+use crate::runner::{Backend, Job, JobFailure, RunRecord, plan_jobs, run_all_noting};
 use crate::stats::{GroupStats, group_stats};
 use crate::tables::{RunSettings, markdown};
 use crate::variant::Variant;
@@ -36,7 +36,7 @@ pub enum ReproError {
     #[error("run {run} of {selector} on {env} with Δt = {dt} s failed: {message}", selector = failure.selector, env = failure.env, dt = failure.dt, run = failure.run, message = failure.message)]
     Run {
         /// Where and why.
-        failure: RunFailure,
+        failure: JobFailure,
     },
     /// The figure data of an environment could not be loaded.
     #[error("figure data of {env}: {message}")]
@@ -85,7 +85,7 @@ impl ReproError {
 
 /// What a finished reproduction produced.
 #[derive(Debug)]
-pub struct Outcome {
+pub struct ReproOutput {
     /// Per-group statistics, in table order.
     pub stats: Vec<GroupStats>,
     /// The markdown tables (also in `tables.md`).
@@ -429,7 +429,7 @@ fn run_variants(
 /// as it ends (`runs.journal`, removed once the outputs are in place), and the outputs are
 /// staged and renamed into place together, so an interrupt leaves the old outputs whole and
 /// the finished runs for `--resume`.
-pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, ReproError> {
+pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<ReproOutput, ReproError> {
     std::fs::create_dir_all(&plan.out).map_err(|source| ReproError::Io {
         path: plan.out.clone(),
         source,
@@ -497,7 +497,7 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<Outcome, Repro
             .remove()
             .map_err(|source| ReproError::Io { path, source })?;
     }
-    Ok(Outcome {
+    Ok(ReproOutput {
         stats,
         tables,
         written,

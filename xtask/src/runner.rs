@@ -80,7 +80,7 @@ impl RunRecord {
 
 /// A run that failed, with where it happened.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RunFailure {
+pub struct JobFailure {
     /// Environment name.
     pub env: String,
     /// Δt as given.
@@ -130,7 +130,7 @@ pub fn run_all(
     backend: &dyn Backend,
     jobs: &[Job<'_>],
     threads: usize,
-) -> Result<Vec<RunRecord>, RunFailure> {
+) -> Result<Vec<RunRecord>, JobFailure> {
     run_all_noting(backend, jobs, threads, &|_| Ok(()))
 }
 
@@ -142,7 +142,7 @@ pub fn run_all_noting(
     jobs: &[Job<'_>],
     threads: usize,
     finished: &(dyn Fn(&RunRecord) -> Result<(), String> + Sync),
-) -> Result<Vec<RunRecord>, RunFailure> {
+) -> Result<Vec<RunRecord>, JobFailure> {
     let progress = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(jobs.len() as u64);
         if let Ok(style) = ProgressStyle::with_template(
@@ -172,7 +172,7 @@ pub fn run_all_noting(
                         report,
                     })
                     .and_then(|record| finished(&record).map(|()| record))
-                    .map_err(|message| RunFailure {
+                    .map_err(|message| JobFailure {
                         env: job.env.name.clone(),
                         dt: job.dt.to_string(),
                         selector: job.selector,

@@ -253,17 +253,18 @@ mod tests {
             rows[0]
         );
         // Dij. has no value-iteration pct; prob carries no paper value, prob·m the paper's prob.
-        assert!(
-            rows[0]
-                .ends_with("| — | 12.50 ± 6.35 (12.52) | 0.10 ± 0.00 | 0.09 ± 0.00 (0.07) | 2/2 |"),
-            "{}",
-            rows[0]
-        );
-        assert!(
-            rows[1].ends_with("| 20.0 ± 0.0 | 13.40 (13.38) | 0.60 | 0.54 (0.57) | 1/2 |"),
-            "{}",
-            rows[1]
-        );
+        for (row, end) in [
+            (
+                rows[0],
+                "| — | 12.50 ± 6.35 (12.52) | 0.10 ± 0.00 | 0.09 ± 0.00 (0.07) | 2/2 |",
+            ),
+            (
+                rows[1],
+                "| 20.0 ± 0.0 | 13.40 (13.38) | 0.60 | 0.54 (0.57) | 1/2 |",
+            ),
+        ] {
+            assert!(row.ends_with(end), "{row}");
+        }
         assert!(text.contains("## `custom` (no table in the paper)"));
         assert!(
             text.contains("| 0.30 | MDP | 0.10 | 0.01 | 0.5 | 20.0 | 1.00 | 1.00 | 0.90 | 1/1 |"),

@@ -103,24 +103,12 @@ impl std::fmt::Display for Variant {
 mod tests {
     use super::*;
     use std::path::Path;
+    use tmm_graph::testing::edge_names;
 
     fn motivating() -> Problem {
         let path =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/motivating/problem.toml");
         Problem::load(&path).unwrap()
-    }
-
-    fn edge_names(problem: &Problem) -> Vec<(String, String)> {
-        let g = &problem.task;
-        g.edges()
-            .iter()
-            .map(|e| {
-                (
-                    g.name(e.from).unwrap().to_string(),
-                    g.name(e.to).unwrap().to_string(),
-                )
-            })
-            .collect()
     }
 
     #[test]
@@ -164,7 +152,11 @@ mod tests {
             *base
         );
         for v in [Variant::AnyChain, Variant::NoShortcut, Variant::Range005] {
-            assert_eq!(edge_names(&v.apply(&problem)), edge_names(&problem), "{v}");
+            assert_eq!(
+                edge_names(&v.apply(&problem).task),
+                edge_names(&problem.task),
+                "{v}"
+            );
         }
     }
 
@@ -172,13 +164,10 @@ mod tests {
     fn reversed_edges_are_really_reversed() {
         let problem = motivating();
         let reversed = Variant::ReversedEdges.apply(&problem);
-        let mut expected = edge_names(&problem);
-        assert_eq!(
-            expected.first(),
-            Some(&("ROOT".to_string(), "r2".to_string()))
-        );
+        let mut expected = edge_names(&problem.task);
+        assert_eq!(expected.first(), Some(&("ROOT", "r2")));
         expected.reverse();
-        assert_eq!(edge_names(&reversed), expected);
+        assert_eq!(edge_names(&reversed.task), expected);
         assert_eq!(reversed.parameters, problem.parameters);
         assert_eq!(reversed.task.vertex_names(), problem.task.vertex_names());
     }

@@ -5,6 +5,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+#[path = "../src/testing.rs"]
+mod testing;
+
+use testing::deterministic_columns;
+
 fn xtask() -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_xtask"));
     command.stdin(Stdio::null());
@@ -20,23 +25,6 @@ fn workspace() -> PathBuf {
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-/// The columns of a runs.csv that do not depend on measured time, line by line.
-fn deterministic(csv: &str) -> Vec<String> {
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !matches!(header[i], "time" | "pct" | "pct_value_iteration"))
-        .collect();
-    csv.lines()
-        .map(|line| {
-            let fields: Vec<&str> = line.split(',').collect();
-            keep.iter()
-                .map(|&i| fields[i])
-                .collect::<Vec<_>>()
-                .join(",")
-        })
-        .collect()
 }
 
 fn run_to_end(args: &[&str]) -> String {
@@ -77,6 +65,34 @@ fn kill_part_way(args: &[&str], journal: &Path, lines: usize) -> usize {
     after
 }
 
+/// `args` as the `&str`s a command line takes.
+fn strs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
+}
+
+/// Kills `xtask ARGS` (8 runs, written to `out`) part-way, checks that it left no runs.csv, and
+/// returns how many runs it had journaled.
+fn kill_half_way(args: &[&str], out: &Path, command: &str) -> usize {
+    let held = kill_part_way(args, &out.join("runs.journal"), 4);
+    assert!((4..8).contains(&held), "{held} of 8 runs journaled");
+    assert!(
+        !out.join("runs.csv").exists(),
+        "a killed {command} wrote runs.csv"
+    );
+    held
+}
+
+/// Resumes the killed `xtask ARGS` and checks that it kept the `held` runs it had journaled.
+fn resume_after_kill(args: &[&str], held: usize) {
+    let mut resumed = args.to_vec();
+    resumed.push("--resume");
+    let stderr = run_to_end(&resumed);
+    assert!(
+        stderr.contains(&format!("resuming: {held} of 8 runs already finished")),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn a_killed_repro_resumes_to_the_uninterrupted_runs() {
     let dir = tempfile::tempdir().unwrap();
@@ -105,17 +121,10 @@ fn a_killed_repro_resumes_to_the_uninterrupted_runs() {
             ])
             .collect()
     };
-    let whole_args = args(&whole, "2");
-    run_to_end(&whole_args.iter().map(String::as_str).collect::<Vec<_>>());
+    run_to_end(&strs(&args(&whole, "2")));
 
     let cut_args = args(&cut, "1");
-    let cut_refs: Vec<&str> = cut_args.iter().map(String::as_str).collect();
-    let held = kill_part_way(&cut_refs, &cut.join("runs.journal"), 4);
-    assert!((4..8).contains(&held), "{held} of 8 runs journaled");
-    assert!(
-        !cut.join("runs.csv").exists(),
-        "a killed repro wrote runs.csv"
-    );
+    let held = kill_half_way(&strs(&cut_args), &cut, "repro");
     assert!(
         std::fs::read_dir(&cut).unwrap().all(|e| !e
             .unwrap()
@@ -125,18 +134,12 @@ fn a_killed_repro_resumes_to_the_uninterrupted_runs() {
         "a temporary file was left behind"
     );
 
-    let mut resumed = cut_refs.clone();
-    resumed.push("--resume");
-    let stderr = run_to_end(&resumed);
-    assert!(
-        stderr.contains(&format!("resuming: {held} of 8 runs already finished")),
-        "{stderr}"
-    );
+    resume_after_kill(&strs(&cut_args), held);
     assert!(!cut.join("runs.journal").exists());
     // The same runs as the uninterrupted repro on two threads: resumable and thread-independent.
     assert_eq!(
-        deterministic(&read(&cut.join("runs.csv"))),
-        deterministic(&read(&whole.join("runs.csv")))
+        deterministic_columns(&read(&cut.join("runs.csv"))),
+        deterministic_columns(&read(&whole.join("runs.csv")))
     );
 }
 
@@ -167,18 +170,11 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_runs() {
         .collect()
     };
     let whole = dir.path().join("whole");
-    let whole_args = args(&whole, "2");
-    run_to_end(&whole_args.iter().map(String::as_str).collect::<Vec<_>>());
+    run_to_end(&strs(&args(&whole, "2")));
 
     let cut = dir.path().join("cut");
     let cut_args = args(&cut, "1");
-    let cut_refs: Vec<&str> = cut_args.iter().map(String::as_str).collect();
-    let held = kill_part_way(&cut_refs, &cut.join("runs.journal"), 4);
-    assert!((4..8).contains(&held), "{held} of 8 runs journaled");
-    assert!(
-        !cut.join("runs.csv").exists(),
-        "a killed sweep wrote runs.csv"
-    );
+    let held = kill_half_way(&strs(&cut_args), &cut, "sweep");
 
     // A resume with other settings keeps nothing.
     let other_out = dir.path().join("other");
@@ -188,20 +184,13 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_runs() {
     let budget = other_args.iter().position(|a| a == "1000").unwrap();
     other_args[budget] = "999".into();
     other_args.push("--resume".into());
-    let other: Vec<&str> = other_args.iter().map(String::as_str).collect();
-    let stderr = run_to_end(&other);
+    let stderr = run_to_end(&strs(&other_args));
     assert!(!stderr.contains("resuming"), "{stderr}");
 
-    let mut resumed = cut_refs.clone();
-    resumed.push("--resume");
-    let stderr = run_to_end(&resumed);
-    assert!(
-        stderr.contains(&format!("resuming: {held} of 8 runs already finished")),
-        "{stderr}"
-    );
+    resume_after_kill(&strs(&cut_args), held);
     assert_eq!(
-        deterministic(&read(&cut.join("runs.csv"))),
-        deterministic(&read(&whole.join("runs.csv")))
+        deterministic_columns(&read(&cut.join("runs.csv"))),
+        deterministic_columns(&read(&whole.join("runs.csv")))
     );
     assert_eq!(
         read(&cut.join("sweep.json")),
@@ -240,7 +229,7 @@ fn repro_runs_are_the_same_on_one_and_two_threads() {
             "--out",
             &out_text,
         ]);
-        csvs.push(deterministic(&read(&out.join("runs.csv"))));
+        csvs.push(deterministic_columns(&read(&out.join("runs.csv"))));
     }
     assert_eq!(csvs[0].len(), 1 + 2 * 3 * 3);
     assert_eq!(csvs[0], csvs[1]);

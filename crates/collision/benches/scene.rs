@@ -9,36 +9,10 @@ use collision::parry3d::bounding_volume::{Aabb, BoundingVolume};
 use collision::parry3d::math::{Pose, Vector};
 use collision::parry3d::query;
 use collision::parry3d::shape::{Ball, Cuboid, Shape};
-use collision::{CollisionScene, Obstacle, ObstacleShape, OrientedBox};
+use collision::testing::office_scene;
+use collision::{ObstacleShape, OrientedBox};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Vector3};
-
-fn wall(name: &str, x0: f64, y0: f64, x1: f64, y1: f64) -> Obstacle {
-    Obstacle::axis_aligned_box(
-        name,
-        [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 1.0],
-        [(x1 - x0) / 2.0, (y1 - y0) / 2.0, 1.0],
-    )
-}
-
-/// Three rooms of walls with doors and a desk in each (the planner benches' office).
-fn office() -> CollisionScene {
-    let t = 0.05;
-    CollisionScene::new(vec![
-        wall("south", 0.0, -t, 12.0, 0.0),
-        wall("north", 0.0, 6.0, 12.0, 6.0 + t),
-        wall("west", -t, 0.0, 0.0, 6.0),
-        wall("east", 12.0, 0.0, 12.0 + t, 6.0),
-        wall("inner-a-low", 4.0 - t, 0.0, 4.0 + t, 4.55),
-        wall("inner-a-high", 4.0 - t, 5.45, 4.0 + t, 6.0),
-        wall("inner-b-low", 8.0 - t, 0.0, 8.0 + t, 0.55),
-        wall("inner-b-high", 8.0 - t, 1.45, 8.0 + t, 6.0),
-        wall("desk-1", 1.5, 2.5, 2.5, 3.5),
-        wall("desk-2", 5.5, 1.0, 6.5, 4.0),
-        wall("desk-3", 9.5, 3.0, 11.0, 4.0),
-    ])
-    .expect("office scene is well formed")
-}
 
 /// Poses on a line through the office: free space, walls, doors and desks.
 fn poses() -> Vec<Pose> {
@@ -54,7 +28,7 @@ fn poses() -> Vec<Pose> {
 }
 
 fn bench(c: &mut Criterion) {
-    let scene = office();
+    let scene = office_scene();
     let poses = poses();
     let cuboid = Cuboid::new(Vector::new(0.334, 0.334, 0.3));
     c.bench_function("scene_box_fast_path_64", |b| {

@@ -11,11 +11,14 @@
 //!
 //! This crate deliberately knows no robot, no state space and no planner: it is handed shapes at
 //! poses and says whether they collide. Which states to try, and which shapes a robot is made of,
-//! belong to the crates above it.
+//! belong to the crates above it. The `testing` module (tests, or the `testing` feature) holds
+//! shared test fixtures only.
 
 pub mod boxes;
 pub mod convert;
 pub mod scene;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 
 pub use boxes::{
     OrientedBox, box_distance_lower_bound, cuboids_intersect, oriented_boxes_separated,

@@ -27,10 +27,17 @@
 //! the iteration cap, and say which. Greedy policies break ties towards the lowest action index
 //! (the order actions were added to their state).
 //!
-//! This crate deliberately knows no robots, no task graphs and no file formats: building an MDP
-//! from a task motion multigraph, and reading one from JSON, happen in the crates above it. The
-//! `testing` module (tests, or the `testing` feature) holds shared fixtures only.
+//! With the `json` feature (off by default, so the solver alone needs no serde), the [`json`]
+//! module reads the one file format the crate knows, the JSON form of an MDP that `stamp mdp`
+//! solves, into an [`Mdp`] through the same builder, with typed errors that say where the file
+//! is at fault.
+//!
+//! This crate deliberately knows no robots, no task graphs and no other file or output formats:
+//! building an MDP from a task motion multigraph, and printing a solution, happen in the crates
+//! above it. The `testing` module (tests, or the `testing` feature) holds shared fixtures only.
 
+#[cfg(feature = "json")]
+pub mod json;
 mod model;
 mod solve;
 

@@ -380,80 +380,19 @@ impl MdpBuilder {
     /// action names are unique per state, and each action's probabilities are normalised or
     /// checked according to `normalization`.
     pub fn build(self, normalization: Normalization) -> Result<Mdp, MdpError> {
-        let state_count = self.state_names.len();
-        if state_count == 0 {
-            return Err(MdpError::NoStates);
-        }
-        for (index, (&terminal, &actions)) in self
-            .terminal
-            .iter()
-            .zip(&self.actions_per_state)
-            .enumerate()
-        {
-            if !terminal && actions == 0 {
-                return Err(MdpError::NoActions {
-                    state: self.state_names[index].clone(),
-                    index,
-                });
-            }
-        }
-
-        // Group actions by state (counting sort, stable within a state).
-        let mut state_rows = Vec::with_capacity(state_count + 1);
-        state_rows.push(0);
-        let mut total = 0;
-        for &count in &self.actions_per_state {
-            total += count;
-            state_rows.push(total);
-        }
-        let row_count = self.pending.len();
-        let mut next_slot = state_rows[..state_count].to_vec();
-        let mut row_order = vec![0; row_count];
-        for (pending_index, action) in self.pending.iter().enumerate() {
-            row_order[next_slot[action.state]] = pending_index;
-            next_slot[action.state] += 1;
-        }
-
-        // Action names must be unique per state; `last_state_with_name` marks the latest user.
-        let mut last_state_with_name = vec![usize::MAX; self.action_names.len()];
-        for &pending_index in &row_order {
-            let action = self.pending[pending_index];
-            if last_state_with_name[action.name] == action.state {
-                return Err(MdpError::DuplicateAction {
-                    state: self.state_names[action.state].clone(),
-                    action: self.action_names[action.name].clone(),
-                });
-            }
-            last_state_with_name[action.name] = action.state;
-        }
-
-        let mut row_ptr = Vec::with_capacity(row_count + 1);
-        row_ptr.push(0);
-        let mut col_idx = Vec::with_capacity(self.outcomes.len());
-        let mut probabilities = Vec::with_capacity(self.outcomes.len());
-        let mut rewards = Vec::with_capacity(self.outcomes.len());
-        let mut expected_rewards = Vec::with_capacity(row_count);
-        let mut row_action_name = Vec::with_capacity(row_count);
-        let mut scratch: Vec<Outcome> = Vec::new();
-        for &pending_index in &row_order {
-            let action = self.pending[pending_index];
-            let errors = RowContext {
-                state: &self.state_names[action.state],
-                action: &self.action_names[action.name],
-            };
-            scratch.clear();
-            scratch.extend_from_slice(&self.outcomes[action.outcomes.0..action.outcomes.1]);
-            let expected = normalise_row(&mut scratch, normalization, &errors)?;
-            for o in &scratch {
-                col_idx.push(o.to.0);
-                probabilities.push(o.probability);
-                rewards.push(o.reward);
-            }
-            row_ptr.push(col_idx.len());
-            expected_rewards.push(expected);
-            row_action_name.push(action.name);
-        }
-
+        self.check_states()?;
+        let (state_rows, row_order) = self.rows_by_state();
+        self.check_action_names(&row_order)?;
+        let rows = self.rows(&row_order, normalization)?;
+        let (state_count, row_count) = (self.state_names.len(), row_order.len());
+        let Rows {
+            row_ptr,
+            col_idx,
+            probabilities,
+            rewards,
+            expected_rewards,
+            row_action_name,
+        } = rows;
         let symbolic =
             SymbolicSparseRowMat::new_checked(row_count, state_count, row_ptr, None, col_idx);
         let transitions = SparseRowMat::new(symbolic, probabilities);
@@ -480,6 +419,98 @@ impl MdpBuilder {
             revision: 0,
             state_changed: vec![0; state_count],
         })
+    }
+
+    /// At least one state, and an action in every non-terminal one.
+    fn check_states(&self) -> Result<(), MdpError> {
+        if self.state_names.is_empty() {
+            return Err(MdpError::NoStates);
+        }
+        for (index, (&terminal, &actions)) in self
+            .terminal
+            .iter()
+            .zip(&self.actions_per_state)
+            .enumerate()
+        {
+            if !terminal && actions == 0 {
+                return Err(MdpError::NoActions {
+                    state: self.state_names[index].clone(),
+                    index,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Each state's first row (and one past the last), and the pending actions in row order:
+    /// grouped by state by a counting sort, stable within a state.
+    fn rows_by_state(&self) -> (Vec<usize>, Vec<usize>) {
+        let state_count = self.state_names.len();
+        let mut state_rows = Vec::with_capacity(state_count + 1);
+        state_rows.push(0);
+        let mut total = 0;
+        for &count in &self.actions_per_state {
+            total += count;
+            state_rows.push(total);
+        }
+        let mut next_slot = state_rows[..state_count].to_vec();
+        let mut row_order = vec![0; self.pending.len()];
+        for (pending_index, action) in self.pending.iter().enumerate() {
+            row_order[next_slot[action.state]] = pending_index;
+            next_slot[action.state] += 1;
+        }
+        (state_rows, row_order)
+    }
+
+    /// Action names are unique per state; `last_state_with_name` marks each name's latest user,
+    /// which suffices because the rows come grouped by state.
+    fn check_action_names(&self, row_order: &[usize]) -> Result<(), MdpError> {
+        let mut last_state_with_name = vec![usize::MAX; self.action_names.len()];
+        for &pending_index in row_order {
+            let action = self.pending[pending_index];
+            if last_state_with_name[action.name] == action.state {
+                return Err(MdpError::DuplicateAction {
+                    state: self.state_names[action.state].clone(),
+                    action: self.action_names[action.name].clone(),
+                });
+            }
+            last_state_with_name[action.name] = action.state;
+        }
+        Ok(())
+    }
+
+    /// The rows' outcomes in compressed sparse row form, each row normalised or checked.
+    fn rows(&self, row_order: &[usize], normalization: Normalization) -> Result<Rows, MdpError> {
+        let (row_count, entries) = (row_order.len(), self.outcomes.len());
+        let mut rows = Rows {
+            row_ptr: Vec::with_capacity(row_count + 1),
+            col_idx: Vec::with_capacity(entries),
+            probabilities: Vec::with_capacity(entries),
+            rewards: Vec::with_capacity(entries),
+            expected_rewards: Vec::with_capacity(row_count),
+            row_action_name: Vec::with_capacity(row_count),
+        };
+        rows.row_ptr.push(0);
+        let mut scratch: Vec<Outcome> = Vec::new();
+        for &pending_index in row_order {
+            let action = self.pending[pending_index];
+            let errors = RowContext {
+                state: &self.state_names[action.state],
+                action: &self.action_names[action.name],
+            };
+            scratch.clear();
+            scratch.extend_from_slice(&self.outcomes[action.outcomes.0..action.outcomes.1]);
+            let expected = normalise_row(&mut scratch, normalization, &errors)?;
+            for o in &scratch {
+                rows.col_idx.push(o.to.0);
+                rows.probabilities.push(o.probability);
+                rows.rewards.push(o.reward);
+            }
+            rows.row_ptr.push(rows.col_idx.len());
+            rows.expected_rewards.push(expected);
+            rows.row_action_name.push(action.name);
+        }
+        Ok(rows)
     }
 }
 
@@ -520,6 +551,78 @@ fn predecessor_lists(
         }
     }
     (ptr, list)
+}
+
+/// An MDP's rows in compressed sparse row form, as [`MdpBuilder::build`] assembles them.
+struct Rows {
+    row_ptr: Vec<usize>,
+    col_idx: Vec<usize>,
+    probabilities: Vec<f64>,
+    rewards: Vec<f64>,
+    expected_rewards: Vec<f64>,
+    row_action_name: Vec<usize>,
+}
+
+/// Validates one action's new probabilities and rewards with the same arithmetic, in the same
+/// order, as `normalise_row`; returns the probabilities' sum and whether they are to be divided
+/// by it. `names` gives the state's and the action's names for an error.
+fn check_row_values(
+    probabilities: &[f64],
+    rewards: &[f64],
+    expected: usize,
+    normalization: Normalization,
+    names: impl Fn() -> (String, String),
+) -> Result<(f64, bool), MdpError> {
+    if probabilities.len() != expected || rewards.len() != expected {
+        let (state, action) = names();
+        return Err(MdpError::OutcomeCount {
+            state,
+            action,
+            expected,
+            probabilities: probabilities.len(),
+            rewards: rewards.len(),
+        });
+    }
+    for (outcome, (&p, &r)) in probabilities.iter().zip(rewards).enumerate() {
+        if !(p.is_finite() && p >= 0.0) {
+            let (state, action) = names();
+            return Err(MdpError::BadProbability {
+                state,
+                action,
+                outcome,
+                value: p,
+            });
+        }
+        if !r.is_finite() {
+            let (state, action) = names();
+            return Err(MdpError::BadReward {
+                state,
+                action,
+                outcome,
+                value: r,
+            });
+        }
+    }
+    let sum: f64 = probabilities.iter().sum();
+    if !sum.is_finite() {
+        let (state, action) = names();
+        return Err(MdpError::RowSumOverflow { state, action });
+    }
+    if sum == 0.0 {
+        let (state, action) = names();
+        return Err(MdpError::ZeroSumRow { state, action });
+    }
+    let divide = match normalization {
+        Normalization::Strict => {
+            if (sum - 1.0).abs() > STRICT_ROW_SUM_TOLERANCE {
+                let (state, action) = names();
+                return Err(MdpError::RowSumNotOne { state, action, sum });
+            }
+            false
+        }
+        Normalization::Normalize => sum != 1.0,
+    };
+    Ok((sum, divide))
 }
 
 /// Names for the errors of one row.
@@ -956,56 +1059,8 @@ impl Mdp {
                 self.action_names[self.row_action_name[row]].clone(),
             )
         };
-        if probabilities.len() != range.len() || rewards.len() != range.len() {
-            let (state, action) = names();
-            return Err(MdpError::OutcomeCount {
-                state,
-                action,
-                expected: range.len(),
-                probabilities: probabilities.len(),
-                rewards: rewards.len(),
-            });
-        }
-        for (outcome, (&p, &r)) in probabilities.iter().zip(rewards).enumerate() {
-            if !(p.is_finite() && p >= 0.0) {
-                let (state, action) = names();
-                return Err(MdpError::BadProbability {
-                    state,
-                    action,
-                    outcome,
-                    value: p,
-                });
-            }
-            if !r.is_finite() {
-                let (state, action) = names();
-                return Err(MdpError::BadReward {
-                    state,
-                    action,
-                    outcome,
-                    value: r,
-                });
-            }
-        }
-        // The same arithmetic, in the same order, as `normalise_row`.
-        let sum: f64 = probabilities.iter().sum();
-        if !sum.is_finite() {
-            let (state, action) = names();
-            return Err(MdpError::RowSumOverflow { state, action });
-        }
-        if sum == 0.0 {
-            let (state, action) = names();
-            return Err(MdpError::ZeroSumRow { state, action });
-        }
-        let divide = match normalization {
-            Normalization::Strict => {
-                if (sum - 1.0).abs() > STRICT_ROW_SUM_TOLERANCE {
-                    let (state, action) = names();
-                    return Err(MdpError::RowSumNotOne { state, action, sum });
-                }
-                false
-            }
-            Normalization::Normalize => sum != 1.0,
-        };
+        let (sum, divide) =
+            check_row_values(probabilities, rewards, range.len(), normalization, names)?;
         let values = &mut self.transitions.val_mut()[range.clone()];
         let mut new_transition = false;
         for (value, &p) in values.iter_mut().zip(probabilities) {
@@ -1200,14 +1255,7 @@ impl Mdp {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn outcome(to: StateId, probability: f64, reward: f64) -> Outcome {
-        Outcome {
-            to,
-            probability,
-            reward,
-        }
-    }
+    use crate::testing::outcome;
 
     /// `action` of `mdp` has the outcomes and expected reward of `s`'s "go" in `fresh`.
     fn assert_row_as_built(mdp: &Mdp, action: ActionId, fresh: Mdp) {

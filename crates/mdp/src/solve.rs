@@ -754,15 +754,8 @@ fn evaluate_policy(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{MdpBuilder, Normalization, Outcome};
-
-    fn outcome(to: StateId, probability: f64, reward: f64) -> Outcome {
-        Outcome {
-            to,
-            probability,
-            reward,
-        }
-    }
+    use crate::testing::outcome;
+    use crate::{MdpBuilder, Normalization};
 
     fn options(solver: Solver) -> SolveOptions {
         SolveOptions {

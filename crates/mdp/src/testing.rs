@@ -27,6 +27,15 @@ pub const PR2_OPTIONS: [(&str, usize); 7] = [
     ("base+left_arm+right_arm", 17),
 ];
 
+/// An [`Outcome`] from its three values, the short form tests write outcomes in.
+pub fn outcome(to: StateId, probability: f64, reward: f64) -> Outcome {
+    Outcome {
+        to,
+        probability,
+        reward,
+    }
+}
+
 /// Reward for entering `Fail` (Eq. 3).
 pub const FAIL_REWARD: f64 = -10_000.0;
 

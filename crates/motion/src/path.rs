@@ -50,6 +50,29 @@ impl Default for SimplifySettings {
     }
 }
 
+impl SimplifySettings {
+    /// Attempts per pass and attempts in a row without improvement for a path of `states`
+    /// states (a 0 setting stands for the number of states, as in OMPL).
+    fn attempt_limits(&self, states: usize) -> (usize, usize) {
+        let or_states = |limit: usize| if limit == 0 { states } else { limit };
+        (or_states(self.max_steps), or_states(self.max_empty_steps))
+    }
+}
+
+/// What one attempt of a simplification pass did.
+enum Attempt {
+    /// The path lost states or got shorter.
+    Improved,
+    /// Nothing changed; the pass goes on.
+    Failed,
+    /// Nothing can change (the path has no length); the pass stops.
+    Exhausted,
+}
+
+/// One attempt of a simplification pass on a path's moving components.
+type AttemptFn<S, V> =
+    fn(&mut SpaceInformation<S, V>, &mut Vec<Vec<f64>>, &mut dyn Rng, &SimplifySettings) -> Attempt;
+
 /// Length of a full-state path in the subspace metric.
 pub fn path_length<S: StateSpace>(subspace: &Subspace<S>, path: &[Vec<f64>]) -> f64 {
     path.windows(2)
@@ -65,7 +88,7 @@ pub fn interpolate_path<S: StateSpace>(
     resolution: impl Into<Resolution>,
 ) -> Vec<Vec<f64>> {
     let space = subspace.space();
-    let validator = MotionValidator::at(space, resolution.into());
+    let validator = MotionValidator::from_resolution(space, resolution.into());
     let mut out = Vec::with_capacity(path.len());
     let mut sub = vec![0.0; space.dimension()];
     for w in path.windows(2) {
@@ -110,7 +133,7 @@ pub fn check_path<S: StateSpace, V: StateValidityChecker>(
         Some(_) => {}
     }
     let space = subspace.space();
-    let validator = MotionValidator::at(space, resolution.into());
+    let validator = MotionValidator::from_resolution(space, resolution.into());
     let mut sub = vec![0.0; space.dimension()];
     for (segment, w) in path.windows(2).enumerate() {
         let (a, b) = (subspace.projected(&w[0]), subspace.projected(&w[1]));
@@ -157,60 +180,36 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         rng: &mut dyn Rng,
         settings: &SimplifySettings,
     ) -> bool {
-        let mut sub = self.project_path(path);
-        let changed = self.reduce_vertices_sub(&mut sub, rng, settings);
-        if changed {
-            *path = self.embed_path(&sub);
-        }
-        changed
+        self.simplify_projected(path, rng, settings, Self::try_reduce_vertices)
     }
 
-    fn reduce_vertices_sub(
+    /// One attempt of [`Self::reduce_vertices`] on `states` (moving components).
+    fn try_reduce_vertices(
         &mut self,
         states: &mut Vec<Vec<f64>>,
         rng: &mut dyn Rng,
         settings: &SimplifySettings,
-    ) -> bool {
-        if states.len() < 3 {
-            return false;
-        }
-        let max_steps = if settings.max_steps == 0 {
-            states.len()
-        } else {
-            settings.max_steps
-        };
-        let max_empty = if settings.max_empty_steps == 0 {
-            states.len()
-        } else {
-            settings.max_empty_steps
-        };
-        let mut changed = false;
-        let (mut steps, mut empty) = (0, 0);
-        while steps < max_steps && empty < max_empty && states.len() >= 3 {
-            steps += 1;
-            empty += 1;
-            let max_index = states.len() - 1;
-            let range = 1 + (states.len() as f64 * settings.range_ratio + 0.5).floor() as usize;
-            let p1 = rng.random_range(0..=max_index);
-            let mut p2 = rng.random_range(p1.saturating_sub(range)..=(p1 + range).min(max_index));
-            // As OMPL: a pair too close to drop anything is widened to two apart, not wasted.
-            if p1.abs_diff(p2) < 2 {
-                if p1 + 1 < max_index {
-                    p2 = p1 + 2;
-                } else if p1 > 1 {
-                    p2 = p1 - 2;
-                } else {
-                    continue;
-                }
-            }
-            let (lo, hi) = (p1.min(p2), p1.max(p2));
-            if self.check_motion(&states[lo], &states[hi]) {
-                states.drain(lo + 1..hi);
-                changed = true;
-                empty = 0;
+    ) -> Attempt {
+        let max_index = states.len() - 1;
+        let range = 1 + (states.len() as f64 * settings.range_ratio + 0.5).floor() as usize;
+        let p1 = rng.random_range(0..=max_index);
+        let mut p2 = rng.random_range(p1.saturating_sub(range)..=(p1 + range).min(max_index));
+        // As OMPL: a pair too close to drop anything is widened to two apart, not wasted.
+        if p1.abs_diff(p2) < 2 {
+            if p1 + 1 < max_index {
+                p2 = p1 + 2;
+            } else if p1 > 1 {
+                p2 = p1 - 2;
+            } else {
+                return Attempt::Failed;
             }
         }
-        changed
+        let (lo, hi) = (p1.min(p2), p1.max(p2));
+        if !self.check_motion(&states[lo], &states[hi]) {
+            return Attempt::Failed;
+        }
+        states.drain(lo + 1..hi);
+        Attempt::Improved
     }
 
     /// OMPL's `shortcutPath`: pick two points anywhere on the path (not only vertices) and replace
@@ -221,78 +220,100 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         rng: &mut dyn Rng,
         settings: &SimplifySettings,
     ) -> bool {
+        self.simplify_projected(path, rng, settings, Self::try_shortcut)
+    }
+
+    /// One attempt of [`Self::shortcut_path`] on `states` (moving components).
+    fn try_shortcut(
+        &mut self,
+        states: &mut Vec<Vec<f64>>,
+        rng: &mut dyn Rng,
+        settings: &SimplifySettings,
+    ) -> Attempt {
+        let arc = arc_lengths(self.space(), states);
+        let total = *arc.last().unwrap_or(&0.0);
+        if total <= 0.0 {
+            return Attempt::Exhausted;
+        }
+        let reach = settings.range_ratio * total;
+        let t1 = rng.random_range(0.0..=total);
+        let t2 = rng.random_range((t1 - reach).max(0.0)..=(t1 + reach).min(total));
+        let (t1, t2) = (t1.min(t2), t1.max(t2));
+        let snap = settings.snap_to_vertex * total;
+        let (i1, p1) = point_at(self.space(), states, &arc, snap, t1);
+        let (i2, p2) = point_at(self.space(), states, &arc, snap, t2);
+        // Vertices strictly between the two points; none means both lie on one segment.
+        let first_interior = i1 + 1;
+        let last_interior = if p2.is_some() {
+            i2
+        } else {
+            i2.saturating_sub(1)
+        };
+        if i2 < i1 || first_interior > last_interior {
+            return Attempt::Failed;
+        }
+        let position =
+            |i: usize, p: &Option<Vec<f64>>, t: f64| if p.is_some() { t } else { arc[i] };
+        let old_length = position(i2, &p2, t2) - position(i1, &p1, t1);
+        let a = p1.clone().unwrap_or_else(|| states[i1].clone());
+        let b = p2.clone().unwrap_or_else(|| states[i2].clone());
+        if self.space().distance(&a, &b) >= old_length - 1e-9 * total || !self.check_motion(&a, &b)
+        {
+            return Attempt::Failed;
+        }
+        let mut rebuilt = Vec::with_capacity(states.len());
+        rebuilt.extend_from_slice(&states[..=i1]);
+        rebuilt.extend(p1);
+        rebuilt.extend(p2);
+        rebuilt.extend_from_slice(&states[last_interior + 1..]);
+        *states = rebuilt;
+        Attempt::Improved
+    }
+
+    /// Applies a pass of `attempt` to the moving components of `path` and writes the result
+    /// back (with the start's fixed components) if it changed anything.
+    fn simplify_projected(
+        &mut self,
+        path: &mut Vec<Vec<f64>>,
+        rng: &mut dyn Rng,
+        settings: &SimplifySettings,
+        attempt: AttemptFn<S, V>,
+    ) -> bool {
         let mut sub = self.project_path(path);
-        let changed = self.shortcut_sub(&mut sub, rng, settings);
+        let changed = self.run_pass(&mut sub, rng, settings, attempt);
         if changed {
             *path = self.embed_path(&sub);
         }
         changed
     }
 
-    fn shortcut_sub(
+    /// One OMPL pass over `states` (moving components): `attempt` is repeated until `settings`
+    /// allow no more attempts, or no more in a row without improvement, or fewer than three
+    /// states are left. Returns whether anything changed.
+    fn run_pass(
         &mut self,
         states: &mut Vec<Vec<f64>>,
         rng: &mut dyn Rng,
         settings: &SimplifySettings,
+        attempt: AttemptFn<S, V>,
     ) -> bool {
         if states.len() < 3 {
             return false;
         }
-        let max_steps = if settings.max_steps == 0 {
-            states.len()
-        } else {
-            settings.max_steps
-        };
-        let max_empty = if settings.max_empty_steps == 0 {
-            states.len()
-        } else {
-            settings.max_empty_steps
-        };
+        let (max_steps, max_empty) = settings.attempt_limits(states.len());
         let mut changed = false;
         let (mut steps, mut empty) = (0, 0);
         while steps < max_steps && empty < max_empty && states.len() >= 3 {
             steps += 1;
             empty += 1;
-            let arc = arc_lengths(self.space(), states);
-            let total = *arc.last().unwrap_or(&0.0);
-            if total <= 0.0 {
-                break;
+            match attempt(self, states, rng, settings) {
+                Attempt::Improved => {
+                    changed = true;
+                    empty = 0;
+                }
+                Attempt::Failed => {}
+                Attempt::Exhausted => break,
             }
-            let reach = settings.range_ratio * total;
-            let t1 = rng.random_range(0.0..=total);
-            let t2 = rng.random_range((t1 - reach).max(0.0)..=(t1 + reach).min(total));
-            let (t1, t2) = (t1.min(t2), t1.max(t2));
-            let snap = settings.snap_to_vertex * total;
-            let (i1, p1) = point_at(self.space(), states, &arc, snap, t1);
-            let (i2, p2) = point_at(self.space(), states, &arc, snap, t2);
-            // Vertices strictly between the two points; none means both lie on one segment.
-            let first_interior = i1 + 1;
-            let last_interior = if p2.is_some() {
-                i2
-            } else {
-                i2.saturating_sub(1)
-            };
-            if i2 < i1 || first_interior > last_interior {
-                continue;
-            }
-            let position =
-                |i: usize, p: &Option<Vec<f64>>, t: f64| if p.is_some() { t } else { arc[i] };
-            let old_length = position(i2, &p2, t2) - position(i1, &p1, t1);
-            let a = p1.clone().unwrap_or_else(|| states[i1].clone());
-            let b = p2.clone().unwrap_or_else(|| states[i2].clone());
-            if self.space().distance(&a, &b) >= old_length - 1e-9 * total
-                || !self.check_motion(&a, &b)
-            {
-                continue;
-            }
-            let mut rebuilt = Vec::with_capacity(states.len());
-            rebuilt.extend_from_slice(&states[..=i1]);
-            rebuilt.extend(p1);
-            rebuilt.extend(p2);
-            rebuilt.extend_from_slice(&states[last_interior + 1..]);
-            *states = rebuilt;
-            changed = true;
-            empty = 0;
         }
         changed
     }
@@ -307,17 +328,17 @@ impl<S: StateSpace, V: StateValidityChecker> SpaceInformation<S, V> {
         let mut sub = self.project_path(path);
         let mut changed_any = false;
         for _ in 0..rounds {
-            let mut more = self.reduce_vertices_sub(&mut sub, rng, &settings);
+            let mut more = self.run_pass(&mut sub, rng, &settings, Self::try_reduce_vertices);
             let mut changed = more;
             for _ in 0..SIMPLIFY_REPEATS {
                 if !more {
                     break;
                 }
-                more = self.reduce_vertices_sub(&mut sub, rng, &settings);
+                more = self.run_pass(&mut sub, rng, &settings, Self::try_reduce_vertices);
                 changed |= more;
             }
             for _ in 0..=SIMPLIFY_REPEATS {
-                let shortened = self.shortcut_sub(&mut sub, rng, &settings);
+                let shortened = self.run_pass(&mut sub, rng, &settings, Self::try_shortcut);
                 changed |= shortened;
                 if !shortened {
                     break;

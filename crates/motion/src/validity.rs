@@ -55,35 +55,27 @@ pub trait GoalRegion: Send + Sync {
     }
 }
 
-impl<T: GoalRegion + ?Sized> GoalRegion for Box<T> {
-    fn is_satisfied(&self, full_state: &[f64]) -> bool {
-        (**self).is_satisfied(full_state)
-    }
-    fn sample(&self, rng: &mut dyn Rng, full_state_out: &mut [f64]) -> bool {
-        (**self).sample(rng, full_state_out)
-    }
-    fn distance_to_goal(&self, full_state: &[f64]) -> Option<f64> {
-        (**self).distance_to_goal(full_state)
-    }
-    fn max_sample_count(&self) -> u64 {
-        (**self).max_sample_count()
-    }
+/// A boxed or shared goal region is a goal region: planners hold goals behind either pointer.
+macro_rules! forward_goal_region {
+    ($($pointer:ident),+) => {$(
+        impl<T: GoalRegion + ?Sized> GoalRegion for $pointer<T> {
+            fn is_satisfied(&self, full_state: &[f64]) -> bool {
+                (**self).is_satisfied(full_state)
+            }
+            fn sample(&self, rng: &mut dyn Rng, full_state_out: &mut [f64]) -> bool {
+                (**self).sample(rng, full_state_out)
+            }
+            fn distance_to_goal(&self, full_state: &[f64]) -> Option<f64> {
+                (**self).distance_to_goal(full_state)
+            }
+            fn max_sample_count(&self) -> u64 {
+                (**self).max_sample_count()
+            }
+        }
+    )+};
 }
 
-impl<T: GoalRegion + ?Sized> GoalRegion for Arc<T> {
-    fn is_satisfied(&self, full_state: &[f64]) -> bool {
-        (**self).is_satisfied(full_state)
-    }
-    fn sample(&self, rng: &mut dyn Rng, full_state_out: &mut [f64]) -> bool {
-        (**self).sample(rng, full_state_out)
-    }
-    fn distance_to_goal(&self, full_state: &[f64]) -> Option<f64> {
-        (**self).distance_to_goal(full_state)
-    }
-    fn max_sample_count(&self) -> u64 {
-        (**self).max_sample_count()
-    }
-}
+forward_goal_region!(Box, Arc);
 
 /// A single goal state with a tolerance, measured on the moving components (OMPL's `GoalState`).
 #[derive(Debug, Clone)]
@@ -258,7 +250,7 @@ impl MotionValidator {
         resolution: f64,
         counting: SegmentCounting,
     ) -> Self {
-        Self::at(
+        Self::from_resolution(
             space,
             Resolution {
                 fraction: resolution,
@@ -267,8 +259,8 @@ impl MotionValidator {
         )
     }
 
-    /// A validator for `space` at `resolution`.
-    pub fn at(space: &dyn StateSpace, resolution: Resolution) -> Self {
+    /// A validator for `space` at `resolution` (its fraction and its segment counting).
+    pub fn from_resolution(space: &dyn StateSpace, resolution: Resolution) -> Self {
         MotionValidator {
             resolution: resolution.fraction,
             counting: resolution.counting,

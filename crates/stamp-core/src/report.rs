@@ -135,4 +135,77 @@ impl RunReport {
     pub fn explanation(&self) -> Option<Explanation> {
         self.solution.is_none().then(|| self.activity.explanation())
     }
+
+    /// The report as `stamp solve --json` prints it: serde_json's pretty form with a trailing
+    /// newline, and for a run without a solution its [`RunReport::explanation`] as
+    /// `"explanation"`. The report goes through a `serde_json::Value` first, whose maps keep
+    /// their keys sorted, so every object's keys come out in alphabetical order.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        let mut value = serde_json::to_value(self)?;
+        if let (Some(explanation), Some(object)) = (self.explanation(), value.as_object_mut()) {
+            object.insert("explanation".into(), serde_json::to_value(explanation)?);
+        }
+        let mut json = serde_json::to_string_pretty(&value)?;
+        json.push('\n');
+        Ok(json)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(solution: Option<Solution>) -> RunReport {
+        RunReport {
+            selector: SelectorKind::Mdp,
+            seed: 7,
+            metrics: Metrics {
+                time: 0.5,
+                mem: 0.25,
+                pct: 1.0,
+                length: None,
+                prob: None,
+                success_probability: None,
+                success_probability_with_priors: None,
+                slices: 3,
+                fallback: false,
+                edges_tried: 1,
+                plans_found: 0,
+                selections: 2,
+                prob_with_priors: None,
+                reroutes: 0,
+                pct_value_iteration: None,
+            },
+            solution,
+            slices: Vec::new(),
+            activity: RunActivity::default(),
+        }
+    }
+
+    #[test]
+    fn a_run_without_a_solution_carries_its_explanation() {
+        let json = report(None).to_json().unwrap();
+        assert!(json.ends_with("}\n"), "{json}");
+        let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+        assert_eq!(value["solution"], serde_json::Value::Null);
+        assert_eq!(value["explanation"]["slices"], 0);
+        let keys: Vec<&String> = value.as_object().unwrap().keys().collect();
+        assert_eq!(
+            keys,
+            ["explanation", "metrics", "seed", "selector", "solution"]
+        );
+    }
+
+    #[test]
+    fn a_run_with_a_solution_has_no_explanation() {
+        let solution = Solution {
+            joint_names: vec!["x".into()],
+            initial_state: vec![0.0],
+            edges: Vec::new(),
+        };
+        let json = report(Some(solution)).to_json().unwrap();
+        let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+        assert!(value.get("explanation").is_none(), "{json}");
+        assert_eq!(value["solution"]["joint_names"][0], "x");
+    }
 }

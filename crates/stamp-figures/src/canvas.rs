@@ -40,7 +40,7 @@ pub(crate) enum Anchor {
 
 /// One drawing primitive.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Item {
+pub(crate) enum Primitive {
     /// A gray image stretched over `rect` (x, y, width, height), pixels top row first, drawn
     /// without smoothing.
     Image {
@@ -76,14 +76,19 @@ pub(crate) enum Item {
     /// Items drawn only inside `rect` (x, y, width, height).
     Clipped {
         rect: [f64; 4],
-        items: Vec<Item>,
+        items: Vec<Primitive>,
     },
 }
 
-impl Item {
+impl Primitive {
     /// A circle.
-    pub fn circle(centre: [f64; 2], radius: f64, fill: Option<Rgb>, stroke: Option<Pen>) -> Item {
-        Item::Ellipse {
+    pub fn circle(
+        centre: [f64; 2],
+        radius: f64,
+        fill: Option<Rgb>,
+        stroke: Option<Pen>,
+    ) -> Primitive {
+        Primitive::Ellipse {
             centre,
             radii: [radius, radius],
             fill,
@@ -92,8 +97,8 @@ impl Item {
     }
 
     /// Black label text, anchored at its start.
-    pub fn label(at: [f64; 2], text: &str, size: f64) -> Item {
-        Item::Text {
+    pub fn label(at: [f64; 2], text: &str, size: f64) -> Primitive {
+        Primitive::Text {
             at,
             text: text.to_string(),
             size,
@@ -110,7 +115,7 @@ pub(crate) struct Canvas {
     pub width: f64,
     pub height: f64,
     pub title: Option<String>,
-    pub items: Vec<Item>,
+    pub items: Vec<Primitive>,
 }
 
 /// A number as SVG writes it: at most two decimals, no trailing zeros, no `-0`.
@@ -215,7 +220,7 @@ impl Canvas {
         );
         let mut clip_ids = 0;
         for item in &self.items {
-            write_item(&mut svg, item, &mut clip_ids)?;
+            write_primitive(&mut svg, item, &mut clip_ids)?;
         }
         svg.push_str("</svg>\n");
         Ok(svg)
@@ -224,10 +229,14 @@ impl Canvas {
 
 /// Writes one primitive as its SVG element. One arm per primitive, each a few lines of SVG
 /// syntax: kept as one match (over 80 lines) so the whole SVG vocabulary is read in one place.
-fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(), FigureError> {
+fn write_primitive(
+    svg: &mut String,
+    item: &Primitive,
+    clip_ids: &mut usize,
+) -> Result<(), FigureError> {
     let n = |v: f64| fmt_number(v);
     match item {
-        Item::Image {
+        Primitive::Image {
             rect,
             columns,
             rows,
@@ -244,7 +253,7 @@ fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(),
                 n(rect[3]),
             );
         }
-        Item::Polygon {
+        Primitive::Polygon {
             points,
             fill,
             stroke,
@@ -256,7 +265,7 @@ fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(),
                 paint_attrs(*fill, *stroke)
             );
         }
-        Item::Polyline { points, pen } => {
+        Primitive::Polyline { points, pen } => {
             let _ = writeln!(
                 svg,
                 "<polyline points=\"{}\" {}/>",
@@ -264,7 +273,7 @@ fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(),
                 paint_attrs(None, Some(*pen))
             );
         }
-        Item::Ellipse {
+        Primitive::Ellipse {
             centre,
             radii,
             fill,
@@ -287,7 +296,7 @@ fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(),
                 )
             };
         }
-        Item::Text {
+        Primitive::Text {
             at,
             text,
             size,
@@ -315,7 +324,7 @@ fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(),
                 xml_escape(text)
             );
         }
-        Item::Clipped { rect, items } => {
+        Primitive::Clipped { rect, items } => {
             *clip_ids += 1;
             let id = format!("clip{clip_ids}");
             let _ = writeln!(
@@ -328,7 +337,7 @@ fn write_item(svg: &mut String, item: &Item, clip_ids: &mut usize) -> Result<(),
             );
             let _ = writeln!(svg, "<g clip-path=\"url(#{id})\">");
             for inner in items {
-                write_item(svg, inner, clip_ids)?;
+                write_primitive(svg, inner, clip_ids)?;
             }
             svg.push_str("</g>\n");
         }
@@ -354,7 +363,7 @@ mod tests {
             width: 10.0,
             height: 10.0,
             title: Some("a < b & \"c\"".into()),
-            items: vec![Item::label([1.0, 1.0], "x > y", 12.0)],
+            items: vec![Primitive::label([1.0, 1.0], "x > y", 12.0)],
         };
         let svg = canvas.to_svg().unwrap();
         assert!(svg.contains("<title>a &lt; b &amp; &quot;c&quot;</title>"));

@@ -1,6 +1,6 @@
 //! Layout shared by both figures: sizes, the title and the footer's rows of legend entries.
 
-use crate::canvas::{Anchor, Item};
+use crate::canvas::{Anchor, Primitive};
 use crate::colour::Rgb;
 use crate::text::text_width;
 
@@ -28,8 +28,8 @@ pub(crate) fn title_width(title: &str) -> f64 {
 }
 
 /// The title's text item, if there is a title.
-pub(crate) fn title_item(title: &str) -> Option<Item> {
-    (!title.is_empty()).then(|| Item::Text {
+pub(crate) fn title_item(title: &str) -> Option<Primitive> {
+    (!title.is_empty()).then(|| Primitive::Text {
         at: [MARGIN, MARGIN + TITLE_SIZE / 2.0],
         text: title.to_string(),
         size: TITLE_SIZE,

@@ -28,7 +28,7 @@ mod text;
 pub use colour::{Rgb, colour};
 pub use error::{FigureError, MAX_PNG_SIDE};
 pub use figure::{Figure, PNG_SCALE, map_figure, task_graph_figure};
-pub use problem::{PR2_BASE_SIDE, footprint, problem_bounds, start_pose};
+pub use problem::{PR2_BASE_SIDE, footprint, start_pose};
 pub use report::run_report;
 pub use scene::{Environment, GrayRaster, Polygon, Region, ShownRun, TaskDiagram};
 pub use text::FONT_FAMILY;

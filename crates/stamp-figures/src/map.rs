@@ -5,7 +5,7 @@
 //! World coordinates have y up; SVG has y down. The map flips y: a point at the top of the
 //! world is drawn at the top of the picture.
 
-use crate::canvas::{Anchor, Canvas, Item, Pen, fmt_number};
+use crate::canvas::{Anchor, Canvas, Pen, Primitive, fmt_number};
 use crate::colour::{Rgb, colour};
 use crate::error::FigureError;
 use crate::layout::{
@@ -139,11 +139,11 @@ pub(crate) fn layout_framed(
 
     let mut items = Vec::new();
     items.extend(title_item(title));
-    items.push(Item::Clipped {
+    items.push(Primitive::Clipped {
         rect: [map_x, map_y, map_w, map_h],
         items: map_items(env, runs, &frame),
     });
-    items.push(Item::Polygon {
+    items.push(Primitive::Polygon {
         points: vec![
             [map_x, map_y],
             [map_x + map_w, map_y],
@@ -167,13 +167,13 @@ pub(crate) fn layout_framed(
 }
 
 /// Everything drawn inside the map's frame, bottom layer first.
-fn map_items(env: &Environment, runs: &[ShownRun], frame: &Frame) -> Vec<Item> {
+fn map_items(env: &Environment, runs: &[ShownRun], frame: &Frame) -> Vec<Primitive> {
     let mut items = Vec::new();
     if let Some(raster) = &env.raster {
         let extent = raster.extent();
         let top_left = frame.to_px(&[extent.min[0], extent.max[1]]);
         let size = extent.size();
-        items.push(Item::Image {
+        items.push(Primitive::Image {
             rect: [
                 top_left[0],
                 top_left[1],
@@ -186,14 +186,14 @@ fn map_items(env: &Environment, runs: &[ShownRun], frame: &Frame) -> Vec<Item> {
         });
     }
     for polygon in &env.obstacles {
-        items.push(Item::Polygon {
+        items.push(Primitive::Polygon {
             points: polygon.iter().map(|p| frame.to_px(p)).collect(),
             fill: Some(Rgb::BLACK),
             stroke: Some(Pen::solid(Rgb::BLACK, 0.5)),
         });
     }
     for region in &env.regions {
-        items.push(Item::Polygon {
+        items.push(Primitive::Polygon {
             points: region.outline.iter().map(|p| frame.to_px(p)).collect(),
             fill: None,
             stroke: Some(REGION_PEN),
@@ -203,23 +203,28 @@ fn map_items(env: &Environment, runs: &[ShownRun], frame: &Frame) -> Vec<Item> {
         let c = colour(run.selector);
         let points: Vec<[f64; 2]> = run.base_path.iter().map(|p| frame.to_px(p)).collect();
         if points.len() > 1 {
-            items.push(Item::Polyline {
+            items.push(Primitive::Polyline {
                 points: points.clone(),
                 pen: Pen::solid(c, 2.5),
             });
         }
         // Start: hollow; end: filled.
-        items.push(Item::circle(
+        items.push(Primitive::circle(
             points[0],
             3.5,
             Some(Rgb::WHITE),
             Some(Pen::solid(c, 2.0)),
         ));
-        items.push(Item::circle(points[points.len() - 1], 3.5, Some(c), None));
+        items.push(Primitive::circle(
+            points[points.len() - 1],
+            3.5,
+            Some(c),
+            None,
+        ));
     }
     // Labels last, so no path hides them.
     for region in &env.regions {
-        items.push(Item::Text {
+        items.push(Primitive::Text {
             at: frame.to_px(&centroid(&region.outline)),
             text: region.label.clone(),
             size: LABEL_SIZE,
@@ -237,19 +242,19 @@ fn footer_items(
     runs: &[ShownRun],
     frame: &Frame,
     footer: &mut Footer,
-    items: &mut Vec<Item>,
+    items: &mut Vec<Primitive>,
 ) {
     let radius = (env.robot_diameter * frame.ppm / 2.0).max(1.0);
     let robot_label = format!("robot ({} m)", fmt_number(env.robot_diameter));
     let entry_w = 2.0 * radius + 6.0 + text_width(&robot_label, LABEL_SIZE);
     let [x, y] = footer.place(entry_w, 2.0 * radius + 4.0);
-    items.push(Item::circle(
+    items.push(Primitive::circle(
         [x + radius, y],
         radius,
         Some(Rgb::BLACK),
         None,
     ));
-    items.push(Item::label(
+    items.push(Primitive::label(
         [x + 2.0 * radius + 6.0, y],
         &robot_label,
         LABEL_SIZE,
@@ -262,7 +267,7 @@ fn footer_items(
         bar_px + 6.0 + text_width(&bar_label, LABEL_SIZE),
         ROW_HEIGHT,
     );
-    items.push(Item::Polyline {
+    items.push(Primitive::Polyline {
         points: vec![
             [x, y - 4.0],
             [x, y + 4.0],
@@ -273,15 +278,19 @@ fn footer_items(
         ],
         pen: Pen::solid(Rgb::BLACK, 2.0),
     });
-    items.push(Item::label([x + bar_px + 6.0, y], &bar_label, LABEL_SIZE));
+    items.push(Primitive::label(
+        [x + bar_px + 6.0, y],
+        &bar_label,
+        LABEL_SIZE,
+    ));
 
-    let mut line_entry = |label: &str, pen: Pen, items: &mut Vec<Item>| {
+    let mut line_entry = |label: &str, pen: Pen, items: &mut Vec<Primitive>| {
         let [x, y] = footer.place(30.0 + text_width(label, LABEL_SIZE), ROW_HEIGHT);
-        items.push(Item::Polyline {
+        items.push(Primitive::Polyline {
             points: vec![[x, y], [x + 24.0, y]],
             pen,
         });
-        items.push(Item::label([x + 30.0, y], label, LABEL_SIZE));
+        items.push(Primitive::label([x + 30.0, y], label, LABEL_SIZE));
     };
     for run in runs {
         line_entry(&run.legend(), Pen::solid(colour(run.selector), 2.5), items);
@@ -292,7 +301,7 @@ fn footer_items(
     if !env.obstacles.is_empty() {
         let label = "obstacle";
         let [x, y] = footer.place(22.0 + text_width(label, LABEL_SIZE), ROW_HEIGHT);
-        items.push(Item::Polygon {
+        items.push(Primitive::Polygon {
             points: vec![
                 [x, y - 6.0],
                 [x + 14.0, y - 6.0],
@@ -302,7 +311,7 @@ fn footer_items(
             fill: Some(Rgb::BLACK),
             stroke: None,
         });
-        items.push(Item::label([x + 22.0, y], label, LABEL_SIZE));
+        items.push(Primitive::label([x + 22.0, y], label, LABEL_SIZE));
     }
 }
 

@@ -3,7 +3,6 @@
 use collision::ObstacleShape;
 use stamp_core::Problem;
 use stamp_core::region::GroupConstraint;
-use uncertainty::Bounds2;
 
 use crate::error::FigureError;
 use crate::scene::{Environment, GrayRaster, Polygon, Region, TaskDiagram};
@@ -12,19 +11,12 @@ use crate::scene::{Environment, GrayRaster, Polygon, Region, TaskDiagram};
 /// this square around the initial base position.
 pub const PR2_BASE_SIDE: f64 = 0.668;
 
-/// The problem's ground-plane bounds as a [`Bounds2`] (the problem file writes them as
-/// `[[x_min, x_max], [y_min, y_max]]`).
-pub fn problem_bounds(problem: &Problem) -> Bounds2 {
-    let [[x_min, x_max], [y_min, y_max]] = problem.bounds;
-    Bounds2::new([x_min, y_min], [x_max, y_max])
-}
-
 impl Environment {
     /// Everything the figures of `problem` show: its bounds, map, obstacle footprints, task
     /// regions and task graph.
     pub fn from_problem(problem: &Problem) -> Result<Self, FigureError> {
         Ok(Environment {
-            bounds: problem_bounds(problem),
+            bounds: problem.bounds,
             raster: Some(GrayRaster::from_map(&problem.map)?),
             obstacles: obstacle_outlines(problem),
             regions: region_outlines(problem),
@@ -129,15 +121,6 @@ mod tests {
             start_pose(&motivating()).unwrap()[..2],
             motivating().initial_state[..2]
         );
-    }
-
-    #[test]
-    fn bounds_are_turned_into_corners() {
-        let problem = motivating();
-        let b = problem_bounds(&problem);
-        assert_eq!(b.min, [problem.bounds[0][0], problem.bounds[1][0]]);
-        assert_eq!(b.max, [problem.bounds[0][1], problem.bounds[1][1]]);
-        assert!(b.is_valid());
     }
 
     #[test]

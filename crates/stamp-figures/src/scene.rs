@@ -276,17 +276,7 @@ mod tests {
 
     #[test]
     fn diagram_layers_are_the_longest_edge_count_from_the_root() {
-        let mut b = TaskGraph::<()>::builder();
-        for v in ["ROOT", "r0", "r1", "r2"] {
-            b.add_vertex(v, ());
-        }
-        b.add_edge("ROOT", "r0")
-            .add_edge("r0", "r1")
-            .add_edge("r1", "r2")
-            .add_edge("ROOT", "r2")
-            .root("ROOT")
-            .goal("r2");
-        let diagram = TaskDiagram::from_graph(&b.build().unwrap());
+        let diagram = TaskDiagram::from_graph(&tmm_graph::testing::motivating_graph());
         assert_eq!(diagram.layer, vec![0, 1, 2, 3]);
         assert_eq!((diagram.root, diagram.goals.as_slice()), (0, &[3][..]));
         assert_eq!(diagram.index("r1"), Some(2));

@@ -5,7 +5,7 @@
 //! The graph comes as a [`TaskDiagram`], made from a validated task graph, so its layers are
 //! known and nothing about the graph is checked here; only the runs' task paths are looked up.
 
-use crate::canvas::{Anchor, Canvas, Item, Pen};
+use crate::canvas::{Anchor, Canvas, Pen, Primitive};
 use crate::colour::{Rgb, colour};
 use crate::error::FigureError;
 use crate::layout::{
@@ -203,7 +203,7 @@ fn highlight_items(
     runs: &[ShownRun],
     highlights: &[Vec<usize>],
     placement: &Placement,
-    items: &mut Vec<Item>,
+    items: &mut Vec<Primitive>,
 ) {
     let count = highlights.len() as f64;
     for (k, (run, edges)) in runs.iter().zip(highlights).enumerate() {
@@ -215,7 +215,7 @@ fn highlight_items(
                     .sqrt()
                     .max(1e-9);
                 let normal = [-(q[1] - p[1]) / len * shift, (q[0] - p[0]) / len * shift];
-                items.push(Item::Polyline {
+                items.push(Primitive::Polyline {
                     points: vec![
                         [p[0] + normal[0], p[1] + normal[1]],
                         [q[0] + normal[0], q[1] + normal[1]],
@@ -228,7 +228,7 @@ fn highlight_items(
 }
 
 /// Every edge as a line ending in an arrow head at its target's outline.
-fn edge_items(placement: &Placement, items: &mut Vec<Item>) {
+fn edge_items(placement: &Placement, items: &mut Vec<Primitive>) {
     for edge in 0..placement.routes.len() {
         let mut points = placement.polyline(edge);
         let n = points.len();
@@ -241,11 +241,11 @@ fn edge_items(placement: &Placement, items: &mut Vec<Item>) {
         let head = 9.0_f64.min(len);
         let base = [q[0] - dir[0] * head, q[1] - dir[1] * head];
         points[n - 1] = base;
-        items.push(Item::Polyline {
+        items.push(Primitive::Polyline {
             points,
             pen: Pen::solid(Rgb::BLACK, 1.3),
         });
-        items.push(Item::Polygon {
+        items.push(Primitive::Polygon {
             points: vec![
                 q,
                 [base[0] - dir[1] * 4.0, base[1] + dir[0] * 4.0],
@@ -257,11 +257,11 @@ fn edge_items(placement: &Placement, items: &mut Vec<Item>) {
     }
 }
 
-fn vertex_items(diagram: &TaskDiagram, placement: &Placement, items: &mut Vec<Item>) {
+fn vertex_items(diagram: &TaskDiagram, placement: &Placement, items: &mut Vec<Primitive>) {
     for (v, name) in diagram.names.iter().enumerate() {
         let node = &placement.nodes[v];
         if diagram.goals.contains(&v) {
-            items.push(Item::Ellipse {
+            items.push(Primitive::Ellipse {
                 centre: node.centre,
                 radii: [node.rx + 4.0, node.ry + 4.0],
                 fill: None,
@@ -269,13 +269,13 @@ fn vertex_items(diagram: &TaskDiagram, placement: &Placement, items: &mut Vec<It
             });
         }
         let width = if v == diagram.root { 3.0 } else { 1.3 };
-        items.push(Item::Ellipse {
+        items.push(Primitive::Ellipse {
             centre: node.centre,
             radii: [node.rx, node.ry],
             fill: Some(Rgb::WHITE),
             stroke: Some(Pen::solid(Rgb::BLACK, width)),
         });
-        items.push(Item::Text {
+        items.push(Primitive::Text {
             at: node.centre,
             text: name.clone(),
             size: LABEL_SIZE,
@@ -287,34 +287,34 @@ fn vertex_items(diagram: &TaskDiagram, placement: &Placement, items: &mut Vec<It
 }
 
 /// The legend: root, goal, then one entry per run.
-fn legend_items(runs: &[ShownRun], footer: &mut Footer, items: &mut Vec<Item>) {
+fn legend_items(runs: &[ShownRun], footer: &mut Footer, items: &mut Vec<Primitive>) {
     let pen = Pen::solid(Rgb::BLACK, 1.3);
     let [x, y] = footer.place(30.0 + text_width("root", LABEL_SIZE), ROW_HEIGHT);
-    items.push(Item::Ellipse {
+    items.push(Primitive::Ellipse {
         centre: [x + 11.0, y],
         radii: [11.0, 7.0],
         fill: Some(Rgb::WHITE),
         stroke: Some(Pen::solid(Rgb::BLACK, 3.0)),
     });
-    items.push(Item::label([x + 30.0, y], "root", LABEL_SIZE));
+    items.push(Primitive::label([x + 30.0, y], "root", LABEL_SIZE));
     let [x, y] = footer.place(30.0 + text_width("goal", LABEL_SIZE), ROW_HEIGHT);
     for radii in [[11.0, 8.0], [7.0, 4.0]] {
-        items.push(Item::Ellipse {
+        items.push(Primitive::Ellipse {
             centre: [x + 11.0, y],
             radii,
             fill: None,
             stroke: Some(pen),
         });
     }
-    items.push(Item::label([x + 30.0, y], "goal", LABEL_SIZE));
+    items.push(Primitive::label([x + 30.0, y], "goal", LABEL_SIZE));
     for run in runs {
         let legend = run.legend();
         let [x, y] = footer.place(30.0 + text_width(&legend, LABEL_SIZE), ROW_HEIGHT);
-        items.push(Item::Polyline {
+        items.push(Primitive::Polyline {
             points: vec![[x, y], [x + 24.0, y]],
             pen: Pen::solid(colour(run.selector), HIGHLIGHT_WIDTH),
         });
-        items.push(Item::label([x + 30.0, y], &legend, LABEL_SIZE));
+        items.push(Primitive::label([x + 30.0, y], &legend, LABEL_SIZE));
     }
 }
 

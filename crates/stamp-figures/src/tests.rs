@@ -5,7 +5,6 @@
 use resvg::tiny_skia::Pixmap;
 use resvg::usvg::roxmltree::{Document, Node};
 use stamp_core::SelectorKind;
-use tmm_graph::TaskGraph;
 
 use super::*;
 use crate::layout::MARGIN;
@@ -31,17 +30,7 @@ fn square(x: f64, y: f64, side: f64) -> Polygon {
 
 /// ROOT → r2 directly, or ROOT → r0 → r1 → r2.
 fn motivating_diagram() -> TaskDiagram {
-    let mut b = TaskGraph::<()>::builder();
-    for v in ["ROOT", "r0", "r1", "r2"] {
-        b.add_vertex(v, ());
-    }
-    b.add_edge("ROOT", "r0")
-        .add_edge("r0", "r1")
-        .add_edge("r1", "r2")
-        .add_edge("ROOT", "r2")
-        .root("ROOT")
-        .goal("r2");
-    TaskDiagram::from_graph(&b.build().expect("valid graph"))
+    TaskDiagram::from_graph(&tmm_graph::testing::motivating_graph())
 }
 
 /// A 10 m × 10 m world (64 px per metre) with an obstacle in the top-left corner only.
@@ -88,6 +77,15 @@ fn two_runs() -> Vec<ShownRun> {
 
 fn decode(png: &[u8]) -> Pixmap {
     Pixmap::decode_png(png).expect("the PNG decodes")
+}
+
+/// Every pixel's colour, in pixel order.
+fn pixel_colours(image: &Pixmap) -> Vec<[u8; 3]> {
+    image
+        .pixels()
+        .iter()
+        .map(|p| [p.red(), p.green(), p.blue()])
+        .collect()
 }
 
 fn rgb(image: &Pixmap, x: f64, y: f64) -> [u8; 3] {
@@ -191,11 +189,7 @@ fn map_png_has_the_scaled_size_and_shows_the_map() {
         "white ground without a raster"
     );
     let mdp = colour(SelectorKind::Mdp);
-    let colours: Vec<[u8; 3]> = image
-        .pixels()
-        .iter()
-        .map(|p| [p.red(), p.green(), p.blue()])
-        .collect();
+    let colours = pixel_colours(&image);
     assert!(
         colours.contains(&[mdp.r, mdp.g, mdp.b]),
         "the MDP path is drawn"
@@ -372,11 +366,7 @@ fn task_graph_png_has_the_scaled_size_and_the_highlight() {
         ((w * PNG_SCALE).ceil() as u32, (h * PNG_SCALE).ceil() as u32)
     );
     let mdp = colour(SelectorKind::Mdp);
-    let colours: Vec<[u8; 3]> = image
-        .pixels()
-        .iter()
-        .map(|p| [p.red(), p.green(), p.blue()])
-        .collect();
+    let colours = pixel_colours(&image);
     assert!(colours.contains(&[mdp.r, mdp.g, mdp.b]), "highlight drawn");
     assert!(colours.contains(&[0, 0, 0]), "edges and text drawn");
 }

@@ -102,22 +102,20 @@ impl PyMdp {
             .extract::<String>()
             .ok()
             .filter(|s| s.trim_start().starts_with('{'));
-        let (origin, text) = match text_given {
-            Some(text) => (TEXT_NAME.to_string(), text),
+        let (origin, file) = match text_given {
+            Some(text) => (TEXT_NAME.to_string(), upstream::parse_json(&text)),
             None => {
                 let path: PathBuf = path_or_text.extract()?;
-                let origin = path.display().to_string();
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| mdp_error(format!("{origin}: cannot read: {e}")))?;
-                (origin, text)
+                (path.display().to_string(), upstream::read_json(&path))
             }
         };
-        let build = |strict| upstream::from_json(&text, strict).map(|(mdp, _)| mdp);
+        let in_origin = |message: String| format!("{origin}: {message}");
+        let file = file.map_err(|e| mdp_error(in_origin(e)))?;
         let (mdp, gamma) =
-            upstream::from_json(&text, strict).map_err(|e| mdp_error(format!("{origin}: {e}")))?;
+            upstream::from_json(&file, strict).map_err(|e| mdp_error(in_origin(e)))?;
         Ok(Self {
             mdp,
-            not_strict: build(true).err().map(|e| format!("{origin}: {e}")),
+            not_strict: upstream::from_json(&file, true).err().map(in_origin),
             gamma,
             origin,
         })

@@ -3,7 +3,6 @@
 use crate::convert::{json_to_py, matrix, state_vec, vector};
 use crate::errors::{problem_error, stamp_error};
 use crate::robot::PyRobot;
-use crate::upstream::cli_mirror;
 use crate::upstream::stamp_core::{
     self as core, Problem, ProblemInfo, ReportState, RunReport, SolutionState, SolveFailure,
 };
@@ -268,7 +267,7 @@ impl PyRun {
 
     /// The report as `stamp solve --json` prints it (pretty JSON with a trailing newline).
     fn to_json(&self) -> PyResult<String> {
-        cli_mirror::report_json(&self.report).map_err(stamp_error)
+        core::report_json(&self.report).map_err(stamp_error)
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {

@@ -1,10 +1,10 @@
 //! `stamp mdp`: read a finite MDP from JSON, solve it, print values and the greedy policy.
 //!
-//! The file format is documented in `docs/mdp.md`.
+//! The file format is the `mdp` crate's (`mdp::json`, documented in `docs/mdp.md`).
 
 use crate::error::CliError;
-use mdp::{Mdp, MdpBuilder, MdpSolution, Normalization, Outcome, SolveError, SolveOptions, Solver};
-use serde::Deserialize;
+use mdp::json::{JsonError, MdpFile};
+use mdp::{Mdp, MdpSolution, Normalization, SolveError, SolveOptions, Solver};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -34,39 +34,11 @@ pub struct MdpArgs {
     json: bool,
 }
 
-/// The file: `{"gamma": g, "states": [...], "terminal": [...], "actions": [...]}`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MdpFile {
-    gamma: Option<f64>,
-    states: Vec<String>,
-    #[serde(default)]
-    terminal: Vec<String>,
-    #[serde(default)]
-    actions: Vec<ActionEntry>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ActionEntry {
-    state: String,
-    name: String,
-    outcomes: Vec<OutcomeEntry>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct OutcomeEntry {
-    to: String,
-    p: f64,
-    reward: f64,
-}
-
 /// Runs `stamp mdp`.
 pub fn run(args: MdpArgs) -> Result<(), CliError> {
     let file = &args.file;
     let bad = |message: String| CliError::bad_input(format_args!("{}: {message}", file.display()));
-    let (mdp, file_gamma) = read_mdp(file, args.strict).map_err(bad)?;
+    let (mdp, file_gamma) = read_mdp(file, args.strict).map_err(|e| bad(e.to_string()))?;
     let gamma = args
         .gamma
         .or(file_gamma)
@@ -123,66 +95,15 @@ pub fn run(args: MdpArgs) -> Result<(), CliError> {
     }
 }
 
-/// Reads, resolves and validates the file; the error says what is wrong (without the path).
-fn read_mdp(path: &Path, strict: bool) -> Result<(Mdp, Option<f64>), String> {
-    let text = std::fs::read_to_string(path).map_err(|err| format!("cannot read: {err}"))?;
-    let file: MdpFile = serde_json::from_str(&text).map_err(|err| err.to_string())?;
-    let mut builder = MdpBuilder::with_capacity(file.states.len(), file.actions.len(), 0);
-    let mut terminal = vec![false; file.states.len()];
-    let index_of: std::collections::HashMap<&str, usize> = file
-        .states
-        .iter()
-        .enumerate()
-        .map(|(i, name)| (name.as_str(), i))
-        .collect();
-    for name in &file.terminal {
-        let &index = index_of
-            .get(name.as_str())
-            .ok_or_else(|| format!("\"terminal\" names unknown state '{name}'"))?;
-        if terminal[index] {
-            return Err(format!("\"terminal\" lists state '{name}' twice"));
-        }
-        terminal[index] = true;
-    }
-    for (name, &is_terminal) in file.states.iter().zip(&terminal) {
-        builder
-            .add_state(name.as_str(), is_terminal)
-            .map_err(|err| err.to_string())?;
-    }
-    let mut outcomes = Vec::new();
-    for (index, action) in file.actions.iter().enumerate() {
-        let where_ = || format!("actions[{index}] ('{}' of '{}')", action.name, action.state);
-        let state = builder
-            .state_id(&action.state)
-            .ok_or_else(|| format!("{}: unknown state '{}'", where_(), action.state))?;
-        outcomes.clear();
-        for (k, outcome) in action.outcomes.iter().enumerate() {
-            let to = builder.state_id(&outcome.to).ok_or_else(|| {
-                format!(
-                    "{}: outcome {k} goes to unknown state '{}'",
-                    where_(),
-                    outcome.to
-                )
-            })?;
-            outcomes.push(Outcome {
-                to,
-                probability: outcome.p,
-                reward: outcome.reward,
-            });
-        }
-        builder
-            .add_action(state, &action.name, outcomes.iter().copied())
-            .map_err(|err| format!("{}: {err}", where_()))?;
-    }
+/// Reads, resolves and validates the file, with the file's `gamma`.
+fn read_mdp(path: &Path, strict: bool) -> Result<(Mdp, Option<f64>), JsonError> {
     let normalization = if strict {
         Normalization::Strict
     } else {
         Normalization::Normalize
     };
-    let mdp = builder
-        .build(normalization)
-        .map_err(|err| err.to_string())?;
-    Ok((mdp, file.gamma))
+    let file = MdpFile::read(path)?;
+    Ok((file.build(normalization)?, file.gamma))
 }
 
 fn json_report(mdp: &Mdp, solution: &MdpSolution, solve_seconds: f64) -> serde_json::Value {

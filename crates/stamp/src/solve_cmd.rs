@@ -150,16 +150,10 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     };
     let report = stamp_core::solve(&problem, &overrides)
         .map_err(|e| CliError::Internal(format!("{}: {e}", args.problem.display())))?;
-    // The JSON report, with the explanation of a run without a solution as "explanation".
     let json = || {
-        let mut value = serde_json::to_value(&report).expect("reports serialise");
-        if let (Some(explanation), Some(object)) = (report.explanation(), value.as_object_mut()) {
-            let explanation = serde_json::to_value(explanation).expect("explanations serialise");
-            object.insert("explanation".into(), explanation);
-        }
-        let mut json = serde_json::to_string_pretty(&value).expect("JSON values serialise");
-        json.push('\n');
-        json
+        report.to_json().map_err(|e| {
+            CliError::Internal(format!("{}: the JSON report: {e}", args.problem.display()))
+        })
     };
     let mut failures = Vec::new();
     if args.svg.is_some() || args.png.is_some() {
@@ -173,14 +167,17 @@ pub fn run(args: SolveArgs) -> Result<(), CliError> {
     }
     // The JSON goes to its file; if that fails, to stdout, so the result is not lost.
     let text = match &args.json {
-        Some(None) => json(),
-        Some(Some(path)) => match OutputFile::new("--json", path).write(json().as_bytes()) {
-            Ok(()) => readable(&problem, &report),
-            Err(e) => {
-                failures.push(e);
-                json()
+        Some(None) => json()?,
+        Some(Some(path)) => {
+            let json = json()?;
+            match OutputFile::new("--json", path).write(json.as_bytes()) {
+                Ok(()) => readable(&problem, &report),
+                Err(e) => {
+                    failures.push(e);
+                    json
+                }
             }
-        },
+        }
         None => readable(&problem, &report),
     };
     crate::output::write_stdout(&text)?;

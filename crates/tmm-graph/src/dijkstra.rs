@@ -12,7 +12,7 @@
 //! solved even if it was reported infeasible from another. With `infeasible_penalty = ∞` edges
 //! reported infeasible (and not solved) are left out. Probabilities are never looked at.
 
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use thiserror::Error;
@@ -150,27 +150,36 @@ impl TaskPath {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Frontier {
-    cost: f64,
-    vertex: usize,
+/// A vertex waiting to be settled, ordered for the max-heap so that it pops the cheapest, then
+/// the smallest vertex index: `Reverse((cost key, vertex))`, compared as integers.
+type Frontier = Reverse<(i64, usize)>;
+
+/// An integer that orders as `f64::total_cmp` orders the costs (the same transform), so that
+/// heap comparisons are integer comparisons.
+fn order_key(cost: f64) -> i64 {
+    let bits = cost.to_bits() as i64;
+    bits ^ (((bits >> 63) as u64) >> 1) as i64
 }
 
-impl Eq for Frontier {}
-
-impl Ord for Frontier {
-    // Reversed so that the max-heap pops the cheapest, then the smallest vertex index.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .cost
-            .total_cmp(&self.cost)
-            .then_with(|| other.vertex.cmp(&self.vertex))
-    }
+/// The search's per-vertex arrays and heap, kept between searches to save their allocation.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    best: Vec<f64>,
+    predecessor: Vec<Option<EdgeId>>,
+    settled: Vec<bool>,
+    heap: BinaryHeap<Frontier>,
 }
 
-impl PartialOrd for Frontier {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
+impl Scratch {
+    /// Cleared for a graph of `n` vertices.
+    fn reset(&mut self, n: usize) {
+        self.best.clear();
+        self.best.resize(n, f64::INFINITY);
+        self.predecessor.clear();
+        self.predecessor.resize(n, None);
+        self.settled.clear();
+        self.settled.resize(n, false);
+        self.heap.clear();
     }
 }
 
@@ -183,7 +192,14 @@ impl PartialOrd for Frontier {
 /// predecessor edge is replaced only by a strictly cheaper one, or by an equally cheap one with a
 /// smaller id while the vertex is unsettled.
 pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<TaskPath> {
-    search(tmm, |task_edge| cheapest_option(tmm, task_edge, costs))
+    let graph = tmm.task_graph();
+    let out = |v: VertexId| {
+        let edges = graph.out_edges(v).unwrap_or_default();
+        let targets = graph.successors(v).unwrap_or_default();
+        targets.iter().zip(edges).map(|(to, &t)| (to.index(), t))
+    };
+    let cheapest = |task_edge| cheapest_option(tmm, task_edge, costs);
+    search(tmm, out, cheapest, &mut Scratch::default())
 }
 
 /// [`dijkstra_task_path`] kept between calls: each task edge's cheapest option is kept and
@@ -193,10 +209,17 @@ pub fn dijkstra_task_path<G>(tmm: &Tmm<G>, costs: &DijkstraCosts) -> Option<Task
 #[derive(Debug, Clone)]
 pub struct KeptDijkstra {
     costs: DijkstraCosts,
-    /// Per task edge (by index): its cheapest option and that option's cost, if any.
-    cheapest: Vec<Option<(f64, EdgeId)>>,
-    /// The TMM revision `cheapest` is up to date with; `None` before the first call.
+    /// The task graph's out-edges, vertex by vertex in out-edge order, each as its target and
+    /// its cheapest option with that option's cost (if any): one contiguous array, so that the
+    /// search reads what it relaxes in order.
+    crossings: Vec<(usize, Option<(f64, EdgeId)>)>,
+    /// Per vertex `v`: its out-edges are `crossings[first[v]..first[v + 1]]`.
+    first: Vec<usize>,
+    /// Per task edge (by index): its place in `crossings`.
+    place: Vec<usize>,
+    /// The TMM revision `crossings` is up to date with; `None` before the first call.
     revision: Option<Revision>,
+    scratch: Scratch,
 }
 
 impl KeptDijkstra {
@@ -204,8 +227,11 @@ impl KeptDijkstra {
     pub fn new(costs: DijkstraCosts) -> Self {
         Self {
             costs,
-            cheapest: Vec::new(),
+            crossings: Vec::new(),
+            first: Vec::new(),
+            place: Vec::new(),
             revision: None,
+            scratch: Scratch::default(),
         }
     }
 
@@ -217,28 +243,49 @@ impl KeptDijkstra {
     /// The cheapest root-to-goal path of `tmm` under the costs, as [`dijkstra_task_path`].
     pub fn task_path<G>(&mut self, tmm: &Tmm<G>) -> Option<TaskPath> {
         self.update(tmm);
-        let cheapest = &self.cheapest;
-        search(tmm, |task_edge| cheapest[task_edge.index()])
+        let (crossings, first) = (&self.crossings, &self.first);
+        let out = |v: VertexId| {
+            crossings[first[v.index()]..first[v.index() + 1]]
+                .iter()
+                .copied()
+        };
+        search(tmm, out, |cheapest| cheapest, &mut self.scratch)
     }
 
     fn update<G>(&mut self, tmm: &Tmm<G>) {
         let task_edges = tmm.task_graph().edge_count();
         match self.revision.and_then(|r| tmm.changes_since(r)) {
-            Some(changed) if self.cheapest.len() == task_edges => {
+            Some(changed) if self.place.len() == task_edges => {
                 for &id in changed {
                     if let Some(edge) = tmm.edge(id) {
                         let t = edge.task_edge();
-                        self.cheapest[t.index()] = cheapest_option(tmm, t, &self.costs);
+                        self.crossings[self.place[t.index()]].1 =
+                            cheapest_option(tmm, t, &self.costs);
                     }
                 }
             }
-            _ => {
-                self.cheapest = (0..task_edges)
-                    .map(|t| cheapest_option(tmm, TaskEdgeId(t), &self.costs))
-                    .collect();
-            }
+            _ => self.rebuild(tmm),
         }
         self.revision = Some(tmm.revision());
+    }
+
+    /// Every crossing afresh, for a TMM not seen before.
+    fn rebuild<G>(&mut self, tmm: &Tmm<G>) {
+        let graph = tmm.task_graph();
+        self.crossings.clear();
+        self.first.clear();
+        self.place = vec![0; graph.edge_count()];
+        for v in graph.vertex_ids() {
+            self.first.push(self.crossings.len());
+            let edges = graph.out_edges(v).unwrap_or_default();
+            let targets = graph.successors(v).unwrap_or_default();
+            for (to, &t) in targets.iter().zip(edges) {
+                self.place[t.index()] = self.crossings.len();
+                let cheapest = cheapest_option(tmm, t, &self.costs);
+                self.crossings.push((to.index(), cheapest));
+            }
+        }
+        self.first.push(self.crossings.len());
     }
 }
 
@@ -261,51 +308,50 @@ fn cheapest_option<G>(
     cheapest
 }
 
-/// Dijkstra's algorithm from the root over task edges, each crossed by the option `cheapest`
-/// gives it (parallel edges share their target, so only the cheapest is relaxed).
-fn search<G>(
+/// Dijkstra's algorithm from the root over task edges: `out(v)` lists `v`'s out-edges in
+/// out-edge order, each as its target and what `cheapest` turns into the option that crosses it
+/// and that option's cost (parallel edges share their target, so only the cheapest is relaxed).
+fn search<G, K, I>(
     tmm: &Tmm<G>,
-    cheapest: impl Fn(TaskEdgeId) -> Option<(f64, EdgeId)>,
-) -> Option<TaskPath> {
-    let n = tmm.vertex_count();
-    let mut best = vec![f64::INFINITY; n];
-    let mut predecessor: Vec<Option<EdgeId>> = vec![None; n];
-    let mut settled = vec![false; n];
-    let mut heap = BinaryHeap::new();
+    out: impl Fn(VertexId) -> I,
+    cheapest: impl Fn(K) -> Option<(f64, EdgeId)>,
+    scratch: &mut Scratch,
+) -> Option<TaskPath>
+where
+    I: Iterator<Item = (usize, K)>,
+{
+    scratch.reset(tmm.vertex_count());
+    let Scratch {
+        best,
+        predecessor,
+        settled,
+        heap,
+    } = scratch;
     let root = tmm.root();
     best[root.index()] = 0.0;
-    heap.push(Frontier {
-        cost: 0.0,
-        vertex: root.index(),
-    });
-    let task_graph = tmm.task_graph();
-    while let Some(Frontier { cost, vertex }) = heap.pop() {
+    heap.push(Reverse((order_key(0.0), root.index())));
+    while let Some(Reverse((_, vertex))) = heap.pop() {
         if settled[vertex] {
             continue;
         }
         settled[vertex] = true;
+        let cost = best[vertex];
         let v = VertexId(vertex);
         if tmm.is_goal(v) {
-            return Some(trace(tmm, v, cost, &predecessor));
+            return Some(trace(tmm, v, cost, predecessor));
         }
-        for &task_edge in task_graph.out_edges(v).unwrap_or(&[]) {
-            let Some(to) = task_graph.edge(task_edge).map(|e| e.to.index()) else {
-                continue;
-            };
+        for (to, crossing) in out(v) {
             if settled[to] {
                 continue;
             }
-            let Some((edge_cost, id)) = cheapest(task_edge) else {
+            let Some((edge_cost, id)) = cheapest(crossing) else {
                 continue;
             };
             let candidate = cost + edge_cost;
             if candidate < best[to] {
                 best[to] = candidate;
                 predecessor[to] = Some(id);
-                heap.push(Frontier {
-                    cost: candidate,
-                    vertex: to,
-                });
+                heap.push(Reverse((order_key(candidate), to)));
             } else if candidate == best[to] && predecessor[to].is_some_and(|p| id < p) {
                 predecessor[to] = Some(id);
             }
@@ -341,6 +387,32 @@ mod tests {
     use super::*;
     use crate::task_graph::TaskGraphBuilder;
     use crate::testing::{motivating_tmm as motivating, pr2_catalog};
+
+    #[test]
+    fn order_keys_order_costs_as_total_cmp() {
+        let costs = [
+            f64::NEG_INFINITY,
+            -1e300,
+            -2.5,
+            -0.0,
+            0.0,
+            1e-300,
+            0.01,
+            1.0,
+            1.0 + f64::EPSILON,
+            1e6,
+            f64::INFINITY,
+        ];
+        for a in costs {
+            for b in costs {
+                assert_eq!(
+                    order_key(a).cmp(&order_key(b)),
+                    a.total_cmp(&b),
+                    "{a} vs {b}"
+                );
+            }
+        }
+    }
 
     fn labels(tmm: &Tmm<()>, path: &TaskPath) -> Vec<String> {
         path.edges()

@@ -436,41 +436,38 @@ mod tests {
     use super::*;
     use crate::testing::pr2_catalog;
 
+    /// Every option of `catalog` in order, as `name dimension`.
+    fn shown(catalog: &GroupCatalog) -> Vec<String> {
+        all_nonempty_options(catalog)
+            .unwrap()
+            .iter()
+            .map(|o| format!("{} {}", o.name(catalog), o.dim(catalog)))
+            .collect()
+    }
+
     #[test]
     fn pr2_options_are_ordered_by_dimension_then_bits() {
         let catalog = pr2_catalog();
-        let options = all_nonempty_options(&catalog).unwrap();
-        let shown: Vec<(String, usize)> = options
-            .iter()
-            .map(|o| (o.name(&catalog), o.dim(&catalog)))
-            .collect();
-        let expected = [
-            ("base", 3),
-            ("left_arm", 7),
-            ("right_arm", 7),
-            ("base+left_arm", 10),
-            ("base+right_arm", 10),
-            ("left_arm+right_arm", 14),
-            ("base+left_arm+right_arm", 17),
-        ];
-        assert_eq!(shown.len(), expected.len());
-        for ((name, dim), (want_name, want_dim)) in shown.iter().zip(expected) {
-            assert_eq!(name, want_name);
-            assert_eq!(*dim, want_dim);
-        }
+        assert_eq!(
+            shown(&catalog),
+            [
+                "base 3",
+                "left_arm 7",
+                "right_arm 7",
+                "base+left_arm 10",
+                "base+right_arm 10",
+                "left_arm+right_arm 14",
+                "base+left_arm+right_arm 17"
+            ]
+        );
         assert_eq!(catalog.total_dimension(), 17);
     }
 
     #[test]
     fn options_of_a_three_group_catalog_are_ordered_as_documented() {
         let catalog = GroupCatalog::new([("base", 3), ("arm", 7), ("gripper", 1)]).unwrap();
-        let shown: Vec<String> = all_nonempty_options(&catalog)
-            .unwrap()
-            .iter()
-            .map(|o| format!("{} {}", o.name(&catalog), o.dim(&catalog)))
-            .collect();
         assert_eq!(
-            shown,
+            shown(&catalog),
             [
                 "gripper 1",
                 "base 3",

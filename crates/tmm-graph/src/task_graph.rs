@@ -241,150 +241,217 @@ impl<G> TaskGraphBuilder<G> {
     /// repeated; no self-loops; no repeated edges; no cycle; a goal reachable from the root;
     /// every vertex reachable from the root; a goal reachable from every non-goal vertex.
     pub fn build(self) -> Result<TaskGraph<G>, TaskGraphError> {
-        let mut index: HashMap<String, usize> = HashMap::with_capacity(self.vertices.len());
-        for (i, (name, _)) in self.vertices.iter().enumerate() {
-            if name.is_empty() {
-                return Err(TaskGraphError::EmptyVertexName { index: i });
-            }
-            if let Some(&first) = index.get(name) {
-                return Err(TaskGraphError::DuplicateVertex {
-                    name: name.clone(),
-                    first,
-                    second: i,
-                });
-            }
-            index.insert(name.clone(), i);
-        }
-        let resolve = |name: &str, reference: VertexReference| {
-            index
-                .get(name)
-                .map(|&i| VertexId(i))
-                .ok_or_else(|| TaskGraphError::UnknownVertex {
-                    name: name.to_owned(),
-                    reference,
-                })
-        };
-        let mut edges = Vec::with_capacity(self.edges.len());
-        for (edge, (from, to)) in self.edges.iter().enumerate() {
-            let from = resolve(from, VertexReference::EdgeSource { edge })?;
-            let to = resolve(to, VertexReference::EdgeTarget { edge })?;
-            edges.push(TaskEdge { from, to });
-        }
-        let root = match self.roots.as_slice() {
-            [] => return Err(TaskGraphError::NoRoot),
-            [only] => resolve(only, VertexReference::Root)?,
-            [first, second, ..] => {
-                return Err(TaskGraphError::MultipleRoots {
-                    first: first.clone(),
-                    second: second.clone(),
-                });
-            }
-        };
-        if self.goals.is_empty() {
-            return Err(TaskGraphError::NoGoals);
-        }
-        let mut goals = Vec::with_capacity(self.goals.len());
-        for (goal, name) in self.goals.iter().enumerate() {
-            let id = resolve(name, VertexReference::Goal { goal })?;
-            if goals.contains(&id) {
-                return Err(TaskGraphError::DuplicateGoal { name: name.clone() });
-            }
-            goals.push(id);
-        }
-
-        let n = self.vertices.len();
+        let index = index_names(&self.vertices)?;
+        let edges = self.resolve_edges(&index)?;
+        let root = self.resolve_root(&index)?;
+        let goals = self.resolve_goals(&index)?;
         let name_of = |v: VertexId| self.vertices[v.0].0.clone();
-        let mut seen_pairs: HashMap<(VertexId, VertexId), usize> = HashMap::new();
-        for (i, e) in edges.iter().enumerate() {
-            if e.from == e.to {
-                return Err(TaskGraphError::SelfLoop {
-                    name: name_of(e.from),
-                    edge: i,
-                });
-            }
-            if let Some(&first) = seen_pairs.get(&(e.from, e.to)) {
-                return Err(TaskGraphError::DuplicateEdge {
-                    from: name_of(e.from),
-                    to: name_of(e.to),
-                    first,
-                    second: i,
-                });
-            }
-            seen_pairs.insert((e.from, e.to), i);
-        }
-
-        let mut out_edges = vec![Vec::new(); n];
-        let mut in_edges = vec![Vec::new(); n];
-        for (i, e) in edges.iter().enumerate() {
-            out_edges[e.from.0].push(TaskEdgeId(i));
-            in_edges[e.to.0].push(TaskEdgeId(i));
-        }
-        let successors: Vec<Vec<VertexId>> = out_edges
-            .iter()
-            .map(|es| es.iter().map(|e| edges[e.0].to).collect())
-            .collect();
-        let predecessors: Vec<Vec<VertexId>> = in_edges
-            .iter()
-            .map(|es| es.iter().map(|e| edges[e.0].from).collect())
-            .collect();
-
-        if let Some(cycle) = find_cycle(&successors) {
+        check_edges(&edges, name_of)?;
+        let adjacency = Adjacency::of(&edges, self.vertices.len());
+        if let Some(cycle) = find_cycle(&adjacency.successors) {
             return Err(TaskGraphError::Cycle {
                 cycle: cycle.into_iter().map(name_of).collect(),
             });
         }
-        let topological_order = topological_order(&successors, &predecessors);
-
-        let mut is_goal = vec![false; n];
-        for g in &goals {
-            is_goal[g.0] = true;
-        }
-        let reachable = reachable_from(root, &successors);
-        if !goals.iter().any(|g| reachable[g.0]) {
-            return Err(TaskGraphError::NoGoalReachable {
-                root: name_of(root),
-            });
-        }
-        let unreachable: Vec<String> = (0..n)
-            .filter(|&i| !reachable[i])
-            .map(|i| name_of(VertexId(i)))
-            .collect();
-        if !unreachable.is_empty() {
-            return Err(TaskGraphError::Unreachable {
-                root: name_of(root),
-                names: unreachable,
-            });
-        }
-        // Reverse topological order: every successor is decided before its predecessors.
-        let mut reaches_goal = is_goal.clone();
-        for &v in topological_order.iter().rev() {
-            if successors[v.0].iter().any(|s| reaches_goal[s.0]) {
-                reaches_goal[v.0] = true;
-            }
-        }
-        let dead_ends: Vec<String> = (0..n)
-            .filter(|&i| !reaches_goal[i])
-            .map(|i| name_of(VertexId(i)))
-            .collect();
-        if !dead_ends.is_empty() {
-            return Err(TaskGraphError::DeadEnd { names: dead_ends });
-        }
-
+        let topological_order = topological_order(&adjacency.successors, &adjacency.predecessors);
+        let is_goal = check_reachability(root, &goals, &adjacency, &topological_order, name_of)?;
         let (names, payloads) = self.vertices.into_iter().unzip();
         Ok(TaskGraph {
             names,
             payloads,
             index,
             edges,
-            out_edges,
-            successors,
-            predecessors,
+            out_edges: adjacency.out_edges,
+            successors: adjacency.successors,
+            predecessors: adjacency.predecessors,
             root,
             goals,
             is_goal,
             topological_order,
         })
     }
+
+    /// The edges, their vertex names resolved.
+    fn resolve_edges(&self, index: &VertexIndex) -> Result<Vec<TaskEdge>, TaskGraphError> {
+        let mut edges = Vec::with_capacity(self.edges.len());
+        for (edge, (from, to)) in self.edges.iter().enumerate() {
+            let from = resolve(index, from, VertexReference::EdgeSource { edge })?;
+            let to = resolve(index, to, VertexReference::EdgeTarget { edge })?;
+            edges.push(TaskEdge { from, to });
+        }
+        Ok(edges)
+    }
+
+    /// The one root.
+    fn resolve_root(&self, index: &VertexIndex) -> Result<VertexId, TaskGraphError> {
+        match self.roots.as_slice() {
+            [] => Err(TaskGraphError::NoRoot),
+            [only] => resolve(index, only, VertexReference::Root),
+            [first, second, ..] => Err(TaskGraphError::MultipleRoots {
+                first: first.clone(),
+                second: second.clone(),
+            }),
+        }
+    }
+
+    /// The goals: at least one, none repeated.
+    fn resolve_goals(&self, index: &VertexIndex) -> Result<Vec<VertexId>, TaskGraphError> {
+        if self.goals.is_empty() {
+            return Err(TaskGraphError::NoGoals);
+        }
+        let mut goals = Vec::with_capacity(self.goals.len());
+        for (goal, name) in self.goals.iter().enumerate() {
+            let id = resolve(index, name, VertexReference::Goal { goal })?;
+            if goals.contains(&id) {
+                return Err(TaskGraphError::DuplicateGoal { name: name.clone() });
+            }
+            goals.push(id);
+        }
+        Ok(goals)
+    }
+}
+
+/// Each vertex's index by name.
+type VertexIndex = HashMap<String, usize>;
+
+/// The index of the vertices' names: non-empty and unique.
+fn index_names<G>(vertices: &[(String, G)]) -> Result<VertexIndex, TaskGraphError> {
+    let mut index = VertexIndex::with_capacity(vertices.len());
+    for (i, (name, _)) in vertices.iter().enumerate() {
+        if name.is_empty() {
+            return Err(TaskGraphError::EmptyVertexName { index: i });
+        }
+        if let Some(&first) = index.get(name) {
+            return Err(TaskGraphError::DuplicateVertex {
+                name: name.clone(),
+                first,
+                second: i,
+            });
+        }
+        index.insert(name.clone(), i);
+    }
+    Ok(index)
+}
+
+/// The vertex of a name referenced at `reference`.
+fn resolve(
+    index: &VertexIndex,
+    name: &str,
+    reference: VertexReference,
+) -> Result<VertexId, TaskGraphError> {
+    index
+        .get(name)
+        .map(|&i| VertexId(i))
+        .ok_or_else(|| TaskGraphError::UnknownVertex {
+            name: name.to_owned(),
+            reference,
+        })
+}
+
+/// No self-loops and no edge given twice.
+fn check_edges(
+    edges: &[TaskEdge],
+    name_of: impl Fn(VertexId) -> String,
+) -> Result<(), TaskGraphError> {
+    let mut seen_pairs: HashMap<(VertexId, VertexId), usize> = HashMap::new();
+    for (i, e) in edges.iter().enumerate() {
+        if e.from == e.to {
+            return Err(TaskGraphError::SelfLoop {
+                name: name_of(e.from),
+                edge: i,
+            });
+        }
+        if let Some(&first) = seen_pairs.get(&(e.from, e.to)) {
+            return Err(TaskGraphError::DuplicateEdge {
+                from: name_of(e.from),
+                to: name_of(e.to),
+                first,
+                second: i,
+            });
+        }
+        seen_pairs.insert((e.from, e.to), i);
+    }
+    Ok(())
+}
+
+/// Each vertex's outgoing edges, successors and predecessors.
+struct Adjacency {
+    out_edges: Vec<Vec<TaskEdgeId>>,
+    successors: Vec<Vec<VertexId>>,
+    predecessors: Vec<Vec<VertexId>>,
+}
+
+impl Adjacency {
+    /// The adjacency of `n` vertices joined by `edges`, each list in edge order.
+    fn of(edges: &[TaskEdge], n: usize) -> Self {
+        let mut out_edges = vec![Vec::new(); n];
+        let mut in_edges = vec![Vec::new(); n];
+        for (i, e) in edges.iter().enumerate() {
+            out_edges[e.from.0].push(TaskEdgeId(i));
+            in_edges[e.to.0].push(TaskEdgeId(i));
+        }
+        let ends =
+            |lists: &[Vec<TaskEdgeId>], end: fn(&TaskEdge) -> VertexId| -> Vec<Vec<VertexId>> {
+                lists
+                    .iter()
+                    .map(|es| es.iter().map(|e| end(&edges[e.0])).collect())
+                    .collect()
+            };
+        let successors = ends(&out_edges, |e| e.to);
+        let predecessors = ends(&in_edges, |e| e.from);
+        Self {
+            out_edges,
+            successors,
+            predecessors,
+        }
+    }
+}
+
+/// A goal reachable from the root, every vertex reachable from the root, a goal reachable from
+/// every vertex; returns which vertices are goals.
+fn check_reachability(
+    root: VertexId,
+    goals: &[VertexId],
+    adjacency: &Adjacency,
+    topological_order: &[VertexId],
+    name_of: impl Fn(VertexId) -> String,
+) -> Result<Vec<bool>, TaskGraphError> {
+    let n = adjacency.successors.len();
+    let mut is_goal = vec![false; n];
+    for g in goals {
+        is_goal[g.0] = true;
+    }
+    let reachable = reachable_from(root, &adjacency.successors);
+    if !goals.iter().any(|g| reachable[g.0]) {
+        return Err(TaskGraphError::NoGoalReachable {
+            root: name_of(root),
+        });
+    }
+    let names_where = |keep: &dyn Fn(usize) -> bool| -> Vec<String> {
+        (0..n)
+            .filter(|&i| keep(i))
+            .map(|i| name_of(VertexId(i)))
+            .collect()
+    };
+    let unreachable = names_where(&|i| !reachable[i]);
+    if !unreachable.is_empty() {
+        return Err(TaskGraphError::Unreachable {
+            root: name_of(root),
+            names: unreachable,
+        });
+    }
+    // Reverse topological order: every successor is decided before its predecessors.
+    let mut reaches_goal = is_goal.clone();
+    for &v in topological_order.iter().rev() {
+        if adjacency.successors[v.0].iter().any(|s| reaches_goal[s.0]) {
+            reaches_goal[v.0] = true;
+        }
+    }
+    let dead_ends = names_where(&|i| !reaches_goal[i]);
+    if !dead_ends.is_empty() {
+        return Err(TaskGraphError::DeadEnd { names: dead_ends });
+    }
+    Ok(is_goal)
 }
 
 /// Finds one directed cycle, returned as vertices in edge order, by iterative depth-first search

@@ -70,6 +70,16 @@ pub fn layered(vertices: usize, edges: usize) -> TaskGraph<()> {
     builder.build().expect("the layered graph is valid")
 }
 
+/// The `(from, to)` vertex names of every task edge of `graph`, in edge order.
+pub fn edge_names<G>(graph: &TaskGraph<G>) -> Vec<(&str, &str)> {
+    let name = |v| graph.name(v).expect("an edge's vertices are in its graph");
+    graph
+        .edges()
+        .iter()
+        .map(|e| (name(e.from), name(e.to)))
+        .collect()
+}
+
 /// The paper's priors m(e), one per option of `tmm` in option order: 0.99 for an option that
 /// moves arms only, 0.90 for the `base` alone, 0.75 for the base with an arm.
 pub fn paper_priors<G>(tmm: &Tmm<G>) -> Vec<f64> {
@@ -110,9 +120,7 @@ mod tests {
             assert_eq!(graph.vertex_count(), vertices);
             assert_eq!(graph.edges().len(), edges);
             let again = layered(vertices, edges);
-            let pairs =
-                |g: &TaskGraph<()>| g.edges().iter().map(|e| (e.from, e.to)).collect::<Vec<_>>();
-            assert_eq!(pairs(&graph), pairs(&again));
+            assert_eq!(edge_names(&graph), edge_names(&again));
         }
     }
 }

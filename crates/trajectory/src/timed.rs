@@ -221,7 +221,7 @@ impl Trajectory {
     }
 
     /// The state at `time` seconds (clamped to [0, duration]).
-    pub fn at(&self, time: f64) -> Sample {
+    pub fn sample_at(&self, time: f64) -> Sample {
         let time = time.clamp(0.0, self.duration);
         let n = self.first.len();
         // The end is exact (section start times are sums, so `time - start` could round short).
@@ -265,9 +265,9 @@ impl Trajectory {
         let before_end = |k: &usize| (*k as f64) * dt < self.duration - 1e-9 * dt;
         let mut out: Vec<Sample> = (0..=steps as usize)
             .take_while(before_end)
-            .map(|k| self.at(k as f64 * dt))
+            .map(|k| self.sample_at(k as f64 * dt))
             .collect();
-        out.push(self.at(self.duration));
+        out.push(self.sample_at(self.duration));
         Ok(out)
     }
 

@@ -253,18 +253,16 @@ pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
         xmax[i + 1] = xmax[i + 1].min(velocity_bound(t1, limits));
     }
     let delta = |i: usize| grid.delta[i];
+    // Both passes constrain stage i the same way; only the next controllable set differs.
+    let rows_of_stage = |rows: &mut Vec<Row>, i: usize, next: (f64, f64)| {
+        let bounds = [xmax[i], xmid[i], xmax[i + 1]];
+        stage_rows(rows, geometry.stage(i), delta(i), limits, bounds, next);
+    };
     let mut rows = Vec::with_capacity(6 * n + 5);
     // Backward pass: controllable sets, ending at rest.
     let mut k = vec![(0.0, 0.0); stages + 1];
     for i in (0..stages).rev() {
-        stage_rows(
-            &mut rows,
-            geometry.stage(i),
-            delta(i),
-            limits,
-            [xmax[i], xmid[i], xmax[i + 1]],
-            k[i + 1],
-        );
+        rows_of_stage(&mut rows, i, k[i + 1]);
         // x = 0, u = 0 is always feasible, so an empty set can only be rounding: keep rest.
         let (_, hi) = project(&rows).unwrap_or((0.0, 0.0));
         k[i] = (0.0, hi.clamp(0.0, xmax[i]));
@@ -274,14 +272,7 @@ pub(crate) fn solve(section: &Section, limits: &Limits, ds: f64) -> Profile {
     let mut u = vec![0.0; stages];
     let mut t = vec![0.0; stages + 1];
     for i in 0..stages {
-        stage_rows(
-            &mut rows,
-            geometry.stage(i),
-            delta(i),
-            limits,
-            [xmax[i], xmid[i], xmax[i + 1]],
-            k[i + 1],
-        );
+        rows_of_stage(&mut rows, i, k[i + 1]);
         let d = delta(i);
         let greedy = x[i] + 2.0 * d * greatest_control(&rows, x[i]);
         x[i + 1] = if i + 1 == stages {

@@ -78,7 +78,11 @@ fn check_consistency(t: &Trajectory) {
     let h = 1e-6;
     for k in 1..50 {
         let time = t.duration() * k as f64 / 50.0;
-        let (a, b, c) = (t.at(time - h), t.at(time), t.at(time + h));
+        let (a, b, c) = (
+            t.sample_at(time - h),
+            t.sample_at(time),
+            t.sample_at(time + h),
+        );
         for j in 0..b.positions.len() {
             let v = (c.positions[j] - a.positions[j]) / (2.0 * h);
             let acc = (c.velocities[j] - a.velocities[j]) / (2.0 * h);
@@ -290,7 +294,7 @@ fn repeated_waypoints_zero_segments_and_reversals_are_handled() {
     // There and back: a reversal, stopping at the far end even with blending.
     let back = parameterize(&[a.clone(), b.clone(), a.clone()], &l, &Options::default()).unwrap();
     assert!((back.duration() - 2.0 * plain.duration()).abs() < 1e-9);
-    let far = back.at(plain.duration());
+    let far = back.sample_at(plain.duration());
     assert!((far.positions[0] - 1.0).abs() < 1e-9 && far.velocities[0].abs() < 1e-9);
 }
 

@@ -185,30 +185,12 @@ impl MapSpec {
                 lookup,
                 outside,
             } => {
-                let all_walls: Vec<Wall2d> = world_walls.iter().chain(walls).cloned().collect();
-                for (index, wall) in all_walls.iter().enumerate() {
-                    wall.validate()
-                        .map_err(|reason| MapError::InvalidWall { index, reason })?;
-                }
-                let bounds = match bounds {
-                    Some(bounds) => *bounds,
-                    None => all_walls
-                        .iter()
-                        .map(|wall| wall.oriented_box().aabb())
-                        .reduce(|a, b| a.union(&b))
-                        .ok_or(MapError::NoBounds)?,
+                let falloff = DistanceFalloff {
+                    bright_distance: *bright_distance,
+                    dark_distance: *dark_distance,
+                    profile: *profile,
                 };
-                let spec = WallSpec {
-                    bounds,
-                    resolution: *resolution,
-                    walls: all_walls,
-                    falloff: DistanceFalloff {
-                        bright_distance: *bright_distance,
-                        dark_distance: *dark_distance,
-                        profile: *profile,
-                    },
-                    range: *range,
-                };
+                let spec = wall_spec(*bounds, *resolution, falloff, *range, world_walls, walls)?;
                 Ok(distance_to_walls(&spec)?
                     .with_lookup(*lookup)
                     .with_outside(*outside))
@@ -262,6 +244,38 @@ impl MapSpec {
             }
         }
     }
+}
+
+/// The distance-to-walls map's inputs: the world's walls and the spec's own, each validated,
+/// and the bounds given or, without them, the walls' bounding box.
+fn wall_spec(
+    bounds: Option<Bounds2>,
+    resolution: f64,
+    falloff: DistanceFalloff,
+    range: ValueRange,
+    world_walls: &[Wall2d],
+    walls: &[Wall2d],
+) -> Result<WallSpec, MapError> {
+    let all_walls: Vec<Wall2d> = world_walls.iter().chain(walls).cloned().collect();
+    for (index, wall) in all_walls.iter().enumerate() {
+        wall.validate()
+            .map_err(|reason| MapError::InvalidWall { index, reason })?;
+    }
+    let bounds = match bounds {
+        Some(bounds) => bounds,
+        None => all_walls
+            .iter()
+            .map(|wall| wall.oriented_box().aabb())
+            .reduce(|a, b| a.union(&b))
+            .ok_or(MapError::NoBounds)?,
+    };
+    Ok(WallSpec {
+        bounds,
+        resolution,
+        walls: all_walls,
+        falloff,
+        range,
+    })
 }
 
 #[cfg(test)]

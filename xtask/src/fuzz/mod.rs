@@ -24,7 +24,7 @@ use clap::Args;
 use rand::RngExt;
 use rayon::prelude::*;
 
-use self::target::{Companions, Ending, Kind, Outcome, Runner, Seed};
+use self::target::{CaseOutcome, Companions, Ending, Kind, Runner, Seed};
 use crate::atomic::Staged;
 
 /// Options of `cargo xtask fuzz`.
@@ -149,7 +149,7 @@ struct Finding {
     seed_name: String,
     kind: Kind,
     command: String,
-    outcome: Outcome,
+    outcome: CaseOutcome,
 }
 
 /// What groups failures into distinct findings: the ending, the kind and the panic's location
@@ -302,6 +302,35 @@ fn summary(args: &FuzzArgs, tally: &Tally, cases: u64, seconds: f64) -> (String,
     (text, distinct.len())
 }
 
+impl Tally {
+    /// The tallies of `cases`' results, in case order; the first error ends the tally.
+    fn of(cases: &[u64], results: Vec<CaseResult>) -> Result<Self, FuzzError> {
+        let mut tally = Tally::default();
+        for (&index, result) in cases.iter().zip(results) {
+            let (kind, ending, seconds, finding) = result?;
+            if ending != Ending::Hang && seconds > tally.slowest.0 {
+                tally.slowest = (seconds, index);
+            }
+            *tally.endings.entry(ending.label()).or_default() += 1;
+            *tally.kinds.entry(format!("{kind:?}")).or_default() += 1;
+            tally.findings.extend(finding);
+        }
+        Ok(tally)
+    }
+}
+
+/// Writes the summary whole or not at all.
+fn write_summary(path: &Path, text: &str) -> Result<(), FuzzError> {
+    let mut staged = Staged::default();
+    staged
+        .write(path, text.as_bytes())
+        .map_err(|(path, source)| FuzzError::Io { path, source })?;
+    staged
+        .commit()
+        .map(drop)
+        .map_err(|(path, source)| FuzzError::Io { path, source })
+}
+
 /// Runs `cargo xtask fuzz`.
 pub fn run(args: &FuzzArgs) -> Result<(), FuzzError> {
     let workspace = crate::cli::workspace_root();
@@ -357,16 +386,7 @@ pub fn run(args: &FuzzArgs) -> Result<(), FuzzError> {
             })
             .collect()
     });
-    let mut tally = Tally::default();
-    for (&index, result) in cases.iter().zip(results) {
-        let (kind, ending, seconds, finding) = result?;
-        if ending != Ending::Hang && seconds > tally.slowest.0 {
-            tally.slowest = (seconds, index);
-        }
-        *tally.endings.entry(ending.label()).or_default() += 1;
-        *tally.kinds.entry(format!("{kind:?}")).or_default() += 1;
-        tally.findings.extend(finding);
-    }
+    let tally = Tally::of(&cases, results)?;
     let _ = std::fs::remove_dir(out.join("work"));
     let (text, distinct) = summary(
         args,
@@ -375,13 +395,7 @@ pub fn run(args: &FuzzArgs) -> Result<(), FuzzError> {
         started.elapsed().as_secs_f64(),
     );
     let summary_path = out.join("summary.md");
-    let mut staged = Staged::default();
-    staged
-        .write(&summary_path, text.as_bytes())
-        .map_err(|(path, source)| FuzzError::Io { path, source })?;
-    staged
-        .commit()
-        .map_err(|(path, source)| FuzzError::Io { path, source })?;
+    write_summary(&summary_path, &text)?;
     println!("{text}");
     if tally.findings.is_empty() {
         Ok(())
@@ -428,34 +442,28 @@ mod tests {
             seed_name: "s".into(),
             kind: Kind::Problem,
             command: "stamp solve problem.toml".into(),
-            outcome: Outcome {
+            outcome: CaseOutcome {
                 ending,
                 stderr: stderr.into(),
                 seconds: 0.0,
             },
         };
-        let a = finding(
+        let [a, b] = [
             "thread 'main' panicked at crates/a.rs:3:5:\nindex out of bounds",
-            Ending::Panic,
-        );
-        let b = finding(
             "note\nthread 'main' panicked at crates/a.rs:3:5:\nother",
-            Ending::Panic,
-        );
+        ]
+        .map(|stderr| finding(stderr, Ending::Panic));
         assert_eq!(signature(&a), signature(&b));
         assert!(
             signature(&a).contains("crates/a.rs:3:5"),
             "{}",
             signature(&a)
         );
-        let c = finding(
+        let [c, d] = [
             "internal error: component 0 = -5 outside [0, 8]",
-            Ending::Internal,
-        );
-        let d = finding(
             "internal error: component 2 = -17 outside [0, 9]",
-            Ending::Internal,
-        );
+        ]
+        .map(|stderr| finding(stderr, Ending::Internal));
         assert_eq!(signature(&c), signature(&d));
         assert_ne!(signature(&a), signature(&c));
     }

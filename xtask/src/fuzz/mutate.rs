@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 
 /// The format of a fuzzed input, which decides the mutations that make sense for it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Format {
+pub enum InputFormat {
     /// A problem file.
     Toml,
     /// An MDP file.
@@ -67,19 +67,19 @@ const HUGE: &[&str] = &["1000000000", "4294967295", "9007199254740993", "1e15"];
 
 /// One mutation applied to `input` (text formats also get byte-level mutations, PNG also gets
 /// its own); `rounds` mutations are stacked.
-pub fn mutate(format: Format, input: &[u8], rng: &mut Rng) -> Vec<u8> {
+pub fn mutate(format: InputFormat, input: &[u8], rng: &mut Rng) -> Vec<u8> {
     let rounds = 1 + usize::from(rng.random_bool(0.3)) + usize::from(rng.random_bool(0.1));
     let mut bytes = input.to_vec();
     for _ in 0..rounds {
         bytes =
             match (format, rng.random_range(0..10u32)) {
-                (Format::Png, 0..=4) => png_mutation(&bytes, rng),
+                (InputFormat::Png, 0..=4) => png_mutation(&bytes, rng),
                 (_, 0..=2) => byte_mutation(&bytes, rng),
-                (Format::Toml, 3..=5) => structured_toml(&bytes, rng)
+                (InputFormat::Toml, 3..=5) => structured_toml(&bytes, rng)
                     .unwrap_or_else(|| text_mutation(format, &bytes, rng)),
-                (Format::Json, 3..=5) => structured_json(&bytes, rng)
+                (InputFormat::Json, 3..=5) => structured_json(&bytes, rng)
                     .unwrap_or_else(|| text_mutation(format, &bytes, rng)),
-                (Format::Png, _) => byte_mutation(&bytes, rng),
+                (InputFormat::Png, _) => byte_mutation(&bytes, rng),
                 _ => text_mutation(format, &bytes, rng),
             };
     }
@@ -187,7 +187,7 @@ fn replace_span(text: &str, (start, end): (usize, usize), with: &str) -> String 
 }
 
 /// Line-level and token-level edits of a text file.
-pub fn text_mutation(format: Format, bytes: &[u8], rng: &mut Rng) -> Vec<u8> {
+pub fn text_mutation(format: InputFormat, bytes: &[u8], rng: &mut Rng) -> Vec<u8> {
     let Ok(text) = std::str::from_utf8(bytes) else {
         return byte_mutation(bytes, rng);
     };
@@ -263,13 +263,13 @@ pub fn text_mutation(format: Format, bytes: &[u8], rng: &mut Rng) -> Vec<u8> {
 }
 
 /// A value (or element) nested thousands of levels deep, inserted at `line`.
-fn deep_nesting(format: Format, lines: &[&str], line: usize, rng: &mut Rng) -> String {
+fn deep_nesting(format: InputFormat, lines: &[&str], line: usize, rng: &mut Rng) -> String {
     let depth = *[64usize, 1000, 10_000, 100_000]
         .get(rng.random_range(0..4))
         .unwrap_or(&64);
     let nested = match format {
-        Format::Toml => format!("deep = {}1{}\n", "[".repeat(depth), "]".repeat(depth)),
-        Format::Json => format!("\"deep\": {}1{},\n", "[".repeat(depth), "]".repeat(depth)),
+        InputFormat::Toml => format!("deep = {}1{}\n", "[".repeat(depth), "]".repeat(depth)),
+        InputFormat::Json => format!("\"deep\": {}1{},\n", "[".repeat(depth), "]".repeat(depth)),
         _ => format!("{}{}\n", "<a>".repeat(depth), "</a>".repeat(depth)),
     };
     let mut out: Vec<&str> = lines.to_vec();
@@ -528,12 +528,12 @@ mod tests {
         let input = std::fs::read(crate::cli::workspace_root().join("fixtures/tests/minimal.toml"))
             .unwrap();
         for case in 0..50 {
-            let a = mutate(Format::Toml, &input, &mut case_rng(7, case));
-            let b = mutate(Format::Toml, &input, &mut case_rng(7, case));
+            let a = mutate(InputFormat::Toml, &input, &mut case_rng(7, case));
+            let b = mutate(InputFormat::Toml, &input, &mut case_rng(7, case));
             assert_eq!(a, b, "case {case}");
         }
         let differ = (0..50)
-            .filter(|&case| mutate(Format::Toml, &input, &mut case_rng(7, case)) != input)
+            .filter(|&case| mutate(InputFormat::Toml, &input, &mut case_rng(7, case)) != input)
             .count();
         assert!(differ >= 45, "only {differ} of 50 cases changed the input");
     }

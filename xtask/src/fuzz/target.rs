@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use wait_timeout::ChildExt as _;
 
-use super::mutate::Format;
+use super::mutate::InputFormat;
 
 /// What a seed input is and which command loads it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -27,12 +27,12 @@ pub enum Kind {
 
 impl Kind {
     /// The mutations that fit the input.
-    pub fn format(self) -> Format {
+    pub fn format(self) -> InputFormat {
         match self {
-            Kind::Problem => Format::Toml,
-            Kind::Mdp => Format::Json,
-            Kind::Urdf | Kind::Srdf => Format::Xml,
-            Kind::Png => Format::Png,
+            Kind::Problem => InputFormat::Toml,
+            Kind::Mdp => InputFormat::Json,
+            Kind::Urdf | Kind::Srdf => InputFormat::Xml,
+            Kind::Png => InputFormat::Png,
         }
     }
 
@@ -251,7 +251,7 @@ impl Ending {
 
 /// What running one case gave.
 #[derive(Debug, Clone)]
-pub struct Outcome {
+pub struct CaseOutcome {
     /// The verdict.
     pub ending: Ending,
     /// The command's standard error (its last 4 kB).
@@ -286,7 +286,7 @@ fn tail(text: &str, bytes: usize) -> &str {
 impl Runner {
     /// Runs `stamp ARGS` in `dir` with the timeout; standard output is discarded (a solve can
     /// print a lot), standard error kept.
-    pub fn run(&self, dir: &Path, args: &[String]) -> std::io::Result<Outcome> {
+    pub fn run(&self, dir: &Path, args: &[String]) -> std::io::Result<CaseOutcome> {
         let started = Instant::now();
         let mut child = Command::new(&self.stamp)
             .args(args)
@@ -321,7 +321,7 @@ impl Runner {
         } else {
             judge(status.code(), &stderr)
         };
-        Ok(Outcome {
+        Ok(CaseOutcome {
             ending,
             stderr: tail(&stderr, 4096).to_string(),
             seconds: started.elapsed().as_secs_f64(),

@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 use super::arms::{ArmPose, Arms, LAYER_POSES, REACH_CLEARANCE};
 use super::geometry::{Point, Rect, cm};
 use super::rng::Draw;
-use super::spec::{Area, Generated, Map, ROOT, Spec, Vertex};
+use super::spec::{Generated, Map, MapArea, ROOT, Spec, Vertex};
 
 /// Distance between layers along x.
 pub const PITCH: f64 = 4.0;
@@ -158,7 +158,7 @@ fn edges(depth: u32, width: u32) -> Vec<(String, String)> {
 fn dark_discs(draw: &mut Draw, size: [f64; 2], vertices: u32) -> Map {
     let count = (vertices * 7).div_ceil(10).max(2);
     let areas = (0..count)
-        .map(|_| Area::Circle {
+        .map(|_| MapArea::Circle {
             center: [draw.cm(0.0, size[0]), draw.cm(0.0, size[1])],
             radius: draw.cm(0.8, 2.0),
             value: draw.cm(0.1, 0.6),

@@ -28,7 +28,7 @@ use std::f64::consts::PI;
 use super::arms::{Arms, TRAVEL, TRAVEL_CLEARANCE, WORK};
 use super::geometry::{Footprint, Point, Rect, cm};
 use super::rng::Draw;
-use super::spec::{Area, Generated, Map, Obstacle, ROOT, Spec, Vertex, Wall};
+use super::spec::{Furniture, Generated, Map, MapArea, ROOT, Spec, Vertex, Wall};
 
 /// Narrowest and widest door.
 pub const DOOR_WIDTH: [f64; 2] = [0.8, 1.2];
@@ -452,15 +452,15 @@ struct Piece {
 /// shelves along the south wall of the hall; tables in the hall only when `hall_tables` (they
 /// would light up the middle of a distance-to-walls map). A piece that cannot be placed clear
 /// of the task in [`PLACEMENT_TRIES`] draws is left out.
-fn furnish(draw: &mut Draw, layout: &Layout, plan: &TaskPlan, hall_tables: bool) -> Vec<Obstacle> {
+fn furnish(draw: &mut Draw, layout: &Layout, plan: &TaskPlan, hall_tables: bool) -> Vec<Furniture> {
     let keep_out = KeepOut::new(plan);
-    let mut placed: Vec<Obstacle> = Vec::new();
+    let mut placed: Vec<Furniture> = Vec::new();
     for piece in pieces(layout, hall_tables) {
         for _ in 0..PLACEMENT_TRIES {
             let shape = (piece.draw)(draw);
             let apart = placed.iter().all(|o| distance(&o.shape, &shape) > WALL_GAP);
             if apart && keep_out.allows(&shape) {
-                placed.push(Obstacle {
+                placed.push(Furniture {
                     name: piece.name.clone(),
                     shape,
                     height: piece.height,
@@ -581,12 +581,12 @@ fn areas_map(draw: &mut Draw, layout: &Layout, plan: &TaskPlan) -> Map {
         max: [cm(s2[0] - gap), cm(layout.front_y - 2.3)],
     };
     debug_assert!(dark.contains(mid), "mid lies in the dark band");
-    let mut areas = vec![Area::Rect {
+    let mut areas = vec![MapArea::Rect {
         rect: dark,
         value: draw.cm(0.1, 0.3),
     }];
     for _ in 0..draw.int(0, 2) {
-        areas.push(Area::Circle {
+        areas.push(MapArea::Circle {
             center: [draw.cm(0.0, layout.size[0]), draw.cm(0.0, layout.size[1])],
             radius: draw.cm(0.8, 1.5),
             value: draw.cm(0.5, 0.8),

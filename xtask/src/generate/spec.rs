@@ -43,7 +43,7 @@ impl Wall {
 
 /// A piece of furniture standing on the floor.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Obstacle {
+pub struct Furniture {
     /// Name in messages and figures.
     pub name: String,
     /// Its footprint.
@@ -54,7 +54,7 @@ pub struct Obstacle {
 
 /// An area of the `areas` map builder.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Area {
+pub enum MapArea {
     /// A disc.
     Circle {
         /// Centre.
@@ -81,7 +81,7 @@ pub enum Map {
         /// Metres per cell.
         resolution: f64,
         /// Painted in order.
-        areas: Vec<Area>,
+        areas: Vec<MapArea>,
     },
     /// `builder = "distance_to_walls"` over the world's walls and obstacles.
     DistanceToWalls {
@@ -117,7 +117,7 @@ pub struct Spec {
     /// Walls.
     pub walls: Vec<Wall>,
     /// Furniture.
-    pub obstacles: Vec<Obstacle>,
+    pub obstacles: Vec<Furniture>,
     /// The map.
     pub map: Map,
     /// The initial base pose `[x, y, θ]`.
@@ -288,7 +288,7 @@ fn point(p: Point) -> String {
     format!("[{:.2}, {:.2}]", p[0], p[1])
 }
 
-fn obstacle(o: &Obstacle) -> String {
+fn obstacle(o: &Furniture) -> String {
     let name = quoted(&o.name);
     match o.shape {
         Footprint::Rect(r) => {
@@ -308,9 +308,9 @@ fn obstacle(o: &Obstacle) -> String {
     }
 }
 
-fn area(a: &Area) -> String {
+fn area(a: &MapArea) -> String {
     match a {
-        Area::Circle {
+        MapArea::Circle {
             center,
             radius,
             value,
@@ -318,7 +318,7 @@ fn area(a: &Area) -> String {
             "{{ shape = \"circle\", center = {}, radius = {radius:.2}, value = {value:.2} }}",
             point(*center)
         ),
-        Area::Rect { rect, value } => format!(
+        MapArea::Rect { rect, value } => format!(
             "{{ shape = \"rectangle\", min = {}, max = {}, value = {value:.2} }}",
             point(rect.min),
             point(rect.max)

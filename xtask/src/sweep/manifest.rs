@@ -25,7 +25,7 @@ pub struct ProblemEntry {
 /// How long each motion-planning slice is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "mode", rename_all = "kebab-case")]
-pub enum Budget {
+pub enum SliceBudget {
     /// Each problem's own parameters (`--iterations` and `--dt` absent).
     Problem,
     /// `--iterations N`: N planner iterations per slice, Δt from each problem (nominal).
@@ -50,7 +50,7 @@ pub struct Settings {
     /// Runs per problem and selector (seeds 1 to runs).
     pub runs: u32,
     /// The slice budget.
-    pub budget: Budget,
+    pub budget: SliceBudget,
     /// `--max-time`, s; `None` for each problem's MaxT.
     pub max_time: Option<f64>,
     /// `--records`; `None` for each problem's.
@@ -120,9 +120,13 @@ pub struct RunFailure {
 }
 
 impl RunFailure {
-    /// What identifies the run within a sweep.
-    pub fn key(&self) -> (&str, SelectorKind, u32) {
-        (&self.problem, self.selector, self.run)
+    /// The run's place in the sweep's work list.
+    pub fn job(&self) -> JobKey<'_> {
+        JobKey {
+            problem: &self.problem,
+            selector: self.selector,
+            run: self.run,
+        }
     }
 }
 
@@ -188,7 +192,7 @@ pub(crate) mod tests {
                 .collect(),
             selectors: selectors.to_vec(),
             runs,
-            budget: Budget::Iterations { iterations: 1000 },
+            budget: SliceBudget::Iterations { iterations: 1000 },
             max_time: None,
             records: None,
         }
@@ -205,7 +209,7 @@ pub(crate) mod tests {
         let manifest = Manifest {
             format: FORMAT,
             settings: Settings {
-                budget: Budget::WallClock { dt: 0.1 },
+                budget: SliceBudget::WallClock { dt: 0.1 },
                 max_time: Some(30.0),
                 ..settings(&["a", "b"], &SelectorKind::ALL, 3)
             },
@@ -241,7 +245,7 @@ pub(crate) mod tests {
         };
         assert_eq!(base.difference(&runs).unwrap(), "runs: 3 vs 5");
         let budget = Settings {
-            budget: Budget::Problem,
+            budget: SliceBudget::Problem,
             ..base.clone()
         };
         assert!(base.difference(&budget).unwrap().starts_with("budget: "));

@@ -15,7 +15,7 @@ use stamp_core::SelectorKind;
 
 use super::manifest::{FORMAT, Manifest, RunFailure, Settings};
 use super::rows::{RunRow, parse_csv};
-use super::shard::seed_of;
+use super::shard::{JobKey, seed_of};
 
 /// The outputs of one shard (or of a whole sweep).
 #[derive(Debug, Clone, PartialEq)]
@@ -47,20 +47,20 @@ pub fn read_part(dir: &Path) -> Result<Part, String> {
 
 type Key = (String, SelectorKind, u32);
 
-fn owned((problem, selector, run): (&str, SelectorKind, u32)) -> Key {
-    (problem.to_string(), selector, run)
+fn owned(job: JobKey<'_>) -> Key {
+    (job.problem.to_string(), job.selector, job.run)
 }
 
 /// What an input says about one run.
 #[derive(Debug, Clone, PartialEq)]
-enum Outcome {
+enum RunOutcome {
     Finished(RunRow),
     Failed(RunFailure),
 }
 
 /// One run as found, with the input it came from.
 struct Found<'a> {
-    outcome: Outcome,
+    outcome: RunOutcome,
     dir: &'a Path,
 }
 
@@ -101,7 +101,7 @@ fn insert<'a>(
     found: &mut HashMap<usize, Found<'a>>,
     k: usize,
     key: &Key,
-    outcome: Outcome,
+    outcome: RunOutcome,
     dir: &'a Path,
 ) -> Result<(), String> {
     if let Some(earlier) = found.get(&k) {
@@ -144,24 +144,24 @@ fn collect<'a>(
     let mut found = HashMap::new();
     for part in parts {
         for row in &part.rows {
-            let key = owned(row.key());
+            let key = owned(row.job());
             let k = place(&key, row.seed, index, part)?;
             insert(
                 &mut found,
                 k,
                 &key,
-                Outcome::Finished(row.clone()),
+                RunOutcome::Finished(row.clone()),
                 &part.dir,
             )?;
         }
         for failure in &part.manifest.failures {
-            let key = owned(failure.key());
+            let key = owned(failure.job());
             let k = place(&key, failure.seed, index, part)?;
             insert(
                 &mut found,
                 k,
                 &key,
-                Outcome::Failed(failure.clone()),
+                RunOutcome::Failed(failure.clone()),
                 &part.dir,
             )?;
         }
@@ -195,8 +195,8 @@ pub fn combine(parts: &[Part]) -> Result<(Manifest, Vec<RunRow>), String> {
     let mut failures = Vec::new();
     for k in 0..keys.len() {
         match found.remove(&k).map(|f| f.outcome) {
-            Some(Outcome::Finished(row)) => rows.push(row),
-            Some(Outcome::Failed(failure)) => failures.push(failure),
+            Some(RunOutcome::Finished(row)) => rows.push(row),
+            Some(RunOutcome::Failed(failure)) => failures.push(failure),
             None => {}
         }
     }
@@ -244,8 +244,13 @@ mod tests {
         let (manifest, rows) = combine(&[part(3, 3), part(1, 3), part(2, 3)]).unwrap();
         assert_eq!(manifest.shard, None);
         assert_eq!(rows.len(), 12);
-        assert_eq!(rows[0].key(), ("p", Dijkstra, 0));
-        assert_eq!(rows[11].key(), ("q", Mdp, 2));
+        let job = |problem, selector, run| JobKey {
+            problem,
+            selector,
+            run,
+        };
+        assert_eq!(rows[0].job(), job("p", Dijkstra, 0));
+        assert_eq!(rows[11].job(), job("q", Mdp, 2));
     }
 
     #[test]

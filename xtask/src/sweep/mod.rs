@@ -27,7 +27,7 @@ use stamp_core::problem::BudgetMode;
 use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind};
 
 use self::inputs::ProblemFile;
-use self::manifest::{Budget, FORMAT, Manifest, ProblemEntry, RunFailure, Settings};
+use self::manifest::{FORMAT, Manifest, ProblemEntry, RunFailure, Settings, SliceBudget};
 use self::rows::RunRow;
 use self::shard::{JobKey, Shard, parse_shard, share};
 use crate::atomic::{Journal, Staged};
@@ -232,11 +232,11 @@ struct Plan {
     json: Option<PathBuf>,
 }
 
-fn budget(args: &SweepArgs) -> Budget {
+fn budget(args: &SweepArgs) -> SliceBudget {
     match (args.iterations, args.dt) {
-        (Some(iterations), _) => Budget::Iterations { iterations },
-        (None, Some(dt)) => Budget::WallClock { dt },
-        (None, None) => Budget::Problem,
+        (Some(iterations), _) => SliceBudget::Iterations { iterations },
+        (None, Some(dt)) => SliceBudget::WallClock { dt },
+        (None, None) => SliceBudget::Problem,
     }
 }
 
@@ -290,7 +290,7 @@ fn resolve(args: &SweepArgs, cores: usize) -> Result<Plan, SweepError> {
 
 /// Resolves every problem once, in parallel; the first failure in name order is reported.
 fn load_problems(plan: &Plan) -> Result<HashMap<String, Arc<Problem>>, SweepError> {
-    let wall_clock = matches!(plan.manifest.settings.budget, Budget::WallClock { .. });
+    let wall_clock = matches!(plan.manifest.settings.budget, SliceBudget::WallClock { .. });
     let loaded: Vec<Result<Problem, String>> = plan
         .files
         .par_iter()
@@ -319,9 +319,9 @@ fn load_problems(plan: &Plan) -> Result<HashMap<String, Arc<Problem>>, SweepErro
 #[allow(clippy::needless_update)] // reason: today every field is set; new ones must default.
 fn overrides(settings: &Settings, job: &JobKey<'_>) -> RunOverrides {
     let (iterations, dt) = match settings.budget {
-        Budget::Problem => (None, None),
-        Budget::Iterations { iterations } => (Some(iterations), None),
-        Budget::WallClock { dt } => (None, Some(dt)),
+        SliceBudget::Problem => (None, None),
+        SliceBudget::Iterations { iterations } => (Some(iterations), None),
+        SliceBudget::WallClock { dt } => (None, Some(dt)),
     };
     RunOverrides {
         selector: Some(job.selector),
@@ -346,11 +346,7 @@ fn run_plan(
     settings.with_work_list(|all| {
         let mut jobs = share(all, plan.manifest.shard);
         let before = jobs.len();
-        jobs.retain(|j| {
-            !done
-                .iter()
-                .any(|r| r.key() == (j.problem, j.selector, j.run))
-        });
+        jobs.retain(|j| !done.iter().any(|r| r.job() == *j));
         if before > jobs.len() {
             eprintln!(
                 "sweep: resuming: {} of {before} runs already finished",
@@ -419,7 +415,7 @@ fn open_journal(
             continue;
         }
         if let Ok(row) = rows::parse_row(row)
-            && !done.iter().any(|d| d.key() == row.key())
+            && !done.iter().any(|d| d.job() == row.job())
         {
             done.push(row);
         }
@@ -485,7 +481,7 @@ fn problem_budgets(
         .iter()
         .map(|(name, p)| {
             let dt = match settings.budget {
-                Budget::WallClock { dt } => dt,
+                SliceBudget::WallClock { dt } => dt,
                 _ => p.parameters.dt,
             };
             (
@@ -670,6 +666,7 @@ mod tests {
     use super::*;
     use crate::sweep::manifest::tests::settings;
     use crate::sweep::rows::tests::row;
+    use crate::testing::deterministic_columns;
     use clap::Parser;
     use stamp_core::SelectorKind::{Dijkstra, Mdp, MdpLookahead};
 
@@ -708,7 +705,7 @@ mod tests {
         assert_eq!(s.selectors, SelectorKind::ALL);
         assert_eq!(
             (s.runs, s.budget, s.max_time),
-            (DEFAULT_RUNS, Budget::Problem, None)
+            (DEFAULT_RUNS, SliceBudget::Problem, None)
         );
         assert_eq!(s.problems[0].fingerprint, manifest::fingerprint(b"y"));
         assert_eq!((plan.threads, plan.manifest.shard), (3, None));
@@ -740,14 +737,14 @@ mod tests {
         assert_eq!(s.selectors, [Dijkstra, MdpLookahead]);
         assert_eq!(
             (s.runs, s.budget, s.max_time),
-            (4, Budget::WallClock { dt: 0.25 }, Some(9.0))
+            (4, SliceBudget::WallClock { dt: 0.25 }, Some(9.0))
         );
         assert_eq!(plan.manifest.shard, Some(Shard { index: 2, count: 3 }));
         assert_eq!((plan.threads, plan.out.as_path()), (5, dir.path()));
         let s = resolve(&parse(&[input, "--iterations", "50"]).unwrap(), 1).unwrap();
         assert_eq!(
             s.manifest.settings.budget,
-            Budget::Iterations { iterations: 50 }
+            SliceBudget::Iterations { iterations: 50 }
         );
     }
 
@@ -867,19 +864,15 @@ mod tests {
                 let shard = Some(Shard { index, count });
                 let (mine, failures) = whole.settings.with_work_list(|jobs| {
                     let owned = share(jobs, shard);
-                    let keys: Vec<(&str, SelectorKind, u32)> = owned
-                        .iter()
-                        .map(|j| (j.problem, j.selector, j.run))
-                        .collect();
                     let rows: Vec<RunRow> = rows
                         .iter()
-                        .filter(|r| keys.contains(&r.key()))
+                        .filter(|r| owned.contains(&r.job()))
                         .cloned()
                         .collect();
                     let failures: Vec<RunFailure> = whole
                         .failures
                         .iter()
-                        .filter(|f| keys.contains(&f.key()))
+                        .filter(|f| owned.contains(&f.job()))
                         .cloned()
                         .collect();
                     (rows, failures)
@@ -977,23 +970,6 @@ mod tests {
         );
         assert_eq!(read(&dir.path().join("runs.csv")).lines().count(), 1 + 2);
         assert!(read(&dir.path().join("sweep.json")).contains("exploded"));
-    }
-
-    /// Columns of runs.csv that do not depend on measured time (time and pct do).
-    fn deterministic_columns(csv: &str) -> Vec<String> {
-        let header: Vec<&str> = rows::HEADER.split(',').collect();
-        let keep: Vec<usize> = (0..header.len())
-            .filter(|&i| !matches!(header[i], "time" | "pct"))
-            .collect();
-        csv.lines()
-            .map(|line| {
-                let fields: Vec<&str> = line.split(',').collect();
-                keep.iter()
-                    .map(|&i| fields[i])
-                    .collect::<Vec<_>>()
-                    .join(",")
-            })
-            .collect()
     }
 
     #[test]

@@ -7,35 +7,32 @@ use std::fmt::Write as _;
 use serde::Serialize;
 use stamp_core::SelectorKind;
 
-use super::manifest::{Budget, Manifest};
+use super::manifest::{Manifest, SliceBudget};
 use super::summary::{BETTER_MARGIN, Difference, Group, NOT_WORSE_MARGIN, Overall, Summary};
-use crate::outputs::csv_field;
+use crate::outputs::{csv_field, optional};
 use crate::stats::Estimate;
 
 /// What `problem` says in the overall rows of `summary.csv`.
 pub const ALL_PROBLEMS: &str = "(all)";
 
-fn estimate(e: Option<Estimate>, decimals: usize) -> String {
-    match e {
-        None => "—".to_string(),
-        Some(Estimate {
-            mean,
-            half_width: Some(hw),
-            ..
-        }) => format!("{mean:.decimals$} ± {hw:.decimals$}"),
-        Some(e) => format!("{:.decimals$}", e.mean),
+/// `mean` (already written out) with `± half_width` to `decimals` when there is one.
+fn plus_minus(mean: String, half_width: Option<f64>, decimals: usize) -> String {
+    match half_width {
+        Some(hw) => format!("{mean} ± {hw:.decimals$}"),
+        None => mean,
     }
 }
 
+fn estimate(e: Option<Estimate>, decimals: usize) -> String {
+    e.map_or("—".to_string(), |e| {
+        plus_minus(format!("{:.decimals$}", e.mean), e.half_width, decimals)
+    })
+}
+
 fn difference(d: Option<Difference>) -> String {
-    match d {
-        None => "—".to_string(),
-        Some(Difference {
-            mean,
-            half_width: Some(hw),
-        }) => format!("{mean:+.3} ± {hw:.3}"),
-        Some(d) => format!("{:+.3}", d.mean),
-    }
+    d.map_or("—".to_string(), |d| {
+        plus_minus(format!("{:+.3}", d.mean), d.half_width, 3)
+    })
 }
 
 fn share(count: usize, of: usize) -> String {
@@ -67,11 +64,11 @@ fn settings_line(manifest: &Manifest) -> String {
     let s = &manifest.settings;
     let selectors: Vec<&str> = s.selectors.iter().map(|k| k.name()).collect();
     let budget = match s.budget {
-        Budget::Problem => "each problem's own slice budget and Δt".to_string(),
-        Budget::Iterations { iterations } => {
+        SliceBudget::Problem => "each problem's own slice budget and Δt".to_string(),
+        SliceBudget::Iterations { iterations } => {
             format!("{iterations} planner iterations per slice (Δt from each problem, nominal)")
         }
-        Budget::WallClock { dt } => format!("wall-clock slices of {dt} s"),
+        SliceBudget::WallClock { dt } => format!("wall-clock slices of {dt} s"),
     };
     let max_time = s
         .max_time
@@ -204,16 +201,12 @@ pub fn markdown(manifest: &Manifest, summary: &Summary) -> String {
 /// The columns of `summary.csv`, in order.
 pub const SUMMARY_HEADER: &str = "problem,selector,runs,solved,solved_pct,prob,prob_hw,length,length_hw,time,time_hw,slices,pct,prob_diff,prob_diff_hw,compared,not_worse,better";
 
-fn num(value: Option<f64>) -> String {
-    value.map_or(String::new(), |v| v.to_string())
-}
-
 fn mean(e: Option<Estimate>) -> String {
-    num(e.map(|e| e.mean))
+    optional(e.map(|e| e.mean))
 }
 
 fn half_width(e: Option<Estimate>) -> String {
-    num(e.and_then(|e| e.half_width))
+    optional(e.and_then(|e| e.half_width))
 }
 
 /// `summary.csv`: one row per problem × selector, then one `(all)` row per selector.
@@ -237,8 +230,8 @@ pub fn summary_csv(summary: &Summary) -> String {
             half_width(Some(g.time)),
             g.slices.mean,
             g.pct.mean,
-            num(g.diff.map(|d| d.mean)),
-            num(g.diff.and_then(|d| d.half_width)),
+            optional(g.diff.map(|d| d.mean)),
+            optional(g.diff.and_then(|d| d.half_width)),
         );
     }
     for o in &summary.overall {
@@ -272,7 +265,7 @@ pub fn summary_csv(summary: &Summary) -> String {
 
 /// One row of the `--json` summary: one problem × selector.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct JsonRow {
+pub struct SweepSummaryRow {
     /// Problem name.
     pub problem: String,
     /// Selector name.
@@ -299,7 +292,7 @@ pub struct JsonRow {
 
 #[derive(Serialize)]
 struct JsonSummary {
-    rows: Vec<JsonRow>,
+    rows: Vec<SweepSummaryRow>,
 }
 
 /// `{"rows": [...]}`.
@@ -307,7 +300,7 @@ pub fn summary_json(summary: &Summary) -> Result<String, serde_json::Error> {
     let rows = summary
         .groups
         .iter()
-        .map(|g| JsonRow {
+        .map(|g| SweepSummaryRow {
             problem: g.problem.clone(),
             selector: g.selector.name().to_string(),
             runs: g.runs,
@@ -445,17 +438,13 @@ mod tests {
             lines.iter().all(|l| l.split(',').count() == columns),
             "{text}"
         );
-        assert!(
-            lines[1].starts_with("p,dijkstra,2,2,100,0.1,0,11,"),
-            "{}",
-            lines[1]
-        );
-        assert!(
-            lines[3].starts_with("q|r,dijkstra,1,0,0,,,,,"),
-            "{}",
-            lines[3]
-        );
-        assert!(lines[6].starts_with("(all),mdp,3,2,"), "{}", lines[6]);
+        for (line, start) in [
+            (lines[1], "p,dijkstra,2,2,100,0.1,0,11,"),
+            (lines[3], "q|r,dijkstra,1,0,0,,,,,"),
+            (lines[6], "(all),mdp,3,2,"),
+        ] {
+            assert!(line.starts_with(start), "{line}");
+        }
         assert!(lines[6].ends_with(",1,1,1"), "{}", lines[6]);
     }
 }

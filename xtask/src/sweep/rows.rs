@@ -5,6 +5,7 @@
 
 use stamp_core::{RunReport, SelectorKind};
 
+use super::shard::JobKey;
 use crate::outputs::csv_field;
 use crate::outputs::optional;
 
@@ -71,9 +72,13 @@ impl RunRow {
         }
     }
 
-    /// What identifies the run within a sweep.
-    pub fn key(&self) -> (&str, SelectorKind, u32) {
-        (&self.problem, self.selector, self.run)
+    /// The run's place in the sweep's work list.
+    pub fn job(&self) -> JobKey<'_> {
+        JobKey {
+            problem: &self.problem,
+            selector: self.selector,
+            run: self.run,
+        }
     }
 }
 

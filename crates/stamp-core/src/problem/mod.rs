@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tmm_graph::{GroupCatalog, PlanningOption, TaskGraph};
 use toml::Spanned;
-use uncertainty::{FeasibilityMap, Priors, Wall2d};
+use uncertainty::{Bounds2, FeasibilityMap, Priors, Wall2d};
 
 /// The problem-file format version this crate reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -55,7 +55,7 @@ pub enum ProblemError {
         source: std::io::Error,
     },
     /// TOML syntax, a wrong type, a missing or unknown key.
-    #[error("{}: {message}", at(path, *line))]
+    #[error("{}: {message}", file_and_line(path, *line))]
     Syntax {
         /// The file.
         path: String,
@@ -65,7 +65,7 @@ pub enum ProblemError {
         message: String,
     },
     /// A value that parses but makes no sense.
-    #[error("{}: {key}: {message}", at(path, *line))]
+    #[error("{}: {key}: {message}", file_and_line(path, *line))]
     Invalid {
         /// The file.
         path: String,
@@ -79,7 +79,7 @@ pub enum ProblemError {
 }
 
 /// `FILE:LINE`, or `FILE` when the line is unknown (0).
-fn at(path: &str, line: usize) -> String {
+fn file_and_line(path: &str, line: usize) -> String {
     if line == 0 {
         path.to_string()
     } else {
@@ -96,8 +96,9 @@ pub struct Problem {
     pub name: String,
     /// What it models.
     pub description: String,
-    /// Ground-plane bounds of the world: [[x_min, x_max], [y_min, y_max]].
-    pub bounds: [[f64; 2]; 2],
+    /// Ground-plane bounds of the world: its lower-left and upper-right corners (the file's
+    /// `world.bounds`).
+    pub bounds: Bounds2,
     /// The static obstacles.
     pub obstacles: Vec<Obstacle>,
     /// The obstacles as a collision scene.
@@ -175,13 +176,7 @@ impl RecordsMode {
 
     /// Parses a name, or says which names there are.
     pub fn parse(name: &str) -> Result<Self, String> {
-        Self::from_name(name).ok_or_else(|| {
-            let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
-            format!(
-                "unknown records mode '{name}' (expected one of {})",
-                names.join(", ")
-            )
-        })
+        parse_named(&Self::ALL, Self::name, "records mode", name)
     }
 }
 
@@ -219,16 +214,7 @@ impl HaveSolution {
 
     /// Parses a name, or says which names there are.
     pub fn parse(name: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
-                format!(
-                    "unknown have_solution '{name}' (expected one of {})",
-                    names.join(", ")
-                )
-            })
+        parse_named(&Self::ALL, Self::name, "have_solution", name)
     }
 }
 
@@ -236,6 +222,26 @@ impl std::fmt::Display for HaveSolution {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// The one of `all` whose name (by `name_of`) is `name`, or the message every choice among
+/// named values gives: `unknown WHAT 'NAME' (expected one of …)`, listing every name.
+fn parse_named<T: Copy>(
+    all: &[T],
+    name_of: fn(T) -> &'static str,
+    what: &str,
+    name: &str,
+) -> Result<T, String> {
+    all.iter()
+        .copied()
+        .find(|&value| name_of(value) == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|&value| name_of(value)).collect();
+            format!(
+                "unknown {what} '{name}' (expected one of {})",
+                names.join(", ")
+            )
+        })
 }
 
 /// Parameters of Algorithm 1.
@@ -372,24 +378,7 @@ impl Problem {
         let options = resolve_options(&src, &catalog, &raw.robot)?;
         let initial_state = resolve_initial(&src, &robot, &raw.robot)?;
 
-        let map_span = raw.uncertainty.map.span();
-        let map_spec = raw.uncertainty.map.get_ref();
-        // Footprints run walls first, then obstacles (`resolve_world`).
-        let map_walls = if map_spec.counts_obstacles() {
-            &footprints[..]
-        } else {
-            &footprints[..raw.world.walls.len()]
-        };
-        let map = map_spec
-            .build(path.parent().unwrap_or(Path::new(".")), map_walls)
-            .map_err(|e| src.invalid(map_span.clone(), "uncertainty.map", e.to_string()))?;
-        // The planner rates base paths anywhere in the world: all of it must be within the
-        // map's reach in cells (a map placed at 1e308, or with cells of 1e-300 m, is not).
-        let world =
-            uncertainty::Bounds2::new([bounds[0][0], bounds[1][0]], [bounds[0][1], bounds[1][1]]);
-        map.grid()
-            .check_reach(world)
-            .map_err(|e| src.invalid(map_span, "uncertainty.map", e.to_string()))?;
+        let map = resolve_map(&src, &raw, &footprints, bounds)?;
         let priors = raw.uncertainty.priors.unwrap_or(Priors::PAPER);
         let (robot, scene, map) = (Arc::new(robot), Arc::new(scene), Arc::new(map));
         let feasibility = resolve_feasibility(

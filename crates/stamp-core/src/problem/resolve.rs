@@ -6,6 +6,7 @@ use super::schema::*;
 use super::spans::Source;
 use super::*;
 use crate::region::angle_difference;
+
 /// The feasibility model the file names (`uncertainty.model`), built from the problem.
 pub(super) fn resolve_feasibility(
     src: &Source<'_>,
@@ -21,7 +22,34 @@ pub(super) fn resolve_feasibility(
     (entry.new)(inputs).map_err(|e| src.invalid(span, "uncertainty.model", e.to_string()))
 }
 
-type World = ([[f64; 2]; 2], Vec<Obstacle>, Vec<Wall2d>);
+/// The uncertainty map the file describes (`uncertainty.map`), built from the walls (and the
+/// obstacles, if the map counts them) and checked to reach the whole world.
+pub(super) fn resolve_map(
+    src: &Source<'_>,
+    raw: &RawProblem,
+    footprints: &[Wall2d],
+    bounds: Bounds2,
+) -> Result<FeasibilityMap, ProblemError> {
+    let map_span = raw.uncertainty.map.span();
+    let map_spec = raw.uncertainty.map.get_ref();
+    // Footprints run walls first, then obstacles (`resolve_world`).
+    let map_walls = if map_spec.counts_obstacles() {
+        footprints
+    } else {
+        &footprints[..raw.world.walls.len()]
+    };
+    let map = map_spec
+        .build(src.path.parent().unwrap_or(Path::new(".")), map_walls)
+        .map_err(|e| src.invalid(map_span.clone(), "uncertainty.map", e.to_string()))?;
+    // The planner rates base paths anywhere in the world: all of it must be within the
+    // map's reach in cells (a map placed at 1e308, or with cells of 1e-300 m, is not).
+    map.grid()
+        .check_reach(bounds)
+        .map_err(|e| src.invalid(map_span, "uncertainty.map", e.to_string()))?;
+    Ok(map)
+}
+
+type World = (Bounds2, Vec<Obstacle>, Vec<Wall2d>);
 
 fn finite_all(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
@@ -70,7 +98,7 @@ pub(super) fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, P
             "needs finite x = [min, max] and y = [min, max] with min < max",
         ));
     }
-    let bounds = [b.x, b.y];
+    let bounds = Bounds2::new([b.x[0], b.y[0]], [b.x[1], b.y[1]]);
     let parts = raw
         .walls
         .iter()
@@ -154,7 +182,7 @@ fn obstacle_key(obstacle: &Obstacle) -> Vec<u64> {
 pub(super) fn check_initial(
     src: &Source<'_>,
     raw: &RawRobot,
-    (robot, layouts, bounds): (&RobotModel, &[GroupLayout], [[f64; 2]; 2]),
+    (robot, layouts, bounds): (&RobotModel, &[GroupLayout], Bounds2),
     scene: &CollisionScene,
     initial_state: &[f64],
 ) -> Result<(), ProblemError> {
@@ -168,7 +196,10 @@ pub(super) fn check_initial(
     };
     for layout in layouts.iter().filter(|l| l.is_base) {
         let [x, y] = [layout.variables[0], layout.variables[1]].map(|i| initial_state[i]);
-        let [[x0, x1], [y0, y1]] = bounds;
+        let Bounds2 {
+            min: [x0, y0],
+            max: [x1, y1],
+        } = bounds;
         if !(x0..=x1).contains(&x) || !(y0..=y1).contains(&y) {
             return Err(invalid(format!(
                 "{} position [{x}, {y}] lies outside world.bounds x = [{x0}, {x1}], y = [{y0}, {y1}]",
@@ -226,21 +257,15 @@ fn resolve_wall(
             "a wall needs distinct finite ends and positive thickness and height",
         ));
     }
-    let yaw = dy.atan2(dx);
     let center = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
-    let obstacle3d = Obstacle {
-        name: w.name.clone().unwrap_or_else(|| format!("wall{i}")),
-        shape: ObstacleShape::Box {
+    Ok(placed(
+        w.name.clone().unwrap_or_else(|| format!("wall{i}")),
+        ObstacleShape::Box {
             half_extents: [length / 2.0, w.thickness / 2.0, w.height / 2.0],
         },
-        pose: pose(center[0], center[1], w.height / 2.0, yaw),
-    };
-    let footprint = Wall2d::Rectangle {
-        center,
-        size: [length, w.thickness],
-        angle: yaw,
-    };
-    Ok((obstacle3d, footprint))
+        ([center[0], center[1], w.height / 2.0], dy.atan2(dx)),
+        [length, w.thickness],
+    ))
 }
 
 /// An obstacle (a box or an upright cylinder), and its footprint.
@@ -288,24 +313,36 @@ fn resolve_obstacle(
         }
     };
     let z = o.center.get(2).copied().unwrap_or(height / 2.0);
-    let obstacle3d = Obstacle {
-        name: o.name.clone(),
+    Ok(placed(
+        o.name.clone(),
         shape,
-        pose: pose(o.center[0], o.center[1], z, o.yaw),
-    };
-    let footprint = Wall2d::Rectangle {
-        center: [o.center[0], o.center[1]],
-        size: footprint_size,
-        angle: o.yaw,
-    };
-    Ok((obstacle3d, footprint))
+        ([o.center[0], o.center[1], z], o.yaw),
+        footprint_size,
+    ))
 }
 
-fn pose(x: f64, y: f64, z: f64, yaw: f64) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
-    )
+/// An obstacle of `shape` with its centre at `[x, y, z]`, turned by `yaw` about the vertical,
+/// and its footprint: a rectangle of `footprint_size` around `[x, y]`, turned the same.
+fn placed(
+    name: String,
+    shape: ObstacleShape,
+    ([x, y, z], yaw): ([f64; 3], f64),
+    footprint_size: [f64; 2],
+) -> (Obstacle, Wall2d) {
+    let obstacle3d = Obstacle {
+        name,
+        shape,
+        pose: Isometry3::from_parts(
+            Translation3::new(x, y, z),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        ),
+    };
+    let footprint = Wall2d::Rectangle {
+        center: [x, y],
+        size: footprint_size,
+        angle: yaw,
+    };
+    (obstacle3d, footprint)
 }
 
 pub(super) fn resolve_robot(src: &Source<'_>, raw: &RawRobot) -> Result<RobotModel, ProblemError> {
@@ -362,7 +399,7 @@ fn too_wide(
 pub(super) fn resolve_groups(
     src: &Source<'_>,
     robot: &RobotModel,
-    bounds: [[f64; 2]; 2],
+    bounds: Bounds2,
     raw: &RawRobot,
 ) -> Result<(GroupCatalog, Vec<GroupLayout>), ProblemError> {
     let span = raw.groups.as_ref().map(|g| g.span()).unwrap_or(0..0);
@@ -376,7 +413,7 @@ pub(super) fn resolve_groups(
             let v = &variables[i];
             wraps.push(v.wraps);
             var_bounds.push(if is_base && k < 2 {
-                bounds[k]
+                [bounds.min[k], bounds.max[k]]
             } else if v.wraps {
                 [-PI, PI]
             } else {
@@ -512,7 +549,7 @@ pub(super) fn resolve_initial(
 
 pub(super) fn resolve_task(
     src: &Source<'_>,
-    (robot, bounds): (&RobotModel, [[f64; 2]; 2]),
+    (robot, bounds): (&RobotModel, Bounds2),
     catalog: &GroupCatalog,
     layouts: &[GroupLayout],
     raw: &RawTask,
@@ -578,104 +615,105 @@ pub(super) fn resolve_task(
     })
 }
 
+/// The constraint a task vertex puts on the group of `layout`, from the file's `target`: a base
+/// region for the base, a joint target for any other group; any fault is reported at `span`
+/// under `key`.
 pub(super) fn resolve_constraint(
     src: &Source<'_>,
-    (robot, bounds): (&RobotModel, [[f64; 2]; 2]),
+    (robot, bounds): (&RobotModel, Bounds2),
     layout: &GroupLayout,
     target: &RawTarget,
     span: Range<usize>,
     key: &str,
 ) -> Result<GroupConstraint, ProblemError> {
-    let invalid = |message: String| src.invalid(span.clone(), key, message);
-    if layout.is_base {
-        let RawTarget::Table(t) = target else {
-            return Err(invalid(
-                "a base region is a table: { min = [x, y], max = [x, y] } or { polygon = [[x, y], ...] }, optional theta = [lo, hi]".into(),
-            ));
-        };
-        if t.pose.is_some() || t.values.is_some() || t.tolerance.is_some() {
-            return Err(invalid(
-                "base regions take min/max or polygon, and theta".into(),
-            ));
-        }
-        let shape = match (&t.min, &t.max, &t.polygon) {
-            (Some(min), Some(max), None) => {
-                if !finite_all(&[min[0], min[1], max[0], max[1]])
-                    || min[0] >= max[0]
-                    || min[1] >= max[1]
-                {
-                    return Err(invalid("min must be below and left of max".into()));
-                }
-                RegionShape::Rectangle {
-                    min: *min,
-                    max: *max,
-                }
-            }
-            (None, None, Some(polygon)) => {
-                if polygon.len() < 3 || !polygon.iter().all(|p| finite_all(p)) {
-                    return Err(invalid("a polygon needs at least 3 finite vertices".into()));
-                }
-                RegionShape::Polygon(polygon.clone())
-            }
-            _ => return Err(invalid("give either min and max, or polygon".into())),
-        };
-        // A region wholly outside the bounds has no state the planner can sample.
-        let ([lx, ly], [hx, hy]) = shape.bounding_box();
-        let [[x0, x1], [y0, y1]] = bounds;
-        if hx <= x0 || lx >= x1 || hy <= y0 || ly >= y1 {
-            return Err(invalid(format!(
-                "the base region [{lx}, {ly}]..[{hx}, {hy}] lies outside world.bounds x = [{x0}, {x1}], y = [{y0}, {y1}]"
-            )));
-        }
-        if let Some([lo, hi]) = t.theta
-            && !(lo.is_finite() && hi.is_finite() && lo <= hi && hi - lo <= 2.0 * PI)
-        {
-            return Err(invalid("theta = [lo, hi] needs lo <= hi within 2π".into()));
-        }
-        return Ok(GroupConstraint::Base(BaseRegion {
-            shape,
-            theta: t.theta,
-        }));
+    let constraint = if layout.is_base {
+        resolve_base_region(bounds, target).map(GroupConstraint::Base)
+    } else {
+        resolve_joint_target(robot, layout, target).map(GroupConstraint::Joints)
+    };
+    constraint.map_err(|message| src.invalid(span, key, message))
+}
+
+/// A base region: a rectangle or polygon that overlaps the world's `bounds`, with an optional
+/// heading interval; or what is wrong with the target.
+fn resolve_base_region(bounds: Bounds2, target: &RawTarget) -> Result<BaseRegion, String> {
+    let RawTarget::Table(t) = target else {
+        return Err(
+            "a base region is a table: { min = [x, y], max = [x, y] } or { polygon = [[x, y], ...] }, optional theta = [lo, hi]".into(),
+        );
+    };
+    if t.pose.is_some() || t.values.is_some() || t.tolerance.is_some() {
+        return Err("base regions take min/max or polygon, and theta".into());
     }
+    let shape = base_shape(t)?;
+    // A region wholly outside the bounds has no state the planner can sample.
+    let ([lx, ly], [hx, hy]) = shape.bounding_box();
+    let Bounds2 {
+        min: [x0, y0],
+        max: [x1, y1],
+    } = bounds;
+    if hx <= x0 || lx >= x1 || hy <= y0 || ly >= y1 {
+        return Err(format!(
+            "the base region [{lx}, {ly}]..[{hx}, {hy}] lies outside world.bounds x = [{x0}, {x1}], y = [{y0}, {y1}]"
+        ));
+    }
+    if let Some([lo, hi]) = t.theta
+        && !(lo.is_finite() && hi.is_finite() && lo <= hi && hi - lo <= 2.0 * PI)
+    {
+        return Err("theta = [lo, hi] needs lo <= hi within 2π".into());
+    }
+    Ok(BaseRegion {
+        shape,
+        theta: t.theta,
+    })
+}
+
+/// The shape of a base region: `min` and `max` corners, or a polygon.
+fn base_shape(t: &RawTargetTable) -> Result<RegionShape, String> {
+    match (&t.min, &t.max, &t.polygon) {
+        (Some(min), Some(max), None) => {
+            if !finite_all(&[min[0], min[1], max[0], max[1]])
+                || min[0] >= max[0]
+                || min[1] >= max[1]
+            {
+                return Err("min must be below and left of max".into());
+            }
+            Ok(RegionShape::Rectangle {
+                min: *min,
+                max: *max,
+            })
+        }
+        (None, None, Some(polygon)) => {
+            if polygon.len() < 3 || !polygon.iter().all(|p| finite_all(p)) {
+                return Err("a polygon needs at least 3 finite vertices".into());
+            }
+            Ok(RegionShape::Polygon(polygon.clone()))
+        }
+        _ => Err("give either min and max, or polygon".into()),
+    }
+}
+
+/// A joint target: a named pose or values within the group's limits (continuous joints' angles
+/// taken in (−π, π]), with a positive tolerance; or what is wrong with the target.
+fn resolve_joint_target(
+    robot: &RobotModel,
+    layout: &GroupLayout,
+    target: &RawTarget,
+) -> Result<JointTarget, String> {
     let (label, values, tolerance) = match target {
         RawTarget::Named(pose) => (Some(pose.clone()), None, None),
         RawTarget::Values(v) => (None, Some(v.clone()), None),
         RawTarget::Table(t) => {
             if t.min.is_some() || t.max.is_some() || t.polygon.is_some() || t.theta.is_some() {
-                return Err(invalid(format!(
+                return Err(format!(
                     "'{}' is a joint group: give pose or values, and tolerance",
                     layout.name
-                )));
+                ));
             }
             (t.pose.clone(), t.values.clone(), t.tolerance)
         }
     };
-    let values = match (label.as_deref(), values) {
-        (Some(pose), None) => robot.named_pose(&layout.name, pose).ok_or_else(|| {
-            invalid(format!(
-                "group '{}' has no named pose '{pose}'",
-                layout.name
-            ))
-        })?,
-        (None, Some(values)) => values,
-        _ => return Err(invalid("give exactly one of pose or values".into())),
-    };
-    let variable = |k: usize| robot.variables()[layout.variables[k]].name.clone();
-    if let Some(problem) =
-        group_values_problem(&layout.name, layout.variables.len(), &values, variable)
-    {
-        return Err(invalid(problem));
-    }
-    for (k, &v) in values.iter().enumerate() {
-        let [lo, hi] = layout.bounds[k];
-        if !layout.wraps[k] && (v < lo - 1e-9 || v > hi + 1e-9) {
-            let name = &robot.variables()[layout.variables[k]].name;
-            return Err(invalid(format!(
-                "{name} = {} is outside its limits [{lo}, {hi}]",
-                readable(v)
-            )));
-        }
-    }
+    let values = joint_values(robot, layout, label.as_deref(), values)?;
     // A continuous joint's target is an angle: kept in (−π, π], where its state lives.
     let values = values
         .iter()
@@ -684,20 +722,85 @@ pub(super) fn resolve_constraint(
         .collect();
     let tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
     if !(tolerance.is_finite() && tolerance > 0.0) {
-        return Err(invalid("tolerance must be positive".into()));
+        return Err("tolerance must be positive".into());
     }
-    Ok(GroupConstraint::Joints(JointTarget {
+    Ok(JointTarget {
         label,
         values,
         tolerance,
-    }))
+    })
 }
 
+/// The values of a joint target, given as exactly one of a named pose of the group or values:
+/// one finite value per variable, each within its limits unless it wraps.
+fn joint_values(
+    robot: &RobotModel,
+    layout: &GroupLayout,
+    pose: Option<&str>,
+    values: Option<Vec<f64>>,
+) -> Result<Vec<f64>, String> {
+    let values = match (pose, values) {
+        (Some(pose), None) => robot
+            .named_pose(&layout.name, pose)
+            .ok_or_else(|| format!("group '{}' has no named pose '{pose}'", layout.name))?,
+        (None, Some(values)) => values,
+        _ => return Err("give exactly one of pose or values".into()),
+    };
+    let variable = |k: usize| robot.variables()[layout.variables[k]].name.clone();
+    if let Some(problem) =
+        group_values_problem(&layout.name, layout.variables.len(), &values, variable)
+    {
+        return Err(problem);
+    }
+    for (k, &v) in values.iter().enumerate() {
+        let [lo, hi] = layout.bounds[k];
+        if !layout.wraps[k] && (v < lo - 1e-9 || v > hi + 1e-9) {
+            let name = &robot.variables()[layout.variables[k]].name;
+            return Err(format!(
+                "{name} = {} is outside its limits [{lo}, {hi}]",
+                readable(v)
+            ));
+        }
+    }
+    Ok(values)
+}
+
+/// The parameters of Algorithm 1: the defaults, with what the file sets checked and applied:
+/// named choices, numbers, then the plan options and the selectors' constants.
 pub(super) fn resolve_parameters(
     src: &Source<'_>,
     raw: &RawParameters,
 ) -> Result<Parameters, ProblemError> {
     let mut p = Parameters::default();
+    resolve_choices(src, raw, &mut p)?;
+    resolve_numbers(src, raw, &mut p)?;
+    if let Some(s) = raw.simplify {
+        p.simplify = s;
+    }
+    if let Some(s) = raw.swept_check {
+        p.swept_check = s;
+    }
+    if let Some(mdp) = &raw.mdp {
+        p.mdp = *mdp.get_ref();
+        p.mdp
+            .check()
+            .map_err(|m| src.invalid(mdp.span(), "parameters.mdp", m))?;
+    }
+    if let Some(d) = &raw.dijkstra {
+        p.dijkstra = *d.get_ref();
+        p.dijkstra
+            .costs()
+            .map_err(|e| src.invalid(d.span(), "parameters.dijkstra", e.to_string()))?;
+    }
+    Ok(p)
+}
+
+/// The parameters chosen by name: selector, records mode, HaveSolution, segment counting.
+fn resolve_choices(
+    src: &Source<'_>,
+    raw: &RawParameters,
+    p: &mut Parameters,
+) -> Result<(), ProblemError> {
     if let Some(s) = &raw.selector {
         p.selector = SelectorKind::parse(s.get_ref())
             .map_err(|message| src.invalid(s.span(), "parameters.selector", message))?;
@@ -711,16 +814,20 @@ pub(super) fn resolve_parameters(
             .map_err(|message| src.invalid(h.span(), "parameters.have_solution", message))?;
     }
     if let Some(c) = &raw.segment_counting {
-        p.segment_counting = SegmentCounting::parse(c.get_ref()).ok_or_else(|| {
-            let names: Vec<&str> = SegmentCounting::ALL.iter().map(|c| c.name()).collect();
-            let message = format!(
-                "unknown segment counting '{}' (expected one of {})",
-                c.get_ref(),
-                names.join(", ")
-            );
-            src.invalid(c.span(), "parameters.segment_counting", message)
-        })?;
+        let (all, name_of) = (&SegmentCounting::ALL, SegmentCounting::name);
+        p.segment_counting = parse_named(all, name_of, "segment counting", c.get_ref())
+            .map_err(|message| src.invalid(c.span(), "parameters.segment_counting", message))?;
     }
+    Ok(())
+}
+
+/// The numeric parameters: Δt, MaxT, resolution and range (positive, the last two within their
+/// limits), seed and iterations.
+fn resolve_numbers(
+    src: &Source<'_>,
+    raw: &RawParameters,
+    p: &mut Parameters,
+) -> Result<(), ProblemError> {
     let positive =
         |v: &Option<Spanned<f64>>, key: &str, target: &mut f64| -> Result<(), ProblemError> {
             if let Some(v) = v {
@@ -777,25 +884,7 @@ pub(super) fn resolve_parameters(
         }
         p.budget = BudgetMode::Iterations(*n.get_ref());
     }
-    if let Some(s) = raw.simplify {
-        p.simplify = s;
-    }
-    if let Some(s) = raw.swept_check {
-        p.swept_check = s;
-    }
-    if let Some(mdp) = &raw.mdp {
-        p.mdp = *mdp.get_ref();
-        p.mdp
-            .check()
-            .map_err(|m| src.invalid(mdp.span(), "parameters.mdp", m))?;
-    }
-    if let Some(d) = &raw.dijkstra {
-        p.dijkstra = *d.get_ref();
-        p.dijkstra
-            .costs()
-            .map_err(|e| src.invalid(d.span(), "parameters.dijkstra", e.to_string()))?;
-    }
-    Ok(p)
+    Ok(())
 }
 
 /// A base region that cannot hold a valid state is refused, naming the vertex and the

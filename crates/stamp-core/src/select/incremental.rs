@@ -53,8 +53,8 @@ struct Column {
 
 /// The MDP kept for one TMM, with what maps its rows and columns back to the TMM and what it
 /// was last brought up to date with.
-#[derive(Debug)]
-struct Kept {
+#[derive(Debug, Clone)]
+struct CachedMdp {
     model: TmmMdp,
     /// Per row, in vertex order (options, then the dead end): its action.
     actions: Vec<ActionId>,
@@ -75,7 +75,7 @@ struct Kept {
     params: MdpParameters,
 }
 
-impl Kept {
+impl CachedMdp {
     fn new<G>(
         tmm: &Tmm<G>,
         rows: &[RowDraft],
@@ -138,45 +138,45 @@ impl Kept {
 
     /// Rewrites rows of non-goal vertex `v` from the TMM's records (Eq. 1–3, as
     /// [`draft_rows`]), in place: every option's row if `all` or if the pair facts changed (R
-    /// reads them in every row), else only the rows marked in `buffers.row_dirty`.
+    /// reads them in every row), else only the rows marked in `scratch.row_dirty`.
     fn rewrite<G>(
         &mut self,
         tmm: &Tmm<G>,
         v: VertexId,
         all: bool,
-        buffers: &mut Buffers,
+        scratch: &mut RowScratch,
     ) -> Result<(), mdp::MdpError> {
         let (start, end) = (
             self.column_start[v.index()],
             self.column_start[v.index() + 1],
         );
         let degree = end - start;
-        pair_facts(tmm, v, &self.params, &mut buffers.pairs);
+        pair_facts(tmm, v, &self.params, &mut scratch.pairs);
         let kept_pairs = &mut self.pairs[start..end];
         let all = all
             || !kept_pairs
                 .iter()
-                .zip(&buffers.pairs)
+                .zip(&scratch.pairs)
                 .all(|(a, b)| a.same_rewards(b));
-        kept_pairs.copy_from_slice(&buffers.pairs);
-        buffers.probabilities.resize(degree + 1, 0.0);
-        buffers.rewards.resize(degree + 1, 0.0);
+        kept_pairs.copy_from_slice(&scratch.pairs);
+        scratch.probabilities.resize(degree + 1, 0.0);
+        scratch.rewards.resize(degree + 1, 0.0);
         let first = self.first_row[v.index()];
         let options = tmm.options().len();
         let mut any = false;
         for o in 0..options {
             let action = self.actions[first + o];
-            if !(all || buffers.row_dirty[first + o]) {
+            if !(all || scratch.row_dirty[first + o]) {
                 any |= self.model.mdp.is_action_enabled(action);
                 continue;
             }
-            let (probabilities, rewards) = (&mut buffers.probabilities, &mut buffers.rewards);
+            let (probabilities, rewards) = (&mut scratch.probabilities, &mut scratch.rewards);
             let column_of = &self.column_of[start..end];
             let mut enabled = false;
             let dims = (self.dims[o], self.full_dim);
             let fail_mass = option_outcomes(
                 tmm,
-                &buffers.pairs,
+                &scratch.pairs,
                 o,
                 dims,
                 (&self.priors, self.untried.as_deref()),
@@ -207,16 +207,16 @@ impl Kept {
     /// Brings the MDP up to date: the rows of the edges that changed since the last update (and
     /// every row of their source vertex if a pair's `sol` or `p` changed), or every row if the
     /// TMM cannot say which edges changed.
-    fn update<G>(&mut self, tmm: &Tmm<G>, buffers: &mut Buffers) -> Result<(), mdp::MdpError> {
+    fn update<G>(&mut self, tmm: &Tmm<G>, scratch: &mut RowScratch) -> Result<(), mdp::MdpError> {
         let graph = tmm.task_graph();
-        let mut dirty = std::mem::take(&mut buffers.dirty);
+        let mut dirty = std::mem::take(&mut scratch.dirty);
         dirty.clear();
         let changes = tmm.changes_since(self.revision);
         let all = changes.is_none();
         match changes {
             Some(edges) => {
-                buffers.is_dirty.resize(graph.vertex_count(), false);
-                buffers.row_dirty.resize(self.actions.len(), false);
+                scratch.is_dirty.resize(graph.vertex_count(), false);
+                scratch.row_dirty.resize(self.actions.len(), false);
                 for &e in edges {
                     let edge = tmm.edge(e).expect("logged edges exist");
                     // A goal is terminal: its edges feed no row.
@@ -224,11 +224,11 @@ impl Kept {
                         continue;
                     }
                     let from = edge.from().index();
-                    if !buffers.is_dirty[from] {
-                        buffers.is_dirty[from] = true;
+                    if !scratch.is_dirty[from] {
+                        scratch.is_dirty[from] = true;
                         dirty.push(edge.from());
                     }
-                    buffers.row_dirty[self.first_row[from] + edge.option_index()] = true;
+                    scratch.row_dirty[self.first_row[from] + edge.option_index()] = true;
                 }
             }
             None => dirty.extend(graph.vertex_ids().filter(|&v| !graph.is_goal(v))),
@@ -236,16 +236,43 @@ impl Kept {
         let mut result = Ok(());
         for &v in &dirty {
             if result.is_ok() {
-                result = self.rewrite(tmm, v, all, buffers);
+                result = self.rewrite(tmm, v, all, scratch);
             }
             if !all {
-                buffers.is_dirty[v.index()] = false;
+                scratch.is_dirty[v.index()] = false;
                 let rows = self.first_row[v.index()]..self.first_row[v.index() + 1];
-                buffers.row_dirty[rows].fill(false);
+                scratch.row_dirty[rows].fill(false);
             }
         }
-        buffers.dirty = dirty;
+        scratch.dirty = dirty;
         result?;
+        self.revision = tmm.revision();
+        Ok(())
+    }
+
+    /// The same rows under other constants: every row rewritten from the TMM's current records
+    /// with `params` (the dead ends too, whose Fail reward is a constant), which is what a fresh
+    /// build with them gives, bit for bit, at the cost of the rewrites alone.
+    fn reparameterise<G>(
+        &mut self,
+        tmm: &Tmm<G>,
+        params: &MdpParameters,
+        scratch: &mut RowScratch,
+    ) -> Result<(), mdp::MdpError> {
+        self.params = *params;
+        let options = tmm.options().len();
+        for v in tmm.task_graph().vertex_ids() {
+            if tmm.is_goal(v) {
+                continue;
+            }
+            self.rewrite(tmm, v, true, scratch)?;
+            let dead_end = self.actions[self.first_row[v.index()] + options];
+            let fail = [params.fail_reward];
+            let certain = Normalization::Normalize;
+            self.model
+                .mdp
+                .set_outcome_values(dead_end, &[1.0], &fail, certain)?;
+        }
         self.revision = tmm.revision();
         Ok(())
     }
@@ -298,9 +325,9 @@ impl Kept {
     }
 }
 
-/// Buffers reused from call to call.
+/// Scratch space for rewriting rows, reused from call to call so that an update allocates nothing.
 #[derive(Debug, Default)]
-struct Buffers {
+struct RowScratch {
     rows: Vec<RowDraft>,
     pairs: Vec<PairFacts>,
     probabilities: Vec<f64>,
@@ -323,9 +350,9 @@ struct Buffers {
 /// parameters rebuild it. Results are bit for bit those of a fresh [`build_mdp`](super::model::build_mdp) every time.
 #[derive(Debug, Default)]
 pub struct MdpSelector {
-    cached: Option<Kept>,
+    cached: Option<CachedMdp>,
     workspace: mdp::SolverWorkspace,
-    buffers: Buffers,
+    scratch: RowScratch,
 }
 
 impl MdpSelector {
@@ -342,6 +369,31 @@ impl MdpSelector {
     /// The solution of the MDP of the last call (empty before the first).
     pub fn solution(&self) -> &mdp::MdpSolution {
         self.workspace.solution()
+    }
+
+    /// Takes `other`'s kept MDP of `tmm`, rewritten under `params`, instead of building one at the
+    /// next call: the rows, columns and pair maps of one TMM are the same under any constants.
+    /// Nothing happens if this selector keeps an MDP already or `other` keeps none of `tmm` with
+    /// these priors and bounds; the next call then builds as usual.
+    fn seed_from<G>(
+        &mut self,
+        other: &MdpSelector,
+        tmm: &Tmm<G>,
+        (priors, untried): (&[f64], UntriedBounds<'_>),
+        params: &MdpParameters,
+    ) -> Result<(), SelectError> {
+        let Some(source) = other.cached.as_ref().filter(|kept| {
+            self.cached.is_none()
+                && kept.revision.is_of(tmm)
+                && kept.priors == priors
+                && kept.untried.as_deref() == untried
+        }) else {
+            return Ok(());
+        };
+        let mut kept = source.clone();
+        kept.reparameterise(tmm, params, &mut self.scratch)?;
+        self.cached = Some(kept);
+        Ok(())
     }
 
     /// Per task vertex, in declaration order, V(s) and the option the policy chooses there, as
@@ -391,7 +443,7 @@ impl MdpSelector {
         });
         if reusable {
             let kept = self.cached.as_mut().expect("checked above");
-            if let Err(err) = kept.update(tmm, &mut self.buffers) {
+            if let Err(err) = kept.update(tmm, &mut self.scratch) {
                 // Half-updated rows must not be taken for up to date.
                 self.cached = None;
                 return Err(err.into());
@@ -399,8 +451,8 @@ impl MdpSelector {
         } else {
             self.cached = None;
             let given = (priors, untried);
-            draft_rows(tmm, given, params, &mut self.buffers.rows);
-            self.cached = Some(Kept::new(tmm, &self.buffers.rows, given, params)?);
+            draft_rows(tmm, given, params, &mut self.scratch.rows);
+            self.cached = Some(CachedMdp::new(tmm, &self.scratch.rows, given, params)?);
         }
         let kept = self.cached.as_ref().expect("built above");
         let options = solve_options(params, Solver::Auto);
@@ -454,6 +506,15 @@ impl MdpProposer {
     /// The MDP constants it uses.
     pub fn params(&self) -> &MdpParameters {
         &self.params
+    }
+
+    /// Starts from `other`'s kept MDP of `tmm` under this proposer's constants, if it has none
+    /// of its own yet and `other`'s has the same priors and bounds: proposals are those of a
+    /// fresh build, without its cost.
+    pub fn seed_from<G>(&mut self, other: &MdpProposer, tmm: &Tmm<G>) -> Result<(), SelectError> {
+        let given = (&self.priors[..], self.untried.as_deref());
+        self.engine
+            .seed_from(&other.engine, tmm, given, &self.params)
     }
 
     /// The path the MDP of `tmm`'s current records proposes.
@@ -639,6 +700,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_selector_seeded_from_another_under_other_constants_equals_a_fresh_build() {
+        let mut tmm = layered(7, &[(0, 2), (3, 1)]);
+        let pri = priors(&tmm);
+        let p = paper();
+        let dominant = crate::select::with_dominant_fail(&tmm, &p);
+        let (mut source, mut seeded) = (MdpSelector::new(), MdpSelector::new());
+        let edges: Vec<EdgeId> = tmm.edge_ids().collect();
+        for (step, &e) in edges.iter().enumerate().take(24) {
+            match step % 3 {
+                0 => tmm.record_attempt(e, 0.5).unwrap(),
+                1 => tmm.record_plan(e, (step % 10) as f64 / 10.0, 2.0).unwrap(),
+                _ => tmm.mark_infeasible(e).unwrap(),
+            }
+            if step % 4 == 0 {
+                source
+                    .select(&tmm, (&pri, None), &p, Extraction::Paper)
+                    .unwrap();
+            }
+            if step == 13 {
+                // Seeded at a revision the source has not seen yet: the rows are rewritten from
+                // the records as they are now.
+                seeded
+                    .seed_from(&source, &tmm, (&pri, None), &dominant)
+                    .unwrap();
+                assert!(seeded.cached.is_some());
+            }
+            if step >= 13 {
+                let path = seeded
+                    .select(&tmm, (&pri, None), &dominant, Extraction::Contribution)
+                    .unwrap();
+                let fresh = mdp_task_path(&tmm, &pri, &dominant, Extraction::Contribution);
+                assert_eq!(path, fresh.unwrap(), "step {step}");
+                assert_same_as_fresh(&seeded, &tmm, &pri, &dominant);
+            }
+        }
+        // A selector that keeps an MDP already, or a source of another TMM, seeds nothing.
+        let other = layered(5, &[]);
+        let mut fresh = MdpSelector::new();
+        fresh
+            .seed_from(&source, &other, (&priors(&other), None), &dominant)
+            .unwrap();
+        assert!(fresh.cached.is_none());
     }
 
     #[test]

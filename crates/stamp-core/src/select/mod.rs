@@ -8,18 +8,17 @@
 //! messages, figures and reports read, through [`SelectorKind`].
 //!
 //! * [`dijkstra`]: Dijkstra over edge costs (the earlier TMM work);
-//! * [`mdp_paper`], [`lookahead`]: the paper's MDP ([`model`], kept between calls by
-//!   [`incremental`]) with the paper's and a look-ahead extraction rule;
-//! * [`mdp_dominant`]: the MDP with Fail dominant;
-//! * [`mdp`]: the default, the paper's MDP with a stall guard that gives way to Fail dominant.
+//! * [`plain`]: the MDP ([`model`], kept between calls by [`incremental`]) without guards,
+//!   parameterised by its extraction rule and whether Fail is dominant: the paper's MDP with
+//!   the paper's and a look-ahead extraction rule, and the MDP with Fail dominant;
+//! * [`guarded`]: the default, the paper's MDP with a stall guard that gives way to Fail
+//!   dominant and a budget guard that gives way to Dijkstra.
 
 pub mod dijkstra;
+pub mod guarded;
 pub mod incremental;
-pub mod lookahead;
-pub mod mdp;
-pub mod mdp_dominant;
-pub mod mdp_paper;
 pub mod model;
+pub mod plain;
 pub mod registry;
 #[cfg(test)]
 mod simulation;

@@ -1,13 +1,13 @@
 //! The one list of task-path selectors. Each line names a selector (its command-line and file
 //! name), its label in tables and figures, its colour in figures (RGB), a one-line description
-//! and its constructor; [`SelectorKind`] is generated from it, so that a selector is one file
-//! under `select/` and one line here.
+//! and its constructor; [`SelectorKind`] is generated from it, so that a selector is one line
+//! here, with its type in a file under `select/` (the MDP selectors without guards share one,
+//! [`PlainMdp`], and differ in their line's arguments).
 
 use super::dijkstra::Dijkstra;
-use super::lookahead::MdpLookahead;
-use super::mdp::Mdp;
-use super::mdp_dominant::MdpDominant;
-use super::mdp_paper::MdpPaper;
+use super::guarded::GuardedMdp;
+use super::incremental::Extraction;
+use super::plain::{FailReward, PlainMdp};
 use super::{SelectError, SelectorSetup, TaskPathSelector};
 
 /// Builds a selector for one run.
@@ -76,29 +76,29 @@ registry! {
         |s| boxed(Dijkstra::new(s)?);
     /// The MDP of Eq. 1–3 with each edge without a plan worth its plan bound (D17), path by
     /// each successor's contribution T·(R + γV − R_Fail), with a stall guard (Fail dominant
-    /// after [`STALL_PROPOSALS`](super::mdp::STALL_PROPOSALS) proposals in a row without a
+    /// after [`STALL_PROPOSALS`](super::guarded::STALL_PROPOSALS) proposals in a row without a
     /// plan) and a budget guard (Dijkstra completes the run when the budget runs low). The
     /// default.
     Mdp: "mdp", "MDP", [0xe0, 0x40, 0x10],
         "the MDP with each untried edge worth its plan bound, path by contribution, with stall and budget guards (the default)",
-        |s| boxed(Mdp::new(s)?);
+        |s| boxed(GuardedMdp::new(s)?);
     /// The paper's MDP as written (Fail rewarded −10000), path extracted by argmax T·R.
     MdpPaper: "mdp-paper", "MDP-P", [0x7b, 0x3f, 0xa0],
         "the paper's MDP as written, path by argmax T·R",
-        |s| boxed(MdpPaper::new(s));
+        |s| boxed(PlainMdp::new(s, Extraction::Paper, FailReward::AsGiven));
     /// The MDP of Eq. 1–3 with Fail dominant, path by each successor's contribution.
     MdpDominant: "mdp-dominant", "MDP-D", [0xc8, 0x8a, 0x00],
         "the MDP with Fail dominant, path by each successor's contribution",
-        |s| boxed(MdpDominant::new(s));
+        |s| boxed(PlainMdp::new(s, Extraction::Contribution, FailReward::Dominant));
     /// The paper's MDP, path extracted by argmax T·(R + γV): a named variant.
     MdpLookahead: "mdp-lookahead", "MDP-LA", [0x1a, 0x9a, 0x3a],
         "the paper's MDP, path by argmax T·(R + γV)",
-        |s| boxed(MdpLookahead::new(s));
+        |s| boxed(PlainMdp::new(s, Extraction::Lookahead, FailReward::AsGiven));
     /// The default with Eq. 1's constant h (½) for every edge without a plan: a named
     /// variant, the default before D17.
     MdpHalf: "mdp-half", "MDP-H", [0x00, 0x8c, 0x8c],
         "the default MDP with Eq. 1's constant h for every untried edge",
-        |s| boxed(Mdp::half(s)?);
+        |s| boxed(GuardedMdp::half(s)?);
 }
 
 impl SelectorKind {

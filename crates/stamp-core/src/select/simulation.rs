@@ -2,10 +2,10 @@
 //! selectors complete where others do, and why the paper's Fail reward can stall.
 
 use super::dijkstra::Dijkstra;
-use super::mdp::Mdp;
-use super::mdp_dominant::MdpDominant;
-use super::mdp_paper::MdpPaper;
+use super::guarded::GuardedMdp;
+use super::incremental::Extraction;
 use super::model::{build_mdp, largest_transition_reward, reward_r0, with_dominant_fail};
+use super::plain::{FailReward, PlainMdp};
 use super::testing::{edge, layered, paper, priors};
 use super::{MdpParameters, RunProgress, SelectorSetup, TaskPathSelector};
 use crate::problem::Parameters;
@@ -54,9 +54,13 @@ enum Sim {
 fn selector(sim: Sim, setup: &SelectorSetup<'_, ()>) -> Box<dyn TaskPathSelector<()>> {
     match sim {
         Sim::Dijkstra => Box::new(Dijkstra::new(setup).unwrap()),
-        Sim::Paper => Box::new(MdpPaper::new(setup)),
-        Sim::Dominant => Box::new(MdpDominant::new(setup)),
-        Sim::Guarded => Box::new(Mdp::new(setup).unwrap()),
+        Sim::Paper => Box::new(PlainMdp::new(setup, Extraction::Paper, FailReward::AsGiven)),
+        Sim::Dominant => Box::new(PlainMdp::new(
+            setup,
+            Extraction::Contribution,
+            FailReward::Dominant,
+        )),
+        Sim::Guarded => Box::new(GuardedMdp::new(setup).unwrap()),
     }
 }
 

@@ -1,8 +1,9 @@
 //! Every call into the `mdp` crate: building an MDP from neutral action lists, reading the
-//! command's JSON form (through the mirror), solving, and the model's queries.
+//! command's JSON form (`mdp::json`), solving, and the model's queries.
 
-use super::cli_mirror;
 pub use mdp::Mdp;
+pub use mdp::json::MdpFile;
+use std::path::Path;
 
 /// One action of a state: its name and `(next state, probability, reward)` outcomes.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,9 +69,22 @@ fn normalization(strict: bool) -> mdp::Normalization {
     }
 }
 
-/// An MDP from the JSON form `stamp mdp` reads, with the file's `gamma`.
-pub fn from_json(text: &str, strict: bool) -> Result<(Mdp, Option<f64>), String> {
-    cli_mirror::read_mdp_json(text, strict)
+/// Parses text in the JSON form `stamp mdp` reads; the message names no file.
+pub fn parse_json(text: &str) -> Result<MdpFile, String> {
+    MdpFile::parse(text).map_err(|e| e.to_string())
+}
+
+/// Reads and parses a file in that form; the message names no file.
+pub fn read_json(path: &Path) -> Result<MdpFile, String> {
+    MdpFile::read(path).map_err(|e| e.to_string())
+}
+
+/// The MDP of a parsed file, with the file's `gamma`; the message names no file.
+pub fn from_json(file: &MdpFile, strict: bool) -> Result<(Mdp, Option<f64>), String> {
+    let mdp = file
+        .build(normalization(strict))
+        .map_err(|e| e.to_string())?;
+    Ok((mdp, file.gamma))
 }
 
 /// The discount factor `stamp mdp` uses when neither the caller nor the file gives one.
@@ -193,6 +207,21 @@ mod tests {
         assert_eq!(result.values, vec![1.5, 2.0, 0.0]);
         assert_eq!(result.policy[2], None);
         assert_eq!(result.policy[0].as_deref(), Some("go"));
+    }
+
+    #[test]
+    fn json_text_builds_with_its_gamma_and_strictness() {
+        let text = r#"{"gamma": 0.5, "states": ["a", "b"], "terminal": ["b"],
+            "actions": [{"state": "a", "name": "go", "outcomes": [{"to": "b", "p": 2, "reward": 1}]}]}"#;
+        let file = parse_json(text).unwrap();
+        let (mdp, gamma) = from_json(&file, false).unwrap();
+        assert_eq!((mdp.state_count(), gamma), (2, Some(0.5)));
+        let message = from_json(&file, true).unwrap_err();
+        assert!(message.contains("sum to 2"), "{message}");
+        let message = parse_json(r#"{"states": ["a"], "terminal": ["b"]}"#)
+            .and_then(|file| from_json(&file, false))
+            .unwrap_err();
+        assert_eq!(message, "\"terminal\" names unknown state 'b'");
     }
 
     #[test]

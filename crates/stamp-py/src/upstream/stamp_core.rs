@@ -197,6 +197,11 @@ pub fn solution_parts(report: &RunReport) -> Option<(SolutionState, Vec<String>)
     Some((report_state(report).3?, task_path))
 }
 
+/// The report as `stamp solve --json` prints it (pretty JSON with a trailing newline).
+pub fn report_json(report: &RunReport) -> Result<String, String> {
+    report.to_json().map_err(|e| e.to_string())
+}
+
 /// The report's metrics as JSON, keyed exactly as in `stamp solve --json`.
 pub fn metrics_json(report: &RunReport) -> serde_json::Value {
     serde_json::to_value(&report.metrics).unwrap_or(serde_json::Value::Null)

@@ -2,9 +2,9 @@
 //! (the most the feasibility model allows any plan for it, decisions.md D17, where the paper has
 //! a constant h), its path read by each successor's contribution T·(R + γV − R_Fail), with a
 //! stall guard and a budget guard. After [`STALL_PROPOSALS`] proposals in a row without a new
-//! plan, proposals come from the MDP with Fail dominant ([`MdpDominant`]) until a plan is found;
-//! once the budget runs low, from Dijkstra. [`Mdp::half`] is the same with the paper's constant
-//! h (`mdp-half`).
+//! plan, proposals come from the MDP with Fail dominant (a [`PlainMdp`] with
+//! [`FailReward::Dominant`]) until a plan is found; once the budget runs low, from Dijkstra.
+//! [`GuardedMdp::half`] is the same with the paper's constant h (`mdp-half`).
 //!
 //! Why the bound: with h = ½ any plan at p > ½ beats every untried edge, so the first mediocre
 //! chain the MDP meets is kept; bounded by the map, it explores only edges that could be
@@ -33,8 +33,8 @@
 
 use super::dijkstra::Dijkstra;
 use super::incremental::{Extraction, MdpProposer};
-use super::mdp_dominant::MdpDominant;
 use super::model::longest_task_path;
+use super::plain::{FailReward, PlainMdp};
 use super::{RunProgress, SelectError, SelectorSetup, TaskPathSelector};
 use tmm_graph::{EdgeId, Tmm};
 
@@ -54,11 +54,12 @@ enum Proposer {
     Dijkstra,
 }
 
-/// The `mdp` selector of one run.
+/// The `mdp` selector of one run: the MDP guarded against stalls and against running out of
+/// budget.
 #[derive(Debug)]
-pub struct Mdp {
+pub struct GuardedMdp {
     paper: MdpProposer,
-    dominant: MdpDominant,
+    dominant: PlainMdp,
     /// What completes a run once the budget runs low.
     dijkstra: Dijkstra,
     /// The most edges of a task path: no path has more unplanned edges.
@@ -71,7 +72,7 @@ pub struct Mdp {
     last: Proposer,
 }
 
-impl Mdp {
+impl GuardedMdp {
     /// The selector for a run with these priors and constants: each edge without a plan is
     /// given the most its plan bound allows as Eq. 1's h (decisions.md D17).
     pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Result<Self, SelectError> {
@@ -79,7 +80,8 @@ impl Mdp {
             setup,
             MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution)
                 .with_untried_bounds(setup.plan_bounds),
-            MdpDominant::bounded(setup),
+            PlainMdp::new(setup, Extraction::Contribution, FailReward::Dominant)
+                .with_untried_bounds(setup.plan_bounds),
         )
     }
 
@@ -90,14 +92,14 @@ impl Mdp {
         Self::with(
             setup,
             MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution),
-            MdpDominant::new(setup),
+            PlainMdp::new(setup, Extraction::Contribution, FailReward::Dominant),
         )
     }
 
     fn with<G>(
         setup: &SelectorSetup<'_, G>,
         paper: MdpProposer,
-        dominant: MdpDominant,
+        dominant: PlainMdp,
     ) -> Result<Self, SelectError> {
         Ok(Self {
             paper,
@@ -117,7 +119,7 @@ impl Mdp {
     }
 }
 
-impl<G> TaskPathSelector<G> for Mdp {
+impl<G> TaskPathSelector<G> for GuardedMdp {
     fn propose(
         &mut self,
         tmm: &Tmm<G>,
@@ -143,7 +145,11 @@ impl<G> TaskPathSelector<G> for Mdp {
         }
         match self.last {
             Proposer::Paper => self.paper.propose(tmm),
-            Proposer::Dominant => self.dominant.propose(tmm, progress),
+            Proposer::Dominant => {
+                // The first dominant proposal rewrites the paper's MDP rather than building one.
+                self.dominant.seed_from(&self.paper, tmm)?;
+                self.dominant.propose(tmm, progress)
+            }
             Proposer::Dijkstra => self.dijkstra.propose(tmm, progress),
         }
     }
@@ -202,7 +208,7 @@ mod tests {
             plan_bounds: &bounds,
             parameters: &parameters,
         };
-        let mut mdp = Mdp::new(&setup).unwrap();
+        let mut mdp = GuardedMdp::new(&setup).unwrap();
         let dijkstra = dijkstra_task_path(&tmm, &parameters.dijkstra.costs().unwrap());
         // Five edges on the longest path. Two plans in 1 s: a pace of one slice (0.5 s), a
         // reserve of 5 · 2 · 0.5 = 5 s of the 59 s left. Two plans in 55 s: a pace of 27.5 s.
