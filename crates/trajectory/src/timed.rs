@@ -220,6 +220,12 @@ impl Trajectory {
         &self.names
     }
 
+    /// The state at `time` seconds: the former name of [`Trajectory::sample_at`].
+    #[deprecated(since = "0.1.0", note = "renamed `sample_at`")]
+    pub fn at(&self, time: f64) -> Sample {
+        self.sample_at(time)
+    }
+
     /// The state at `time` seconds (clamped to [0, duration]).
     pub fn sample_at(&self, time: f64) -> Sample {
         let time = time.clamp(0.0, self.duration);
@@ -340,6 +346,16 @@ mod tests {
             assert_eq!(s.len(), 1);
             assert_eq!(s[0].positions, vec![0.5, 1.0]);
             assert_eq!(s[0].velocities, vec![0.0, 0.0]);
+        }
+    }
+
+    #[test]
+    #[allow(deprecated)]
+    fn the_former_name_at_samples_as_sample_at_does() {
+        let path = [vec![0.0, 1.0], vec![1.0, -1.0]];
+        let t = parameterize(&path, &limits(2), &Options::default()).unwrap();
+        for time in [0.0, 0.3 * t.duration(), t.duration(), 2.0 * t.duration()] {
+            assert_eq!(t.at(time), t.sample_at(time));
         }
     }
 
