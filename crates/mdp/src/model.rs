@@ -383,8 +383,6 @@ impl MdpBuilder {
         self.check_states()?;
         let (state_rows, row_order) = self.rows_by_state();
         self.check_action_names(&row_order)?;
-        let rows = self.rows(&row_order, normalization)?;
-        let (state_count, row_count) = (self.state_names.len(), row_order.len());
         let Rows {
             row_ptr,
             col_idx,
@@ -392,7 +390,8 @@ impl MdpBuilder {
             rewards,
             expected_rewards,
             row_action_name,
-        } = rows;
+        } = self.rows(&row_order, normalization)?;
+        let (state_count, row_count) = (self.state_names.len(), row_order.len());
         let symbolic =
             SymbolicSparseRowMat::new_checked(row_count, state_count, row_ptr, None, col_idx);
         let transitions = SparseRowMat::new(symbolic, probabilities);

@@ -143,10 +143,7 @@ impl Run<'_> {
         let mut state = self.problem.initial_state.clone();
         let mut edges = Vec::new();
         for &edge in chain {
-            let plan = self
-                .plan_of(edge, &state)
-                .expect("chain edges have plans")
-                .clone();
+            let plan = self.plan_of(edge, &state).expect("chain edges have plans");
             let e = self.tmm.edge(edge).expect("edge of the TMM");
             let option = e.option_index();
             let moving = self.subspaces[option].moving().to_vec();
