@@ -45,7 +45,7 @@ pub use model::{
 };
 pub use pr2::{PR2_SRDF, PR2_URDF};
 pub use summary::{
-    CollisionSummary, FkSummary, GroupSummary, JointSummary, PoseSummary, RobotSummary,
-    parse_assignments,
+    CollisionSummary, FkSummary, GroupSummary, JointSummary, NamedPoseSummary, PoseSummary,
+    RobotSummary, parse_assignments,
 };
 pub use xml::MAX_XML_DEPTH;

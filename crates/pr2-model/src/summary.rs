@@ -20,6 +20,9 @@ pub struct RobotSummary {
     pub groups: Vec<GroupSummary>,
     /// Collision geometry.
     pub collision: CollisionSummary,
+    /// The SRDF's named poses (`group_state`s), in file order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub named_poses: Vec<NamedPoseSummary>,
     /// Load warnings.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
@@ -52,6 +55,18 @@ pub struct JointSummary {
     /// Upper limit (absent when unbounded).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub upper: Option<f64>,
+}
+
+/// One named pose of a group: each state variable it sets, in group order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NamedPoseSummary {
+    /// The pose's name.
+    pub name: String,
+    /// The group it is for.
+    pub group: String,
+    /// `(variable name, value)` in group order; the base's variables are `base_x`, `base_y`,
+    /// `base_theta`.
+    pub values: Vec<(String, f64)>,
 }
 
 /// Collision geometry in brief.
@@ -186,8 +201,30 @@ impl RobotModel {
                 skipped_srdf: skipped(PairSkipReason::Srdf),
                 skipped_default: skipped(PairSkipReason::Default),
             },
+            named_poses: self.named_pose_summaries(),
             warnings: self.warnings.clone(),
         }
+    }
+
+    fn named_pose_summaries(&self) -> Vec<NamedPoseSummary> {
+        self.named_poses
+            .iter()
+            // Every pose was matched to its group at load; a missing group cannot occur.
+            .filter_map(|pose| {
+                let group = self.group(&pose.group)?;
+                let values = group
+                    .variables
+                    .iter()
+                    .zip(&pose.values)
+                    .map(|(&v, &value)| (self.variables[v].name.clone(), value))
+                    .collect();
+                Some(NamedPoseSummary {
+                    name: pose.name.clone(),
+                    group: pose.group.clone(),
+                    values,
+                })
+            })
+            .collect()
     }
 
     /// A full state from name assignments: unnamed joints at 0 (or the nearest limit to 0), the

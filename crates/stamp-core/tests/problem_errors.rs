@@ -318,7 +318,7 @@ const INITIAL_CASES: &[Case] = &[
         contains: &[
             "robot.initial:",
             "initial state is invalid",
-            "touches obstacle 'crate'",
+            "link 'base_link' touches obstacle 'crate'",
         ],
     },
     Case {

@@ -91,6 +91,19 @@ fn human_summary(summary: &RobotSummary) -> String {
             }
         }
     }
+    for pose in &summary.named_poses {
+        let values: Vec<String> = pose
+            .values
+            .iter()
+            .map(|(name, value)| format!("{name}={value}"))
+            .collect();
+        out.push_str(&format!(
+            "pose {} of {}: {}\n",
+            pose.name,
+            pose.group,
+            values.join(", ")
+        ));
+    }
     let collision = &summary.collision;
     let kinds: Vec<String> = collision
         .shape_kinds

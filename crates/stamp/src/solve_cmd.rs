@@ -128,6 +128,11 @@ fn install_tracing(trace: bool) -> Result<(), CliError> {
 pub fn run(args: SolveArgs) -> Result<(), CliError> {
     install_tracing(args.trace)?;
     let problem = Problem::load(&args.problem).map_err(CliError::bad_input)?;
+    // Load warnings (a mesh replaced under `allow_missing_meshes`) go to stderr, never into
+    // the result, so `--json` on stdout stays one document.
+    for warning in problem.robot.warnings() {
+        eprintln!("stamp: warning: {}: {warning}", args.problem.display());
+    }
     for out in args.output_files() {
         out.check()?;
     }

@@ -85,6 +85,36 @@ fn json_summary_lists_groups_limits_and_collision() {
 }
 
 #[test]
+fn summaries_list_the_srdf_named_poses() {
+    let (urdf, srdf) = (fixtures().join("pr2.urdf"), fixtures().join("pr2.srdf"));
+    let (urdf, srdf) = (urdf.to_str().expect("utf-8"), srdf.to_str().expect("utf-8"));
+    let out = json(&stamp(&pr2_args(urdf, srdf, &["--json"])));
+    let poses = out["named_poses"].as_array().expect("named_poses");
+    let tuck = poses
+        .iter()
+        .find(|p| p["name"] == "tuck" && p["group"] == "left_arm")
+        .expect("left_arm tuck");
+    let values = tuck["values"].as_array().expect("values");
+    assert_eq!(values.len(), 7, "one value per arm joint");
+    assert_eq!(values[0][0], "l_shoulder_pan_joint");
+    assert_eq!(values[1][0], "l_shoulder_lift_joint");
+    assert!((values[1][1].as_f64().expect("number") - 1.248526).abs() < 1e-12);
+    assert_eq!(poses.len(), 4, "tuck and untuck of both arms");
+
+    let text = stamp(&pr2_args(urdf, srdf, &[]));
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains("pose untuck of right_arm: r_shoulder_pan_joint="),
+        "{text}"
+    );
+    let without_srdf = stamp(&["robot", urdf, "--json"]);
+    assert!(
+        json(&without_srdf).get("named_poses").is_none(),
+        "no SRDF, no poses"
+    );
+}
+
+#[test]
 fn text_summary_without_srdf_uses_pr2_defaults() {
     let urdf = fixtures().join("pr2.urdf");
     let output = stamp(&["robot", urdf.to_str().expect("utf-8")]);

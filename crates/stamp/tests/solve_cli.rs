@@ -460,3 +460,54 @@ fn a_run_without_a_solution_explains_itself_in_text_and_json() {
     let (_, solved) = solve_json(&[]);
     assert!(solved.get("explanation").is_none());
 }
+
+#[test]
+fn a_mesh_replaced_under_allow_missing_meshes_is_warned_about() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // The bundled PR2 with one more link whose mesh no package holds.
+    let urdf = std::fs::read_to_string(fixture("pr2/pr2.urdf")).expect("pr2.urdf");
+    let extra = r#"<link name="sensor_mount"><collision><geometry><mesh filename="package://absent_pkg/mount.stl"/></geometry></collision></link>
+<joint name="sensor_mount_joint" type="fixed"><parent link="head_tilt_link"/><child link="sensor_mount"/><origin xyz="0 0 0.5"/></joint>
+</robot>"#;
+    let urdf = urdf.replacen("</robot>", extra, 1);
+    std::fs::write(dir.path().join("robot.urdf"), urdf).expect("write urdf");
+    let minimal = std::fs::read_to_string(fixture("tests/minimal.toml")).expect("minimal");
+    let srdf = fixture("pr2/pr2.srdf");
+    let robot_table = format!(
+        "[robot]\nurdf = \"robot.urdf\"\nsrdf = {:?}\nallow_missing_meshes = true\n",
+        srdf.display().to_string()
+    );
+    let problem = minimal.replacen("[robot]\n", &robot_table, 1);
+    let path = dir.path().join("problem.toml");
+    std::fs::write(&path, problem).expect("write problem");
+
+    let path = path.display().to_string();
+    let out = stamp(&["solve", &path, "--iterations", "300", "--json"]);
+    let stderr = stderr_of(&out);
+    assert_eq!(out.status.code(), Some(0), "stderr: {stderr}");
+    assert!(
+        stderr.contains("warning") && stderr.contains("absent_pkg/mount.stl"),
+        "the replaced mesh is named: {stderr}"
+    );
+    let _: Value = serde_json::from_slice(&out.stdout).expect("stdout stays one JSON document");
+
+    let strict = dir.path().join("strict.toml");
+    let text = std::fs::read_to_string(&path).expect("read back");
+    std::fs::write(&strict, text.replace("allow_missing_meshes = true\n", "")).expect("write");
+    let refused = stamp(&[
+        "solve",
+        &strict.display().to_string(),
+        "--iterations",
+        "300",
+    ]);
+    assert_eq!(
+        refused.status.code(),
+        Some(2),
+        "without the flag the mesh is bad input"
+    );
+    assert!(
+        stderr_of(&refused).contains("absent_pkg"),
+        "{}",
+        stderr_of(&refused)
+    );
+}

@@ -54,6 +54,23 @@ impl RobotModel {
             .map(|&(a, b)| (self.links[a].name.clone(), self.links[b].name.clone()))
     }
 
+    /// The first link (by name) whose geometry intersects `scene` at `state`, for diagnostics;
+    /// `None` when none does or the state is malformed.
+    pub fn first_scene_collision(&self, state: &[f64], scene: &CollisionScene) -> Option<String> {
+        let mut workspace = self.collision_workspace();
+        if !self.pose_all(state, &mut workspace) {
+            return None;
+        }
+        self.collision
+            .geometry_links
+            .iter()
+            .find(|&&link| {
+                self.collision
+                    .scene_collides(&[link], &mut workspace, scene)
+            })
+            .map(|&link| self.links[link].name.clone())
+    }
+
     /// Whether any robot shape intersects the scene at `state`. Malformed states count as colliding.
     pub fn in_collision_with_scene(&self, state: &[f64], scene: &CollisionScene) -> bool {
         self.in_collision_with_scene_with(state, scene, &mut self.collision_workspace())

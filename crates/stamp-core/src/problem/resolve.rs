@@ -218,14 +218,14 @@ pub(super) fn check_initial(
     Err(invalid(reason))
 }
 
-/// Which obstacle (or wall) the robot touches at `state`, in words, for the error message: the
-/// first of the scene's obstacles that alone collides with it. Only on the error path.
+/// Which obstacle (or wall) the robot touches at `state` and with which link, in words, for the
+/// error message: the first of the scene's obstacles that alone collides with it. Only on the
+/// error path.
 fn touched_obstacle(robot: &RobotModel, scene: &CollisionScene, state: &[f64]) -> Option<String> {
     scene.obstacles().iter().find_map(|o| {
         let alone = CollisionScene::new(vec![o.clone()]).ok()?;
-        robot
-            .in_collision_with_scene(state, &alone)
-            .then(|| format!("the robot touches obstacle '{}'", o.name))
+        let link = robot.first_scene_collision(state, &alone)?;
+        Some(format!("link '{link}' touches obstacle '{}'", o.name))
     })
 }
 
