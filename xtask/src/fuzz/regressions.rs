@@ -115,6 +115,7 @@ mod tests {
         goal_in_box => "goal-in-box.toml",
         region_inside_obstacle => "region-inside-obstacle.toml",
         region_outside_bounds => "region-outside-bounds.toml",
+        region_off_map => "region-off-map.toml",
         huge_continuous_goal => survives "huge-continuous-goal.toml",
         continuous_pose_1e9 => survives "continuous-pose-1e9.srdf",
         duplicate_option => "duplicate-option.toml",

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tmm_graph::{GroupCatalog, PlanningOption, TaskGraph};
 use toml::Spanned;
-use uncertainty::{Bounds2, FeasibilityMap, Priors, Wall2d};
+use uncertainty::{Bounds2, FeasibilityMap, OutsideValue, Priors, Wall2d};
 
 /// The problem-file format version this crate reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -402,6 +402,7 @@ impl Problem {
             &task,
             &initial_state,
         )?;
+        check_regions_on_map(&src, &raw.task, &layouts, &task, &map)?;
         check_initial(
             &src,
             &raw.robot,

@@ -942,3 +942,44 @@ pub(super) fn check_regions(
     }
     Ok(())
 }
+
+/// Every base region must meet the feasibility map, unless the map says what lies outside it:
+/// under the default `outside = "range_minimum"` a region wholly off the map rates every plan
+/// into it at the darkest value, which is a map that was drawn for another world, not a choice.
+pub(super) fn check_regions_on_map(
+    src: &Source<'_>,
+    raw: &RawTask,
+    layouts: &[GroupLayout],
+    task: &TaskGraph<TaskRegion>,
+    map: &FeasibilityMap,
+) -> Result<(), ProblemError> {
+    let Some(base) = layouts.iter().position(|l| l.is_base) else {
+        return Ok(());
+    };
+    if map.outside() != OutsideValue::RangeMinimum {
+        return Ok(());
+    }
+    let Bounds2 {
+        min: [x0, y0],
+        max: [x1, y1],
+    } = map.grid().bounds();
+    for (i, vertex) in raw.vertices.iter().enumerate() {
+        let name = vertex.get_ref().name.get_ref();
+        let region = task.vertex(name).and_then(|v| task.payload(v));
+        let Some(Some(GroupConstraint::Base(region))) = region.map(|r| &r.constraints[base]) else {
+            continue;
+        };
+        let ([lx, ly], [hx, hy]) = region.shape.bounding_box();
+        if hx < x0 || lx > x1 || hy < y0 || ly > y1 {
+            let layout = &layouts[base];
+            return Err(src.invalid(
+                src.key_span(vertex.span(), &layout.name),
+                &format!("task.vertices[{i}] ({name}).{}", layout.name),
+                format!(
+                    "the base region [{lx}, {ly}]..[{hx}, {hy}] lies off the feasibility map x = [{x0}, {x1}], y = [{y0}, {y1}]: widen the map's bounds, or set its `outside` value"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
