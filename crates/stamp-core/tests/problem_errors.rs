@@ -306,6 +306,20 @@ const REGION_CASES: &[Case] = &[
         line_of: "base = { min = [2.4",
         contains: &["task.vertices[0] (r1).base", "inside obstacle 'crate'"],
     },
+    Case {
+        what: "a base region inside a box turned about the vertical",
+        from: "{ name = \"crate\", box = [0.4, 0.4, 0.5], center = [2.5, 3.4] }",
+        to: "{ name = \"crate\", box = [1.6, 1.6, 0.5], center = [3.85, 2.0], yaw = 0.3 }",
+        line_of: "base = { min = [3.5",
+        contains: &["task.vertices[0] (r1).base", "inside obstacle 'crate'"],
+    },
+    Case {
+        what: "a base region inside a cylinder",
+        from: "{ name = \"crate\", box = [0.4, 0.4, 0.5], center = [2.5, 3.4] }",
+        to: "{ name = \"crate\", cylinder = { radius = 0.9, height = 0.5 }, center = [3.85, 2.0] }",
+        line_of: "base = { min = [3.5",
+        contains: &["task.vertices[0] (r1).base", "inside obstacle 'crate'"],
+    },
 ];
 
 /// Errors found only once the whole initial state is assembled: they belong to `robot.initial`.

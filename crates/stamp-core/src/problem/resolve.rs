@@ -888,11 +888,12 @@ fn resolve_numbers(
 }
 
 /// A base region that cannot hold a valid state is refused, naming the vertex and the
-/// obstacle: one whose bounding box lies inside an axis-aligned box obstacle's footprint, where
-/// the robot (in its initial arm pose) collides with that obstacle at the region's centre. The
-/// base's origin then lies over the box wherever it is in the region, and the obstacle is at a
-/// height the robot occupies, so every state of the region collides (the planner would spend
-/// MaxT sampling goals there). Rotated boxes and cylinders are not judged.
+/// obstacle: one whose bounding box lies inside an upright obstacle's footprint (a box turned
+/// about z only, or a cylinder standing on its axis), where the robot (in its initial arm pose)
+/// collides with that obstacle at the region's centre. The base's origin then lies over the
+/// obstacle wherever it is in the region, and the obstacle is at a height the robot occupies,
+/// so every state of the region collides (the planner would spend MaxT sampling goals there).
+/// Tilted obstacles are not judged.
 pub(super) fn check_regions(
     src: &Source<'_>,
     raw: &RawTask,
@@ -914,17 +915,9 @@ pub(super) fn check_regions(
         let mut state = initial_state.to_vec();
         state[layout.variables[0]] = 0.5 * (min[0] + max[0]);
         state[layout.variables[1]] = 0.5 * (min[1] + max[1]);
+        let corners = [min, [max[0], min[1]], max, [min[0], max[1]]];
         for o in scene.obstacles() {
-            let collision::ObstacleShape::Box { half_extents: h } = o.shape else {
-                continue;
-            };
-            let c = o.pose.translation.vector;
-            let inside = o.pose.rotation.angle() == 0.0
-                && c.x - h[0] <= min[0]
-                && max[0] <= c.x + h[0]
-                && c.y - h[1] <= min[1]
-                && max[1] <= c.y + h[1];
-            let blocked = inside
+            let blocked = corners.iter().all(|&p| footprint_contains(o, p))
                 && CollisionScene::new(vec![o.clone()])
                     .is_ok_and(|alone| robot.in_collision_with_scene(&state, &alone));
             if blocked {
@@ -941,6 +934,23 @@ pub(super) fn check_regions(
         }
     }
     Ok(())
+}
+
+/// Whether the ground point `p` lies over `o`'s footprint, for an obstacle standing upright
+/// (its z axis vertical); a tilted obstacle's footprint is not judged (false).
+fn footprint_contains(o: &Obstacle, [x, y]: [f64; 2]) -> bool {
+    let up = o.pose.rotation * nalgebra::Vector3::z();
+    if (up.z - 1.0).abs() > 1e-12 {
+        return false;
+    }
+    // The point in the obstacle's frame: upright, so only its turn about z matters.
+    let local = o
+        .pose
+        .inverse_transform_point(&nalgebra::Point3::new(x, y, o.pose.translation.z));
+    match o.shape {
+        ObstacleShape::Box { half_extents: h } => local.x.abs() <= h[0] && local.y.abs() <= h[1],
+        ObstacleShape::Cylinder { radius, .. } => local.x.hypot(local.y) <= radius,
+    }
 }
 
 /// Every base region must meet the feasibility map, unless the map says what lies outside it:
