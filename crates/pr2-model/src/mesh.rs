@@ -6,10 +6,14 @@ use std::path::{Path, PathBuf};
 
 /// Resolves a URDF mesh `uri` to candidate files, in search order.
 ///
-/// `package://NAME/REST` is looked up in every search directory `DIR` as `DIR/NAME/REST` and, when
+/// `package://NAME/REST` is looked up in every search directory `DIR` as `DIR/NAME/REST`; when
 /// `DIR` itself is the package (its last component is `NAME`, or its `package.xml` says
-/// `<name>NAME</name>`), as `DIR/REST`. `file://PATH` and plain paths are taken as written, relative
-/// ones against `base_dir` (the URDF's directory).
+/// `<name>NAME</name>`), as `DIR/REST`; and as `PKG/REST` for a package `PKG` found below `DIR`
+/// whose `package.xml` names it `NAME`. ROS resolves a package by that name, not by its folder
+/// (MoveIt's `moveit_resources_panda_description` lives in `panda_description/`), and finds it
+/// by crawling the path as rospack does: at most [`PACKAGE_SEARCH_DEPTH`] levels down, not into
+/// hidden folders nor below a folder that is a package. `file://PATH` and plain paths are taken
+/// as written, relative ones against `base_dir` (the URDF's directory).
 pub(crate) fn candidate_paths(
     uri: &str,
     package_paths: &[PathBuf],
@@ -22,6 +26,8 @@ pub(crate) fn candidate_paths(
             candidates.push(dir.join(package).join(inner));
             if dir_is_package(dir, package) {
                 candidates.push(dir.join(inner));
+            } else if let Some(found) = find_package_below(dir, package, PACKAGE_SEARCH_DEPTH) {
+                candidates.push(found.join(inner));
             }
         }
         return candidates;
@@ -34,20 +40,68 @@ pub(crate) fn candidate_paths(
     }
 }
 
-fn dir_is_package(dir: &Path, package: &str) -> bool {
-    if dir.file_name().is_some_and(|name| name == package) {
-        return true;
+/// How many folder levels below a search directory packages are looked for.
+pub const PACKAGE_SEARCH_DEPTH: usize = 4;
+
+/// The directories of `ROS_PACKAGE_PATH` (`:`-separated; empty entries skipped), for callers to
+/// search after the paths they were given.
+pub fn ros_package_path() -> Vec<PathBuf> {
+    std::env::var_os("ROS_PACKAGE_PATH")
+        .map(|value| split_package_path(&value))
+        .unwrap_or_default()
+}
+
+fn split_package_path(value: &std::ffi::OsStr) -> Vec<PathBuf> {
+    std::env::split_paths(value)
+        .filter(|p| !p.as_os_str().is_empty())
+        .collect()
+}
+
+/// The folder below `dir` (not `dir` itself) whose `package.xml` names `package`, crawling
+/// `depth` levels in sorted order so the same tree always gives the same answer.
+fn find_package_below(dir: &Path, package: &str, depth: usize) -> Option<PathBuf> {
+    if depth == 0 {
+        return None;
     }
-    std::fs::read_to_string(dir.join("package.xml")).is_ok_and(|manifest| {
-        // A manifest that cannot be read names no package.
-        parse_xml(&manifest, "package.xml").is_ok_and(|doc| {
-            doc.root_element()
-                .children()
-                .find(|n| n.has_tag_name("name"))
-                .and_then(|n| n.text())
-                .is_some_and(|name| name.trim() == package)
-        })
-    })
+    let mut children: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|entry| entry.ok())
+        .filter(|entry| entry.file_type().is_ok_and(|t| t.is_dir()))
+        .filter(|entry| !entry.file_name().to_string_lossy().starts_with('.'))
+        .map(|entry| entry.path())
+        .collect();
+    children.sort();
+    for child in children {
+        match manifest_name(&child) {
+            Some(name) if name == package => return Some(child),
+            // A package holds no packages of its own (rospack stops there too).
+            Some(_) => {}
+            None => {
+                if let Some(found) = find_package_below(&child, package, depth - 1) {
+                    return Some(found);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The `<name>` in `dir/package.xml`, when it has a readable one.
+fn manifest_name(dir: &Path) -> Option<String> {
+    let manifest = std::fs::read_to_string(dir.join("package.xml")).ok()?;
+    let doc = parse_xml(&manifest, "package.xml").ok()?;
+    let name = doc
+        .root_element()
+        .children()
+        .find(|n| n.has_tag_name("name"))
+        .and_then(|n| n.text())?;
+    Some(name.trim().to_owned())
+}
+
+fn dir_is_package(dir: &Path, package: &str) -> bool {
+    // A manifest that cannot be read names no package.
+    dir.file_name().is_some_and(|name| name == package)
+        || manifest_name(dir).is_some_and(|name| name == package)
 }
 
 /// Reads the vertices of an STL file (binary or ASCII), three per triangle.
@@ -186,6 +240,17 @@ mod tests {
     #[test]
     fn garbage_is_not_stl() {
         assert!(parse_stl(b"hello").is_err());
+    }
+
+    #[test]
+    fn ros_package_path_splits_on_colons_and_skips_empty_entries() {
+        assert_eq!(
+            split_package_path(std::ffi::OsStr::new("/opt/ros/share::/home/me/ws/src:")),
+            vec![
+                PathBuf::from("/opt/ros/share"),
+                PathBuf::from("/home/me/ws/src")
+            ]
+        );
     }
 
     #[test]

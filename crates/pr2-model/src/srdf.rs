@@ -40,6 +40,9 @@ pub(crate) struct SrdfDisabledPair {
 /// Everything this crate reads from an SRDF.
 pub(crate) struct Srdf {
     pub virtual_joints: Vec<SrdfVirtualJoint>,
+    /// What was read past: elements MoveIt accepts that this model does not use (a group's
+    /// `<passive_joint>`, say), each with its position.
+    pub warnings: Vec<String>,
     pub groups: Vec<SrdfGroup>,
     pub group_states: Vec<SrdfGroupState>,
     pub disabled: Vec<SrdfDisabledPair>,
@@ -91,6 +94,7 @@ impl Srdf {
         }
         let mut srdf = Srdf {
             virtual_joints: Vec::new(),
+            warnings: Vec::new(),
             groups: Vec::new(),
             group_states: Vec::new(),
             disabled: Vec::new(),
@@ -104,7 +108,9 @@ impl Srdf {
                     child_link: required(node, "child_link", &here)?.to_owned(),
                     location: here,
                 }),
-                "group" => srdf.groups.push(parse_group(node, here, &locator)?),
+                "group" => srdf
+                    .groups
+                    .push(parse_group(node, here, &locator, &mut srdf.warnings)?),
                 "group_state" => srdf
                     .group_states
                     .push(parse_group_state(node, here, &locator)?),
@@ -121,12 +127,15 @@ impl Srdf {
     }
 }
 
-/// A `<group>` at `here` with its chains, joints, links and subgroups; anything else inside is
-/// an error.
+/// A `<group>` at `here` with its chains, joints, links and subgroups. Anything else inside is
+/// read past with a warning, as MoveIt's SRDF reader reads past it: a `<passive_joint>` (a
+/// joint the group lists but does not actuate, such as a gripper's mimic finger) changes
+/// nothing here, where mimic joints already follow their leader.
 fn parse_group(
     node: roxmltree::Node<'_, '_>,
     here: SourceLocation,
     locator: &Locator<'_>,
+    warnings: &mut Vec<String>,
 ) -> Result<SrdfGroup, ModelError> {
     let mut group = SrdfGroup {
         name: required(node, "name", &here)?.to_owned(),
@@ -153,13 +162,10 @@ fn parse_group(
             "group" => group
                 .subgroups
                 .push((required(member, "name", &member_at)?.to_owned(), member_at)),
-            other => {
-                return Err(ModelError::BadSrdf {
-                    element: other.to_owned(),
-                    problem: format!("unexpected element inside group '{}'", group.name),
-                    location: member_at,
-                });
-            }
+            other => warnings.push(format!(
+                "{member_at}: SRDF <{other}> inside group '{}' is not used and was read past",
+                group.name
+            )),
         }
     }
     Ok(group)

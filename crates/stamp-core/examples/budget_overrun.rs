@@ -1,6 +1,7 @@
 //! How far wall-clock runs overrun their budgets:
 //! `cargo run --release -p stamp-core --example budget_overrun -- [--seeds N] [--dt S]
-//! [--max-time S] FILE...` solves each problem with seeds 1..=N in wall-clock slices and prints,
+//! [--max-time S] [--selector NAME] FILE...` solves each problem with seeds 1..=N in wall-clock
+//! slices (with the problem's selector unless one is named) and prints,
 //! over every slice, how far the time charged to it passed its budget (Δt, or what was left of
 //! MaxT), and over every run, how far its wall time passed MaxT (the charged time, the run's
 //! clock, and the whole `solve` call, which adds loading nothing but the checks and
@@ -8,10 +9,15 @@
 
 use std::time::Instant;
 
-use stamp_core::{Problem, RunOverrides, solve};
+use stamp_core::{Problem, RunOverrides, SelectorKind, solve};
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let selector = args.iter().position(|a| a == "--selector").map(|i| {
+        let name = args.remove(i + 1);
+        args.remove(i);
+        SelectorKind::parse(&name).unwrap_or_else(|e| panic!("{e}"))
+    });
     let mut take = |flag: &str, default: f64| -> f64 {
         match args.iter().position(|a| a == flag) {
             Some(i) => {
@@ -33,6 +39,7 @@ fn main() {
         for seed in 1..=seeds {
             let overrides = RunOverrides {
                 seed: Some(seed),
+                selector,
                 dt: Some(dt),
                 max_time: Some(max_time),
                 record_slices: true,

@@ -277,6 +277,33 @@ fn the_problem_parameters_apply_without_overrides() {
 }
 
 #[test]
+fn a_fixed_base_arm_plans_its_arm_alone_with_every_selector() {
+    let problem = Problem::load(&fixture("arm/problem.toml")).expect("the arm fixture loads");
+    assert!(!problem.robot.base().mobile);
+    let options: Vec<String> = problem
+        .options
+        .iter()
+        .map(|o| o.name(&problem.catalog))
+        .collect();
+    assert_eq!(options, ["arm"], "the TMM's options are the arm's groups");
+    let placement = problem.initial_state[..3].to_vec();
+    assert_eq!(placement, [2.0, 1.5, 0.0]);
+    for selector in SelectorKind::ALL {
+        let (report, solution) = solved(&problem, selector, 1);
+        check_solution(&problem, &report, &solution);
+        for edge in &solution.edges {
+            assert_eq!(edge.space, ["arm"]);
+            assert!(
+                edge.states.iter().all(|s| s[..3] == placement[..]),
+                "{selector}: the base never moves"
+            );
+        }
+        // The map reads the fixed placement: a uniform 0.9.
+        assert!((report.metrics.prob.unwrap() - 0.9).abs() < 1e-9);
+    }
+}
+
+#[test]
 fn a_minimal_problem_solves_with_every_selector() {
     let problem = Problem::load(&fixture("tests/minimal.toml")).expect("loads");
     for selector in SelectorKind::ALL {

@@ -31,7 +31,13 @@ pub struct RobotArgs {
 /// Runs `stamp robot`.
 pub fn run(args: RobotArgs) -> Result<(), CliError> {
     let options = LoadOptions {
-        package_paths: args.package_paths.clone(),
+        // ROS's own search path comes after the directories named on the command line.
+        package_paths: args
+            .package_paths
+            .iter()
+            .cloned()
+            .chain(pr2_model::ros_package_path())
+            .collect(),
         missing_mesh: if args.allow_missing_meshes {
             MissingMesh::WarnAndUsePrimitive
         } else {

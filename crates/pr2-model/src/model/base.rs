@@ -1,5 +1,5 @@
-//! The planar base: an SRDF virtual joint at the root, or one URDF planar (or floating) joint
-//! directly below it.
+//! The base: an SRDF virtual joint at the root (planar, or fixed), or one URDF planar (or
+//! floating) joint directly below it.
 
 use nalgebra::Isometry3;
 
@@ -9,28 +9,43 @@ use crate::error::ModelError;
 use crate::srdf::Srdf;
 use crate::urdf::UrdfDocument;
 
-/// The base joint, and the URDF joint that became it (`None` for a virtual base). Spherical
-/// joints, a second planar joint and a planar joint away from the root are errors, as is an
-/// SRDF virtual joint that is not planar or not at the root.
+/// The base joint, the URDF joint that became it (`None` for a virtual base), and load
+/// warnings. Spherical joints, a second planar joint and a planar joint away from the root are
+/// errors, as is an SRDF virtual joint of another type or not at the root.
+///
+/// A `fixed` virtual joint makes a fixed base. So does a `floating` one, with a warning: MoveIt
+/// puts a robot on a floating joint to place it, and the planner has no use for a base that
+/// flies, so it stays where the initial state puts it.
 pub(super) fn planar_base(
     doc: &UrdfDocument,
     tree: &UrdfTree<'_>,
     srdf: Option<&Srdf>,
-) -> Result<(BaseJoint, Option<usize>), ModelError> {
+) -> Result<(BaseJoint, Option<usize>, Vec<String>), ModelError> {
     let (mut base, urdf_base_joint) = urdf_base(doc, tree)?;
+    let mut warnings = Vec::new();
     if let Some(srdf) = srdf
         && let Some(virtual_joint) = srdf.virtual_joints.first()
     {
-        if virtual_joint.kind != "planar" {
-            return Err(ModelError::BadSrdf {
-                element: "virtual_joint".to_owned(),
-                problem: format!(
-                    "type '{}' is not supported: the base is planar",
-                    virtual_joint.kind
-                ),
-                location: virtual_joint.location.clone(),
-            });
-        }
+        base.mobile = match virtual_joint.kind.as_str() {
+            "planar" => true,
+            "fixed" => false,
+            "floating" => {
+                warnings.push(format!(
+                    "{}: virtual joint '{}' is floating: the base is held fixed where the initial state places it",
+                    virtual_joint.location, virtual_joint.name
+                ));
+                false
+            }
+            other => {
+                return Err(ModelError::BadSrdf {
+                    element: "virtual_joint".to_owned(),
+                    problem: format!(
+                        "type '{other}' is not supported: the base is planar, fixed or floating (held fixed)"
+                    ),
+                    location: virtual_joint.location.clone(),
+                });
+            }
+        };
         let root_name = &doc.robot.links[tree.root].name;
         if virtual_joint.child_link != *root_name || urdf_base_joint.is_some() {
             return Err(ModelError::BadSrdf {
@@ -44,7 +59,7 @@ pub(super) fn planar_base(
         }
         base.name = virtual_joint.name.clone();
     }
-    Ok((base, urdf_base_joint))
+    Ok((base, urdf_base_joint, warnings))
 }
 
 /// The URDF's own planar base, if it has one, else the default virtual base at the root; rejects
@@ -57,6 +72,7 @@ fn urdf_base(
         name: DEFAULT_BASE_JOINT.to_owned(),
         link: 0,
         origin: Isometry3::identity(),
+        mobile: true,
     };
     let mut urdf_base_joint: Option<usize> = None;
     for (j, joint) in doc.robot.joints.iter().enumerate() {
@@ -78,6 +94,7 @@ fn urdf_base(
                 name: joint.name.clone(),
                 link: tree.model_link(joint.child.link.as_str()),
                 origin: urdf_pose(&joint.origin),
+                mobile: true,
             };
         } else if joint.joint_type == urdf_rs::JointType::Spherical {
             return Err(ModelError::UnsupportedJoint {

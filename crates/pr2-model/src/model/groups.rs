@@ -27,7 +27,8 @@ pub(super) struct GroupContext<'a> {
     pub(super) is_actuated: &'a dyn Fn(&str) -> bool,
 }
 
-/// The groups in declaration order: the SRDF's (a `base` group first when it declares none), or
+/// The groups in declaration order: the SRDF's (a `base` group first when it declares none and
+/// the base is mobile), or
 /// without an SRDF `base` and those of the PR2's arms and torso the URDF has.
 pub(super) fn draft_groups(
     srdf: Option<&Srdf>,
@@ -52,7 +53,7 @@ pub(super) fn draft_groups(
                     joints: resolver.resolve(&group.name)?,
                 });
             }
-            if !drafts.iter().any(|g| g.name == "base") {
+            if context.base.mobile && !drafts.iter().any(|g| g.name == "base") {
                 drafts.insert(0, base_group());
             }
         }

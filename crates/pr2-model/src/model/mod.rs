@@ -213,7 +213,12 @@ pub struct Link {
     pub subtree_end: usize,
 }
 
-/// The planar base joint (virtual, or a URDF planar joint below the root).
+/// The base joint (virtual, or a URDF planar joint below the root): where the robot stands.
+///
+/// Its three variables `base_x`, `base_y`, `base_theta` lead every state. A mobile base is
+/// planned as the `base` group; a fixed one (an SRDF `fixed` or `floating` virtual joint: an
+/// arm bolted to a table) keeps them at the placement the initial state gives, and no group
+/// moves them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BaseJoint {
     /// Its name (`world_joint` for the PR2).
@@ -222,6 +227,8 @@ pub struct BaseJoint {
     pub link: usize,
     /// Pose of the base frame in the parent link (identity for a virtual joint).
     pub origin: Isometry3<f64>,
+    /// Whether the base is planned (planar); false for a fixed base.
+    pub mobile: bool,
 }
 
 /// A named group of the robot's joints (an SRDF `<group>`, or one of the PR2's without an SRDF)
@@ -361,7 +368,10 @@ impl RobotModel {
             None => None,
         };
         let tree = UrdfTree::build(&doc)?;
-        let (base, urdf_base_joint) = base::planar_base(&doc, &tree, srdf.as_ref())?;
+        let (base, urdf_base_joint, mut warnings) = base::planar_base(&doc, &tree, srdf.as_ref())?;
+        if let Some(srdf) = &srdf {
+            warnings.extend(srdf.warnings.iter().cloned());
+        }
         let (mut joints, model_joint_of) = joints::model_joints(&doc, &tree, urdf_base_joint)?;
         let actuated = joints::actuated_joints(&doc, &joints, &model_joint_of);
         let links = tree.links(&doc, &model_joint_of);
@@ -407,12 +417,12 @@ impl RobotModel {
             link_index,
             variable_index,
             collision: CollisionModel::default(),
-            warnings: Vec::new(),
+            warnings,
         };
         if let Some(srdf) = &srdf {
             model.named_poses = poses::named_poses_from_srdf(&model, srdf)?;
         }
-        let (collision, warnings) = CollisionModel::build(
+        let (collision, mesh_warnings) = CollisionModel::build(
             &model,
             &doc,
             &tree.model_index,
@@ -421,7 +431,7 @@ impl RobotModel {
             options,
         )?;
         model.collision = collision;
-        model.warnings = warnings;
+        model.warnings.extend(mesh_warnings);
         Ok(model)
     }
 

@@ -5,7 +5,8 @@ use crate::error::ModelError;
 use crate::srdf::Srdf;
 
 /// The SRDF's `<group_state>`s as named poses: each starts from the default state and sets the
-/// values it names, which must be joints of its group within their limits.
+/// values it names, which must be joints of its group within their limits (joints without a
+/// variable of their own, such as mimic joints, are passed over).
 pub(super) fn named_poses_from_srdf(
     model: &RobotModel,
     srdf: &Srdf,
@@ -23,6 +24,11 @@ pub(super) fn named_poses_from_srdf(
         let defaults = model.default_state();
         let mut values: Vec<f64> = group.variables.iter().map(|&v| defaults[v]).collect();
         for (joint, value, location) in &state.values {
+            // A joint of the URDF that is no state variable (a mimic joint, as the Panda's
+            // second finger) takes its value from its leader; MoveIt's poses list it anyway.
+            if model.joint_index(joint).is_none() && model.joints.iter().any(|j| j.name == *joint) {
+                continue;
+            }
             let v = model
                 .joint_index(joint)
                 .ok_or_else(|| ModelError::SrdfUnknown {

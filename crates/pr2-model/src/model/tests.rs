@@ -245,9 +245,9 @@ fn srdf_reference_errors() {
         load_srdf(outside),
         Err(ModelError::BadSrdf { .. })
     ));
-    let floating = r#"<robot name="arm"><virtual_joint name="w" type="floating" parent_frame="o" child_link="base"/></robot>"#;
+    let spherical = r#"<robot name="arm"><virtual_joint name="w" type="spherical" parent_frame="o" child_link="base"/></robot>"#;
     assert!(matches!(
-        load_srdf(floating),
+        load_srdf(spherical),
         Err(ModelError::BadSrdf { .. })
     ));
     let options = LoadOptions {

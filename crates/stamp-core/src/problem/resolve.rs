@@ -347,7 +347,13 @@ fn placed(
 
 pub(super) fn resolve_robot(src: &Source<'_>, raw: &RawRobot) -> Result<RobotModel, ProblemError> {
     let options = LoadOptions {
-        package_paths: raw.package_path.iter().map(|p| src.resolve(p)).collect(),
+        // ROS's own search path comes after the file's `package_path`.
+        package_paths: raw
+            .package_path
+            .iter()
+            .map(|p| src.resolve(p))
+            .chain(pr2_model::ros_package_path())
+            .collect(),
         missing_mesh: if raw.allow_missing_meshes {
             MissingMesh::WarnAndUsePrimitive
         } else {
