@@ -37,7 +37,7 @@ pub use collision::{
 };
 pub use error::{ModelError, SourceLocation};
 pub use fk::LinkPoses;
-pub use mesh::{PACKAGE_SEARCH_DEPTH, binary_stl_bytes, ros_package_path};
+pub use mesh::{PACKAGE_SEARCH_DEPTH, PACKAGE_SEARCH_VISITS, binary_stl_bytes, ros_package_path};
 pub use model::{
     BASE_DOF, BASE_VARIABLES, BaseJoint, Bounds, DEFAULT_BASE_JOINT, DEFAULT_PLANNING_GROUPS,
     GroupJoints, Joint, JointKind, JointValue, Link, LoadOptions, MAX_ROBOT_REACH, MissingMesh,

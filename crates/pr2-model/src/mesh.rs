@@ -11,8 +11,9 @@ use std::path::{Path, PathBuf};
 /// `<name>NAME</name>`), as `DIR/REST`; and as `PKG/REST` for a package `PKG` found below `DIR`
 /// whose `package.xml` names it `NAME`. ROS resolves a package by that name, not by its folder
 /// (MoveIt's `moveit_resources_panda_description` lives in `panda_description/`), and finds it
-/// by crawling the path as rospack does: at most [`PACKAGE_SEARCH_DEPTH`] levels down, not into
-/// hidden folders nor below a folder that is a package. `file://PATH` and plain paths are taken
+/// by crawling the path as rospack does, when no directory holds the file directly: at most
+/// [`PACKAGE_SEARCH_DEPTH`] levels down and [`PACKAGE_SEARCH_VISITS`] folders, not into hidden
+/// folders nor below a folder that is a package. `file://PATH` and plain paths are taken
 /// as written, relative ones against `base_dir` (the URDF's directory).
 pub(crate) fn candidate_paths(
     uri: &str,
@@ -26,8 +27,16 @@ pub(crate) fn candidate_paths(
             candidates.push(dir.join(package).join(inner));
             if dir_is_package(dir, package) {
                 candidates.push(dir.join(inner));
-            } else if let Some(found) = find_package_below(dir, package, PACKAGE_SEARCH_DEPTH) {
-                candidates.push(found.join(inner));
+            }
+        }
+        // Crawling is the slow way, taken only when no search directory holds the file directly.
+        if !candidates.iter().any(|p| p.is_file()) {
+            let mut visits = PACKAGE_SEARCH_VISITS;
+            for dir in package_paths {
+                let depth = PACKAGE_SEARCH_DEPTH;
+                if let Some(found) = find_package_below(dir, package, depth, &mut visits) {
+                    candidates.push(found.join(inner));
+                }
             }
         }
         return candidates;
@@ -42,6 +51,10 @@ pub(crate) fn candidate_paths(
 
 /// How many folder levels below a search directory packages are looked for.
 pub const PACKAGE_SEARCH_DEPTH: usize = 4;
+
+/// How many folders one crawl reads at most, over all search directories: a search path of
+/// `/` must end quickly rather than read the whole disk.
+pub const PACKAGE_SEARCH_VISITS: usize = 4_000;
 
 /// The directories of `ROS_PACKAGE_PATH` (`:`-separated; empty entries skipped), for callers to
 /// search after the paths they were given.
@@ -58,11 +71,18 @@ fn split_package_path(value: &std::ffi::OsStr) -> Vec<PathBuf> {
 }
 
 /// The folder below `dir` (not `dir` itself) whose `package.xml` names `package`, crawling
-/// `depth` levels in sorted order so the same tree always gives the same answer.
-fn find_package_below(dir: &Path, package: &str, depth: usize) -> Option<PathBuf> {
-    if depth == 0 {
+/// `depth` levels in sorted order so the same tree always gives the same answer, and reading at
+/// most `visits` more folders.
+fn find_package_below(
+    dir: &Path,
+    package: &str,
+    depth: usize,
+    visits: &mut usize,
+) -> Option<PathBuf> {
+    if depth == 0 || *visits == 0 {
         return None;
     }
+    *visits -= 1;
     let mut children: Vec<PathBuf> = std::fs::read_dir(dir)
         .ok()?
         .filter_map(|entry| entry.ok())
@@ -77,7 +97,7 @@ fn find_package_below(dir: &Path, package: &str, depth: usize) -> Option<PathBuf
             // A package holds no packages of its own (rospack stops there too).
             Some(_) => {}
             None => {
-                if let Some(found) = find_package_below(&child, package, depth - 1) {
+                if let Some(found) = find_package_below(&child, package, depth - 1, visits) {
                     return Some(found);
                 }
             }
