@@ -224,7 +224,7 @@ class Robot:
         package_path: Sequence[_Path] = (),
         allow_missing_meshes: bool = False,
     ) -> "Robot":
-        """Loads a URDF (flat, no xacro) with an optional SRDF. Raises ``RobotError``."""
+        """Loads a URDF (a ``.xacro`` one expanded by the ``xacro`` program on PATH) with an optional SRDF. Raises ``RobotError``."""
     @property
     def name(self) -> str: ...
     @property

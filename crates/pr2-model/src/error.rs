@@ -24,6 +24,22 @@ impl std::fmt::Display for SourceLocation {
 /// Everything that can go wrong loading a robot description or using a robot model.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
+    /// A `.xacro` description, and no `xacro` program to expand it.
+    #[error(
+        "{path} is a xacro file and no `xacro` program is on PATH to expand it: install it (pip install xacro, or ROS's xacro package), or expand it first with `xacro {path} > robot.urdf`"
+    )]
+    XacroMissing {
+        /// The file.
+        path: PathBuf,
+    },
+    /// `xacro` ran and failed.
+    #[error("{path}: xacro failed: {message}")]
+    Xacro {
+        /// The file.
+        path: PathBuf,
+        /// What xacro printed (its last lines), or why it could not run.
+        message: String,
+    },
     /// A file could not be read.
     #[error("cannot read {path}: {source}")]
     Io {

@@ -28,6 +28,7 @@ mod pr2;
 mod srdf;
 mod summary;
 mod urdf;
+mod xacro;
 mod xml;
 
 pub use collision::{

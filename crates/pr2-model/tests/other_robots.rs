@@ -186,3 +186,65 @@ fn moveit_resources_panda_and_fanuc_load_as_they_are() {
         assert!(model.collision().shapes().len() >= 7, "{urdf}: its meshes");
     }
 }
+
+/// A xacro description with a property and a macro: what the `xacro` program expands.
+const ARM_XACRO: &str = r#"<?xml version="1.0"?>
+<robot name="xacro_arm" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:property name="reach" value="0.4"/>
+  <xacro:macro name="segment" params="n">
+    <link name="l${n}"><collision><origin xyz="0 0 ${reach/2}"/><geometry><box size="0.05 0.05 ${reach}"/></geometry></collision></link>
+  </xacro:macro>
+  <xacro:segment n="0"/>
+  <xacro:segment n="1"/>
+  <joint name="j1" type="revolute"><parent link="l0"/><child link="l1"/>
+    <origin xyz="0 0 ${reach}"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"#;
+
+fn xacro_installed() -> bool {
+    std::process::Command::new("xacro")
+        .arg("--help")
+        .output()
+        .is_ok()
+}
+
+#[test]
+fn a_xacro_description_is_expanded_by_xacro_or_refused_naming_it() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("arm.urdf.xacro");
+    std::fs::write(&path, ARM_XACRO).expect("write");
+    let loaded = RobotModel::from_urdf_file(&path, None, &LoadOptions::default());
+    if !xacro_installed() {
+        let message = loaded.expect_err("no xacro, no model").to_string();
+        assert!(
+            message.contains("xacro") && message.contains("arm.urdf.xacro"),
+            "{message}"
+        );
+        eprintln!(
+            "SKIPPED a_xacro_description_is_expanded_by_xacro_or_refused_naming_it: expansion needs `xacro` on PATH (pip install xacro)"
+        );
+        return;
+    }
+    let model = loaded.unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(model.name(), "xacro_arm");
+    assert_eq!(
+        model.joint_index("j1"),
+        Some(3),
+        "the macro's joint, after the base"
+    );
+    assert_eq!(
+        model.collision().shapes().len(),
+        2,
+        "one box per expanded segment"
+    );
+    // A xacro error is xacro's, named.
+    let broken = dir.path().join("broken.xacro");
+    std::fs::write(
+        &broken,
+        "<robot xmlns:xacro=\"http://www.ros.org/wiki/xacro\"><xacro:nope/></robot>",
+    )
+    .expect("write");
+    let err = RobotModel::from_urdf_file(&broken, None, &LoadOptions::default())
+        .expect_err("an unknown macro");
+    assert!(err.to_string().contains("xacro failed"), "{err}");
+}

@@ -34,9 +34,10 @@ pub fn check_shape(robot: &RobotModel, state: &[f64]) -> PyResult<()> {
 
 #[pymethods]
 impl PyRobot {
-    /// Loads a URDF (flat, no xacro) with an optional SRDF. `package_path` lists directories
-    /// searched for `package://` meshes; `allow_missing_meshes` replaces meshes that cannot be
-    /// found by small spheres (see `warnings`) instead of raising `RobotError`.
+    /// Loads a URDF (a `.xacro` one expanded by the `xacro` program on PATH) with an optional
+    /// SRDF. `package_path` lists directories searched for `package://` meshes (then those of
+    /// `ROS_PACKAGE_PATH`); `allow_missing_meshes` replaces meshes that cannot be found by small
+    /// spheres (see `warnings`) instead of raising `RobotError`.
     #[staticmethod]
     #[pyo3(signature = (urdf, srdf=None, package_path=Vec::new(), allow_missing_meshes=false))]
     fn load(

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 /// Arguments of `stamp robot`.
 #[derive(Debug, clap::Args)]
 pub struct RobotArgs {
-    /// The robot's URDF file (flat, no xacro).
+    /// The robot's URDF file (a `.xacro` one is expanded by the `xacro` program on PATH).
     pub urdf: PathBuf,
     /// An SRDF with joint groups, named poses and disabled collision pairs.
     #[arg(long)]

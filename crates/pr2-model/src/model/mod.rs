@@ -312,7 +312,8 @@ pub(crate) fn urdf_pose(pose: &urdf_rs::Pose) -> Isometry3<f64> {
 
 impl RobotModel {
     /// Loads a URDF file and optionally an SRDF file. Relative mesh paths are resolved against the
-    /// URDF's directory.
+    /// URDF's directory. A `.xacro` file is expanded by the `xacro` program on PATH first
+    /// ([`ModelError::XacroMissing`] without one); messages then refer to the expanded text.
     pub fn from_urdf_file(
         urdf: &Path,
         srdf: Option<&Path>,
@@ -324,7 +325,11 @@ impl RobotModel {
                 source,
             })
         };
-        let urdf_text = read(urdf)?;
+        let urdf_text = if crate::xacro::is_xacro(urdf) {
+            crate::xacro::expand(urdf)?
+        } else {
+            read(urdf)?
+        };
         let srdf_text = srdf.map(read).transpose()?;
         let base_dir = urdf.parent().unwrap_or(Path::new("."));
         Self::build(

@@ -13,7 +13,11 @@ pub fn load(
     allow_missing_meshes: bool,
 ) -> Result<RobotModel, String> {
     let options = pr2_model::LoadOptions {
-        package_paths,
+        // As `stamp robot`: ROS's own search path after the given directories.
+        package_paths: package_paths
+            .into_iter()
+            .chain(pr2_model::ros_package_path())
+            .collect(),
         missing_mesh: if allow_missing_meshes {
             pr2_model::MissingMesh::WarnAndUsePrimitive
         } else {
