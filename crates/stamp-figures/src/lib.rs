@@ -21,6 +21,7 @@ mod map;
 mod problem;
 mod raster;
 mod report;
+mod report_explain;
 mod scene;
 mod task_graph;
 mod text;

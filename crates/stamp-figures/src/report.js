@@ -208,6 +208,9 @@
       showFinal();
       counter.textContent = "final (" + slices.length + " slices)";
     }
+    // The explanation of a run without a solution (written into the page) belongs to the final view.
+    const explanation = document.getElementById("explanation");
+    if (explanation) explanation.hidden = k < last;
     document.body.dataset.position = String(k);
   }
   document.getElementById("first").onclick = () => show(0);

@@ -16,6 +16,7 @@ use stamp_core::{Problem, RunReport};
 use crate::error::FigureError;
 use crate::figure::Figure;
 use crate::problem::{PR2_BASE_SIDE, footprint, start_pose};
+use crate::report_explain::explanation_html;
 use crate::scene::Environment;
 use crate::{map, task_graph};
 
@@ -80,16 +81,18 @@ pub fn run_report(problem: &Problem, report: &RunReport) -> Result<String, Figur
         metrics: &report.metrics,
     };
     let json = serde_json::to_string(&data).map_err(|e| FigureError::Report(e.to_string()))?;
+    let explanation = report.explanation().map(|e| explanation_html(&e));
     Ok(page(
         &problem.name,
-        map_svg.svg(),
-        graph_svg.svg(),
+        [map_svg.svg(), graph_svg.svg()],
         &script_safe(&json),
+        explanation.as_deref().unwrap_or_default(),
     ))
 }
 
-/// The page around the two figures and the data.
-fn page(title: &str, map_svg: &str, graph_svg: &str, json: &str) -> String {
+/// The page around the two figures (map, task graph), the data and, for a run without a
+/// solution, the explanation's HTML.
+fn page(title: &str, [map_svg, graph_svg]: [&str; 2], json: &str, explanation: &str) -> String {
     let title = html_escape(title);
     // The SVGs are written by this crate (escaped text, no script), so they go in as they are,
     // without their XML declaration if any.
@@ -112,7 +115,7 @@ fn page(title: &str, map_svg: &str, graph_svg: &str, json: &str) -> String {
          <span id=\"counter\"></span></div>\n\
          <div id=\"panes\">\n<div id=\"map\">{}</div>\n<div id=\"graph\">{}</div>\n</div>\n\
          <div id=\"details\">\n<div id=\"slice\"></div>\n<div id=\"times\"></div>\n\
-         <div id=\"selector\"></div>\n</div>\n\
+         <div id=\"selector\"></div>\n</div>\n{explanation}\
          <script id=\"run-data\" type=\"application/json\">{json}</script>\n\
          <script>\n{SCRIPT}</script>\n</body>\n</html>\n",
         strip(map_svg),
@@ -125,7 +128,7 @@ fn script_safe(json: &str) -> String {
     json.replace("</", "<\\/")
 }
 
-fn html_escape(text: &str) -> String {
+pub(crate) fn html_escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -277,6 +280,10 @@ mod tests {
         let (problem, report) = motivating_report();
         let html = run_report(&problem, &report).unwrap();
         assert!(html.starts_with("<!DOCTYPE html>"));
+        assert!(
+            !html.contains("id=\"explanation\""),
+            "a solved run needs none"
+        );
         assert_eq!(html.matches("<svg class=\"figure\"").count(), 2);
         let start = html.find("application/json\">").unwrap() + "application/json\">".len();
         let end = start + html[start..].find("</script>").unwrap();
