@@ -58,7 +58,7 @@ impl Backend for StampCore {
             job.selector,
             job.run,
             job.seed,
-            (job.iterations, self.records),
+            (job.iterations, self.records, job.record_slices),
         )
     }
 
@@ -69,11 +69,16 @@ impl Backend for StampCore {
     fn time_limit(&self, env: &Env) -> Result<f64, String> {
         Ok(self.problem(env, None)?.parameters.max_time)
     }
+
+    fn run_report(&self, env: &Env, report: &RunReport) -> Result<String, String> {
+        stamp_figures::run_report(&*self.problem(env, None)?, report).map_err(|e| e.to_string())
+    }
 }
 
 /// One run of Algorithm 1 on `problem` with slice length `dt` (seconds), `selector`, `seed`, and
 /// `iterations` planner iterations per slice when given (deterministic budget), otherwise
-/// wall-clock slices, and `records` when given. `run` is the run's number within its group,
+/// wall-clock slices, and `records` when given, keeping its run log when `record_slices`.
+/// `run` is the run's number within its group,
 /// for messages. Every run measures `pct_value_iteration` (the MDP selectors' MDPs also built
 /// afresh and solved by value iteration at every call, timed apart; `None` for Dijkstra).
 pub fn run_one(
@@ -82,7 +87,7 @@ pub fn run_one(
     selector: SelectorKind,
     run: u32,
     seed: u64,
-    (iterations, records): (Option<u64>, Option<RecordsMode>),
+    (iterations, records, record_slices): (Option<u64>, Option<RecordsMode>, bool),
 ) -> Result<RunReport, String> {
     let overrides = RunOverrides {
         selector: Some(selector),
@@ -92,7 +97,7 @@ pub fn run_one(
         iterations,
         records,
         value_iteration_pct: true,
-        ..RunOverrides::default()
+        record_slices,
     };
     stamp_core::solve(problem, &overrides)
         .map_err(|e| format!("{} (run {run}, seed {seed}): {e}", problem.path.display()))

@@ -6,6 +6,7 @@ use clap::{Args, Parser, Subcommand};
 use stamp_core::{RecordsMode, SelectorKind};
 
 use crate::paper::DEFAULT_ENVS;
+use crate::reports::{DEFAULT_REPORT_RUNS, REPORT_RUNS_HELP, ReportRuns, Reports};
 use crate::repro::ReproError;
 use crate::runner::Env;
 use crate::variant::Variant;
@@ -126,6 +127,15 @@ runs.csv (same seeds), and compare them with the paper's protocol in OUT/variant
     /// selector (for ompl_benchmark_statistics.py and Planner Arena).
     #[arg(long, value_name = "DIR")]
     pub ompl_log: Option<PathBuf>,
+    /// Also write the HTML run report of the runs --report-runs chooses into DIR, one
+    /// `<env>-<selector>-dt<dt>-seed<seed>.html` each (not with --resume: a journal keeps a
+    /// run's numbers, not its log).
+    #[arg(long, value_name = "DIR", conflicts_with = "resume")]
+    pub reports: Option<PathBuf>,
+    /// Which runs --reports writes: failed, first, all, comma-separated [default: failed,first].
+    #[arg(long, value_name = "SPEC", requires = "reports", default_value = DEFAULT_REPORT_RUNS,
+          hide_default_value = true, value_parser = ReportRuns::parse, long_help = REPORT_RUNS_HELP)]
+    pub report_runs: ReportRuns,
 }
 
 fn parse_dt(text: &str) -> Result<f64, String> {
@@ -201,6 +211,8 @@ pub struct ReproPlan {
     pub resume: bool,
     /// Where OMPL's benchmark logs go.
     pub ompl_log: Option<PathBuf>,
+    /// Where the chosen runs' HTML reports go.
+    pub reports: Option<Reports>,
 }
 
 fn dedup<T: PartialEq + Clone>(items: &[T]) -> Vec<T> {
@@ -275,6 +287,8 @@ impl ReproArgs {
             records: self.records,
             resume: self.resume,
             ompl_log: self.ompl_log.clone(),
+            reports: Reports::new(self.reports.as_deref(), self.report_runs)
+                .map_err(ReproError::Usage)?,
         })
     }
 

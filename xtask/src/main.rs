@@ -16,6 +16,7 @@ mod generate;
 mod ompl_log;
 mod outputs;
 mod paper;
+mod reports;
 mod repro;
 mod resume;
 mod runner;

@@ -17,6 +17,7 @@ use crate::figures::{figure_dt, map_figure, representatives, task_graph_figure};
 use crate::ompl_log::{Experiment, Host, LogRun, experiment_name, stage_logs};
 use crate::outputs::{runs_csv, summary_json};
 use crate::paper::paper_table;
+use crate::reports::Reports;
 use crate::resume::{JOURNAL, from_line, settings_key, to_line};
 use crate::runner::{Backend, Job, JobFailure, RunRecord, plan_jobs, run_all_noting};
 use crate::stats::{GroupStats, group_stats};
@@ -44,6 +45,14 @@ pub enum ReproError {
         /// Environment.
         env: String,
         /// The backend's message.
+        message: String,
+    },
+    /// A run report could not be made or staged.
+    #[error("run report of a run on {env}: {message}")]
+    Report {
+        /// Environment.
+        env: String,
+        /// What was wrong.
         message: String,
     },
     /// A figure could not be drawn.
@@ -313,6 +322,36 @@ fn run_or_resume(
     Ok((all, journal))
 }
 
+/// Stages the HTML report of every run `reports` chooses (the first of a group is run 0).
+fn stage_reports(
+    plan: &ReproPlan,
+    backend: &dyn Backend,
+    reports: &Reports,
+    records: &[RunRecord],
+    staged: &mut Staged,
+) -> Result<(), ReproError> {
+    let chosen = records
+        .iter()
+        .filter(|r| reports.runs.wants(r.run == 0, r.report.solution.is_some()));
+    for record in chosen {
+        let report_error = |message| ReproError::Report {
+            env: record.env.clone(),
+            message,
+        };
+        let env = plan
+            .envs
+            .iter()
+            .find(|e| e.name == record.env)
+            .ok_or_else(|| report_error("not an environment of the plan".into()))?;
+        let html = backend
+            .run_report(env, &record.report)
+            .map_err(report_error)?;
+        let path = reports.path(&record.env, record.selector, record.dt, record.seed);
+        reports.stage(staged, &path, &html).map_err(report_error)?;
+    }
+    Ok(())
+}
+
 /// OMPL's benchmark logs: one experiment per environment × Δt, one planner per selector.
 fn ompl_experiments(
     plan: &ReproPlan,
@@ -399,6 +438,8 @@ fn run_variants(
             .iter()
             .map(|j| Job {
                 variant: Some(variant),
+                // Reports are of the paper protocol's runs only.
+                record_slices: false,
                 ..j.clone()
             })
             .collect();
@@ -434,13 +475,18 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<ReproOutput, R
         path: plan.out.clone(),
         source,
     })?;
-    let jobs = plan_jobs(
+    let mut jobs = plan_jobs(
         &plan.envs,
         &plan.dts,
         &plan.selectors,
         plan.runs,
         plan.iterations,
     );
+    if let Some(reports) = &plan.reports {
+        for job in &mut jobs {
+            job.record_slices = reports.runs.logs(job.run == 0);
+        }
+    }
     let (records, journal) = run_or_resume(plan, backend, &jobs, &plan.out)?;
     let stats = group_stats(&records);
     let settings = RunSettings {
@@ -461,6 +507,9 @@ pub fn execute(plan: &ReproPlan, backend: &dyn Backend) -> Result<ReproOutput, R
         write(&mut staged, json, summary_json(&stats)?.as_bytes())?;
     }
     write_figures(plan, backend, &records, &mut staged)?;
+    if let Some(reports) = &plan.reports {
+        stage_reports(plan, backend, reports, &records, &mut staged)?;
+    }
     if let Some(dir) = &plan.ompl_log {
         let experiments = ompl_experiments(plan, backend, &records)?;
         stage_logs(&mut staged, dir, &experiments, &Host::current())
@@ -657,6 +706,7 @@ mod tests {
             records: None,
             resume: false,
             ompl_log: None,
+            reports: None,
         }
     }
 

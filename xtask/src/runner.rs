@@ -39,6 +39,8 @@ pub struct Job<'a> {
     pub iterations: Option<u64>,
     /// The change to the paper's protocol the run is made with, if any.
     pub variant: Option<Variant>,
+    /// Whether the run keeps its run log (for its HTML report; it changes nothing of the run).
+    pub record_slices: bool,
 }
 
 /// What executes runs and describes environments for the figures.
@@ -52,6 +54,12 @@ pub trait Backend: Sync {
 
     /// MaxT of `env`'s runs, seconds (for OMPL's logs).
     fn time_limit(&self, env: &Env) -> Result<f64, String>;
+
+    /// The HTML run report of `report`, a run in `env` (for `--reports`).
+    fn run_report(&self, env: &Env, report: &RunReport) -> Result<String, String> {
+        let _ = report;
+        Err(format!("{}: this backend writes no run reports", env.name))
+    }
 }
 
 /// A finished run with the coordinates that identify it.
@@ -115,6 +123,7 @@ pub fn plan_jobs<'a>(
                         seed,
                         iterations,
                         variant: None,
+                        record_slices: false,
                     });
                 }
             }

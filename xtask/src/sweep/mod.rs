@@ -32,6 +32,7 @@ use self::rows::RunRow;
 use self::shard::{JobKey, Shard, parse_shard, share};
 use crate::atomic::{Journal, Staged};
 use crate::ompl_log::{Experiment, Host, LogRun, experiment_name, stage_logs};
+use crate::reports::{DEFAULT_REPORT_RUNS, REPORT_RUNS_HELP, ReportRuns, Reports};
 
 pub(crate) use self::execute::in_pool;
 pub(crate) use self::manifest::fingerprint;
@@ -92,6 +93,15 @@ pub struct SweepArgs {
     /// Also write OMPL benchmark logs into DIR: one per problem, one planner per selector.
     #[arg(long, value_name = "DIR")]
     pub ompl_log: Option<PathBuf>,
+    /// Also write the HTML run report of the runs --report-runs chooses into DIR, one
+    /// `<problem>-<selector>-dt<dt>-seed<seed>.html` each, as each run ends (not with
+    /// --resume: a journal keeps a run's numbers, not its log).
+    #[arg(long, value_name = "DIR", conflicts_with = "resume")]
+    pub reports: Option<PathBuf>,
+    /// Which runs --reports writes: failed, first, all, comma-separated [default: failed,first].
+    #[arg(long, value_name = "SPEC", requires = "reports", default_value = DEFAULT_REPORT_RUNS,
+          hide_default_value = true, value_parser = ReportRuns::parse, long_help = REPORT_RUNS_HELP)]
+    pub report_runs: ReportRuns,
 }
 
 /// Options of `cargo xtask merge`.
@@ -230,6 +240,7 @@ struct Plan {
     threads: usize,
     out: PathBuf,
     json: Option<PathBuf>,
+    reports: Option<Reports>,
 }
 
 fn budget(args: &SweepArgs) -> SliceBudget {
@@ -285,6 +296,8 @@ fn resolve(args: &SweepArgs, cores: usize) -> Result<Plan, SweepError> {
             .map_or(cores.max(1), |j| usize::try_from(j).unwrap_or(usize::MAX)),
         out,
         json: args.json.clone(),
+        reports: Reports::new(args.reports.as_deref(), args.report_runs)
+            .map_err(SweepError::Usage)?,
     })
 }
 
@@ -317,7 +330,7 @@ fn load_problems(plan: &Plan) -> Result<HashMap<String, Arc<Problem>>, SweepErro
 
 /// The overrides of one run; fields stamp-core may add keep their defaults.
 #[allow(clippy::needless_update)] // reason: today every field is set; new ones must default.
-fn overrides(settings: &Settings, job: &JobKey<'_>) -> RunOverrides {
+fn overrides(settings: &Settings, job: &JobKey<'_>, record_slices: bool) -> RunOverrides {
     let (iterations, dt) = match settings.budget {
         SliceBudget::Problem => (None, None),
         SliceBudget::Iterations { iterations } => (Some(iterations), None),
@@ -330,6 +343,7 @@ fn overrides(settings: &Settings, job: &JobKey<'_>) -> RunOverrides {
         dt,
         max_time: settings.max_time,
         records: settings.records,
+        record_slices,
         ..Default::default()
     }
 }
@@ -437,13 +451,23 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     let (rows, failures, budgets) = execute::in_pool(plan.threads, || {
         let problems = load_problems(&plan)?;
         let settings = &plan.manifest.settings;
+        let budgets = problem_budgets(settings, &problems);
         let solve = |job: &JobKey<'_>| -> Result<RunReport, String> {
             let problem = problems
                 .get(job.problem)
                 .ok_or_else(|| format!("problem {} was not loaded", job.problem))?;
-            stamp_core::solve(problem, &overrides(settings, job)).map_err(|e| e.to_string())
+            let first = job.run == 0;
+            let logs = plan.reports.as_ref().is_some_and(|r| r.runs.logs(first));
+            let report = stamp_core::solve(problem, &overrides(settings, job, logs))
+                .map_err(|e| e.to_string())?;
+            if let Some(reports) = &plan.reports {
+                let dt = budgets
+                    .get(job.problem)
+                    .map_or(problem.parameters.dt, |b| b.0);
+                write_report(reports, job, dt, problem, &report)?;
+            }
+            Ok(report)
         };
-        let budgets = problem_budgets(settings, &problems);
         let (rows, failures) = run_plan(&plan, &solve, done, &note);
         Ok::<_, SweepError>((rows, failures, budgets))
     })?;
@@ -469,6 +493,29 @@ pub fn run(args: &SweepArgs) -> Result<(), SweepError> {
     if args.require_solved && unsolved > 0 {
         return Err(SweepError::Unsolved { unsolved, runs });
     }
+    Ok(())
+}
+
+/// Writes the HTML report of a finished run if `reports` chooses it (the first run of a
+/// problem × selector is run 0), as the run ends, so a long sweep's reports appear as it goes.
+fn write_report(
+    reports: &Reports,
+    job: &JobKey<'_>,
+    dt: f64,
+    problem: &Problem,
+    report: &RunReport,
+) -> Result<(), String> {
+    if !reports.runs.wants(job.run == 0, report.solution.is_some()) {
+        return Ok(());
+    }
+    let path = reports.path(job.problem, job.selector, dt, job.seed());
+    let html = stamp_figures::run_report(problem, report)
+        .map_err(|e| format!("the run report {}: {e}", path.display()))?;
+    let mut staged = Staged::default();
+    reports.stage(&mut staged, &path, &html)?;
+    staged
+        .commit()
+        .map_err(|(p, e)| format!("cannot write {}: {e}", p.display()))?;
     Ok(())
 }
 
@@ -761,6 +808,9 @@ mod tests {
             &["p.toml", "--dt", "-1"],
             &["p.toml", "--max-time", "inf"],
             &["p.toml", "--jobs", "0"],
+            &["p.toml", "--report-runs", "first"],
+            &["p.toml", "--reports", "r", "--report-runs", "last"],
+            &["p.toml", "--reports", "r", "--resume"],
         ] {
             let err = parse(bad).unwrap_err();
             // clap exits with status 2 for these, like our own usage errors.
@@ -970,6 +1020,61 @@ mod tests {
         );
         assert_eq!(read(&dir.path().join("runs.csv")).lines().count(), 1 + 2);
         assert!(read(&dir.path().join("sweep.json")).contains("exploded"));
+    }
+
+    #[test]
+    fn a_sweep_writes_the_reports_of_its_failed_and_first_runs() {
+        let dir = tempfile::tempdir().unwrap();
+        let fixtures = crate::cli::workspace_root().join("fixtures");
+        let walled = fixtures.join("tests/walled-off.toml");
+        let motivating = fixtures.join("motivating/problem.toml");
+        let reports = dir.path().join("reports");
+        let out = dir.path().join("out");
+        let args = parse(&[
+            walled.to_str().unwrap(),
+            motivating.to_str().unwrap(),
+            "--selector",
+            "dijkstra",
+            "--iterations",
+            "300",
+            "--runs",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+            "--reports",
+            reports.to_str().unwrap(),
+        ])
+        .unwrap();
+        run(&args).unwrap();
+        let runs = read(&out.join("runs.csv"));
+        let solved = |problem: &str, seed: u64| {
+            let prefix = format!("{problem},dijkstra,{},{seed},", seed - 1);
+            let line = runs.lines().find(|l| l.starts_with(&prefix)).unwrap();
+            rows::parse_row(line).unwrap().solved
+        };
+        // Default `failed,first`: both walled-off runs (never solved) and each problem's first.
+        let mut expected = vec![
+            "motivating-dijkstra-dt0.5-seed1.html".to_string(),
+            "walled-off-dijkstra-dt0.5-seed1.html".to_string(),
+            "walled-off-dijkstra-dt0.5-seed2.html".to_string(),
+        ];
+        if !solved("motivating", 2) {
+            expected.push("motivating-dijkstra-dt0.5-seed2.html".into());
+        }
+        expected.sort();
+        let mut written: Vec<String> = std::fs::read_dir(&reports)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        written.sort();
+        assert_eq!(written, expected);
+        for name in &written {
+            let html = read(&reports.join(name));
+            crate::reports::tests::assert_self_contained(&html);
+            assert!(html.contains("\"slices\":[{"), "{name} has its run log");
+            let failed = name.starts_with("walled-off");
+            assert_eq!(html.contains("<div id=\"explanation\">"), failed, "{name}");
+        }
     }
 
     #[test]
