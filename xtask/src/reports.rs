@@ -15,7 +15,7 @@ pub const DEFAULT_REPORT_RUNS: &str = "failed,first";
 pub const REPORT_RUNS_HELP: &str = "Which runs --reports writes, comma-separated: `failed` \
 (every run without a solution), `first` (the first run of each environment × selector × Δt), \
 `all`. With `failed` or `all` every run keeps its log (whether a run fails is known only at its \
-end); the log changes nothing of a run";
+end); the log changes nothing of a run [default: failed,first]";
 
 /// Which runs get a report, parsed from `--report-runs`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -15,6 +15,8 @@
 //!   [`CollisionScene`](::collision::CollisionScene) and for self-collision.
 //! - [`RobotModel::pr2`] is the project's PR2, written from the published PR2 facts with primitive
 //!   shapes (see `fixtures/pr2/README.md`).
+//! - [`RobotModel::ground_outlines`] projects chosen links' collision shapes on the ground plane
+//!   (the robot seen from above, for figures).
 //!
 //! This crate deliberately knows no planner and no task graph: it answers "where is every link"
 //! and "does this state collide", nothing about which states to try.
@@ -27,6 +29,7 @@ mod model;
 mod pr2;
 mod srdf;
 mod summary;
+mod top_view;
 mod urdf;
 mod xml;
 
@@ -48,4 +51,5 @@ pub use summary::{
     CollisionSummary, FkSummary, GroupSummary, JointSummary, PoseSummary, RobotSummary,
     parse_assignments,
 };
+pub use top_view::GroundOutline;
 pub use xml::MAX_XML_DEPTH;

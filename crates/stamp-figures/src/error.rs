@@ -107,4 +107,12 @@ pub enum FigureError {
     /// The run report's data could not be written as JSON.
     #[error("run report: {0}")]
     Report(String),
+    /// The robot could not be posed at a task vertex for its top view.
+    #[error("top view of the robot at task vertex \"{vertex}\": {message}")]
+    TopView {
+        /// The task vertex.
+        vertex: String,
+        /// What was wrong with the state there.
+        message: String,
+    },
 }

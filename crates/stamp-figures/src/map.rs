@@ -73,6 +73,19 @@ fn validate(env: &Environment, runs: &[ShownRun]) -> Result<(), FigureError> {
     }
     for run in runs {
         check_points(|| format!("path \"{}\"", run.label), &run.base_path, 1)?;
+        for view in &run.top_views {
+            let what = || format!("footprint at \"{}\" of \"{}\"", view.vertex, run.label);
+            check_points(what, &view.footprint, 3)?;
+            for link in &view.links {
+                let what = || {
+                    format!(
+                        "link {} at \"{}\" of \"{}\"",
+                        link.link, view.vertex, run.label
+                    )
+                };
+                check_points(what, &link.outline, 2)?;
+            }
+        }
     }
     if !(env.robot_diameter.is_finite() && env.robot_diameter > 0.0) {
         return Err(FigureError::NotPositive {
@@ -208,6 +221,7 @@ fn map_items(env: &Environment, runs: &[ShownRun], frame: &Frame) -> Vec<Primiti
                 pen: Pen::solid(c, 2.5),
             });
         }
+        top_view_items(run, frame, &mut items);
         // Start: hollow; end: filled.
         items.push(Primitive::circle(
             points[0],
@@ -234,6 +248,26 @@ fn map_items(env: &Environment, runs: &[ShownRun], frame: &Frame) -> Vec<Primiti
         });
     }
     items
+}
+
+/// The robot from above at the task vertices of `run`, in its colour: the footprint outlined,
+/// the arms' links white with a coloured edge so that they stand out on dark ground.
+fn top_view_items(run: &ShownRun, frame: &Frame, items: &mut Vec<Primitive>) {
+    let pen = Pen::solid(colour(run.selector), 0.8);
+    for view in &run.top_views {
+        items.push(Primitive::Polygon {
+            points: view.footprint.iter().map(|p| frame.to_px(p)).collect(),
+            fill: None,
+            stroke: Some(Pen::solid(colour(run.selector), 1.2)),
+        });
+        for link in &view.links {
+            items.push(Primitive::Polygon {
+                points: link.outline.iter().map(|p| frame.to_px(p)).collect(),
+                fill: Some(Rgb::WHITE),
+                stroke: Some(pen),
+            });
+        }
+    }
 }
 
 /// Footer: robot dot, scale bar, then the legend, wrapping onto new rows.

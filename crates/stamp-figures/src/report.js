@@ -182,6 +182,13 @@
           prev = q;
         });
       }
+      // The arms from above at each task vertex passed (the footprints are drawn above).
+      for (const view of sol.top_views) {
+        for (const link of view.links) {
+          el(mapLayer, "polygon", { points: pts(link.map(px)), fill: "#fff", "fill-opacity": 0.85,
+            stroke: "#111", "stroke-width": 0.8, class: "top-view" });
+        }
+      }
       document.getElementById("proposal-path").textContent = sol.task_path.join(" \u2192 ");
       const box = section("slice", "Solution: " + sol.task_path.join(" \u2192 ") + (m.fallback ? " (best chain found at MaxT)" : ""), metrics);
       box.appendChild(table(["plan", "space", "probability", "length (m+rad)"],

@@ -17,7 +17,8 @@ use crate::error::FigureError;
 use crate::figure::Figure;
 use crate::problem::{PR2_BASE_SIDE, footprint, start_pose};
 use crate::report_explain::explanation_html;
-use crate::scene::Environment;
+use crate::scene::{Environment, TopView};
+use crate::top_view::top_views;
 use crate::{map, task_graph};
 
 const SCRIPT: &str = include_str!("report.js");
@@ -30,6 +31,12 @@ pub fn run_report(problem: &Problem, report: &RunReport) -> Result<String, Figur
     let env = Environment::from_problem(problem)?;
     let (map_canvas, frame) = map::layout_framed(&env, "", &[])?;
     let (graph_canvas, routes) = task_graph::layout_routed(&env.task, "", &[])?;
+    let views = report
+        .solution
+        .as_ref()
+        .map(|s| top_views(problem, s))
+        .transpose()?
+        .unwrap_or_default();
     let map_svg = Figure::from_canvas(&map_canvas)?;
     let graph_svg = Figure::from_canvas(&graph_canvas)?;
     let data = ReportData {
@@ -77,6 +84,7 @@ pub fn run_report(problem: &Problem, report: &RunReport) -> Result<String, Figur
                         .collect(),
                 })
                 .collect(),
+            top_views: views.iter().map(TopViewView::from).collect(),
         }),
         metrics: &report.metrics,
     };
@@ -177,6 +185,32 @@ struct TaskEdgeView<'a> {
 struct SolutionView<'a> {
     task_path: Vec<&'a str>,
     plans: Vec<SolutionPlanView<'a>>,
+    top_views: Vec<TopViewView<'a>>,
+}
+
+/// The arms seen from above at a task vertex (its footprint is the plan's end pose, which the
+/// script draws already).
+#[derive(Serialize)]
+struct TopViewView<'a> {
+    vertex: &'a str,
+    links: Vec<Vec<[f64; 2]>>,
+}
+
+impl<'a> From<&'a TopView> for TopViewView<'a> {
+    fn from(view: &'a TopView) -> Self {
+        let millimetre = |[x, y]: [f64; 2]| {
+            let [x, y, _] = round3([x, y, 0.0]);
+            [x, y]
+        };
+        TopViewView {
+            vertex: &view.vertex,
+            links: view
+                .links
+                .iter()
+                .map(|l| l.outline.iter().copied().map(millimetre).collect())
+                .collect(),
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -295,6 +329,15 @@ mod tests {
         assert!(!report.slices.is_empty());
         let plans = report.solution.as_ref().unwrap().edges.len();
         assert_eq!(data["solution"]["plans"].as_array().unwrap().len(), plans);
+        // The arms from above at the root and at each plan's end.
+        let views = data["solution"]["top_views"].as_array().unwrap();
+        assert_eq!(views.len(), plans + 1);
+        assert_eq!(views[0]["vertex"], "ROOT");
+        assert!(
+            views
+                .iter()
+                .all(|v| !v["links"].as_array().unwrap().is_empty())
+        );
         // The root has no task region; the start footprint stands for it.
         assert!(
             data["regions"]

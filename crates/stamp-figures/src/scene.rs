@@ -204,6 +204,26 @@ pub struct Environment {
     pub task: TaskDiagram,
 }
 
+/// One link's outline seen from above.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkOutline {
+    /// The link's name.
+    pub link: String,
+    /// Its outline on the ground plane (at least 2 points).
+    pub outline: Polygon,
+}
+
+/// The robot seen from above at one task vertex: its base footprint and its arms' links.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TopView {
+    /// The task vertex.
+    pub vertex: String,
+    /// The base footprint.
+    pub footprint: Polygon,
+    /// The arms' links, each collision shape one outline.
+    pub links: Vec<LinkOutline>,
+}
+
 /// One run drawn over an environment: its base path on the map, its task path on the graph.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShownRun {
@@ -217,6 +237,8 @@ pub struct ShownRun {
     pub task_path: Vec<String>,
     /// The solution's probability of feasibility, shown in the legend.
     pub probability: Option<f64>,
+    /// The robot from above at each task vertex passed (`top_views`); empty draws none.
+    pub top_views: Vec<TopView>,
 }
 
 impl ShownRun {
@@ -229,6 +251,7 @@ impl ShownRun {
             base_path: solution.base_path(),
             task_path: solution.task_path().into_iter().map(String::from).collect(),
             probability: report.metrics.prob,
+            top_views: Vec::new(),
         })
     }
 
@@ -290,6 +313,7 @@ mod tests {
             base_path: vec![[0.0, 0.0]],
             task_path: vec!["ROOT".into()],
             probability: Some(0.514),
+            top_views: Vec::new(),
         };
         assert_eq!(run.legend(), "MDP, run 1 (prob 0.51)");
         run.probability = None;

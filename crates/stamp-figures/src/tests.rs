@@ -55,6 +55,7 @@ fn run(selector: SelectorKind, label: &str, path: &[&str], base: Vec<[f64; 2]>) 
         base_path: base,
         task_path: path.iter().map(|s| s.to_string()).collect(),
         probability: Some(0.5),
+        top_views: Vec::new(),
     }
 }
 
@@ -133,6 +134,46 @@ fn map_svg_has_every_layer_and_label() {
             .count()
     };
     assert!(strokes(SelectorKind::Dijkstra) >= 2 && strokes(SelectorKind::Mdp) >= 2);
+}
+
+#[test]
+fn top_views_are_drawn_where_their_polygons_are() {
+    let mut runs = two_runs();
+    runs[1].top_views = vec![TopView {
+        vertex: "r2".into(),
+        footprint: square(4.0, 4.0, 0.5),
+        links: vec![LinkOutline {
+            link: "r_gripper_palm_link".into(),
+            outline: square(6.0, 2.0, 0.25),
+        }],
+    }];
+    let figure = map_figure(&top_obstacle_env(), "m", &runs).unwrap();
+    let doc = parse(figure.svg());
+    let mdp = colour(SelectorKind::Mdp).to_hex();
+    let drawn: Vec<Node<'_, '_>> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polygon") && n.attribute("stroke") == Some(mdp.as_str()))
+        .collect();
+    assert_eq!(drawn.len(), 2, "the footprint and one link");
+    // The link, white on the map, spans y 2 m to 2.25 m: pixels (10 - y) · 64 below the top.
+    let link = drawn[1];
+    assert_eq!(link.attribute("fill"), Some("#ffffff"));
+    let ys = polygon_ys(link);
+    let top = MARGIN + 27.0;
+    let (min, max) = (
+        ys.iter().copied().fold(f64::INFINITY, f64::min),
+        ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    assert_eq!((min, max), (top + 7.75 * 64.0, top + 8.0 * 64.0));
+    runs[1].top_views[0].links[0].outline.truncate(1);
+    assert!(matches!(
+        map_figure(&top_obstacle_env(), "m", &runs),
+        Err(FigureError::TooFewPoints {
+            needed: 2,
+            got: 1,
+            ..
+        })
+    ));
 }
 
 #[test]

@@ -200,9 +200,14 @@ fn draw(problem: &Problem, report: &RunReport, args: &SolveArgs) -> Result<(), C
         CliError::Internal(format!("drawing the figure of {}: {e}", problem.name))
     };
     let env = stamp_figures::Environment::from_problem(problem).map_err(drawing_error)?;
-    let runs: Vec<_> = stamp_figures::ShownRun::from_report(report, report.selector.name())
-        .into_iter()
-        .collect();
+    let shown = stamp_figures::ShownRun::from_report(report, report.selector.name());
+    let runs: Vec<_> = match (shown, &report.solution) {
+        (Some(run), Some(solution)) => vec![stamp_figures::ShownRun {
+            top_views: stamp_figures::top_views(problem, solution).map_err(drawing_error)?,
+            ..run
+        }],
+        _ => Vec::new(),
+    };
     let figure = stamp_figures::map_figure(&env, &problem.name, &runs).map_err(drawing_error)?;
     if let Some(path) = &args.svg {
         OutputFile::new("--svg", path).write(figure.svg().as_bytes())?;

@@ -141,6 +141,14 @@ async fn count(client: &Client, selector: &str) -> u64 {
         .unwrap_or(0)
 }
 
+/// Whether the explanation of a run without a solution is on screen.
+async fn explanation_shown(client: &Client) -> bool {
+    let script = r#"const e = document.getElementById("explanation");
+        return e !== null && !e.hidden && e.offsetHeight > 0;"#;
+    let value = client.execute(script, vec![]).await.expect("script runs");
+    value.as_bool().unwrap_or(false)
+}
+
 /// The console entries at level SEVERE (errors, uncaught exceptions, failed loads).
 async fn console_errors(client: &Client) -> Vec<String> {
     let log = client.issue_cmd(BrowserLog).await.expect("the browser log");
@@ -152,17 +160,38 @@ async fn console_errors(client: &Client) -> Vec<String> {
         .collect()
 }
 
-fn generate_report(out: &Path) {
-    let problem = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/office1/problem.toml");
+/// `stamp solve FIXTURE --iterations N --seed 1 --report OUT`; returns its exit status (1:
+/// no solution).
+fn generate_report(fixture: &str, iterations: &str, out: &Path) -> Option<i32> {
+    let problem = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(fixture);
     let status = Command::new(env!("CARGO_BIN_EXE_stamp"))
         .arg("solve")
         .arg(&problem)
-        .args(["--iterations", "1000", "--seed", "1", "--report"])
+        .args(["--iterations", iterations, "--seed", "1", "--report"])
         .arg(out)
         .stdout(Stdio::null())
         .status()
         .expect("stamp runs");
-    assert!(status.success(), "stamp solve --report: {status}");
+    status.code()
+}
+
+/// chromium and chromedriver, or `None` (the test is skipped) when either is not on the PATH.
+fn browser() -> Option<(PathBuf, PathBuf)> {
+    let chromium = on_path(&["chromium", "chromium-browser", "google-chrome"]);
+    let chromedriver = on_path(&["chromedriver"]);
+    let (Some(chromium), Some(chromedriver)) = (chromium, chromedriver) else {
+        assert!(
+            std::env::var_os("STAMP_REQUIRE_BROWSER").is_none(),
+            "STAMP_REQUIRE_BROWSER is set but chromium or chromedriver is not on the PATH"
+        );
+        println!(
+            "SKIPPED: the run report's browser test needs chromium and chromedriver on the PATH"
+        );
+        return None;
+    };
+    Some((chromium, chromedriver))
 }
 
 fn save(dir: Option<&Path>, name: &str, png: &[u8]) {
@@ -174,21 +203,13 @@ fn save(dir: Option<&Path>, name: &str, png: &[u8]) {
 
 #[tokio::test(flavor = "current_thread")]
 async fn the_office1_report_replays_in_headless_chromium() {
-    let chromium = on_path(&["chromium", "chromium-browser", "google-chrome"]);
-    let chromedriver = on_path(&["chromedriver"]);
-    let (Some(chromium), Some(chromedriver)) = (chromium, chromedriver) else {
-        assert!(
-            std::env::var_os("STAMP_REQUIRE_BROWSER").is_none(),
-            "STAMP_REQUIRE_BROWSER is set but chromium or chromedriver is not on the PATH"
-        );
-        println!(
-            "SKIPPED: the run report's browser test needs chromium and chromedriver on the PATH"
-        );
+    let Some((chromium, chromedriver)) = browser() else {
         return;
     };
     let dir = tempfile::tempdir().expect("temp dir");
     let report = dir.path().join("office1.html");
-    generate_report(&report);
+    let status = generate_report("office1/problem.toml", "1000", &report);
+    assert_eq!(status, Some(0), "stamp solve --report solves office1");
     let shots = std::env::var_os("STAMP_REPORT_SCREENSHOTS").map(PathBuf::from);
 
     let driver = Driver::start(&chromedriver);
@@ -255,6 +276,15 @@ async fn the_office1_report_replays_in_headless_chromium() {
         "footprints along it"
     );
     assert!(count(&client, "#graph-overlay .hl-solution").await > 0);
+    assert!(
+        count(&client, "#map-overlay .top-view").await > 0,
+        "the arms from above at the task vertices"
+    );
+    assert_eq!(
+        count(&client, "#explanation").await,
+        0,
+        "a solved run has none"
+    );
     let heading = text(&client, "slice").await;
     assert!(heading.starts_with("Solution: ROOT"), "{heading}");
     save(
@@ -267,4 +297,38 @@ async fn the_office1_report_replays_in_headless_chromium() {
     client.close().await.expect("the session closes");
     assert!(errors.is_empty(), "console errors: {errors:?}");
     let _: Value = Value::Null;
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn a_failed_run_s_report_explains_it_in_its_final_view() {
+    let Some((chromium, chromedriver)) = browser() else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let report = dir.path().join("walled-off.html");
+    let status = generate_report("tests/walled-off.toml", "300", &report);
+    assert_eq!(status, Some(1), "the walled-off pen has no solution");
+
+    let driver = Driver::start(&chromedriver);
+    let client = connect(&driver, &chromium).await;
+    let page = url::Url::from_file_path(&report).expect("an absolute path");
+    client.goto(page.as_str()).await.expect("the report loads");
+    assert!(
+        !explanation_shown(&client).await,
+        "the explanation waits for the final view"
+    );
+    click(&client, "last").await;
+    assert!(
+        explanation_shown(&client).await,
+        "the final view shows the explanation"
+    );
+    let explanation = text(&client, "explanation").await;
+    assert!(
+        explanation.contains("Most promising route: ROOT \u{2192} pen"),
+        "{explanation}"
+    );
+    assert!(count(&client, "#explanation table.route tr").await >= 2);
+    let errors = console_errors(&client).await;
+    client.close().await.expect("the session closes");
+    assert!(errors.is_empty(), "console errors: {errors:?}");
 }
