@@ -3,11 +3,14 @@
 //! The map and the task graph are the crate's own figures ([`crate::map`], [`crate::task_graph`])
 //! written inline as SVG, drawn without runs; what changes from slice to slice is embedded as
 //! one JSON document (the run log, the figures' world → picture transform and edge routes, the
-//! solution) and drawn over them by a small plain script (`report.js`). Nothing is fetched:
-//! no network, no external file.
+//! solution with its arms seen from above at each task vertex) and drawn over them by a small
+//! plain script (`report.js`). A run without a solution also gets its explanation, written into
+//! the page as tables ([`crate::report_explain`]). Nothing is fetched: no network, no external
+//! file.
 //!
 //! Only what the replay shows is embedded: a plan's base path (x, y, θ rounded to the
-//! millimetre / milliradian), not its full states, so a run of 300 slices stays small.
+//! millimetre / milliradian), not its full states, and the arms' outlines to the millimetre, so
+//! a run of 300 slices stays small.
 
 use serde::Serialize;
 use stamp_core::runlog::{EdgeName, SelectorView, SliceOutcome, SliceRecord};
@@ -153,6 +156,11 @@ fn round3(p: [f64; 3]) -> [f64; 3] {
     p.map(|v| (v * 1000.0).round() / 1000.0)
 }
 
+/// A ground point to the millimetre.
+fn millimetre(p: [f64; 2]) -> [f64; 2] {
+    p.map(|v| (v * 1000.0).round() / 1000.0)
+}
+
 #[derive(Serialize)]
 struct ReportData<'a> {
     title: &'a str,
@@ -198,10 +206,6 @@ struct TopViewView<'a> {
 
 impl<'a> From<&'a TopView> for TopViewView<'a> {
     fn from(view: &'a TopView) -> Self {
-        let millimetre = |[x, y]: [f64; 2]| {
-            let [x, y, _] = round3([x, y, 0.0]);
-            [x, y]
-        };
         TopViewView {
             vertex: &view.vertex,
             links: view
