@@ -182,6 +182,13 @@
           prev = q;
         });
       }
+      // The arms from above at each task vertex passed (the footprints are drawn above).
+      for (const view of sol.top_views) {
+        for (const link of view.links) {
+          el(mapLayer, "polygon", { points: pts(link.map(px)), fill: "#fff", "fill-opacity": 0.85,
+            stroke: "#111", "stroke-width": 0.8, class: "top-view" });
+        }
+      }
       document.getElementById("proposal-path").textContent = sol.task_path.join(" \u2192 ");
       const box = section("slice", "Solution: " + sol.task_path.join(" \u2192 ") + (m.fallback ? " (best chain found at MaxT)" : ""), metrics);
       box.appendChild(table(["plan", "space", "probability", "length (m+rad)"],
@@ -208,6 +215,9 @@
       showFinal();
       counter.textContent = "final (" + slices.length + " slices)";
     }
+    // The explanation of a run without a solution (written into the page) belongs to the final view.
+    const explanation = document.getElementById("explanation");
+    if (explanation) explanation.hidden = k < last;
     document.body.dataset.position = String(k);
   }
   document.getElementById("first").onclick = () => show(0);

@@ -3,11 +3,14 @@
 //! The map and the task graph are the crate's own figures ([`crate::map`], [`crate::task_graph`])
 //! written inline as SVG, drawn without runs; what changes from slice to slice is embedded as
 //! one JSON document (the run log, the figures' world → picture transform and edge routes, the
-//! solution) and drawn over them by a small plain script (`report.js`). Nothing is fetched:
-//! no network, no external file.
+//! solution with its arms seen from above at each task vertex) and drawn over them by a small
+//! plain script (`report.js`). A run without a solution also gets its explanation, written into
+//! the page as tables ([`crate::report_explain`]). Nothing is fetched: no network, no external
+//! file.
 //!
 //! Only what the replay shows is embedded: a plan's base path (x, y, θ rounded to the
-//! millimetre / milliradian), not its full states, so a run of 300 slices stays small.
+//! millimetre / milliradian), not its full states, and the arms' outlines to the millimetre, so
+//! a run of 300 slices stays small.
 
 use serde::Serialize;
 use stamp_core::runlog::{EdgeName, SelectorView, SliceOutcome, SliceRecord};
@@ -16,7 +19,9 @@ use stamp_core::{Problem, RunReport};
 use crate::error::FigureError;
 use crate::figure::Figure;
 use crate::problem::{PR2_BASE_SIDE, footprint, start_pose};
-use crate::scene::Environment;
+use crate::report_explain::explanation_html;
+use crate::scene::{Environment, TopView};
+use crate::top_view::top_views;
 use crate::{map, task_graph};
 
 const SCRIPT: &str = include_str!("report.js");
@@ -29,6 +34,12 @@ pub fn run_report(problem: &Problem, report: &RunReport) -> Result<String, Figur
     let env = Environment::from_problem(problem)?;
     let (map_canvas, frame) = map::layout_framed(&env, "", &[])?;
     let (graph_canvas, routes) = task_graph::layout_routed(&env.task, "", &[])?;
+    let views = report
+        .solution
+        .as_ref()
+        .map(|s| top_views(problem, s))
+        .transpose()?
+        .unwrap_or_default();
     let map_svg = Figure::from_canvas(&map_canvas)?;
     let graph_svg = Figure::from_canvas(&graph_canvas)?;
     let data = ReportData {
@@ -76,20 +87,23 @@ pub fn run_report(problem: &Problem, report: &RunReport) -> Result<String, Figur
                         .collect(),
                 })
                 .collect(),
+            top_views: views.iter().map(TopViewView::from).collect(),
         }),
         metrics: &report.metrics,
     };
     let json = serde_json::to_string(&data).map_err(|e| FigureError::Report(e.to_string()))?;
+    let explanation = report.explanation().map(|e| explanation_html(&e));
     Ok(page(
         &problem.name,
-        map_svg.svg(),
-        graph_svg.svg(),
+        [map_svg.svg(), graph_svg.svg()],
         &script_safe(&json),
+        explanation.as_deref().unwrap_or_default(),
     ))
 }
 
-/// The page around the two figures and the data.
-fn page(title: &str, map_svg: &str, graph_svg: &str, json: &str) -> String {
+/// The page around the two figures (map, task graph), the data and, for a run without a
+/// solution, the explanation's HTML.
+fn page(title: &str, [map_svg, graph_svg]: [&str; 2], json: &str, explanation: &str) -> String {
     let title = html_escape(title);
     // The SVGs are written by this crate (escaped text, no script), so they go in as they are,
     // without their XML declaration if any.
@@ -112,7 +126,7 @@ fn page(title: &str, map_svg: &str, graph_svg: &str, json: &str) -> String {
          <span id=\"counter\"></span></div>\n\
          <div id=\"panes\">\n<div id=\"map\">{}</div>\n<div id=\"graph\">{}</div>\n</div>\n\
          <div id=\"details\">\n<div id=\"slice\"></div>\n<div id=\"times\"></div>\n\
-         <div id=\"selector\"></div>\n</div>\n\
+         <div id=\"selector\"></div>\n</div>\n{explanation}\
          <script id=\"run-data\" type=\"application/json\">{json}</script>\n\
          <script>\n{SCRIPT}</script>\n</body>\n</html>\n",
         strip(map_svg),
@@ -125,7 +139,7 @@ fn script_safe(json: &str) -> String {
     json.replace("</", "<\\/")
 }
 
-fn html_escape(text: &str) -> String {
+pub(crate) fn html_escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -139,6 +153,11 @@ fn round2([x, y]: [f64; 2]) -> [f64; 2] {
 
 /// A base pose to the millimetre and milliradian.
 fn round3(p: [f64; 3]) -> [f64; 3] {
+    p.map(|v| (v * 1000.0).round() / 1000.0)
+}
+
+/// A ground point to the millimetre.
+fn millimetre(p: [f64; 2]) -> [f64; 2] {
     p.map(|v| (v * 1000.0).round() / 1000.0)
 }
 
@@ -174,6 +193,28 @@ struct TaskEdgeView<'a> {
 struct SolutionView<'a> {
     task_path: Vec<&'a str>,
     plans: Vec<SolutionPlanView<'a>>,
+    top_views: Vec<TopViewView<'a>>,
+}
+
+/// The arms seen from above at a task vertex (its footprint is the plan's end pose, which the
+/// script draws already).
+#[derive(Serialize)]
+struct TopViewView<'a> {
+    vertex: &'a str,
+    links: Vec<Vec<[f64; 2]>>,
+}
+
+impl<'a> From<&'a TopView> for TopViewView<'a> {
+    fn from(view: &'a TopView) -> Self {
+        TopViewView {
+            vertex: &view.vertex,
+            links: view
+                .links
+                .iter()
+                .map(|l| l.outline.iter().copied().map(millimetre).collect())
+                .collect(),
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -277,6 +318,10 @@ mod tests {
         let (problem, report) = motivating_report();
         let html = run_report(&problem, &report).unwrap();
         assert!(html.starts_with("<!DOCTYPE html>"));
+        assert!(
+            !html.contains("id=\"explanation\""),
+            "a solved run needs none"
+        );
         assert_eq!(html.matches("<svg class=\"figure\"").count(), 2);
         let start = html.find("application/json\">").unwrap() + "application/json\">".len();
         let end = start + html[start..].find("</script>").unwrap();
@@ -288,6 +333,15 @@ mod tests {
         assert!(!report.slices.is_empty());
         let plans = report.solution.as_ref().unwrap().edges.len();
         assert_eq!(data["solution"]["plans"].as_array().unwrap().len(), plans);
+        // The arms from above at the root and at each plan's end.
+        let views = data["solution"]["top_views"].as_array().unwrap();
+        assert_eq!(views.len(), plans + 1);
+        assert_eq!(views[0]["vertex"], "ROOT");
+        assert!(
+            views
+                .iter()
+                .all(|v| !v["links"].as_array().unwrap().is_empty())
+        );
         // The root has no task region; the start footprint stands for it.
         assert!(
             data["regions"]
