@@ -288,6 +288,55 @@ fn a_minimal_problem_solves_with_every_selector() {
     }
 }
 
+/// The world-frame box of a box obstacle standing unturned, as `[min, max]` corners.
+fn box_extent(obstacle: &collision::Obstacle) -> Option<([f64; 3], [f64; 3])> {
+    let collision::ObstacleShape::Box { half_extents: h } = obstacle.shape else {
+        return None;
+    };
+    let c = obstacle.pose.translation.vector;
+    Some((
+        [c.x - h[0], c.y - h[1], c.z - h[2]],
+        [c.x + h[0], c.y + h[1], c.z + h[2]],
+    ))
+}
+
+#[test]
+fn a_ros_map_is_the_walls_too_and_its_problem_solves_with_every_selector() {
+    let problem = Problem::load(&fixture("tests/ros-map.toml")).expect("loads");
+    // The world declares no walls: every obstacle is a box of the map's occupied cells,
+    // standing 2 m tall on the floor.
+    assert!(problem.obstacles.len() > 4);
+    assert_eq!(problem.scene.obstacles().len(), problem.obstacles.len());
+    assert_eq!(problem.footprints.len(), problem.obstacles.len());
+    let extents: Vec<_> = problem
+        .obstacles
+        .iter()
+        .map(|o| {
+            assert!(o.name.starts_with("map"), "{}", o.name);
+            box_extent(o).expect("a box")
+        })
+        .collect();
+    assert!(
+        extents
+            .iter()
+            .all(|(lo, hi)| lo[2].abs() < 1e-12 && (hi[2] - 2.0).abs() < 1e-12)
+    );
+    let inside = |[x, y]: [f64; 2]| {
+        extents
+            .iter()
+            .any(|(lo, hi)| (lo[0]..=hi[0]).contains(&x) && (lo[1]..=hi[1]).contains(&y))
+    };
+    // The partition stands either side of the doorway (y 1.2–2.8 m at x 3.0–3.1 m).
+    assert!(inside([3.05, 0.6]) && inside([3.05, 3.4]));
+    assert!(!inside([3.05, 2.0]));
+    for selector in SelectorKind::ALL {
+        let (report, solution) = solved(&problem, selector, 1);
+        check_solution(&problem, &report, &solution);
+        let end = solution.edges.last().unwrap().states.last().unwrap();
+        assert!(end[0] > 3.1, "{selector}: ends in the east room");
+    }
+}
+
 fn assert_unsolved(file: &str) {
     let problem = Problem::load(&fixture(file)).expect("loads");
     for selector in [SelectorKind::Dijkstra, SelectorKind::Mdp] {

@@ -606,3 +606,79 @@ fn a_file_past_the_size_limit_is_refused_before_it_is_read() {
         "{err}"
     );
 }
+
+/// The base problem on a ROS map written into `dir` as `map.yaml` (with `yaml`'s text) beside a
+/// 5 × 4 PGM with one occupied pixel, the second of the second row from the top.
+fn ros_map_problem(dir: &Path, yaml: &str) -> (String, std::path::PathBuf) {
+    std::fs::write(dir.join("map.yaml"), yaml).expect("writes the YAML");
+    let mut pixels = [254; 20];
+    pixels[6] = 0;
+    let pgm = [b"P5 5 4 255\n".as_slice(), &pixels].concat();
+    std::fs::write(dir.join("map.pgm"), pgm).expect("writes the PGM");
+    let text = BASE.replacen(
+        "builder = \"uniform\"\nbounds = { min = [0.0, 0.0], max = [5.0, 4.0] }\nresolution = 0.1\nvalue = 0.8",
+        "builder = \"ros_map\"\npath = \"map.yaml\"\noccupied_as_obstacles = true",
+        1,
+    );
+    assert!(text.contains("ros_map"));
+    (text, dir.join("problem.toml"))
+}
+
+const ROS_YAML: &str = "image: map.pgm\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n\
+                        occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+#[test]
+fn ros_map_errors_name_the_problem_line_the_yaml_and_its_key() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let without_image: String = ROS_YAML.lines().skip(1).map(|l| format!("{l}\n")).collect();
+    let yaml_path = dir.path().join("map.yaml").display().to_string();
+    for (yaml, says) in [
+        (without_image, "image"),
+        (
+            ROS_YAML.replace("resolution: 1.0", "resolution: 0"),
+            "resolution: must be a positive",
+        ),
+        (
+            ROS_YAML.replace("0.65", "1.2"),
+            "occupied_thresh: must lie in [0, 1]",
+        ),
+        (
+            ROS_YAML.replace("0.196", "0.7"),
+            "free_thresh: must be below occupied_thresh",
+        ),
+        (
+            ROS_YAML.replace("0.0, 0.0, 0.0", "0.0, 0.0, 1.57"),
+            "origin: yaw 1.57 is not supported",
+        ),
+        (ROS_YAML.replace("map.pgm", "missing.pgm"), "missing.pgm"),
+    ] {
+        let (text, path) = ros_map_problem(dir.path(), &yaml);
+        let err = Problem::from_toml_str(&text, &path).expect_err(says);
+        let message = err.to_string();
+        let line = line_of(&text, "[uncertainty.map]");
+        assert!(
+            message.contains(&format!("problem.toml:{line}: uncertainty.map: ")),
+            "{message}"
+        );
+        assert!(
+            message.contains(&yaml_path) || says == "missing.pgm",
+            "{message}"
+        );
+        assert!(message.contains(says), "{message}");
+    }
+}
+
+#[test]
+fn a_ros_maps_occupied_cells_are_obstacles_the_start_may_not_touch() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The occupied cell covers x 1–2 m, y 2–3 m: the base at (1, 2) stands on its corner.
+    let (text, path) = ros_map_problem(dir.path(), ROS_YAML);
+    let err = Problem::from_toml_str(&text, &path).expect_err("starts in the map's wall");
+    assert!(err.to_string().contains("touches obstacle 'map0'"), "{err}");
+    // Without occupied_as_obstacles the same map only rates the ground.
+    let text = text.replacen("occupied_as_obstacles = true", "", 1);
+    let problem = Problem::from_toml_str(&text, &path).expect("loads");
+    assert_eq!(problem.obstacles.len(), 2);
+    assert!((problem.map.value_at(1.5, 2.5).get() - 0.1).abs() < 1e-12);
+    assert_eq!(problem.map.value_at(0.5, 2.5).get(), 1.0);
+}

@@ -152,15 +152,40 @@ pub enum MapError {
     /// The distance builder was given no bounds and no walls to take bounds from.
     #[error("distance-to-walls map has no bounds and no walls to derive them from")]
     NoBounds,
-    /// A PNG file could not be read.
-    #[error("cannot read image {path}: {source}")]
+    /// An image or map file could not be read.
+    #[error("cannot read {path}: {source}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The operating-system error.
         source: std::io::Error,
     },
-    /// PNG data that does not decode, or decodes to something not convertible to gray.
+    /// A map_server YAML file that does not parse, or lacks a key map_server requires.
+    #[error("ROS map {path}: {reason}")]
+    RosMapYaml {
+        /// The YAML file.
+        path: PathBuf,
+        /// What the YAML reader said (it names the key and its line).
+        reason: String,
+    },
+    /// A map_server YAML key with a value out of its domain.
+    #[error("ROS map {path}: {key}: {reason}")]
+    RosMapKey {
+        /// The YAML file.
+        path: PathBuf,
+        /// The key.
+        key: &'static str,
+        /// What is wrong with its value.
+        reason: String,
+    },
+    /// The height given to obstacles made from a map's occupied cells is not positive and finite.
+    #[error("obstacle_height must be a positive finite number of metres, got {value}")]
+    InvalidObstacleHeight {
+        /// The rejected height.
+        value: f64,
+    },
+    /// Image data (PNG, or a ROS map's PGM) that does not decode, or decodes to something not
+    /// convertible to gray.
     #[error("image {origin}: {reason}")]
     Image {
         /// The file, or `<memory>` for bytes.

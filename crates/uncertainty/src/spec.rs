@@ -12,6 +12,16 @@ use crate::error::MapError;
 use crate::geometry::{Bounds2, Wall2d};
 use crate::map::{FeasibilityMap, Grid, Lookup, OutsideValue};
 use crate::probability::{Probability, ValueRange};
+use crate::ros_map::OccupancyGrid;
+
+/// Obstacles a map brings to the world: ground-plane boxes standing `height` metres tall.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapObstacles {
+    /// The boxes' footprints, axis-aligned.
+    pub boxes: Vec<Bounds2>,
+    /// Their height, metres, positive and finite.
+    pub height: f64,
+}
 
 /// A feasibility map described in a problem file, selected by `builder`. Unknown keys are
 /// errors. Every variant also takes `range` (default `[0.1, 1.0]`), `lookup` (default
@@ -40,6 +50,13 @@ use crate::probability::{Probability, ValueRange};
 /// path = "office1.png"
 /// origin = [0.0, 0.0]
 /// resolution = 0.05
+/// ```
+///
+/// ```toml
+/// [map]
+/// builder = "ros_map"
+/// path = "office.yaml"
+/// occupied_as_obstacles = true
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "builder", rename_all = "snake_case", deny_unknown_fields)]
@@ -120,6 +137,30 @@ pub enum MapSpec {
         #[serde(default)]
         outside: OutsideValue,
     },
+    /// A ROS map_server map (YAML and PGM or PNG image), see [`OccupancyGrid`]: free cells at
+    /// the range maximum, occupied and unknown ones at its minimum, scale mode's partial
+    /// occupancy linearly between.
+    RosMap {
+        /// The map_server YAML file; relative paths are relative to the problem file's
+        /// directory (and the YAML's `image` to the YAML's).
+        path: PathBuf,
+        /// Whether the occupied cells also become obstacles of the world, merged into boxes
+        /// ([`OccupancyGrid::occupied_boxes`]); default false.
+        #[serde(default)]
+        occupied_as_obstacles: bool,
+        /// Height (metres) of those obstacles; default 2.0, above anything the PR2 reaches.
+        #[serde(default = "default_obstacle_height")]
+        obstacle_height: f64,
+        /// Value range.
+        #[serde(default)]
+        range: ValueRange,
+        /// Point lookup.
+        #[serde(default)]
+        lookup: Lookup,
+        /// Value outside the map.
+        #[serde(default)]
+        outside: OutsideValue,
+    },
     /// The same value everywhere (a world without uncertainty, or a uniform one).
     Uniform {
         /// Map rectangle.
@@ -150,6 +191,10 @@ fn default_true() -> bool {
     true
 }
 
+fn default_obstacle_height() -> f64 {
+    2.0
+}
+
 fn default_background() -> Probability {
     Probability::ONE
 }
@@ -164,15 +209,38 @@ impl MapSpec {
         }
     }
 
-    /// Builds the map. `base_dir` resolves relative PNG paths; `world_walls` are the ground-plane
-    /// footprints of the world's obstacles, used by `distance_to_walls` (other builders ignore
-    /// them).
+    /// Builds the map. `base_dir` resolves relative image and YAML paths; `world_walls` are the
+    /// ground-plane footprints of the world's obstacles, used by `distance_to_walls` (other
+    /// builders ignore them).
     pub fn build(
         &self,
         base_dir: &Path,
         world_walls: &[Wall2d],
     ) -> Result<FeasibilityMap, MapError> {
-        match self {
+        self.build_with_obstacles(base_dir, world_walls)
+            .map(|(map, _)| map)
+    }
+
+    /// [`MapSpec::build`], and the obstacles the map brings to the world: those of a
+    /// `ros_map` with `occupied_as_obstacles`, `None` for every other map.
+    pub fn build_with_obstacles(
+        &self,
+        base_dir: &Path,
+        world_walls: &[Wall2d],
+    ) -> Result<(FeasibilityMap, Option<MapObstacles>), MapError> {
+        let map = match self {
+            Self::RosMap {
+                path,
+                occupied_as_obstacles,
+                obstacle_height,
+                range,
+                lookup,
+                outside,
+            } => {
+                let height = occupied_as_obstacles.then_some(*obstacle_height);
+                let (map, obstacles) = ros_map(&base_dir.join(path), *range, height)?;
+                return Ok((map.with_lookup(*lookup).with_outside(*outside), obstacles));
+            }
             Self::DistanceToWalls {
                 bounds,
                 resolution,
@@ -191,9 +259,9 @@ impl MapSpec {
                     profile: *profile,
                 };
                 let spec = wall_spec(*bounds, *resolution, falloff, *range, world_walls, walls)?;
-                Ok(distance_to_walls(&spec)?
+                distance_to_walls(&spec)?
                     .with_lookup(*lookup)
-                    .with_outside(*outside))
+                    .with_outside(*outside)
             }
             Self::Areas {
                 bounds,
@@ -213,7 +281,7 @@ impl MapSpec {
                     soft_edge: *soft_edge,
                     range: *range,
                 };
-                Ok(areas(&spec)?.with_lookup(*lookup).with_outside(*outside))
+                areas(&spec)?.with_lookup(*lookup).with_outside(*outside)
             }
             Self::Png {
                 path,
@@ -228,9 +296,9 @@ impl MapSpec {
                     resolution: *resolution,
                     range: *range,
                 };
-                Ok(from_png_file(&base_dir.join(path), &placement)?
+                from_png_file(&base_dir.join(path), &placement)?
                     .with_lookup(*lookup)
-                    .with_outside(*outside))
+                    .with_outside(*outside)
             }
             Self::Uniform {
                 bounds,
@@ -240,10 +308,31 @@ impl MapSpec {
                 outside,
             } => {
                 let grid = Grid::covering(*bounds, *resolution)?;
-                Ok(FeasibilityMap::uniform(grid, *value, *range).with_outside(*outside))
+                FeasibilityMap::uniform(grid, *value, *range).with_outside(*outside)
             }
-        }
+        };
+        Ok((map, None))
     }
+}
+
+/// A ROS map's feasibility map and, given a height, the boxes of its occupied cells.
+fn ros_map(
+    path: &Path,
+    range: ValueRange,
+    obstacle_height: Option<f64>,
+) -> Result<(FeasibilityMap, Option<MapObstacles>), MapError> {
+    let grid = OccupancyGrid::load(path)?;
+    let obstacles = match obstacle_height {
+        Some(height) if !(height.is_finite() && height > 0.0) => {
+            return Err(MapError::InvalidObstacleHeight { value: height });
+        }
+        Some(height) => Some(MapObstacles {
+            boxes: grid.occupied_boxes(),
+            height,
+        }),
+        None => None,
+    };
+    Ok((grid.feasibility(range), obstacles))
 }
 
 /// The distance-to-walls map's inputs: the world's walls and the spec's own, each validated,
@@ -397,6 +486,51 @@ mod tests {
         assert!((loaded.value_at(5.1, 5.1).get() - 0.2).abs() < 0.5 / 255.0 + 1e-12);
         assert!(matches!(
             spec.build(Path::new("/nonexistent"), &[]),
+            Err(MapError::Io { .. })
+        ));
+    }
+
+    #[test]
+    fn ros_map_spec_resolves_the_yaml_then_the_image_and_brings_boxes() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let maps = dir.path().join("maps");
+        std::fs::create_dir_all(maps.join("images")).expect("creates");
+        std::fs::write(
+            maps.join("lab.yaml"),
+            "image: images/lab.pgm\nresolution: 0.5\norigin: [1.0, 1.0, 0.0]\nnegate: 0\n\
+             occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+        )
+        .expect("writes");
+        // Bottom row occupied, top row free.
+        let pgm = [b"P5 2 2 255\n".as_slice(), &[255, 255, 0, 0]].concat();
+        std::fs::write(maps.join("images/lab.pgm"), pgm).expect("writes");
+        let base = "[map]\nbuilder = \"ros_map\"\npath = \"maps/lab.yaml\"\n";
+        let plain = parse(base).expect("valid");
+        let (map, obstacles) = plain.build_with_obstacles(dir.path(), &[]).expect("builds");
+        assert_eq!(obstacles, None);
+        assert_eq!(map.value_at(1.25, 1.75).get(), 1.0);
+        assert!((map.value_at(1.25, 1.25).get() - 0.1).abs() < 1e-12);
+        let walled = parse(&format!("{base}occupied_as_obstacles = true\n")).expect("valid");
+        let (_, obstacles) = walled
+            .build_with_obstacles(dir.path(), &[])
+            .expect("builds");
+        assert_eq!(
+            obstacles,
+            Some(MapObstacles {
+                boxes: vec![Bounds2::new([1.0, 1.0], [2.0, 1.5])],
+                height: 2.0,
+            })
+        );
+        let flat = parse(&format!(
+            "{base}occupied_as_obstacles = true\nobstacle_height = 0.0\n"
+        ))
+        .expect("valid");
+        assert!(matches!(
+            flat.build_with_obstacles(dir.path(), &[]),
+            Err(MapError::InvalidObstacleHeight { .. })
+        ));
+        assert!(matches!(
+            plain.build(Path::new("/nonexistent"), &[]),
             Err(MapError::Io { .. })
         ));
     }

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use tmm_graph::{GroupCatalog, PlanningOption, TaskGraph};
 use toml::Spanned;
-use uncertainty::{Bounds2, FeasibilityMap, Priors, Wall2d};
+use uncertainty::{Bounds2, FeasibilityMap, MapObstacles, Priors, Wall2d};
 
 /// The problem-file format version this crate reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -99,11 +99,12 @@ pub struct Problem {
     /// Ground-plane bounds of the world: its lower-left and upper-right corners (the file's
     /// `world.bounds`).
     pub bounds: Bounds2,
-    /// The static obstacles.
+    /// The static obstacles: the world's walls and obstacles in file order, then those the map
+    /// brings (a ROS map's occupied cells, `map<i>`).
     pub obstacles: Vec<Obstacle>,
     /// The obstacles as a collision scene.
     pub scene: Arc<CollisionScene>,
-    /// Ground-plane footprints of the obstacles (for maps and figures).
+    /// Ground-plane footprints of the obstacles, in the same order (for maps and figures).
     pub footprints: Vec<Wall2d>,
     /// The robot.
     pub robot: Arc<RobotModel>,
@@ -371,14 +372,19 @@ impl Problem {
             ));
         }
 
-        let (bounds, obstacles, footprints) = resolve_world(&src, &raw.world)?;
-        let scene = resolve_scene(&src, &raw.world, &obstacles)?;
+        let (bounds, mut obstacles, mut footprints) = resolve_world(&src, &raw.world)?;
+        let (map, brought) = resolve_map(&src, &raw, &footprints, bounds)?;
+        // A map's obstacles (a ROS map's occupied cells) join the world after its own.
+        for (obstacle, footprint) in map_obstacles(brought) {
+            obstacles.push(obstacle);
+            footprints.push(footprint);
+        }
+        let scene = resolve_scene(&src, &raw, &obstacles)?;
         let robot = resolve_robot(&src, &raw.robot)?;
         let (catalog, layouts) = resolve_groups(&src, &robot, bounds, &raw.robot)?;
         let options = resolve_options(&src, &catalog, &raw.robot)?;
         let initial_state = resolve_initial(&src, &robot, &raw.robot)?;
 
-        let map = resolve_map(&src, &raw, &footprints, bounds)?;
         let priors = raw.uncertainty.priors.unwrap_or(Priors::PAPER);
         let (robot, scene, map) = (Arc::new(robot), Arc::new(scene), Arc::new(map));
         let feasibility = resolve_feasibility(

@@ -23,13 +23,14 @@ pub(super) fn resolve_feasibility(
 }
 
 /// The uncertainty map the file describes (`uncertainty.map`), built from the walls (and the
-/// obstacles, if the map counts them) and checked to reach the whole world.
+/// obstacles, if the map counts them) and checked to reach the whole world, and the obstacles
+/// the map brings to the world (a ROS map's occupied cells), if any.
 pub(super) fn resolve_map(
     src: &Source<'_>,
     raw: &RawProblem,
     footprints: &[Wall2d],
     bounds: Bounds2,
-) -> Result<FeasibilityMap, ProblemError> {
+) -> Result<(FeasibilityMap, Option<MapObstacles>), ProblemError> {
     let map_span = raw.uncertainty.map.span();
     let map_spec = raw.uncertainty.map.get_ref();
     // Footprints run walls first, then obstacles (`resolve_world`).
@@ -38,15 +39,39 @@ pub(super) fn resolve_map(
     } else {
         &footprints[..raw.world.walls.len()]
     };
-    let map = map_spec
-        .build(src.path.parent().unwrap_or(Path::new(".")), map_walls)
+    let (map, brought) = map_spec
+        .build_with_obstacles(src.path.parent().unwrap_or(Path::new(".")), map_walls)
         .map_err(|e| src.invalid(map_span.clone(), "uncertainty.map", e.to_string()))?;
     // The planner rates base paths anywhere in the world: all of it must be within the
     // map's reach in cells (a map placed at 1e308, or with cells of 1e-300 m, is not).
     map.grid()
         .check_reach(bounds)
         .map_err(|e| src.invalid(map_span, "uncertainty.map", e.to_string()))?;
-    Ok(map)
+    Ok((map, brought))
+}
+
+/// The obstacles a map brings, as boxes standing on the floor named `map<i>`, and their
+/// footprints, in the map's order.
+pub(super) fn map_obstacles(brought: Option<MapObstacles>) -> Vec<(Obstacle, Wall2d)> {
+    let Some(MapObstacles { boxes, height }) = brought else {
+        return Vec::new();
+    };
+    boxes
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let [sx, sy] = b.size();
+            let center = [(b.min[0] + b.max[0]) / 2.0, (b.min[1] + b.max[1]) / 2.0];
+            placed(
+                format!("map{i}"),
+                ObstacleShape::Box {
+                    half_extents: [sx / 2.0, sy / 2.0, height / 2.0],
+                },
+                ([center[0], center[1], height / 2.0], 0.0),
+                [sx, sy],
+            )
+        })
+        .collect()
 }
 
 type World = (Bounds2, Vec<Obstacle>, Vec<Wall2d>);
@@ -118,26 +143,33 @@ pub(super) fn resolve_world(src: &Source<'_>, raw: &RawWorld) -> Result<World, P
 /// The obstacles as a collision scene; an obstacle the scene refuses is named by its line, and
 /// so is one that repeats an earlier obstacle exactly (same shape and pose): a copy adds nothing
 /// but the time every check near it spends on it again (1000 copies of a wall made a 5-second
-/// solve take 17).
+/// solve take 17). `obstacles` are the world's walls and obstacles, then the map's, whose line
+/// is the map's.
 pub(super) fn resolve_scene(
     src: &Source<'_>,
-    raw: &RawWorld,
+    raw: &RawProblem,
     obstacles: &[Obstacle],
 ) -> Result<CollisionScene, ProblemError> {
-    let spans: Vec<_> = raw
+    let world = &raw.world;
+    let spans: Vec<_> = world
         .walls
         .iter()
         .map(|w| w.span())
-        .chain(raw.obstacles.iter().map(|o| o.span()))
+        .chain(world.obstacles.iter().map(|o| o.span()))
         .collect();
+    let map_span = raw.uncertainty.map.span();
+    let at = |index: usize| match spans.get(index) {
+        Some(span) => (span.clone(), "world"),
+        None => (map_span.clone(), "uncertainty.map"),
+    };
     let mut seen: std::collections::HashMap<Vec<u64>, usize> = std::collections::HashMap::new();
     for (index, obstacle) in obstacles.iter().enumerate() {
         if let Some(&first) = seen.get(&obstacle_key(obstacle)) {
-            let span = spans.get(index).cloned().unwrap_or(0..0);
-            let first_line = src.line(spans.get(first).cloned().unwrap_or(0..0));
+            let (span, key) = at(index);
+            let first_line = src.line(at(first).0);
             return Err(src.invalid(
                 span,
-                "world",
+                key,
                 format!(
                     "{:?} repeats {:?} of line {first_line} exactly (same shape and pose)",
                     obstacle.name, obstacles[first].name
@@ -147,13 +179,13 @@ pub(super) fn resolve_scene(
         seen.insert(obstacle_key(obstacle), index);
     }
     CollisionScene::new(obstacles.to_vec()).map_err(|e| {
-        // Scene obstacles are the walls, then the obstacles, in file order.
+        // Scene obstacles are the walls, then the obstacles, in file order, then the map's.
         let index = match &e {
             collision::SceneError::InvalidSize { index, .. }
             | collision::SceneError::NonFinitePose { index, .. } => *index,
         };
-        let span = spans.get(index).cloned();
-        src.invalid(span.unwrap_or(0..0), "world", e.to_string())
+        let (span, key) = at(index);
+        src.invalid(span, key, e.to_string())
     })
 }
 
