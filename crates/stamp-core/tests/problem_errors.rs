@@ -473,6 +473,82 @@ fn check_cases(cases: &[Case]) {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// Broken `[robot.limits]` tables, added after `[robot]`'s initial state.
+const LIMITS_CASES: &[Case] = &[
+    Case {
+        what: "limits of a joint the robot lacks",
+        from: "right_arm = \"untuck\" }\n",
+        to: "right_arm = \"untuck\" }\n[robot.limits.joint_limits.elbow]\nhas_velocity_limits = true\nmax_velocity = 1.0\n",
+        line_of: "[robot.limits.joint_limits.elbow]",
+        contains: &["robot.limits.joint_limits.elbow:", "no joint"],
+    },
+    Case {
+        what: "a flagged velocity without its value",
+        from: "right_arm = \"untuck\" }\n",
+        to: "right_arm = \"untuck\" }\n[robot.limits.joint_limits.l_elbow_flex_joint]\nhas_velocity_limits = true\n",
+        line_of: "[robot.limits.joint_limits.l_elbow_flex_joint]",
+        contains: &[
+            "robot.limits.joint_limits.l_elbow_flex_joint.max_velocity:",
+            "missing",
+        ],
+    },
+    Case {
+        what: "a negative acceleration",
+        from: "right_arm = \"untuck\" }\n",
+        to: "right_arm = \"untuck\" }\n[robot.limits.joint_limits.base_x]\nhas_acceleration_limits = true\nmax_acceleration = -2.0\n",
+        line_of: "[robot.limits.joint_limits.base_x]",
+        contains: &["robot.limits.joint_limits.base_x.max_acceleration:", "-2"],
+    },
+    Case {
+        what: "a zero base speed",
+        from: "right_arm = \"untuck\" }\n",
+        to: "right_arm = \"untuck\" }\n[robot.limits]\nbase_linear_velocity = 0.0\n",
+        line_of: "base_linear_velocity",
+        contains: &["robot.limits.base_linear_velocity:", "positive"],
+    },
+    Case {
+        what: "an unknown key of the limits",
+        from: "right_arm = \"untuck\" }\n",
+        to: "right_arm = \"untuck\" }\n[robot.limits]\nmax_speed = 1.0\n",
+        line_of: "max_speed",
+        contains: &["max_speed"],
+    },
+    Case {
+        what: "a velocity that is not a number",
+        from: "right_arm = \"untuck\" }\n",
+        to: "right_arm = \"untuck\" }\n[robot.limits.joint_limits.base_y]\nhas_velocity_limits = true\nmax_velocity = \"fast\"\n",
+        line_of: "max_velocity",
+        contains: &["invalid type", "fast"],
+    },
+];
+
+#[test]
+fn broken_limits_tables_name_file_line_and_key() {
+    check_cases(LIMITS_CASES);
+}
+
+#[test]
+fn a_limits_table_is_read_as_joint_limits_yaml_is() {
+    let text = BASE.replacen(
+        "right_arm = \"untuck\" }\n",
+        "right_arm = \"untuck\" }\n[robot.limits]\nbase_angular_velocity = 0.4\n\
+         default_velocity_scaling_factor = 0.1\n\
+         [robot.limits.joint_limits.l_elbow_flex_joint]\nhas_velocity_limits = true\n\
+         max_velocity = 0.3\nhas_acceleration_limits = false\nmax_acceleration = 0\n\
+         has_position_limits = true\n",
+        1,
+    );
+    let problem = load(&text).expect("valid limits");
+    let limits = &problem.limits;
+    assert_eq!(limits.joints.velocity("l_elbow_flex_joint"), Some(0.3));
+    assert_eq!(limits.joints.acceleration("l_elbow_flex_joint"), None);
+    assert_eq!(
+        (limits.base_linear_velocity, limits.base_angular_velocity),
+        (None, Some(0.4))
+    );
+    assert_eq!(load(BASE).expect("valid").limits, Default::default());
+}
+
 #[test]
 fn every_broken_variant_names_file_line_and_key() {
     check_cases(CASES);

@@ -54,7 +54,8 @@ pub struct SolveArgs {
     /// Write the solution as a time-parameterised ROS JointTrajectory (.csv, .json or .yaml).
     #[arg(long, value_name = "OUT")]
     trajectory: Option<PathBuf>,
-    /// MoveIt joint_limits.yaml overriding the trajectory's velocity and acceleration limits.
+    /// MoveIt joint_limits.yaml overriding the trajectory's velocity and acceleration limits
+    /// (the problem's [robot.limits], the URDF's and the defaults), joint by joint.
     #[arg(long, value_name = "FILE", requires = "trajectory")]
     limits: Option<PathBuf>,
 }

@@ -4,8 +4,10 @@
 //! Limits, per state variable: a joint's velocity from the URDF's `<limit velocity>` (the
 //! problem's URDF, or the bundled PR2's), the planar base's from [`BASE_LINEAR_VELOCITY`] and
 //! [`BASE_ANGULAR_VELOCITY`] (plus a combined speed limit of the same linear value);
-//! accelerations `trajectory::DEFAULT_ACCELERATION`; a MoveIt `joint_limits.yaml` given with
-//! `--limits` overrides any of them by name. Each plan starts and ends at rest; plans are
+//! accelerations `trajectory::DEFAULT_ACCELERATION`. The problem's `[robot.limits]` overrides
+//! any of them (its `joint_limits` by name, its `base_linear_velocity` and
+//! `base_angular_velocity` the base's defaults), and a MoveIt `joint_limits.yaml` given with
+//! `--limits` overrides those, joint by joint. Each plan starts and ends at rest; plans are
 //! joined end to start. Angles that wrap (the base's heading, continuous joints) are unwrapped
 //! along the whole solution, so every step is the short way round.
 
@@ -24,10 +26,16 @@ pub const SAMPLE_STEP: f64 = 0.01;
 
 /// The limits of every state variable of `problem`'s robot, in state order.
 pub fn limits(problem: &Problem, moveit: Option<&Path>) -> Result<Limits, CliError> {
+    let own = &problem.limits;
     let file = match moveit {
-        Some(path) => MoveItLimits::load(path).map_err(CliError::bad_input)?,
-        None => MoveItLimits::default(),
+        Some(path) => own
+            .joints
+            .clone()
+            .overridden_by(&MoveItLimits::load(path).map_err(CliError::bad_input)?),
+        None => own.joints.clone(),
     };
+    let linear_velocity = own.base_linear_velocity.unwrap_or(BASE_LINEAR_VELOCITY);
+    let angular_velocity = own.base_angular_velocity.unwrap_or(BASE_ANGULAR_VELOCITY);
     let urdf = urdf_velocities(problem)?;
     let variables = problem.robot.variables();
     let mut planar = Vec::new();
@@ -37,9 +45,9 @@ pub fn limits(problem: &Problem, moveit: Option<&Path>) -> Result<Limits, CliErr
             let velocity = if v.kind == pr2_model::JointKind::Planar {
                 planar.push(v.name.as_str());
                 Some(if v.wraps {
-                    BASE_ANGULAR_VELOCITY
+                    angular_velocity
                 } else {
-                    BASE_LINEAR_VELOCITY
+                    linear_velocity
                 })
             } else {
                 urdf.get(v.name.as_str()).copied()
@@ -49,7 +57,8 @@ pub fn limits(problem: &Problem, moveit: Option<&Path>) -> Result<Limits, CliErr
         .collect();
     let limits = file.resolve(&joints).map_err(|e| {
         CliError::bad_input(format!(
-            "--trajectory: {e} (give it in a joint_limits.yaml with --limits)"
+            "--trajectory: {e} (give it in the problem's [robot.limits] or a joint_limits.yaml \
+             with --limits)"
         ))
     })?;
     // The base's x and y are its two planar variables that do not wrap.
@@ -60,7 +69,7 @@ pub fn limits(problem: &Problem, moveit: Option<&Path>) -> Result<Limits, CliErr
         .collect();
     match linear[..] {
         [x, y] => limits
-            .with_planar_speed(x, y, BASE_LINEAR_VELOCITY)
+            .with_planar_speed(x, y, linear_velocity)
             .map_err(|e| CliError::Internal(format!("base speed limit: {e}"))),
         _ => Ok(limits),
     }
@@ -326,6 +335,69 @@ mod tests {
                 path.display()
             );
         }
+    }
+
+    /// The peak |velocity| of coordinate `j` and the peak base speed over a plan's samples.
+    fn peaks(plan: &TimedPlan, j: usize, limits: &Limits) -> (f64, f64) {
+        let planar = limits.planar_speed().expect("a base speed limit");
+        plan.trajectory
+            .sample(SAMPLE_STEP)
+            .unwrap()
+            .iter()
+            .fold((0.0, 0.0), |(v, s), sample| {
+                let speed = sample.velocities[planar.x].hypot(sample.velocities[planar.y]);
+                (v.max(sample.velocities[j].abs()), s.max(speed))
+            })
+    }
+
+    #[test]
+    fn a_problems_limits_table_bounds_its_trajectory_and_a_limits_file_overrides_it() {
+        // The minimal problem drives 2.5 m and swings the left shoulder 0.8 rad.
+        let path =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/tests/minimal.toml");
+        let text = std::fs::read_to_string(&path).unwrap()
+            + "\n[robot.limits]\nbase_linear_velocity = 0.2\n\
+               [robot.limits.joint_limits.l_shoulder_pan_joint]\nhas_velocity_limits = true\n\
+               max_velocity = 0.1\nhas_acceleration_limits = true\nmax_acceleration = 0.4\n";
+        let problem = Problem::from_toml_str(&text, &path).unwrap();
+        let own = limits(&problem, None).unwrap();
+        let j = own
+            .names()
+            .iter()
+            .position(|n| n == "l_shoulder_pan_joint")
+            .unwrap();
+        assert_eq!(own.joints()[j].velocity, 0.1);
+        assert_eq!(own.joints()[j].acceleration, 0.4);
+        assert_eq!(own.planar_speed().unwrap().max_speed, 0.2);
+        let overrides = RunOverrides {
+            seed: Some(3),
+            iterations: Some(1000),
+            ..RunOverrides::default()
+        };
+        let report = stamp_core::solve(&problem, &overrides).unwrap();
+        let solution = report.solution.expect("solved");
+        let plans = timed_plans(&problem, &solution, &own).unwrap();
+        let slack = 1.0 + 1e-4;
+        let (mut joint_peak, mut base_peak) = (0.0f64, 0.0f64);
+        for plan in &plans {
+            check_plan(&path, plan, &own);
+            let (v, s) = peaks(plan, j, &own);
+            (joint_peak, base_peak) = (joint_peak.max(v), base_peak.max(s));
+        }
+        assert!(joint_peak <= 0.1 * slack, "shoulder at {joint_peak} rad/s");
+        assert!(base_peak <= 0.2 * slack, "base at {base_peak} m/s");
+        assert!(joint_peak > 0.0 && base_peak > 0.0, "both move");
+        // A joint_limits.yaml replaces the table's velocity, keeps its acceleration.
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("joint_limits.yaml");
+        std::fs::write(
+            &file,
+            "joint_limits:\n  l_shoulder_pan_joint:\n    has_velocity_limits: true\n    max_velocity: 0.3\n",
+        )
+        .unwrap();
+        let over = limits(&problem, Some(&file)).unwrap();
+        assert_eq!(over.joints()[j].velocity, 0.3);
+        assert_eq!(over.joints()[j].acceleration, 0.4);
     }
 
     #[test]

@@ -37,7 +37,8 @@ mod topp;
 
 pub use export::{ExportError, Format, JointTrajectory, JointTrajectoryPoint, RosDuration};
 pub use limits::{
-    DEFAULT_ACCELERATION, JointLimit, Limits, LimitsError, MoveItLimits, PlanarSpeedLimit,
+    DEFAULT_ACCELERATION, EntryError, JointLimit, Limits, LimitsError, MoveItEntry, MoveItLimits,
+    PlanarSpeedLimit,
 };
 pub use path::{Blend, MIN_SEGMENT, distance_to_polyline};
 pub use timed::{

@@ -220,16 +220,33 @@ fn positive(joint: &str, key: &'static str, value: f64) -> Result<(), LimitsErro
     }
 }
 
-/// One joint's entry in `joint_limits.yaml`. Keys this crate does not use (position, jerk and
-/// effort limits) are accepted and ignored.
-#[derive(Debug, Clone, Default, Deserialize)]
-struct MoveItEntry {
+/// One joint's entry in `joint_limits.yaml` (or in any other table of the same keys).
+/// Keys this crate does not use (position, jerk and effort limits) are accepted and ignored.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+pub struct MoveItEntry {
+    /// Whether `max_velocity` counts.
     #[serde(default)]
-    has_velocity_limits: bool,
-    max_velocity: Option<f64>,
+    pub has_velocity_limits: bool,
+    /// Largest |velocity|.
+    pub max_velocity: Option<f64>,
+    /// Whether `max_acceleration` counts.
     #[serde(default)]
-    has_acceleration_limits: bool,
-    max_acceleration: Option<f64>,
+    pub has_acceleration_limits: bool,
+    /// Largest |acceleration|.
+    pub max_acceleration: Option<f64>,
+}
+
+/// Why a joint's entry is refused: a `has_*_limits: true` without its value, or a value that is
+/// not finite and positive.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("joint_limits.{joint}.{key}: {problem}")]
+pub struct EntryError {
+    /// The joint.
+    pub joint: String,
+    /// The key.
+    pub key: &'static str,
+    /// What is wrong.
+    pub problem: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -265,11 +282,23 @@ impl MoveItLimits {
                 file: file.to_path_buf(),
                 source,
             })?;
+        Self::from_entries(parsed.joint_limits).map_err(|e| LimitsError::Entry {
+            file: file.to_path_buf(),
+            joint: e.joint,
+            key: e.key,
+            problem: e.problem,
+        })
+    }
+
+    /// The limits of entries by joint name, validated. A value counts only where its
+    /// `has_*_limits` flag is true, as in MoveIt.
+    pub fn from_entries(
+        entries: impl IntoIterator<Item = (String, MoveItEntry)>,
+    ) -> Result<Self, EntryError> {
         let mut out = Self::default();
-        for (joint, entry) in parsed.joint_limits {
+        for (joint, entry) in entries {
             let take = |has: bool, value: Option<f64>, key: &'static str| {
-                let entry_error = |problem: String| LimitsError::Entry {
-                    file: file.to_path_buf(),
+                let entry_error = |problem: String| EntryError {
                     joint: joint.clone(),
                     key,
                     problem,
@@ -302,6 +331,17 @@ impl MoveItLimits {
             }
         }
         Ok(out)
+    }
+
+    /// These limits with `over`'s in their place wherever `over` gives one (joint by joint,
+    /// velocity and acceleration each): a `joint_limits.yaml` given on the command line over a
+    /// problem's own limits, say.
+    pub fn overridden_by(mut self, over: &MoveItLimits) -> MoveItLimits {
+        self.velocity
+            .extend(over.velocity.iter().map(|(k, &v)| (k.clone(), v)));
+        self.acceleration
+            .extend(over.acceleration.iter().map(|(k, &v)| (k.clone(), v)));
+        self
     }
 
     /// The velocity limit the file gives `joint`, if any.
@@ -396,6 +436,20 @@ joint_limits:
             m.resolve(&[("nowhere", None)]),
             Err(LimitsError::NoVelocity(j)) if j == "nowhere"
         ));
+    }
+
+    #[test]
+    fn an_override_replaces_only_the_values_it_gives() {
+        let base = MoveItLimits::parse(PANDA, file()).unwrap();
+        let over = MoveItLimits::parse(
+            "joint_limits:\n  panda_joint1:\n    has_velocity_limits: true\n    max_velocity: 0.5\n",
+            file(),
+        )
+        .unwrap();
+        let both = base.overridden_by(&over);
+        assert_eq!(both.velocity("panda_joint1"), Some(0.5));
+        assert_eq!(both.acceleration("panda_joint1"), Some(3.75));
+        assert_eq!(both.velocity("panda_joint2"), Some(2.0));
     }
 
     #[test]

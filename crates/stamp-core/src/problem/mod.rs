@@ -87,6 +87,19 @@ fn file_and_line(path: &str, line: usize) -> String {
     }
 }
 
+/// The velocity and acceleration limits a problem file gives its robot (`[robot.limits]`), for
+/// time-parameterising its solutions; empty when the file gives none. Planning ignores them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RobotLimits {
+    /// Per joint or base variable, as MoveIt's `joint_limits.yaml` gives them; every name is a
+    /// variable of the robot's state.
+    pub joints: trajectory::MoveItLimits,
+    /// The planar base's linear velocity limit (m/s), on x and y each and combined.
+    pub base_linear_velocity: Option<f64>,
+    /// The planar base's angular velocity limit (rad/s).
+    pub base_angular_velocity: Option<f64>,
+}
+
 /// A resolved problem, ready for Algorithm 1.
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -116,6 +129,8 @@ pub struct Problem {
     pub options: Vec<PlanningOption>,
     /// The robot's initial full state.
     pub initial_state: Vec<f64>,
+    /// The robot's velocity and acceleration limits, for timing solutions.
+    pub limits: RobotLimits,
     /// The probability-of-feasibility map.
     pub map: Arc<FeasibilityMap>,
     /// The model that rates recorded plans' probability of feasibility.
@@ -384,6 +399,7 @@ impl Problem {
         let (catalog, layouts) = resolve_groups(&src, &robot, bounds, &raw.robot)?;
         let options = resolve_options(&src, &catalog, &raw.robot)?;
         let initial_state = resolve_initial(&src, &robot, &raw.robot)?;
+        let limits = resolve_limits(&src, &robot, &raw.robot)?;
 
         let priors = raw.uncertainty.priors.unwrap_or(Priors::PAPER);
         let (robot, scene, map) = (Arc::new(robot), Arc::new(scene), Arc::new(map));
@@ -433,6 +449,7 @@ impl Problem {
             layouts,
             options,
             initial_state,
+            limits,
             map,
             feasibility,
             priors,

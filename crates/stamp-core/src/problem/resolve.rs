@@ -101,6 +101,58 @@ fn group_values_problem(
     ))
 }
 
+/// `[robot.limits]`: every joint named must be a variable of the robot's state, every flagged
+/// value and each base limit finite and positive.
+pub(super) fn resolve_limits(
+    src: &Source<'_>,
+    robot: &RobotModel,
+    raw: &RawRobot,
+) -> Result<RobotLimits, ProblemError> {
+    let Some(table) = &raw.limits else {
+        return Ok(RobotLimits::default());
+    };
+    let variables = robot.variables();
+    for (joint, entry) in &table.get_ref().joint_limits {
+        if !variables.iter().any(|v| &v.name == joint) {
+            return Err(src.invalid(
+                entry.span(),
+                &format!("robot.limits.joint_limits.{joint}"),
+                "the robot has no joint or base variable of that name",
+            ));
+        }
+    }
+    let listed = &table.get_ref().joint_limits;
+    let entries = listed
+        .iter()
+        .map(|(joint, entry)| (joint.clone(), entry.get_ref().clone()));
+    let joints = trajectory::MoveItLimits::from_entries(entries).map_err(|e| {
+        let span = listed
+            .get(&e.joint)
+            .map_or(table.span(), |entry| entry.span());
+        let key = format!("robot.limits.joint_limits.{}.{}", e.joint, e.key);
+        src.invalid(span, &key, e.problem)
+    })?;
+    let base = |value: &Option<Spanned<f64>>, key: &str| match value {
+        Some(v) if !(v.get_ref().is_finite() && *v.get_ref() > 0.0) => Err(src.invalid(
+            v.span(),
+            &format!("robot.limits.{key}"),
+            format!("must be a finite positive number, got {}", v.get_ref()),
+        )),
+        v => Ok(v.as_ref().map(|v| *v.get_ref())),
+    };
+    Ok(RobotLimits {
+        joints,
+        base_linear_velocity: base(
+            &table.get_ref().base_linear_velocity,
+            "base_linear_velocity",
+        )?,
+        base_angular_velocity: base(
+            &table.get_ref().base_angular_velocity,
+            "base_angular_velocity",
+        )?,
+    })
+}
+
 /// The finest motion-check resolution a problem may ask for (a fraction of each space's extent,
 /// a hundredth of OMPL's default 0.01): at most about 10⁴ checked states per motion.
 const MIN_RESOLUTION: f64 = 1e-4;

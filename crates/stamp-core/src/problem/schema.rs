@@ -89,6 +89,23 @@ pub(super) struct RawRobot {
     pub(super) groups: Option<Spanned<Vec<String>>>,
     pub(super) options: Option<Spanned<Vec<Spanned<String>>>>,
     pub(super) initial: Option<Spanned<BTreeMap<String, Spanned<RawValue>>>>,
+    pub(super) limits: Option<Spanned<RawLimits>>,
+}
+
+/// `[robot.limits]`: MoveIt's `joint_limits.yaml` content, plus the planar base's limits.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawLimits {
+    #[serde(default)]
+    pub(super) joint_limits: BTreeMap<String, Spanned<trajectory::MoveItEntry>>,
+    pub(super) base_linear_velocity: Option<Spanned<f64>>,
+    pub(super) base_angular_velocity: Option<Spanned<f64>>,
+    // MoveIt's scaling factors, accepted so a joint_limits.yaml's content can be pasted; they
+    // scale nothing here, as they scale nothing for `--limits`.
+    #[expect(dead_code, reason = "accepted and ignored")]
+    pub(super) default_velocity_scaling_factor: Option<f64>,
+    #[expect(dead_code, reason = "accepted and ignored")]
+    pub(super) default_acceleration_scaling_factor: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
