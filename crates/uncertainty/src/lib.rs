@@ -21,8 +21,8 @@
 //! This crate deliberately knows no planner and no MDP: it sees base positions as `[x, y]`
 //! points, plan lengths as numbers and planning options as "moves the base / moves an arm". It
 //! knows no robot, no state space and no collision geometry beyond 2-D footprints (a ROS map's
-//! occupied cells leave it as plain rectangles; making obstacles of them is the caller's), and draws
-//! nothing: figures of maps are the `stamp-figures` crate's.
+//! occupied cells leave it as plain rectangles; making obstacles of them is the caller's), and
+//! draws nothing: figures of maps are the `stamp-figures` crate's.
 
 mod builders;
 mod distance;

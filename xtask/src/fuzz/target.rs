@@ -84,11 +84,18 @@ pub struct Companions {
     pub png_problem: Vec<u8>,
     /// Its map.
     pub png: Vec<u8>,
+    /// The ROS map of `fixtures/tests/ros-map.toml`: its YAML and its PGM, by file name.
+    pub ros_map: Vec<(&'static str, Vec<u8>)>,
     /// The problem a mutated URDF or SRDF is solved in.
     pub robot_problem: String,
 }
 
-/// Reads the fixtures: every problem file, MDP, the PR2's URDF and SRDF and the PNG map.
+/// Where `fixtures/tests/ros-map.toml` finds its map, relative to itself, and the map's files.
+const ROS_MAP_DIR: &str = "tests/ros-map";
+const ROS_MAP_FILES: [&str; 2] = ["office.yaml", "office.pgm"];
+
+/// Reads the fixtures: every problem file, MDP, the PR2's URDF and SRDF, the PNG map and the
+/// ROS map.
 pub fn corpus(workspace: &Path) -> Result<(Vec<Seed>, Companions), String> {
     let fixtures = workspace.join("fixtures");
     let read = |path: &Path| {
@@ -133,6 +140,10 @@ pub fn corpus(workspace: &Path) -> Result<(Vec<Seed>, Companions), String> {
         srdf: read(&fixtures.join("pr2/pr2.srdf"))?,
         png_problem: read(&fixtures.join("tests/png-map/png-map.toml"))?,
         png: read(&fixtures.join("tests/png-map/png-map.png"))?,
+        ros_map: ROS_MAP_FILES
+            .into_iter()
+            .map(|name| Ok((name, read(&fixtures.join(ROS_MAP_DIR).join(name))?)))
+            .collect::<Result<_, String>>()?,
         robot_problem: minimal.replace(
             "[robot]\n",
             "[robot]\nurdf = \"robot.urdf\"\nsrdf = \"robot.srdf\"\n",
@@ -183,8 +194,13 @@ pub fn prepare(
     };
     Ok(match kind {
         Kind::Problem => {
-            // A problem on the PNG map names its image relative to itself.
+            // A problem on the PNG or the ROS map names its files relative to itself.
             std::fs::write(dir.join(Kind::Png.file_name()), &companions.png)?;
+            let ros = dir.join("ros-map");
+            std::fs::create_dir_all(&ros)?;
+            for (name, bytes) in &companions.ros_map {
+                std::fs::write(ros.join(name), bytes)?;
+            }
             solve(file)
         }
         Kind::Mdp => ["mdp", file].map(String::from).to_vec(),
@@ -374,6 +390,17 @@ mod tests {
             b"<robot/>"
         );
         assert!(dir.path().join("robot.urdf").is_file());
+        prepare(
+            dir.path(),
+            Kind::Problem,
+            b"format = 1",
+            &companions,
+            false,
+            50,
+        )
+        .unwrap();
+        assert!(dir.path().join("ros-map/office.yaml").is_file());
+        assert!(dir.path().join("ros-map/office.pgm").is_file());
         let args = prepare(dir.path(), Kind::Mdp, b"{}", &companions, false, 50).unwrap();
         assert_eq!(args, ["mdp", "mdp.json"]);
     }
