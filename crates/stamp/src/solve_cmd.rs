@@ -250,7 +250,12 @@ fn write_trajectory(
         return Ok(());
     };
     let plans = trajectory_file::timed_plans(problem, solution, limits)?;
-    let joined = trajectory_file::joined(&plans)?;
+    let mut joined = trajectory_file::joined(&plans)?;
+    // A fixed base's coordinates only place the robot: its controller does not know them.
+    if !problem.robot.base().mobile {
+        let base = &problem.robot.variables()[..pr2_model::BASE_DOF];
+        joined.retain_joints(|name| base.iter().all(|v| v.name != name));
+    }
     OutputFile::new("--trajectory", path).write(&trajectory_file::encode(&joined, path)?)
 }
 

@@ -511,3 +511,23 @@ fn a_mesh_replaced_under_allow_missing_meshes_is_warned_about() {
         stderr_of(&refused)
     );
 }
+
+#[test]
+fn a_fixed_base_trajectory_lists_only_the_joints_that_move() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let csv = dir.path().join("arm.csv");
+    let problem = fixture("arm/problem.toml").display().to_string();
+    let out = stamp(&[
+        "solve",
+        &problem,
+        "--iterations",
+        "1000",
+        "--trajectory",
+        &csv.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr_of(&out));
+    let text = std::fs::read_to_string(&csv).expect("the trajectory is written");
+    let header = text.lines().next().expect("a header");
+    assert!(header.starts_with("time_from_start,shoulder_pan/position,"), "{header}");
+    assert!(!header.contains("base_"), "the fixed base is not a joint: {header}");
+}

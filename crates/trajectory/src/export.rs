@@ -143,6 +143,25 @@ impl JointTrajectory {
             .map_or(RosDuration { sec: 0, nanosec: 0 }, |p| p.time_from_start)
     }
 
+    /// Keeps only the joints `keep` accepts, in their order, in the names and every point (a
+    /// robot's controller takes the joints it drives, not coordinates that never move).
+    pub fn retain_joints(&mut self, keep: impl Fn(&str) -> bool) {
+        let kept: Vec<usize> = (0..self.joint_names.len())
+            .filter(|&i| keep(&self.joint_names[i]))
+            .collect();
+        let pick = |values: &[f64]| -> Vec<f64> {
+            kept.iter()
+                .filter_map(|&i| values.get(i).copied())
+                .collect()
+        };
+        self.joint_names = kept.iter().map(|&i| self.joint_names[i].clone()).collect();
+        for point in &mut self.points {
+            point.positions = pick(&point.positions);
+            point.velocities = pick(&point.velocities);
+            point.accelerations = pick(&point.accelerations);
+        }
+    }
+
     /// Appends `next` after this trajectory's end: its times are shifted by this trajectory's
     /// duration and its first point, which falls on this one's last, is dropped when both
     /// exist (consecutive plans of a solution meet at rest at the same state).
@@ -230,6 +249,16 @@ mod tests {
             vec!["a".into(), "b".into()],
             &[sample(0.0, 0.0), sample(1.25, 1.0)],
         )
+    }
+
+    #[test]
+    fn retained_joints_keep_their_columns_in_order() {
+        let mut t = traj();
+        t.retain_joints(|name| name == "b");
+        assert_eq!(t.joint_names, ["b"]);
+        assert_eq!(t.points[1].positions, [-1.0]);
+        assert_eq!(t.points[1].velocities, [-0.5]);
+        assert_eq!(t.points[1].accelerations, [0.0]);
     }
 
     #[test]
