@@ -1,5 +1,7 @@
-//! Checks per second of the exact and the sphere checker on the office scene, single states and
-//! batches of 64 states along a motion:
+//! Checks per second of the exact and the sphere checker on the office scene: single states, and
+//! batches of 64 states along a motion (the sphere model's scene part alone, and its full check
+//! with the exact self-collision pairs); then how many of the exact checker's valid states among
+//! random ones in the office the sphere check accepts.
 //!
 //! ```text
 //! cargo run --release -p pr2-model --example sphere_rate -- 200000
@@ -9,7 +11,9 @@
 mod office;
 
 use office::{Check, Spot};
-use pr2_model::{LinkPoses, RobotModel, SphereScene};
+use pr2_model::{RobotModel, SphereBatchWorkspace, SphereModel, SphereScene};
+use rand::{RngExt, SeedableRng};
+use std::f64::consts::PI;
 use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -20,9 +24,24 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let model = RobotModel::pr2();
-    let scene = office::office();
-    let prepared = SphereScene::new(&scene);
     let spheres = model.sphere_model();
+    print_counts(&model, &spheres);
+    for (label, check) in [
+        ("left arm", Check::LeftArm),
+        ("base", Check::Base),
+        ("base + left arm", Check::BaseLeftArm),
+        ("whole robot", Check::Full),
+    ] {
+        for spot in [Spot::Free, Spot::Near] {
+            rates(&model, &spheres, label, check, spot, iterations);
+        }
+    }
+    acceptance(&model, &spheres);
+    ExitCode::SUCCESS
+}
+
+/// Sphere counts per link.
+fn print_counts(model: &RobotModel, spheres: &SphereModel) {
     let counts = spheres.counts();
     let total: usize = counts.iter().sum();
     println!(
@@ -32,64 +51,142 @@ fn main() -> ExitCode {
     for (link, count) in model.links().iter().zip(&counts).filter(|(_, c)| **c > 0) {
         println!("  {} {count}", link.name);
     }
-    for (label, check) in [
-        ("left arm", Check::LeftArm),
-        ("base", Check::Base),
-        ("base + left arm", Check::BaseLeftArm),
-        ("whole robot, full check", Check::Full),
-    ] {
-        for spot in [Spot::Free, Spot::Near] {
-            let first = office::state(&model, spot);
-            let second = office::step(&model, check, &first);
-            // A batch: 64 states along first → second.
-            let batch: Vec<Vec<f64>> = (0..64)
-                .map(|k| {
-                    let t = f64::from(k) / 63.0;
-                    first
-                        .iter()
-                        .zip(&second)
-                        .map(|(a, b)| a + (b - a) * t)
-                        .collect()
-                })
-                .collect();
-            // The exact check as the planner makes it: only what the moving joints change.
-            let subset = office::moving(&model, check).map(|m| model.collision_subset(&m));
-            let mut workspace = model.collision_workspace();
-            let started = Instant::now();
-            let mut valid = 0usize;
-            for i in 0..iterations {
-                let s = black_box(&batch[i % 64]);
-                valid += usize::from(match &subset {
-                    Some(subset) => model.is_state_valid_subset(s, &scene, subset, &mut workspace),
-                    None => model.is_state_valid_with(s, &scene, &mut workspace),
-                });
+}
+
+/// The moving variables of `check`, every variable for the full check.
+fn variables(model: &RobotModel, check: Check) -> Vec<usize> {
+    office::moving(model, check).unwrap_or_else(|| (0..model.state_dim()).collect())
+}
+
+/// Checks per second of each checker on 64 states along a small step of `check` at `spot`.
+fn rates(
+    model: &RobotModel,
+    spheres: &SphereModel,
+    label: &str,
+    check: Check,
+    spot: Spot,
+    iterations: usize,
+) {
+    let scene = office::office();
+    let prepared = SphereScene::new(&scene);
+    let first = office::state(model, spot);
+    let second = office::step(model, check, &first);
+    let batch: Vec<Vec<f64>> = (0..64)
+        .map(|k| {
+            let t = f64::from(k) / 63.0;
+            first
+                .iter()
+                .zip(&second)
+                .map(|(a, b)| a + (b - a) * t)
+                .collect()
+        })
+        .collect();
+    // Both checkers as the planner uses them: only what the moving joints change.
+    let subset = office::moving(model, check).map(|m| model.collision_subset(&m));
+    let mut workspace = model.collision_workspace();
+    let (exact, valid) = per_second(iterations, |i| {
+        let s = black_box(&batch[i % 64]);
+        match &subset {
+            Some(subset) => model.is_state_valid_subset(s, &scene, subset, &mut workspace),
+            None => model.is_state_valid_with(s, &scene, &mut workspace),
+        }
+    });
+    let (single, single_valid) = per_second(iterations, |i| {
+        let s = black_box(&batch[i % 64]);
+        match &subset {
+            Some(subset) => {
+                spheres.is_state_valid_subset(model, s, &prepared, subset, &mut workspace)
             }
-            let exact = iterations as f64 / started.elapsed().as_secs_f64();
-            let mut poses = LinkPoses::new(&model);
-            let started = Instant::now();
-            let mut sphere_valid = 0usize;
-            for i in 0..iterations {
-                sphere_valid += usize::from(spheres.is_state_valid(
-                    &model,
-                    black_box(&batch[i % 64]),
-                    &prepared,
-                    &mut poses,
-                ));
-            }
-            let single = iterations as f64 / started.elapsed().as_secs_f64();
-            let mut out = Vec::new();
-            let started = Instant::now();
-            for _ in 0..iterations / 64 {
-                spheres.check_batch(&model, black_box(&batch), &prepared, &mut poses, &mut out);
-            }
-            let batched = (iterations / 64 * 64) as f64 / started.elapsed().as_secs_f64();
-            println!(
-                "{label}, {spot:?}: exact {:.3} M/s ({valid} valid), spheres single {:.4} M/s ({sphere_valid} valid), batched {:.4} M/s",
-                exact / 1e6,
-                single / 1e6,
-                batched / 1e6
-            );
+            None => spheres.is_state_valid(model, s, &prepared, &mut workspace),
+        }
+    });
+    let plan = spheres.batch(model, &variables(model, check));
+    let mut lanes = SphereBatchWorkspace::new(model);
+    let mut out = Vec::new();
+    let rounds = (iterations / 64).max(1);
+    let (scene_rate, clear) = per_second(rounds, |_| {
+        plan.scene_clear(
+            model,
+            spheres,
+            black_box(&batch),
+            &prepared,
+            &mut lanes,
+            &mut out,
+        );
+        out.iter().all(|&v| v)
+    });
+    let (full_rate, full_valid) = per_second(rounds, |_| {
+        plan.check(
+            model,
+            spheres,
+            black_box(&batch),
+            &prepared,
+            &mut lanes,
+            &mut workspace,
+            &mut out,
+        );
+        out.iter().all(|&v| v)
+    });
+    println!(
+        "{label}, {spot:?}: exact {:.3} M/s ({valid}/{iterations} valid); spheres single {:.3} M/s ({single_valid} valid); \
+         batch scene part {:.2} M/s ({clear}/{rounds} batches clear), batch full {:.3} M/s ({full_valid}/{rounds} batches valid)",
+        exact / 1e6,
+        single / 1e6,
+        scene_rate * 64.0 / 1e6,
+        full_rate * 64.0 / 1e6,
+    );
+}
+
+/// Calls per second of `f` over `n` calls, and how many returned true.
+fn per_second(n: usize, mut f: impl FnMut(usize) -> bool) -> (f64, usize) {
+    let started = Instant::now();
+    let count = (0..n).filter(|&i| f(i)).count();
+    (n as f64 / started.elapsed().as_secs_f64(), count)
+}
+
+/// Of random office states the exact check finds valid, how many the sphere check accepts: the
+/// left arm anywhere within its limits beside the desk, and the whole robot (office arms) at
+/// random places and headings across the office.
+fn acceptance(model: &RobotModel, spheres: &SphereModel) {
+    let scene = office::office();
+    let prepared = SphereScene::new(&scene);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut workspace = model.collision_workspace();
+    let near = office::state(model, Spot::Near);
+    let left = variables(model, Check::LeftArm);
+    let subset = model.collision_subset(&left);
+    let (mut exact, mut both) = (0, 0);
+    for _ in 0..20_000 {
+        let mut s = near.clone();
+        for &v in &left {
+            s[v] = match model.variables()[v].bounds {
+                Some(b) => rng.random_range(b.lower..=b.upper),
+                None => rng.random_range(-PI..PI),
+            };
+        }
+        if model.is_state_valid_subset(&s, &scene, &subset, &mut workspace) {
+            exact += 1;
+            both += usize::from(spheres.is_state_valid_subset(
+                model,
+                &s,
+                &prepared,
+                &subset,
+                &mut workspace,
+            ));
         }
     }
-    ExitCode::SUCCESS
+    println!("left arm beside the desk: spheres accept {both} of {exact} valid states");
+    let (mut exact, mut both) = (0, 0);
+    let free = office::state(model, Spot::Free);
+    for _ in 0..20_000 {
+        let mut s = free.clone();
+        s[0] = rng.random_range(0.0..20.0);
+        s[1] = rng.random_range(0.0..14.0);
+        s[2] = rng.random_range(-PI..PI);
+        if model.is_state_valid(&s, &scene) {
+            exact += 1;
+            both += usize::from(spheres.is_state_valid(model, &s, &prepared, &mut workspace));
+        }
+    }
+    println!("whole robot across the office: spheres accept {both} of {exact} valid states");
 }

@@ -32,8 +32,8 @@ mod xml;
 
 pub use collision::{
     CollisionModel, CollisionSubset, CollisionWorkspace, LinkShape, LinkSphere,
-    MISSING_MESH_FALLBACK_RADIUS, PairSkipReason, ShapeKind, SphereModel, SphereScene,
-    SweptSettings, SweptVerdict, SweptWorkspace,
+    MISSING_MESH_FALLBACK_RADIUS, PairSkipReason, SPHERE_PROTRUSION, ShapeKind, SphereBatch,
+    SphereBatchWorkspace, SphereModel, SphereScene, SweptSettings, SweptVerdict, SweptWorkspace,
 };
 pub use error::{ModelError, SourceLocation};
 pub use fk::LinkPoses;

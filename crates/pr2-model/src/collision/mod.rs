@@ -10,12 +10,14 @@
 //!
 //! Building is a chain of steps: `shapes` (URDF geometry to parry shapes), the bounds the checks
 //! use, then `pairs` (which pairs to check). `checks` holds the tests, `workspace` their scratch
-//! space, `robot` the public checks on [`RobotModel`], `swept` the continuous check of a motion, `spheres` the conservative sphere model.
+//! space, `robot` the public checks on [`RobotModel`], `swept` the continuous check of a motion, `spheres` the conservative sphere model and
+//! `sphere_batch` its SIMD check of many states at once.
 
 mod checks;
 mod pairs;
 mod robot;
 mod shapes;
+mod sphere_batch;
 mod spheres;
 mod swept;
 #[cfg(test)]
@@ -33,7 +35,8 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 use std::path::Path;
 
-pub use spheres::{LinkSphere, SphereModel, SphereScene};
+pub use sphere_batch::{SphereBatch, SphereBatchWorkspace};
+pub use spheres::{LinkSphere, SPHERE_PROTRUSION, SphereModel, SphereScene};
 pub use swept::{SweptSettings, SweptVerdict, SweptWorkspace};
 
 /// Radius (m) of the sphere that replaces a missing mesh under

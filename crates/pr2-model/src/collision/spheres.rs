@@ -1,27 +1,32 @@
-//! A conservative sphere model of the robot's collision geometry, and validity checks of single
-//! states and batches of states on it.
+//! A conservative sphere model of the robot's collision geometry, tested against the scene; the
+//! self-collision pairs stay with the exact pair test.
 //!
-//! Every shape is covered by spheres, each the circumscribed sphere of one cell of the shape:
+//! Every shape is covered by spheres, each the circumscribed sphere of one cell of a grid:
 //!
-//! - a box is cut into a grid of equal cells, along each axis as many as its half extent holds
-//!   half the smallest half extent (rounded up, at most 16), each covered by the sphere through
-//!   its corners;
-//! - a cylinder into slices along its axis of half-height at most half its radius (at most 16),
-//!   each covered by the sphere through its rim: radius `√(r² + h²)`;
-//! - a capsule into pieces of its segment of half-length at most half its radius (at most 16),
-//!   each covered by a sphere of radius `r + l` (`l`: the piece's half-length);
+//! - a box is cut into a grid of equal cells, chosen among the grids of at most 16 cells an axis
+//!   as the one with the fewest cells whose spheres stand out of their cells by at most
+//!   [`SPHERE_PROTRUSION`] along the cell's shortest axis (the most a corner sphere stands out of
+//!   a face), or, when none does, the one that stands out least; each cell is covered by the
+//!   sphere through its corners;
+//! - a cylinder gets the grid of its bounding box, less the cells that miss the cylinder;
+//! - a capsule is cut into pieces of its segment of half-length at most half its radius (at most
+//!   16), each covered by a sphere of radius `r + l` (`l`: the piece's half-length);
 //! - a ball is its own sphere; a convex hull (or any other shape) is covered as its bounding box.
 //!
-//! A cell lies inside its circumscribed sphere and the cells make up the shape (or its bounding
+//! A cell lies inside its circumscribed sphere and the kept cells cover the shape (or its bounding
 //! box), so every point of the link's geometry lies in one of its spheres; radii are grown by
 //! the checks' bound margin (1 mm) so that the f32 rounding of the exact checks never finds a
 //! contact the spheres miss. Hence a state the sphere model accepts, the exact checks accept too
 //! (tested on random states); the converse does not hold, the spheres being larger.
+//!
+//! Self-collision is not tested sphere against sphere: the grown spheres of two links that sit
+//! close together (a shoulder and the torso) overlap where the shapes do not, which would reject
+//! most states. The sphere checks run the exact pair test instead.
 
 use collision::{CollisionScene, ObstacleShape};
-use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
-use super::{BOUND_MARGIN, LinkShape};
+use super::{BOUND_MARGIN, CollisionSubset, CollisionWorkspace, LinkShape};
 use crate::fk::LinkPoses;
 use crate::model::RobotModel;
 
@@ -34,26 +39,25 @@ pub struct LinkSphere {
     pub radius: f64,
 }
 
-/// The sphere model of a robot: spheres per link, and the self-collision pairs to test.
+/// The sphere model of a robot: spheres per link and a bounding sphere per link.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SphereModel {
     /// Per link, its spheres (empty without geometry).
     spheres: Vec<Vec<LinkSphere>>,
     /// Per link, a sphere around all of its spheres (link frame).
     bounds: Vec<Option<LinkSphere>>,
-    pairs: Vec<(usize, usize)>,
     geometry_links: Vec<usize>,
 }
 
 /// One obstacle as the sphere tests read it: the world-to-obstacle transform and its shape.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct SphereObstacle {
-    to_local: Matrix3<f64>,
-    center: Vector3<f64>,
-    shape: ObstacleShape,
+pub(super) struct SphereObstacle {
+    pub(super) to_local: Matrix3<f64>,
+    pub(super) center: Vector3<f64>,
+    pub(super) shape: ObstacleShape,
     /// World AABB (min, max) for a cheap first test.
-    lo: Vector3<f64>,
-    hi: Vector3<f64>,
+    pub(super) lo: Vector3<f64>,
+    pub(super) hi: Vector3<f64>,
 }
 
 /// A scene prepared for sphere tests (f64, no parry).
@@ -91,8 +95,13 @@ impl SphereScene {
         Self { obstacles }
     }
 
+    /// The obstacles.
+    pub(super) fn obstacles(&self) -> &[SphereObstacle] {
+        &self.obstacles
+    }
+
     /// Whether a ball at `c` of radius `r` meets an obstacle.
-    fn touches(&self, c: &Vector3<f64>, r: f64) -> bool {
+    pub(super) fn touches(&self, c: &Vector3<f64>, r: f64) -> bool {
         self.obstacles.iter().any(|o| {
             let outside = (o.lo - c).sup(&(c - o.hi)).sup(&Vector3::zeros());
             if outside.norm_squared() > r * r {
@@ -116,14 +125,52 @@ impl SphereScene {
     }
 }
 
-/// Most cells along one axis of a box (a long thin box gets longer cells, and so larger
+/// Most cells along one axis of a grid (a long thin shape gets longer cells, and so larger
 /// spheres, rather than unbounded counts).
 const MAX_CELLS: usize = 16;
 
-/// Grid cells of a box of half extents `half`: their centres and their common half size.
+/// How far (m) a cell's sphere may stand out of its cell along the cell's shortest axis when the
+/// grid is chosen: the fewest cells that keep within it win.
+pub const SPHERE_PROTRUSION: f64 = 0.025;
+
+/// How far the sphere through the corners of a cell of half size `cell` stands out of the cell
+/// along its shortest axis (the most it stands out in any direction of a box's face).
+fn protrusion(cell: Vector3<f64>) -> f64 {
+    cell.norm() - cell.min()
+}
+
+/// The cell counts along each axis of a grid over a box of half extents `half`: the fewest cells
+/// whose spheres stand out by at most [`SPHERE_PROTRUSION`], or, when no grid of at most
+/// [`MAX_CELLS`] an axis does, the grid whose spheres stand out least.
+fn grid_counts(half: Vector3<f64>) -> Vector3<usize> {
+    let mut best: Option<(bool, usize, f64, Vector3<usize>)> = None;
+    for i in 1..=MAX_CELLS {
+        for j in 1..=MAX_CELLS {
+            for k in 1..=MAX_CELLS {
+                let counts = Vector3::new(i, j, k);
+                let out = protrusion(half.component_div(&counts.map(|n| n as f64)));
+                let fits = out <= SPHERE_PROTRUSION;
+                let cells = i * j * k;
+                // Fitting grids first, by count then protrusion; else by protrusion alone.
+                let better = best.is_none_or(|(bf, bc, bo, _)| match (fits, bf) {
+                    (true, false) => true,
+                    (false, true) => false,
+                    (true, true) => (cells, out) < (bc, bo),
+                    (false, false) => out < bo,
+                });
+                if better {
+                    best = Some((fits, cells, out, counts));
+                }
+            }
+        }
+    }
+    best.map_or(Vector3::repeat(1), |(.., counts)| counts)
+}
+
+/// Grid cells of a box of half extents `half` ([`grid_counts`]): their centres and their common
+/// half size.
 fn box_cells(half: Vector3<f64>) -> (Vec<Vector3<f64>>, Vector3<f64>) {
-    let cell = half.min() / 2.0;
-    let counts = half.map(|h| ((h / cell).ceil() as usize).clamp(1, MAX_CELLS));
+    let counts = grid_counts(half);
     let cell_half = half.component_div(&counts.map(|n| n as f64));
     let mut centres = Vec::with_capacity(counts.product());
     for i in 0..counts.x {
@@ -138,6 +185,23 @@ fn box_cells(half: Vector3<f64>) -> (Vec<Vector3<f64>>, Vector3<f64>) {
     (centres, cell_half)
 }
 
+/// The covering spheres of a cylinder of radius `r` and half-height `h` along y (parry's axis):
+/// the cells of a grid over its bounding box that meet it. A cell that misses the cylinder holds
+/// none of its points, so dropping it keeps the cover.
+fn cylinder_spheres(r: f64, h: f64) -> Vec<(Point3<f64>, f64)> {
+    let (centres, cell) = box_cells(Vector3::new(r, h, r));
+    centres
+        .into_iter()
+        .filter(|c| {
+            // The point of the cell's cross-section nearest the axis.
+            let dx = (c.x.abs() - cell.x).max(0.0);
+            let dz = (c.z.abs() - cell.z).max(0.0);
+            dx.hypot(dz) <= r
+        })
+        .map(|c| (Point3::from(c), cell.norm()))
+        .collect()
+}
+
 /// The covering spheres of one shape in its own frame (module docs).
 fn shape_spheres(shape: &LinkShape) -> Vec<(Point3<f64>, f64)> {
     let s = shape.shape.as_ref();
@@ -145,16 +209,7 @@ fn shape_spheres(shape: &LinkShape) -> Vec<(Point3<f64>, f64)> {
         return vec![(Point3::origin(), f64::from(ball.radius))];
     }
     if let Some(cylinder) = s.as_cylinder() {
-        // parry's cylinder axis is y.
-        let (r, h) = (f64::from(cylinder.radius), f64::from(cylinder.half_height));
-        let n = ((h / (r / 2.0)).ceil() as usize).clamp(1, MAX_CELLS);
-        let slice = h / n as f64;
-        return (0..n)
-            .map(|i| {
-                let y = -h + slice * (2 * i + 1) as f64;
-                (Point3::new(0.0, y, 0.0), r.hypot(slice))
-            })
-            .collect();
+        return cylinder_spheres(f64::from(cylinder.radius), f64::from(cylinder.half_height));
     }
     if let Some(capsule) = s.as_capsule() {
         let a = Vector3::new(
@@ -217,7 +272,6 @@ impl RobotModel {
         SphereModel {
             spheres,
             bounds,
-            pairs: collision.pairs.clone(),
             geometry_links: collision.geometry_links.clone(),
         }
     }
@@ -249,73 +303,73 @@ impl SphereModel {
         self.spheres.get(link).map_or(&[], Vec::as_slice)
     }
 
+    /// A sphere (link frame) around all of link `link`'s spheres, `None` without geometry.
+    pub fn link_bound(&self, link: usize) -> Option<LinkSphere> {
+        self.bounds.get(link).copied().flatten()
+    }
+
     /// How many spheres each link has, in link order.
     pub fn counts(&self) -> Vec<usize> {
         self.spheres.iter().map(Vec::len).collect()
     }
 
-    /// Whether `state` is within limits and its spheres meet neither `scene` nor each other
-    /// (for the checked pairs). Sound: never true for a state the exact
-    /// [`RobotModel::is_state_valid`] rejects. `poses` is the forward-kinematics scratch.
+    /// Whether a sphere of any of `links`, posed by `poses`, meets `scene`: the scalar (f64)
+    /// reference of the batch check. Each link is tested first through its bounding sphere.
+    pub fn links_touch_scene(
+        &self,
+        links: &[usize],
+        poses: &LinkPoses,
+        scene: &SphereScene,
+    ) -> bool {
+        let world = |link: usize, s: &LinkSphere| (poses.poses()[link] * s.center).coords;
+        links.iter().any(|&link| {
+            let Some(bound) = self.link_bound(link) else {
+                return false;
+            };
+            scene.touches(&world(link, &bound), bound.radius)
+                && self.spheres[link]
+                    .iter()
+                    .any(|s| scene.touches(&world(link, s), s.radius))
+        })
+    }
+
+    /// Whether `state` is within limits, its spheres clear of `scene` and its checked link pairs
+    /// free of contact by the exact pair test. Sound: never true for a state the exact
+    /// [`RobotModel::is_state_valid`] rejects, since the spheres cover the geometry.
     pub fn is_state_valid(
         &self,
         model: &RobotModel,
         state: &[f64],
         scene: &SphereScene,
-        poses: &mut LinkPoses,
+        workspace: &mut CollisionWorkspace,
     ) -> bool {
-        if !model.state_in_limits(state) || model.fk_update(state, poses).is_err() {
+        if !model.state_in_limits(state) || workspace.update(model, state).is_err() {
             return false;
         }
-        let world = |link: usize, s: &LinkSphere| (poses.poses()[link] * s.center).coords;
-        let scene_hit = self.geometry_links.iter().any(|&link| {
-            let bound = self.bounds[link].expect("geometry link");
-            scene.touches(&world(link, &bound), bound.radius)
-                && self.spheres[link]
-                    .iter()
-                    .any(|s| scene.touches(&world(link, s), s.radius))
-        });
-        !scene_hit && !self.self_collides(poses)
+        let collision = &model.collision;
+        !self.links_touch_scene(&self.geometry_links, workspace.link_poses(), scene)
+            && !collision.self_collides(&collision.pairs, workspace)
     }
 
-    /// Whether a checked pair's spheres overlap at `poses`.
-    fn self_collides(&self, poses: &LinkPoses) -> bool {
-        let place = |s: &LinkSphere, pose: &Isometry3<f64>| (pose * s.center, s.radius);
-        self.pairs.iter().any(|&(a, b)| {
-            let (pa, pb) = (&poses.poses()[a], &poses.poses()[b]);
-            let (Some(ba), Some(bb)) = (self.bounds[a], self.bounds[b]) else {
-                return false;
-            };
-            let (ca, ra) = place(&ba, pa);
-            let (cb, rb) = place(&bb, pb);
-            if (ca - cb).norm_squared() > (ra + rb) * (ra + rb) {
-                return false;
-            }
-            self.spheres[a].iter().any(|sa| {
-                let (ca, ra) = place(sa, pa);
-                self.spheres[b].iter().any(|sb| {
-                    let (cb, rb) = place(sb, pb);
-                    (ca - cb).norm_squared() <= (ra + rb) * (ra + rb)
-                })
-            })
-        })
-    }
-
-    /// [`SphereModel::is_state_valid`] for each of `states`, into `out` (cleared first).
-    pub fn check_batch(
+    /// [`SphereModel::is_state_valid`] restricted to `subset`, as
+    /// [`RobotModel::is_state_valid_subset`] is: sound when the variables outside the subset
+    /// hold values at which the full check passed.
+    pub fn is_state_valid_subset(
         &self,
         model: &RobotModel,
-        states: &[Vec<f64>],
+        state: &[f64],
         scene: &SphereScene,
-        poses: &mut LinkPoses,
-        out: &mut Vec<bool>,
-    ) {
-        out.clear();
-        out.extend(
-            states
-                .iter()
-                .map(|s| self.is_state_valid(model, s, scene, poses)),
-        );
+        subset: &CollisionSubset,
+        workspace: &mut CollisionWorkspace,
+    ) -> bool {
+        if subset.link_count != model.links.len()
+            || !model.state_in_limits(state)
+            || workspace.update(model, state).is_err()
+        {
+            return false;
+        }
+        !self.links_touch_scene(&subset.scene_links, workspace.link_poses(), scene)
+            && !model.collision.self_collides(&subset.pairs, workspace)
     }
 }
 
@@ -323,6 +377,7 @@ impl SphereModel {
 mod tests {
     use super::*;
     use collision::Obstacle;
+    use nalgebra::Isometry3;
     use parry3d::math::Vector;
     use rand::{RngExt, SeedableRng};
 
@@ -417,7 +472,7 @@ mod tests {
         let spheres = model.sphere_model();
         let scene = cluttered();
         let prepared = SphereScene::new(&scene);
-        let mut poses = LinkPoses::new(&model);
+        let mut workspace = model.collision_workspace();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let (mut both, mut exact_only, mut rejected) = (0, 0, 0);
         let (mut states, mut accepted) = (Vec::new(), Vec::new());
@@ -448,7 +503,7 @@ mod tests {
                 })
                 .collect();
             let exact = model.is_state_valid(&state, &scene);
-            let sphere = spheres.is_state_valid(&model, &state, &prepared, &mut poses);
+            let sphere = spheres.is_state_valid(&model, &state, &prepared, &mut workspace);
             assert!(
                 exact || !sphere,
                 "the spheres accept a colliding state: {state:?}"
@@ -470,15 +525,5 @@ mod tests {
             both >= 20 && rejected >= 1000,
             "{both} both, {exact_only} exact only, {rejected} rejected"
         );
-        // The batch check answers as the single one, on states of both kinds.
-        states.extend(accepted);
-        let mut out = Vec::new();
-        spheres.check_batch(&model, &states, &prepared, &mut poses, &mut out);
-        let single: Vec<bool> = states
-            .iter()
-            .map(|s| spheres.is_state_valid(&model, s, &prepared, &mut LinkPoses::new(&model)))
-            .collect();
-        assert_eq!(out, single);
-        assert!(out.iter().any(|&v| v) && out.iter().any(|&v| !v));
     }
 }

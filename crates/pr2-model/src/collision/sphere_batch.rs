@@ -1,0 +1,782 @@
+//! The sphere check of many states at once: the states of one moving set of variables (a motion
+//! segment's interpolated states, say) are checked eight at a time, one state per SIMD lane.
+//!
+//! Only the links the variables move are posed, in structure-of-arrays form (each of a pose's
+//! twelve numbers is one `f32x8` holding it for eight states). Each link is first tested through
+//! its bounding sphere: the box around that sphere in all eight lanes is compared with the
+//! obstacles' boxes, and only the obstacles it meets are tested sphere by sphere, eight lanes at
+//! a time; a chunk stops at the first link after which every lane has met the scene.
+//!
+//! **Precision.** The lanes compute in f32, and positions are taken relative to a point of the
+//! batch (the first state's pose of the first moved link), so the numbers the lanes hold are
+//! robot-sized (a few metres) wherever the robot stands. One f32 operation on such numbers
+//! rounds by at most 2⁻²⁴ of the magnitude, under 0.3 µm at 4 m; a sphere centre goes through at
+//! most a few hundred of them down the PR2's chains (each pose product is three-term sums), so it
+//! is off by well under 0.1 mm, and the obstacles' data are rounded the same way. Every sphere's
+//! radius carries the 1 mm bound margin, which covers this more than tenfold: the batch stays
+//! sound against the exact checks. It may answer differently from the f64
+//! [`SphereModel::links_touch_scene`] only for a sphere within about a micrometre of touching,
+//! which the tests' random states never hit.
+
+use collision::ObstacleShape;
+use nalgebra::{Isometry3, Matrix3, Translation3, Vector3};
+use wide::f32x8;
+
+use super::spheres::{SphereModel, SphereScene};
+use super::{CollisionSubset, CollisionWorkspace};
+use crate::fk::LinkPoses;
+use crate::model::{JointKind, JointValue, RobotModel};
+
+/// States per SIMD chunk.
+const LANES: usize = 8;
+
+/// Slack (m) on a link's bounding sphere in f32, so that its test never drops a lane the
+/// sphere tests would find in contact (rounding, see the module docs).
+const BOUND_SLACK: f32 = 1e-4;
+
+/// A rigid transform in each of eight lanes: rotation rows, then translation.
+#[derive(Debug, Clone, Copy)]
+struct Pose8 {
+    r: [f32x8; 9],
+    t: [f32x8; 3],
+}
+
+impl Pose8 {
+    /// `pose` in every lane, its translation shifted by `-origin`.
+    fn splat(pose: &Isometry3<f64>, origin: &Vector3<f64>) -> Self {
+        let m = pose.rotation.to_rotation_matrix();
+        let t = pose.translation.vector - origin;
+        Self {
+            r: std::array::from_fn(|k| f32x8::splat(m[(k / 3, k % 3)] as f32)),
+            t: std::array::from_fn(|k| f32x8::splat(t[k] as f32)),
+        }
+    }
+
+    /// The rotation by angle `q` (per lane) about unit axis `a` (Rodrigues' formula).
+    fn rotation(a: &[f32; 3], q: f32x8) -> Self {
+        let (s, c) = q.sin_cos();
+        let v = f32x8::ONE - c;
+        let [x, y, z] = a.map(f32x8::splat);
+        Self {
+            r: [
+                c + v * x * x,
+                v * x * y - s * z,
+                v * x * z + s * y,
+                v * x * y + s * z,
+                c + v * y * y,
+                v * y * z - s * x,
+                v * x * z - s * y,
+                v * y * z + s * x,
+                c + v * z * z,
+            ],
+            t: [f32x8::ZERO; 3],
+        }
+    }
+
+    /// The translation by `d` (per lane, one array an axis).
+    fn translation(d: [f32x8; 3]) -> Self {
+        let (o, i) = (f32x8::ZERO, f32x8::ONE);
+        Self {
+            r: [i, o, o, o, i, o, o, o, i],
+            t: d,
+        }
+    }
+
+    /// The planar motion by (`dx`, `dy`) and a turn `theta` about z.
+    fn planar(dx: f32x8, dy: f32x8, theta: f32x8) -> Self {
+        let (s, c) = theta.sin_cos();
+        let (o, i) = (f32x8::ZERO, f32x8::ONE);
+        Self {
+            r: [c, -s, o, s, c, o, o, o, i],
+            t: [dx, dy, o],
+        }
+    }
+
+    /// `self ∘ other`.
+    fn then(&self, other: &Self) -> Self {
+        let (a, b) = (&self.r, &other.r);
+        let r = std::array::from_fn(|k| {
+            let (i, j) = (k / 3, k % 3);
+            a[3 * i].mul_add(
+                b[j],
+                a[3 * i + 1].mul_add(b[3 + j], a[3 * i + 2] * b[6 + j]),
+            )
+        });
+        Self {
+            r,
+            t: self.apply_v(other.t),
+        }
+    }
+
+    /// The point `p` (per lane) moved by this pose.
+    fn apply_v(&self, p: [f32x8; 3]) -> [f32x8; 3] {
+        let r = &self.r;
+        std::array::from_fn(|i| {
+            r[3 * i].mul_add(
+                p[0],
+                r[3 * i + 1].mul_add(p[1], r[3 * i + 2].mul_add(p[2], self.t[i])),
+            )
+        })
+    }
+
+    /// The point `p` (the same in every lane) moved by this pose.
+    fn apply(&self, p: &[f32; 3]) -> [f32x8; 3] {
+        self.apply_v(p.map(f32x8::splat))
+    }
+}
+
+/// How a moved link's pose follows from the lanes' variables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Motion {
+    /// A fixed joint: the constant part only.
+    Fixed,
+    /// A revolute or continuous joint about `axis` by `multiplier · state[variable] + offset`.
+    Turn {
+        axis: [f32; 3],
+        variable: usize,
+        multiplier: f64,
+        offset: f64,
+    },
+    /// A prismatic joint along `axis`, the value as for `Turn`.
+    Slide {
+        axis: [f32; 3],
+        variable: usize,
+        multiplier: f64,
+        offset: f64,
+    },
+    /// The planar base (variables 0, 1, 2), its position relative to the batch's first state's.
+    Planar,
+}
+
+/// Where a moved link's parent pose comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Parent {
+    /// A link the variables do not move (its pose is the first state's), or none for the root.
+    Held(Option<usize>),
+    /// An earlier moved link, by its place in [`SphereBatch::links`].
+    Moved(usize),
+}
+
+/// One moved link of a batch plan.
+#[derive(Debug, Clone, PartialEq)]
+struct BatchLink {
+    link: usize,
+    parent: Parent,
+    /// The link's pose in its parent's frame before its joint moves (joint origin; for the base,
+    /// the base origin).
+    origin: Isometry3<f64>,
+    motion: Motion,
+    /// Spheres in the link frame: x, y, z, radius.
+    spheres: Vec<[f32; 4]>,
+    /// The bounding sphere, with [`BOUND_SLACK`]; `None` without geometry.
+    bound: Option<[f32; 4]>,
+}
+
+/// A plan for checking many states of one set of moving variables against the scene with the
+/// sphere model, eight states at a time (module docs). Made by [`SphereModel::batch`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereBatch {
+    links: Vec<BatchLink>,
+    /// Per state variable: whether it moves.
+    moving: Vec<bool>,
+    subset: CollisionSubset,
+}
+
+/// One obstacle for the lanes: relative to the batch origin, in f32.
+#[derive(Debug, Clone, Copy)]
+struct Obstacle8 {
+    /// World-to-obstacle rotation rows.
+    to_local: [f32; 9],
+    center: [f32; 3],
+    shape: Shape8,
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Shape8 {
+    Box([f32; 3]),
+    Cylinder { radius: f32, half_height: f32 },
+}
+
+/// Scratch space of [`SphereBatch::scene_clear`], reused between calls.
+#[derive(Debug, Clone)]
+pub struct SphereBatchWorkspace {
+    poses: Vec<Pose8>,
+    fixed: Vec<Pose8>,
+    obstacles: Vec<Obstacle8>,
+    near: Vec<usize>,
+    held: LinkPoses,
+}
+
+impl SphereBatchWorkspace {
+    /// A workspace for batches of `model`.
+    pub fn new(model: &RobotModel) -> Self {
+        Self {
+            poses: Vec::new(),
+            fixed: Vec::new(),
+            obstacles: Vec::new(),
+            near: Vec::new(),
+            held: LinkPoses::new(model),
+        }
+    }
+}
+
+/// The f32 data of a per-lane value `multiplier · x + offset`.
+fn lane_values(states: &[&[f64]; LANES], variable: usize, multiplier: f64, offset: f64) -> f32x8 {
+    f32x8::from(std::array::from_fn::<f32, LANES, _>(|k| {
+        (multiplier * states[k][variable] + offset) as f32
+    }))
+}
+
+fn axis_f32(axis: &Vector3<f64>) -> [f32; 3] {
+    [axis.x as f32, axis.y as f32, axis.z as f32]
+}
+
+impl SphereModel {
+    /// The batch plan for states that differ only in `variables` (state indices): the links they
+    /// move, and the self-collision pairs [`RobotModel::collision_subset`] keeps for them.
+    pub fn batch(&self, model: &RobotModel, variables: &[usize]) -> SphereBatch {
+        let moved = model.links_moved_by(variables);
+        let mut place = vec![None; model.links.len()];
+        let mut links = Vec::with_capacity(moved.len());
+        for &link in &moved {
+            let (origin, motion) = link_motion(model, link);
+            let parent = match model.links[link].parent {
+                Some(p) => place[p].map_or(Parent::Held(Some(p)), Parent::Moved),
+                None => Parent::Held(None),
+            };
+            let to_f32 = |s: &super::LinkSphere| {
+                [s.center.x, s.center.y, s.center.z, s.radius].map(|v| v as f32)
+            };
+            let bound = self.link_bound(link).map(|b| {
+                let mut b = to_f32(&b);
+                b[3] += BOUND_SLACK;
+                b
+            });
+            place[link] = Some(links.len());
+            links.push(BatchLink {
+                link,
+                parent,
+                origin,
+                motion,
+                spheres: self.link_spheres(link).iter().map(to_f32).collect(),
+                bound,
+            });
+        }
+        let mut moving = vec![false; model.state_dim()];
+        for &v in variables {
+            if let Some(m) = moving.get_mut(v) {
+                *m = true;
+            }
+        }
+        SphereBatch {
+            links,
+            moving,
+            subset: model.collision_subset(variables),
+        }
+    }
+}
+
+/// Link `link`'s pose in its parent's frame before its joint moves, and how the joint moves it.
+fn link_motion(model: &RobotModel, link: usize) -> (Isometry3<f64>, Motion) {
+    if link == model.base.link {
+        return (model.base.origin, Motion::Planar);
+    }
+    let Some(j) = model.links[link].parent_joint else {
+        return (Isometry3::identity(), Motion::Fixed);
+    };
+    let joint = &model.joints[j];
+    let (variable, multiplier, offset) = match joint.value {
+        JointValue::Variable(v) => (v, 1.0, 0.0),
+        JointValue::Mimic {
+            variable,
+            multiplier,
+            offset,
+        } => (variable, multiplier, offset),
+        JointValue::Fixed => return (joint.origin, Motion::Fixed),
+    };
+    let axis = axis_f32(&joint.axis);
+    let motion = match joint.kind {
+        JointKind::Revolute | JointKind::Continuous => Motion::Turn {
+            axis,
+            variable,
+            multiplier,
+            offset,
+        },
+        JointKind::Prismatic => Motion::Slide {
+            axis,
+            variable,
+            multiplier,
+            offset,
+        },
+        JointKind::Fixed | JointKind::Planar => Motion::Fixed,
+    };
+    (joint.origin, motion)
+}
+
+impl SphereBatch {
+    /// The collision subset of the plan's variables (scene links and self-collision pairs).
+    pub fn subset(&self) -> &CollisionSubset {
+        &self.subset
+    }
+
+    /// For each of `states` (full states, cleared into `out`), whether the spheres of the links
+    /// the plan's variables move are clear of `scene`. States whose other variables differ from
+    /// the first state's are checked one by one by [`SphereModel::links_touch_scene`]. No limit
+    /// or self-collision check: see [`SphereBatch::check`].
+    pub fn scene_clear(
+        &self,
+        model: &RobotModel,
+        spheres: &SphereModel,
+        states: &[Vec<f64>],
+        scene: &SphereScene,
+        workspace: &mut SphereBatchWorkspace,
+        out: &mut Vec<bool>,
+    ) {
+        out.clear();
+        let Some(first) = states.first() else {
+            return;
+        };
+        if model.fk(first, &mut workspace.held).is_err() {
+            out.resize(states.len(), false);
+            return;
+        }
+        let origin = self.origin(&workspace.held);
+        prepare_obstacles(scene, &origin, &mut workspace.obstacles);
+        self.prepare_fixed(first, &origin, workspace);
+        let mut lanes: Vec<usize> = Vec::with_capacity(LANES);
+        out.resize(states.len(), false);
+        let mut odd = Vec::new();
+        for (i, state) in states.iter().enumerate() {
+            if self.same_held(first, state) {
+                lanes.push(i);
+            } else {
+                odd.push(i);
+            }
+            if lanes.len() == LANES || (i + 1 == states.len() && !lanes.is_empty()) {
+                let hit = self.chunk_hits(states, &lanes, workspace);
+                for (k, &lane) in lanes.iter().enumerate() {
+                    out[lane] = hit & (1 << k) == 0;
+                }
+                lanes.clear();
+            }
+        }
+        let mut poses = LinkPoses::new(model);
+        for i in odd {
+            out[i] = model.fk(&states[i], &mut poses).is_ok()
+                && !spheres.links_touch_scene(&self.subset.scene_links, &poses, scene);
+        }
+    }
+
+    /// Full validity of each of `states`, into `out` (cleared first): within limits, clear of the
+    /// scene by [`SphereBatch::scene_clear`], and free of self-collision in the plan's pairs by
+    /// the exact pair test. Sound, as [`RobotModel::is_state_valid_subset`], when the variables
+    /// outside the plan hold values at which the full check passed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn check(
+        &self,
+        model: &RobotModel,
+        spheres: &SphereModel,
+        states: &[Vec<f64>],
+        scene: &SphereScene,
+        workspace: &mut SphereBatchWorkspace,
+        exact: &mut CollisionWorkspace,
+        out: &mut Vec<bool>,
+    ) {
+        if self.moving.len() != model.state_dim() || self.subset.link_count != model.links.len() {
+            out.clear();
+            out.resize(states.len(), false);
+            return;
+        }
+        self.scene_clear(model, spheres, states, scene, workspace, out);
+        for (valid, state) in out.iter_mut().zip(states) {
+            *valid = *valid
+                && model.state_in_limits(state)
+                && exact.update(model, state).is_ok()
+                && !model.collision.self_collides(&self.subset.pairs, exact);
+        }
+    }
+
+    /// Each moved link's constant part for this batch: for a link below a held one, its world
+    /// pose before its own joint moves (relative to `origin`); below a moved one, its pose in the
+    /// parent's frame before its joint moves. The base's includes the first state's position, the
+    /// lanes then holding only their difference from it (and their heading).
+    fn prepare_fixed(
+        &self,
+        first: &[f64],
+        origin: &Vector3<f64>,
+        workspace: &mut SphereBatchWorkspace,
+    ) {
+        let SphereBatchWorkspace { fixed, held, .. } = workspace;
+        fixed.clear();
+        fixed.extend(self.links.iter().map(|link| {
+            let local = if link.motion == Motion::Planar {
+                link.origin * Translation3::new(first[0], first[1], 0.0)
+            } else {
+                link.origin
+            };
+            match link.parent {
+                Parent::Held(parent) => {
+                    let above = parent.map_or(Isometry3::identity(), |p| held.poses()[p]);
+                    Pose8::splat(&(above * local), origin)
+                }
+                Parent::Moved(_) => Pose8::splat(&local, &Vector3::zeros()),
+            }
+        }));
+    }
+
+    /// Whether `state` holds `first`'s values in every variable the plan does not move.
+    fn same_held(&self, first: &[f64], state: &[f64]) -> bool {
+        state.len() == first.len()
+            && state.iter().all(|v| v.is_finite())
+            && self
+                .moving
+                .iter()
+                .zip(first.iter().zip(state))
+                .all(|(&moving, (a, b))| moving || a == b)
+    }
+
+    /// The point positions are taken relative to: the first moved link's position in the first
+    /// state (module docs).
+    fn origin(&self, held: &LinkPoses) -> Vector3<f64> {
+        self.links
+            .first()
+            .and_then(|l| held.pose(l.link))
+            .map_or(Vector3::zeros(), |p| p.translation.vector)
+    }
+
+    /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle.
+    fn chunk_hits(
+        &self,
+        states: &[Vec<f64>],
+        lanes: &[usize],
+        workspace: &mut SphereBatchWorkspace,
+    ) -> u32 {
+        // Unused lanes repeat the chunk's first state; their answers are dropped.
+        let chunk: [&[f64]; LANES] =
+            std::array::from_fn(|k| states[*lanes.get(k).unwrap_or(&lanes[0])].as_slice());
+        // The batch's first state: the one the held poses were made for.
+        let first = states[0].as_slice();
+        let full = (1u32 << lanes.len()) - 1;
+        let mut hit = 0u32;
+        workspace.poses.clear();
+        for (slot, link) in self.links.iter().enumerate() {
+            let pose = self.link_pose(slot, link, &chunk, first, workspace);
+            workspace.poses.push(pose);
+            if let Some(bound) = link.bound {
+                hit |= link_hits(link, &bound, &pose, workspace) & full;
+                if hit == full {
+                    break;
+                }
+            }
+        }
+        hit
+    }
+
+    /// The world pose (relative to `origin`) of `link` in every lane.
+    fn link_pose(
+        &self,
+        slot: usize,
+        link: &BatchLink,
+        chunk: &[&[f64]; LANES],
+        first: &[f64],
+        workspace: &SphereBatchWorkspace,
+    ) -> Pose8 {
+        let motion = match link.motion {
+            Motion::Fixed => None,
+            Motion::Turn {
+                axis,
+                variable,
+                multiplier,
+                offset,
+            } => Some(Pose8::rotation(
+                &axis,
+                lane_values(chunk, variable, multiplier, offset),
+            )),
+            Motion::Slide {
+                axis,
+                variable,
+                multiplier,
+                offset,
+            } => {
+                let q = lane_values(chunk, variable, multiplier, offset);
+                Some(Pose8::translation(axis.map(|a| f32x8::splat(a) * q)))
+            }
+            Motion::Planar => {
+                // The position relative to the first state's, so the lanes hold small numbers.
+                let d = |v: usize| lane_values(chunk, v, 1.0, -first[v]);
+                Some(Pose8::planar(d(0), d(1), lane_values(chunk, 2, 1.0, 0.0)))
+            }
+        };
+        let fixed = match link.parent {
+            Parent::Held(_) => workspace.fixed[slot],
+            Parent::Moved(p) => workspace.poses[p].then(&workspace.fixed[slot]),
+        };
+        match motion {
+            Some(m) => fixed.then(&m),
+            None => fixed,
+        }
+    }
+}
+
+/// Fills `out` with the obstacles of `scene` relative to `origin`, in f32.
+fn prepare_obstacles(scene: &SphereScene, origin: &Vector3<f64>, out: &mut Vec<Obstacle8>) {
+    out.clear();
+    out.extend(scene.obstacles().iter().map(|o| {
+        let v = |x: Vector3<f64>| [x.x as f32, x.y as f32, x.z as f32];
+        let m: &Matrix3<f64> = &o.to_local;
+        Obstacle8 {
+            to_local: std::array::from_fn(|k| m[(k / 3, k % 3)] as f32),
+            center: v(o.center - origin),
+            shape: match o.shape {
+                ObstacleShape::Box { half_extents } => Shape8::Box(half_extents.map(|h| h as f32)),
+                ObstacleShape::Cylinder {
+                    radius,
+                    half_height,
+                } => Shape8::Cylinder {
+                    radius: radius as f32,
+                    half_height: half_height as f32,
+                },
+            },
+            lo: v(o.lo - origin),
+            hi: v(o.hi - origin),
+        }
+    }));
+}
+
+/// The lanes (bits) in which a sphere of `link` at `pose` meets an obstacle: the bounding
+/// sphere's box over all lanes picks the obstacles to test, then each sphere is tested against
+/// each of them in every lane.
+fn link_hits(
+    link: &BatchLink,
+    bound: &[f32; 4],
+    pose: &Pose8,
+    workspace: &mut SphereBatchWorkspace,
+) -> u32 {
+    let c = pose.apply(&[bound[0], bound[1], bound[2]]);
+    let lo = c.map(|x| x.to_array().into_iter().fold(f32::INFINITY, f32::min) - bound[3]);
+    let hi = c.map(|x| x.to_array().into_iter().fold(f32::NEG_INFINITY, f32::max) + bound[3]);
+    workspace.near.clear();
+    for (i, o) in workspace.obstacles.iter().enumerate() {
+        if (0..3).all(|k| lo[k] <= o.hi[k] && o.lo[k] <= hi[k]) {
+            workspace.near.push(i);
+        }
+    }
+    if workspace.near.is_empty() {
+        return 0;
+    }
+    let r = f32x8::splat(bound[3]);
+    let mut near_mask = 0u32;
+    for &i in &workspace.near {
+        near_mask |= touches(&workspace.obstacles[i], &c, r).to_bitmask();
+    }
+    if near_mask == 0 {
+        return 0;
+    }
+    let mut hit = 0u32;
+    for s in &link.spheres {
+        let c = pose.apply(&[s[0], s[1], s[2]]);
+        let r = f32x8::splat(s[3]);
+        for &i in &workspace.near {
+            hit |= touches(&workspace.obstacles[i], &c, r).to_bitmask();
+        }
+        if hit & near_mask == near_mask {
+            break;
+        }
+    }
+    hit
+}
+
+/// Per lane, whether the ball at `c` of radius `r` meets obstacle `o` (a mask).
+fn touches(o: &Obstacle8, c: &[f32x8; 3], r: f32x8) -> f32x8 {
+    let d: [f32x8; 3] = std::array::from_fn(|k| c[k] - f32x8::splat(o.center[k]));
+    let m = o.to_local.map(f32x8::splat);
+    let local: [f32x8; 3] = std::array::from_fn(|i| {
+        m[3 * i].mul_add(d[0], m[3 * i + 1].mul_add(d[1], m[3 * i + 2] * d[2]))
+    });
+    let zero = f32x8::ZERO;
+    let gap2 = match o.shape {
+        Shape8::Box(h) => (0..3).fold(zero, |sum, k| {
+            let g = (local[k].abs() - f32x8::splat(h[k])).max(zero);
+            g.mul_add(g, sum)
+        }),
+        Shape8::Cylinder {
+            radius,
+            half_height,
+        } => {
+            let radial = (local[0].mul_add(local[0], local[1] * local[1]).sqrt()
+                - f32x8::splat(radius))
+            .max(zero);
+            let axial = (local[2].abs() - f32x8::splat(half_height)).max(zero);
+            radial.mul_add(radial, axial * axial)
+        }
+    };
+    gap2.simd_le(r * r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use collision::{CollisionScene, Obstacle};
+    use rand::{RngExt, SeedableRng};
+    use std::f64::consts::PI;
+
+    /// Furniture close around the robot, a thin plate, a pillar and a turned box.
+    fn cluttered() -> CollisionScene {
+        CollisionScene::new(vec![
+            Obstacle::axis_aligned_box("desk", [0.75, 0.0, 0.36], [0.3, 0.6, 0.36]),
+            Obstacle::axis_aligned_box("shelf", [0.0, -0.8, 0.9], [0.5, 0.15, 0.9]),
+            Obstacle::axis_aligned_box("plate", [0.0, 0.75, 1.0], [0.4, 0.004, 0.3]),
+            Obstacle {
+                name: "pillar".into(),
+                shape: ObstacleShape::Cylinder {
+                    radius: 0.1,
+                    half_height: 1.0,
+                },
+                pose: Isometry3::translation(-0.6, 0.4, 1.0),
+            },
+            Obstacle {
+                name: "tilted".into(),
+                shape: ObstacleShape::Box {
+                    half_extents: [0.2, 0.02, 0.3],
+                },
+                pose: Isometry3::new(Vector3::new(-0.5, -0.5, 0.8), Vector3::z() * 0.7),
+            },
+        ])
+        .expect("scene")
+    }
+
+    /// `count` states that vary `variables` of `held` at random within their limits (the base
+    /// within 0.8 m of the origin, any heading).
+    fn states(
+        model: &RobotModel,
+        held: &[f64],
+        variables: &[usize],
+        count: usize,
+        rng: &mut impl rand::Rng,
+    ) -> Vec<Vec<f64>> {
+        (0..count)
+            .map(|_| {
+                let mut s = held.to_vec();
+                for &v in variables {
+                    s[v] = match (v, model.variables()[v].bounds) {
+                        (0 | 1, _) => rng.random_range(-0.8..0.8),
+                        (_, Some(b)) => rng.random_range(b.lower..=b.upper),
+                        (_, None) => rng.random_range(-PI..PI),
+                    };
+                }
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_batch_answers_as_the_scalar_sphere_check() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let prepared = SphereScene::new(&cluttered());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut held = model.default_state();
+        for arm in ["left_arm", "right_arm"] {
+            model
+                .apply_named_pose(&mut held, arm, "tuck")
+                .expect("pose");
+        }
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let everything: Vec<usize> = (0..model.state_dim()).collect();
+        let mut workspace = SphereBatchWorkspace::new(&model);
+        let mut poses = LinkPoses::new(&model);
+        for variables in [
+            group("left_arm"),
+            group("right_arm"),
+            group("base"),
+            [group("base"), group("torso")].concat(),
+            everything,
+        ] {
+            let plan = spheres.batch(&model, &variables);
+            let mut batch = states(&model, &held, &variables, 3_000, &mut rng);
+            // A few states that move a held variable too: checked one by one, same answers.
+            for k in (5..batch.len()).step_by(97) {
+                batch[k][model.state_dim() - 1] += 0.01;
+            }
+            let mut out = Vec::new();
+            plan.scene_clear(
+                &model,
+                &spheres,
+                &batch,
+                &prepared,
+                &mut workspace,
+                &mut out,
+            );
+            let scalar: Vec<bool> = batch
+                .iter()
+                .map(|s| {
+                    model.fk(s, &mut poses).expect("fk");
+                    !spheres.links_touch_scene(plan.subset().scene_links(), &poses, &prepared)
+                })
+                .collect();
+            let differ: Vec<usize> = (0..out.len()).filter(|&i| out[i] != scalar[i]).collect();
+            assert!(
+                differ.is_empty(),
+                "{variables:?}: {} differ, first {:?}",
+                differ.len(),
+                differ.first().map(|&i| &batch[i])
+            );
+            let clear = out.iter().filter(|&&c| c).count();
+            assert!(
+                clear >= 20 && clear + 100 <= out.len(),
+                "{clear} of {} clear for {variables:?}",
+                out.len()
+            );
+        }
+    }
+
+    #[test]
+    fn the_batch_check_never_accepts_a_state_the_exact_check_rejects() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let scene = cluttered();
+        let prepared = SphereScene::new(&scene);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        let mut held = model.default_state();
+        for arm in ["left_arm", "right_arm"] {
+            model
+                .apply_named_pose(&mut held, arm, "tuck")
+                .expect("pose");
+        }
+        // The base held where the tucked robot is valid, so that the arm's subset check is sound.
+        held[0] = -0.1;
+        assert!(model.is_state_valid(&held, &scene), "held state is valid");
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let everything: Vec<usize> = (0..model.state_dim()).collect();
+        let (mut workspace, mut exact) = (
+            SphereBatchWorkspace::new(&model),
+            model.collision_workspace(),
+        );
+        for variables in [group("left_arm"), group("right_arm"), everything] {
+            let plan = spheres.batch(&model, &variables);
+            let batch = states(&model, &held, &variables, 4_000, &mut rng);
+            let mut out = Vec::new();
+            plan.check(
+                &model,
+                &spheres,
+                &batch,
+                &prepared,
+                &mut workspace,
+                &mut exact,
+                &mut out,
+            );
+            let mut accepted = 0;
+            for (state, &valid) in batch.iter().zip(&out) {
+                let truth = model.is_state_valid(state, &scene);
+                assert!(
+                    truth || !valid,
+                    "the batch accepts a colliding state: {state:?}"
+                );
+                accepted += usize::from(valid);
+            }
+            assert!(accepted >= 20, "{accepted} accepted for {variables:?}");
+        }
+    }
+}
