@@ -4,8 +4,11 @@
 //! random ones in the office the sphere check accepts.
 //!
 //! ```text
-//! cargo run --release -p pr2-model --example sphere_rate -- 200000
+//! cargo run --release -p pr2-model --example sphere_rate -- 200000 [left|base|both|whole]
 //! ```
+//!
+//! With a check named, only that check's rates are measured (for an instruction count under
+//! callgrind).
 
 #[path = "../benches/support/office.rs"]
 mod office;
@@ -23,20 +26,26 @@ fn main() -> ExitCode {
         eprintln!("usage: sphere_rate ITERATIONS");
         return ExitCode::from(2);
     };
+    let only = std::env::args().nth(2);
     let model = RobotModel::pr2();
     let spheres = model.sphere_model();
     print_counts(&model, &spheres);
-    for (label, check) in [
-        ("left arm", Check::LeftArm),
-        ("base", Check::Base),
-        ("base + left arm", Check::BaseLeftArm),
-        ("whole robot", Check::Full),
+    for (name, label, check) in [
+        ("left", "left arm", Check::LeftArm),
+        ("base", "base", Check::Base),
+        ("both", "base + left arm", Check::BaseLeftArm),
+        ("whole", "whole robot", Check::Full),
     ] {
+        if only.as_deref().is_some_and(|o| o != name) {
+            continue;
+        }
         for spot in [Spot::Free, Spot::Near] {
             rates(&model, &spheres, label, check, spot, iterations);
         }
     }
-    acceptance(&model, &spheres);
+    if only.is_none() {
+        acceptance(&model, &spheres);
+    }
     ExitCode::SUCCESS
 }
 

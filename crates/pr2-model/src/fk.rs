@@ -59,7 +59,7 @@ impl RobotModel {
     }
 
     /// Pose of link `i` in its parent's frame (the root's in the world).
-    fn local_pose(&self, i: usize, state: &[f64]) -> Isometry3<f64> {
+    pub(crate) fn local_pose(&self, i: usize, state: &[f64]) -> Isometry3<f64> {
         if i == self.base.link {
             let planar = Isometry3::from_parts(
                 Translation3::new(state[0], state[1], 0.0),
@@ -153,6 +153,16 @@ impl RobotModel {
         }
         poses.state.copy_from_slice(state);
         Ok(count)
+    }
+
+    /// World pose of link `link` for `state`, from the links above it only (no length check:
+    /// `state` must be a full state).
+    pub(crate) fn chain_pose(&self, link: usize, state: &[f64]) -> Isometry3<f64> {
+        let local = self.local_pose(link, state);
+        match self.links[link].parent {
+            Some(p) => self.chain_pose(p, state) * local,
+            None => local,
+        }
     }
 
     /// World pose of one link for `state` (computes all links; use [`RobotModel::fk`] in loops).

@@ -19,16 +19,21 @@
 //! which the tests' random states never hit.
 
 use collision::ObstacleShape;
-use nalgebra::{Isometry3, Matrix3, Translation3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use wide::f32x8;
 
-use super::spheres::{SphereModel, SphereScene};
+use super::LinkSphere;
+use super::spheres::{SphereModel, SphereScene, enclosing};
 use super::{CollisionSubset, CollisionWorkspace};
 use crate::fk::LinkPoses;
 use crate::model::{JointKind, JointValue, RobotModel};
 
 /// States per SIMD chunk.
 const LANES: usize = 8;
+
+/// Most spheres under one group bound: a link's hundreds of spheres (the base's) are tested only
+/// in the groups whose bound meets an obstacle.
+const GROUP: usize = 8;
 
 /// Slack (m) on a link's bounding sphere in f32, so that its test never drops a lane the
 /// sphere tests would find in contact (rounding, see the module docs).
@@ -73,15 +78,6 @@ impl Pose8 {
         }
     }
 
-    /// The translation by `d` (per lane, one array an axis).
-    fn translation(d: [f32x8; 3]) -> Self {
-        let (o, i) = (f32x8::ZERO, f32x8::ONE);
-        Self {
-            r: [i, o, o, o, i, o, o, o, i],
-            t: d,
-        }
-    }
-
     /// The planar motion by (`dx`, `dy`) and a turn `theta` about z.
     fn planar(dx: f32x8, dy: f32x8, theta: f32x8) -> Self {
         let (s, c) = theta.sin_cos();
@@ -108,6 +104,29 @@ impl Pose8 {
         }
     }
 
+    /// `self ∘ translation(d)`: the rotation kept, the translation moved by the turned `d`.
+    fn shifted(&self, d: [f32x8; 3]) -> Self {
+        Self {
+            r: self.r,
+            t: self.apply_v(d),
+        }
+    }
+
+    /// `self ∘ rotation(e_k, q)`: a turn about coordinate axis `k` changes only the two other
+    /// columns.
+    fn turned(&self, k: usize, q: f32x8) -> Self {
+        let (s, c) = q.sin_cos();
+        // The columns (i, j) such that (i, j, k) is a cyclic order of the axes.
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let mut r = self.r;
+        for row in 0..3 {
+            let (a, b) = (self.r[3 * row + i], self.r[3 * row + j]);
+            r[3 * row + i] = c.mul_add(a, s * b);
+            r[3 * row + j] = c.mul_add(b, -(s * a));
+        }
+        Self { r, t: self.t }
+    }
+
     /// The point `p` (per lane) moved by this pose.
     fn apply_v(&self, p: [f32x8; 3]) -> [f32x8; 3] {
         let r = &self.r;
@@ -130,9 +149,12 @@ impl Pose8 {
 enum Motion {
     /// A fixed joint: the constant part only.
     Fixed,
-    /// A revolute or continuous joint about `axis` by `multiplier · state[variable] + offset`.
+    /// A revolute or continuous joint about `axis` by `multiplier · state[variable] + offset`;
+    /// `basis` names the axis when it is a coordinate axis (index, sign), the usual case, which
+    /// turns two columns instead of multiplying matrices.
     Turn {
         axis: [f32; 3],
+        basis: Option<(usize, f32)>,
         variable: usize,
         multiplier: f64,
         offset: f64,
@@ -160,16 +182,38 @@ enum Parent {
 /// One moved link of a batch plan.
 #[derive(Debug, Clone, PartialEq)]
 struct BatchLink {
-    link: usize,
     parent: Parent,
     /// The link's pose in its parent's frame before its joint moves (joint origin; for the base,
     /// the base origin).
     origin: Isometry3<f64>,
+    /// `origin`'s translation when its rotation is the identity (as URDF joints mostly are), so
+    /// posing below a moved parent is a shift, not a product.
+    shift: Option<[f32; 3]>,
     motion: Motion,
-    /// Spheres in the link frame: x, y, z, radius.
+    /// Spheres in the link frame, with those of the links fixed to it: x, y, z, radius.
     spheres: Vec<[f32; 4]>,
+    /// Runs of `spheres` (at most [`GROUP`], neighbours in a shape's grid), each with a bounding
+    /// sphere (with [`BOUND_SLACK`]), tested before its spheres.
+    groups: Vec<([f32; 4], std::ops::Range<usize>)>,
     /// The bounding sphere, with [`BOUND_SLACK`]; `None` without geometry.
     bound: Option<[f32; 4]>,
+}
+
+impl BatchLink {
+    /// A link without spheres yet.
+    fn new(parent: Parent, origin: Isometry3<f64>, motion: Motion) -> Self {
+        let shift = (origin.rotation == UnitQuaternion::identity())
+            .then(|| axis_f32(&origin.translation.vector));
+        Self {
+            parent,
+            origin,
+            shift,
+            motion,
+            spheres: Vec::new(),
+            groups: Vec::new(),
+            bound: None,
+        }
+    }
 }
 
 /// A plan for checking many states of one set of moving variables against the scene with the
@@ -204,22 +248,35 @@ enum Shape8 {
 pub struct SphereBatchWorkspace {
     poses: Vec<Pose8>,
     fixed: Vec<Pose8>,
+    /// Per moved link with geometry: its slot and its bounding sphere's centre in the lanes.
+    bounds: Vec<(usize, [f32x8; 3])>,
+    /// Obstacles the box around all bounding spheres meets.
+    candidates: Vec<usize>,
     obstacles: Vec<Obstacle8>,
     near: Vec<usize>,
-    held: LinkPoses,
+    /// The batch origin (module docs).
+    origin: Vector3<f64>,
 }
 
 impl SphereBatchWorkspace {
     /// A workspace for batches of `model`.
     pub fn new(model: &RobotModel) -> Self {
+        let links = model.links().len();
         Self {
-            poses: Vec::new(),
-            fixed: Vec::new(),
+            poses: Vec::with_capacity(links),
+            fixed: Vec::with_capacity(links),
+            bounds: Vec::new(),
+            candidates: Vec::new(),
             obstacles: Vec::new(),
             near: Vec::new(),
-            held: LinkPoses::new(model),
+            origin: Vector3::zeros(),
         }
     }
+}
+
+/// A sphere as the lanes read it: x, y, z, radius.
+fn sphere_f32(s: &LinkSphere) -> [f32; 4] {
+    [s.center.x, s.center.y, s.center.z, s.radius].map(|v| v as f32)
 }
 
 /// The f32 data of a per-lane value `multiplier · x + offset`.
@@ -229,40 +286,77 @@ fn lane_values(states: &[&[f64]; LANES], variable: usize, multiplier: f64, offse
     }))
 }
 
+/// `(k, ±1)` when `axis` is ± the k-th coordinate axis exactly.
+fn basis_axis(axis: &Vector3<f64>) -> Option<(usize, f32)> {
+    (0..3).find_map(|k| {
+        let rest_zero = (0..3).all(|j| j == k || axis[j] == 0.0);
+        (rest_zero && axis[k].abs() == 1.0).then(|| (k, axis[k].signum() as f32))
+    })
+}
+
 fn axis_f32(axis: &Vector3<f64>) -> [f32; 3] {
     [axis.x as f32, axis.y as f32, axis.z as f32]
 }
 
 impl SphereModel {
     /// The batch plan for states that differ only in `variables` (state indices): the links they
-    /// move, and the self-collision pairs [`RobotModel::collision_subset`] keeps for them.
+    /// move that carry geometry (or have some below them), and the self-collision pairs
+    /// [`RobotModel::collision_subset`] keeps for them.
     pub fn batch(&self, model: &RobotModel, variables: &[usize]) -> SphereBatch {
         let moved = model.links_moved_by(variables);
-        let mut place = vec![None; model.links.len()];
-        let mut links = Vec::with_capacity(moved.len());
-        for &link in &moved {
+        // Per link: the slot whose pose carries it, and its pose in that slot's frame.
+        let mut place: Vec<Option<(usize, Isometry3<f64>)>> = vec![None; model.links.len()];
+        let mut links: Vec<BatchLink> = Vec::with_capacity(moved.len());
+        // Per slot, its spheres in runs of at most GROUP, a run from one link.
+        let mut gathered: Vec<Vec<Vec<LinkSphere>>> = Vec::with_capacity(moved.len());
+        // Links with no geometry at or below them (tool frames, sensors) need no pose.
+        let carries = |link: usize| {
+            (link..model.links[link].subtree_end).any(|l| !self.link_spheres(l).is_empty())
+        };
+        for &link in moved.iter().filter(|&&l| carries(l)) {
             let (origin, motion) = link_motion(model, link);
-            let parent = match model.links[link].parent {
-                Some(p) => place[p].map_or(Parent::Held(Some(p)), Parent::Moved),
-                None => Parent::Held(None),
+            let parent = model.links[link].parent;
+            let here = match (parent.and_then(|p| place[p]), motion) {
+                // Below a moved link through a fixed joint: it rides on its parent's slot, its
+                // spheres moved into that slot's frame.
+                (Some((slot, offset)), Motion::Fixed) => (slot, offset * origin),
+                (above, _) => {
+                    let (parent, origin) = match above {
+                        Some((slot, offset)) => (Parent::Moved(slot), offset * origin),
+                        None => (Parent::Held(parent), origin),
+                    };
+                    links.push(BatchLink::new(parent, origin, motion));
+                    gathered.push(Vec::new());
+                    (links.len() - 1, Isometry3::identity())
+                }
             };
-            let to_f32 = |s: &super::LinkSphere| {
-                [s.center.x, s.center.y, s.center.z, s.radius].map(|v| v as f32)
+            place[link] = Some(here);
+            let moved_in: Vec<LinkSphere> = self
+                .link_spheres(link)
+                .iter()
+                .map(|s| LinkSphere {
+                    center: here.1 * s.center,
+                    radius: s.radius,
+                })
+                .collect();
+            gathered[here.0].extend(moved_in.chunks(GROUP).map(<[LinkSphere]>::to_vec));
+        }
+        for (link, runs) in links.iter_mut().zip(&gathered) {
+            let bound = |spheres: &[LinkSphere]| {
+                enclosing(spheres).map(|b| {
+                    let mut b = sphere_f32(&b);
+                    b[3] += BOUND_SLACK;
+                    b
+                })
             };
-            let bound = self.link_bound(link).map(|b| {
-                let mut b = to_f32(&b);
-                b[3] += BOUND_SLACK;
-                b
-            });
-            place[link] = Some(links.len());
-            links.push(BatchLink {
-                link,
-                parent,
-                origin,
-                motion,
-                spheres: self.link_spheres(link).iter().map(to_f32).collect(),
-                bound,
-            });
+            for run in runs {
+                let start = link.spheres.len();
+                link.spheres.extend(run.iter().map(sphere_f32));
+                if let Some(b) = bound(run) {
+                    link.groups.push((b, start..link.spheres.len()));
+                }
+            }
+            link.bound = bound(&runs.concat());
         }
         let mut moving = vec![false; model.state_dim()];
         for &v in variables {
@@ -300,6 +394,7 @@ fn link_motion(model: &RobotModel, link: usize) -> (Isometry3<f64>, Motion) {
     let motion = match joint.kind {
         JointKind::Revolute | JointKind::Continuous => Motion::Turn {
             axis,
+            basis: basis_axis(&joint.axis),
             variable,
             multiplier,
             offset,
@@ -338,13 +433,13 @@ impl SphereBatch {
         let Some(first) = states.first() else {
             return;
         };
-        if model.fk(first, &mut workspace.held).is_err() {
+        if model.check_length(first).is_err() || first.iter().any(|v| !v.is_finite()) {
             out.resize(states.len(), false);
             return;
         }
-        let origin = self.origin(&workspace.held);
+        self.prepare_fixed(model, first, workspace);
+        let origin = workspace.origin;
         prepare_obstacles(scene, &origin, &mut workspace.obstacles);
-        self.prepare_fixed(first, &origin, workspace);
         let mut lanes: Vec<usize> = Vec::with_capacity(LANES);
         out.resize(states.len(), false);
         let mut odd = Vec::new();
@@ -399,31 +494,39 @@ impl SphereBatch {
     }
 
     /// Each moved link's constant part for this batch: for a link below a held one, its world
-    /// pose before its own joint moves (relative to `origin`); below a moved one, its pose in the
-    /// parent's frame before its joint moves. The base's includes the first state's position, the
-    /// lanes then holding only their difference from it (and their heading).
+    /// pose before its own joint moves (relative to the batch origin, the first moved link's
+    /// position in `first`); below a moved one, its pose in the parent's frame before its joint
+    /// moves. The base's includes the first state's position, the lanes then holding only their
+    /// difference from it (and their heading). Held poses come from the chain above each link.
     fn prepare_fixed(
         &self,
+        model: &RobotModel,
         first: &[f64],
-        origin: &Vector3<f64>,
         workspace: &mut SphereBatchWorkspace,
     ) {
-        let SphereBatchWorkspace { fixed, held, .. } = workspace;
-        fixed.clear();
-        fixed.extend(self.links.iter().map(|link| {
-            let local = if link.motion == Motion::Planar {
+        let local = |link: &BatchLink| {
+            if link.motion == Motion::Planar {
                 link.origin * Translation3::new(first[0], first[1], 0.0)
             } else {
                 link.origin
-            };
-            match link.parent {
-                Parent::Held(parent) => {
-                    let above = parent.map_or(Isometry3::identity(), |p| held.poses()[p]);
-                    Pose8::splat(&(above * local), origin)
-                }
-                Parent::Moved(_) => Pose8::splat(&local, &Vector3::zeros()),
             }
-        }));
+        };
+        let above = |link: &BatchLink| match link.parent {
+            Parent::Held(Some(p)) => model.chain_pose(p, first) * local(link),
+            _ => local(link),
+        };
+        let origin = self
+            .links
+            .first()
+            .map_or(Vector3::zeros(), |l| above(l).translation.vector);
+        workspace.origin = origin;
+        workspace.fixed.clear();
+        workspace
+            .fixed
+            .extend(self.links.iter().map(|link| match link.parent {
+                Parent::Held(_) => Pose8::splat(&above(link), &origin),
+                Parent::Moved(_) => Pose8::splat(&local(link), &Vector3::zeros()),
+            }));
     }
 
     /// Whether `state` holds `first`'s values in every variable the plan does not move.
@@ -437,16 +540,9 @@ impl SphereBatch {
                 .all(|(&moving, (a, b))| moving || a == b)
     }
 
-    /// The point positions are taken relative to: the first moved link's position in the first
-    /// state (module docs).
-    fn origin(&self, held: &LinkPoses) -> Vector3<f64> {
-        self.links
-            .first()
-            .and_then(|l| held.pose(l.link))
-            .map_or(Vector3::zeros(), |p| p.translation.vector)
-    }
-
-    /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle.
+    /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle: every moved link is
+    /// posed, the box around all their bounding spheres in all lanes picks the obstacles that
+    /// may be met (none, mostly), then each link is tested against those.
     fn chunk_hits(
         &self,
         states: &[Vec<f64>],
@@ -458,23 +554,53 @@ impl SphereBatch {
             std::array::from_fn(|k| states[*lanes.get(k).unwrap_or(&lanes[0])].as_slice());
         // The batch's first state: the one the held poses were made for.
         let first = states[0].as_slice();
-        let full = (1u32 << lanes.len()) - 1;
-        let mut hit = 0u32;
         workspace.poses.clear();
+        workspace.bounds.clear();
+        let mut lo = [f32x8::splat(f32::INFINITY); 3];
+        let mut hi = [f32x8::splat(f32::NEG_INFINITY); 3];
         for (slot, link) in self.links.iter().enumerate() {
             let pose = self.link_pose(slot, link, &chunk, first, workspace);
             workspace.poses.push(pose);
-            if let Some(bound) = link.bound {
-                hit |= link_hits(link, &bound, &pose, workspace) & full;
-                if hit == full {
-                    break;
+            if let Some(b) = link.bound {
+                let c = pose.apply(&[b[0], b[1], b[2]]);
+                let r = f32x8::splat(b[3]);
+                for k in 0..3 {
+                    lo[k] = lo[k].min(c[k] - r);
+                    hi[k] = hi[k].max(c[k] + r);
                 }
+                workspace.bounds.push((slot, c));
+            }
+        }
+        let lo = lo.map(|x| x.to_array().into_iter().fold(f32::INFINITY, f32::min));
+        let hi = hi.map(|x| x.to_array().into_iter().fold(f32::NEG_INFINITY, f32::max));
+        let SphereBatchWorkspace {
+            obstacles,
+            near,
+            candidates,
+            bounds,
+            poses,
+            ..
+        } = workspace;
+        candidates.clear();
+        candidates.extend((0..obstacles.len()).filter(|&i| {
+            (0..3).all(|k| lo[k] <= obstacles[i].hi[k] && obstacles[i].lo[k] <= hi[k])
+        }));
+        if candidates.is_empty() {
+            return 0;
+        }
+        let full = (1u32 << lanes.len()) - 1;
+        let mut hit = 0u32;
+        for &(slot, c) in bounds.iter() {
+            let link = &self.links[slot];
+            hit |= link_hits(link, &c, &poses[slot], obstacles, candidates, near) & full;
+            if hit == full {
+                break;
             }
         }
         hit
     }
 
-    /// The world pose (relative to `origin`) of `link` in every lane.
+    /// The world pose (relative to the batch origin) of `link` in every lane.
     fn link_pose(
         &self,
         slot: usize,
@@ -483,17 +609,26 @@ impl SphereBatch {
         first: &[f64],
         workspace: &SphereBatchWorkspace,
     ) -> Pose8 {
-        let motion = match link.motion {
-            Motion::Fixed => None,
+        let before = match (link.parent, link.shift) {
+            (Parent::Held(_), _) => workspace.fixed[slot],
+            (Parent::Moved(p), Some(t)) => workspace.poses[p].shifted(t.map(f32x8::splat)),
+            (Parent::Moved(p), None) => workspace.poses[p].then(&workspace.fixed[slot]),
+        };
+        match link.motion {
+            Motion::Fixed => before,
             Motion::Turn {
                 axis,
+                basis,
                 variable,
                 multiplier,
                 offset,
-            } => Some(Pose8::rotation(
-                &axis,
-                lane_values(chunk, variable, multiplier, offset),
-            )),
+            } => {
+                let q = lane_values(chunk, variable, multiplier, offset);
+                match basis {
+                    Some((k, sign)) => before.turned(k, q * f32x8::splat(sign)),
+                    None => before.then(&Pose8::rotation(&axis, q)),
+                }
+            }
             Motion::Slide {
                 axis,
                 variable,
@@ -501,21 +636,13 @@ impl SphereBatch {
                 offset,
             } => {
                 let q = lane_values(chunk, variable, multiplier, offset);
-                Some(Pose8::translation(axis.map(|a| f32x8::splat(a) * q)))
+                before.shifted(axis.map(|a| f32x8::splat(a) * q))
             }
             Motion::Planar => {
                 // The position relative to the first state's, so the lanes hold small numbers.
                 let d = |v: usize| lane_values(chunk, v, 1.0, -first[v]);
-                Some(Pose8::planar(d(0), d(1), lane_values(chunk, 2, 1.0, 0.0)))
+                before.then(&Pose8::planar(d(0), d(1), lane_values(chunk, 2, 1.0, 0.0)))
             }
-        };
-        let fixed = match link.parent {
-            Parent::Held(_) => workspace.fixed[slot],
-            Parent::Moved(p) => workspace.poses[p].then(&workspace.fixed[slot]),
-        };
-        match motion {
-            Some(m) => fixed.then(&m),
-            None => fixed,
         }
     }
 }
@@ -545,41 +672,46 @@ fn prepare_obstacles(scene: &SphereScene, origin: &Vector3<f64>, out: &mut Vec<O
     }));
 }
 
-/// The lanes (bits) in which a sphere of `link` at `pose` meets an obstacle: the bounding
-/// sphere's box over all lanes picks the obstacles to test, then each sphere is tested against
-/// each of them in every lane.
+/// The lanes (bits) in which a sphere of `link` at `pose` meets one of the `candidates`
+/// obstacles: those its bounding sphere (centred at `bound` in the lanes) meets in some lane are
+/// kept in `near`, then each sphere is tested against each of them in every lane.
 fn link_hits(
     link: &BatchLink,
-    bound: &[f32; 4],
+    bound: &[f32x8; 3],
     pose: &Pose8,
-    workspace: &mut SphereBatchWorkspace,
+    obstacles: &[Obstacle8],
+    candidates: &[usize],
+    near: &mut Vec<usize>,
 ) -> u32 {
-    let c = pose.apply(&[bound[0], bound[1], bound[2]]);
-    let lo = c.map(|x| x.to_array().into_iter().fold(f32::INFINITY, f32::min) - bound[3]);
-    let hi = c.map(|x| x.to_array().into_iter().fold(f32::NEG_INFINITY, f32::max) + bound[3]);
-    workspace.near.clear();
-    for (i, o) in workspace.obstacles.iter().enumerate() {
-        if (0..3).all(|k| lo[k] <= o.hi[k] && o.lo[k] <= hi[k]) {
-            workspace.near.push(i);
-        }
-    }
-    if workspace.near.is_empty() {
+    let Some(b) = link.bound else {
         return 0;
-    }
-    let r = f32x8::splat(bound[3]);
+    };
+    let r = f32x8::splat(b[3]);
+    near.clear();
     let mut near_mask = 0u32;
-    for &i in &workspace.near {
-        near_mask |= touches(&workspace.obstacles[i], &c, r).to_bitmask();
+    for &i in candidates {
+        let mask = touches(&obstacles[i], bound, r).to_bitmask();
+        if mask != 0 {
+            near.push(i);
+            near_mask |= mask;
+        }
     }
     if near_mask == 0 {
         return 0;
     }
     let mut hit = 0u32;
-    for s in &link.spheres {
-        let c = pose.apply(&[s[0], s[1], s[2]]);
-        let r = f32x8::splat(s[3]);
-        for &i in &workspace.near {
-            hit |= touches(&workspace.obstacles[i], &c, r).to_bitmask();
+    for (b, range) in &link.groups {
+        let c = pose.apply(&[b[0], b[1], b[2]]);
+        let r = f32x8::splat(b[3]);
+        if !near.iter().any(|&i| touches(&obstacles[i], &c, r).any()) {
+            continue;
+        }
+        for s in &link.spheres[range.clone()] {
+            let c = pose.apply(&[s[0], s[1], s[2]]);
+            let r = f32x8::splat(s[3]);
+            for &i in near.iter() {
+                hit |= touches(&obstacles[i], &c, r).to_bitmask();
+            }
         }
         if hit & near_mask == near_mask {
             break;

@@ -278,7 +278,7 @@ impl RobotModel {
 }
 
 /// A sphere around `spheres` (centred on their centres' mean), `None` for none.
-fn enclosing(spheres: &[LinkSphere]) -> Option<LinkSphere> {
+pub(super) fn enclosing(spheres: &[LinkSphere]) -> Option<LinkSphere> {
     if spheres.is_empty() {
         return None;
     }
