@@ -4,11 +4,11 @@
 //! random ones in the office the sphere check accepts.
 //!
 //! ```text
-//! cargo run --release -p pr2-model --example sphere_rate -- 200000 [left|base|both|whole]
+//! cargo run --release -p pr2-model --example sphere_rate -- 200000 [left|base|both|whole [free|near]]
 //! ```
 //!
-//! With a check named, only that check's rates are measured (for an instruction count under
-//! callgrind).
+//! With a check (and a spot) named, only that check's rates are measured (for an instruction
+//! count under callgrind).
 
 #[path = "../benches/support/office.rs"]
 mod office;
@@ -27,6 +27,7 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let only = std::env::args().nth(2);
+    let spot_only = std::env::args().nth(3);
     let model = RobotModel::pr2();
     let spheres = model.sphere_model();
     print_counts(&model, &spheres);
@@ -39,7 +40,10 @@ fn main() -> ExitCode {
         if only.as_deref().is_some_and(|o| o != name) {
             continue;
         }
-        for spot in [Spot::Free, Spot::Near] {
+        for (spot_name, spot) in [("free", Spot::Free), ("near", Spot::Near)] {
+            if spot_only.as_deref().is_some_and(|o| o != spot_name) {
+                continue;
+            }
             rates(&model, &spheres, label, check, spot, iterations);
         }
     }

@@ -156,15 +156,15 @@ enum Motion {
         axis: [f32; 3],
         basis: Option<(usize, f32)>,
         variable: usize,
-        multiplier: f64,
-        offset: f64,
+        multiplier: f32,
+        offset: f32,
     },
     /// A prismatic joint along `axis`, the value as for `Turn`.
     Slide {
         axis: [f32; 3],
         variable: usize,
-        multiplier: f64,
-        offset: f64,
+        multiplier: f32,
+        offset: f32,
     },
     /// The planar base (variables 0, 1, 2), its position relative to the batch's first state's.
     Planar,
@@ -221,8 +221,9 @@ impl BatchLink {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SphereBatch {
     links: Vec<BatchLink>,
-    /// Per state variable: whether it moves.
-    moving: Vec<bool>,
+    /// The moving variables (sorted, each once) and the others.
+    moving: Vec<usize>,
+    held: Vec<usize>,
     subset: CollisionSubset,
 }
 
@@ -256,6 +257,11 @@ pub struct SphereBatchWorkspace {
     near: Vec<usize>,
     /// The batch origin (module docs).
     origin: Vector3<f64>,
+    /// Per state variable, its value in the lanes (the base position relative to the first
+    /// state's).
+    values: Vec<f32x8>,
+    /// States checked one by one.
+    odd: Vec<usize>,
 }
 
 impl SphereBatchWorkspace {
@@ -270,6 +276,8 @@ impl SphereBatchWorkspace {
             obstacles: Vec::new(),
             near: Vec::new(),
             origin: Vector3::zeros(),
+            values: vec![f32x8::ZERO; model.state_dim()],
+            odd: Vec::new(),
         }
     }
 }
@@ -279,11 +287,10 @@ fn sphere_f32(s: &LinkSphere) -> [f32; 4] {
     [s.center.x, s.center.y, s.center.z, s.radius].map(|v| v as f32)
 }
 
-/// The f32 data of a per-lane value `multiplier · x + offset`.
-fn lane_values(states: &[&[f64]; LANES], variable: usize, multiplier: f64, offset: f64) -> f32x8 {
-    f32x8::from(std::array::from_fn::<f32, LANES, _>(|k| {
-        (multiplier * states[k][variable] + offset) as f32
-    }))
+/// What the lanes subtract from variable `v`: the first state's base position, for `x` and `y`
+/// (module docs), else nothing.
+fn base_shift(first: &[f64], v: usize) -> f64 {
+    if v < 2 { first[v] } else { 0.0 }
 }
 
 /// `(k, ±1)` when `axis` is ± the k-th coordinate axis exactly.
@@ -358,15 +365,20 @@ impl SphereModel {
             }
             link.bound = bound(&runs.concat());
         }
-        let mut moving = vec![false; model.state_dim()];
-        for &v in variables {
-            if let Some(m) = moving.get_mut(v) {
-                *m = true;
-            }
-        }
+        let mut moving: Vec<usize> = variables
+            .iter()
+            .copied()
+            .filter(|&v| v < model.state_dim())
+            .collect();
+        moving.sort_unstable();
+        moving.dedup();
+        let held = (0..model.state_dim())
+            .filter(|v| moving.binary_search(v).is_err())
+            .collect();
         SphereBatch {
             links,
             moving,
+            held,
             subset: model.collision_subset(variables),
         }
     }
@@ -387,7 +399,7 @@ fn link_motion(model: &RobotModel, link: usize) -> (Isometry3<f64>, Motion) {
             variable,
             multiplier,
             offset,
-        } => (variable, multiplier, offset),
+        } => (variable, multiplier as f32, offset as f32),
         JointValue::Fixed => return (joint.origin, Motion::Fixed),
     };
     let axis = axis_f32(&joint.axis);
@@ -440,28 +452,37 @@ impl SphereBatch {
         self.prepare_fixed(model, first, workspace);
         let origin = workspace.origin;
         prepare_obstacles(scene, &origin, &mut workspace.obstacles);
-        let mut lanes: Vec<usize> = Vec::with_capacity(LANES);
+        workspace.values.resize(model.state_dim(), f32x8::ZERO);
+        for &v in &self.held {
+            workspace.values[v] = f32x8::splat((first[v] - base_shift(first, v)) as f32);
+        }
         out.resize(states.len(), false);
-        let mut odd = Vec::new();
+        let mut odd = std::mem::take(&mut workspace.odd);
+        odd.clear();
+        let (mut lanes, mut filled) = ([0usize; LANES], 0);
         for (i, state) in states.iter().enumerate() {
             if self.same_held(first, state) {
-                lanes.push(i);
+                lanes[filled] = i;
+                filled += 1;
             } else {
                 odd.push(i);
             }
-            if lanes.len() == LANES || (i + 1 == states.len() && !lanes.is_empty()) {
-                let hit = self.chunk_hits(states, &lanes, workspace);
-                for (k, &lane) in lanes.iter().enumerate() {
+            if filled == LANES || (i + 1 == states.len() && filled > 0) {
+                let hit = self.chunk_hits(states, &lanes[..filled], workspace);
+                for (k, &lane) in lanes[..filled].iter().enumerate() {
                     out[lane] = hit & (1 << k) == 0;
                 }
-                lanes.clear();
+                filled = 0;
             }
         }
-        let mut poses = LinkPoses::new(model);
-        for i in odd {
-            out[i] = model.fk(&states[i], &mut poses).is_ok()
-                && !spheres.links_touch_scene(&self.subset.scene_links, &poses, scene);
+        if !odd.is_empty() {
+            let mut poses = LinkPoses::new(model);
+            for &i in &odd {
+                out[i] = model.fk(&states[i], &mut poses).is_ok()
+                    && !spheres.links_touch_scene(&self.subset.scene_links, &poses, scene);
+            }
         }
+        workspace.odd = odd;
     }
 
     /// Full validity of each of `states`, into `out` (cleared first): within limits, clear of the
@@ -479,7 +500,9 @@ impl SphereBatch {
         exact: &mut CollisionWorkspace,
         out: &mut Vec<bool>,
     ) {
-        if self.moving.len() != model.state_dim() || self.subset.link_count != model.links.len() {
+        if self.moving.len() + self.held.len() != model.state_dim()
+            || self.subset.link_count != model.links.len()
+        {
             out.clear();
             out.resize(states.len(), false);
             return;
@@ -529,15 +552,12 @@ impl SphereBatch {
             }));
     }
 
-    /// Whether `state` holds `first`'s values in every variable the plan does not move.
+    /// Whether `state` holds `first`'s values in every variable the plan does not move, and
+    /// finite ones in those it moves (`first` being all finite).
     fn same_held(&self, first: &[f64], state: &[f64]) -> bool {
         state.len() == first.len()
-            && state.iter().all(|v| v.is_finite())
-            && self
-                .moving
-                .iter()
-                .zip(first.iter().zip(state))
-                .all(|(&moving, (a, b))| moving || a == b)
+            && self.held.iter().all(|&v| state[v] == first[v])
+            && self.moving.iter().all(|&v| state[v].is_finite())
     }
 
     /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle: every moved link is
@@ -552,14 +572,21 @@ impl SphereBatch {
         // Unused lanes repeat the chunk's first state; their answers are dropped.
         let chunk: [&[f64]; LANES] =
             std::array::from_fn(|k| states[*lanes.get(k).unwrap_or(&lanes[0])].as_slice());
-        // The batch's first state: the one the held poses were made for.
+        // The batch's first state: the one the held poses were made for. The base position is
+        // taken relative to it (module docs).
         let first = states[0].as_slice();
+        for &v in &self.moving {
+            let shift = base_shift(first, v);
+            workspace.values[v] = f32x8::from(std::array::from_fn::<f32, LANES, _>(|k| {
+                (chunk[k][v] - shift) as f32
+            }));
+        }
         workspace.poses.clear();
         workspace.bounds.clear();
         let mut lo = [f32x8::splat(f32::INFINITY); 3];
         let mut hi = [f32x8::splat(f32::NEG_INFINITY); 3];
         for (slot, link) in self.links.iter().enumerate() {
-            let pose = self.link_pose(slot, link, &chunk, first, workspace);
+            let pose = self.link_pose(slot, link, workspace);
             workspace.poses.push(pose);
             if let Some(b) = link.bound {
                 let c = pose.apply(&[b[0], b[1], b[2]]);
@@ -601,14 +628,10 @@ impl SphereBatch {
     }
 
     /// The world pose (relative to the batch origin) of `link` in every lane.
-    fn link_pose(
-        &self,
-        slot: usize,
-        link: &BatchLink,
-        chunk: &[&[f64]; LANES],
-        first: &[f64],
-        workspace: &SphereBatchWorkspace,
-    ) -> Pose8 {
+    fn link_pose(&self, slot: usize, link: &BatchLink, workspace: &SphereBatchWorkspace) -> Pose8 {
+        let value = |variable: usize, multiplier: f32, offset: f32| {
+            workspace.values[variable].mul_add(f32x8::splat(multiplier), f32x8::splat(offset))
+        };
         let before = match (link.parent, link.shift) {
             (Parent::Held(_), _) => workspace.fixed[slot],
             (Parent::Moved(p), Some(t)) => workspace.poses[p].shifted(t.map(f32x8::splat)),
@@ -623,7 +646,7 @@ impl SphereBatch {
                 multiplier,
                 offset,
             } => {
-                let q = lane_values(chunk, variable, multiplier, offset);
+                let q = value(variable, multiplier, offset);
                 match basis {
                     Some((k, sign)) => before.turned(k, q * f32x8::splat(sign)),
                     None => before.then(&Pose8::rotation(&axis, q)),
@@ -635,13 +658,12 @@ impl SphereBatch {
                 multiplier,
                 offset,
             } => {
-                let q = lane_values(chunk, variable, multiplier, offset);
+                let q = value(variable, multiplier, offset);
                 before.shifted(axis.map(|a| f32x8::splat(a) * q))
             }
             Motion::Planar => {
-                // The position relative to the first state's, so the lanes hold small numbers.
-                let d = |v: usize| lane_values(chunk, v, 1.0, -first[v]);
-                before.then(&Pose8::planar(d(0), d(1), lane_values(chunk, 2, 1.0, 0.0)))
+                let v = &workspace.values;
+                before.then(&Pose8::planar(v[0], v[1], v[2]))
             }
         }
     }
@@ -824,6 +846,8 @@ mod tests {
             group("right_arm"),
             group("base"),
             [group("base"), group("torso")].concat(),
+            // The heading alone: the base position held.
+            vec![2],
             everything,
         ] {
             let plan = spheres.batch(&model, &variables);
