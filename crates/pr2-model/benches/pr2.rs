@@ -1,9 +1,9 @@
 //! Forward kinematics and validity checks of the project's PR2 in the furnished office of
 //! `fixtures/v1/office2`: the planner's subset checks (base, left arm, base + left arm) and the full
-//! check, in free space and beside a desk.
+//! check, in free space and beside a desk; and the sphere model's batch check of 64 states.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pr2_model::{LinkPoses, RobotModel};
+use pr2_model::{LinkPoses, RobotModel, SphereBatchWorkspace, SphereScene};
 use std::hint::black_box;
 
 #[path = "support/office.rs"]
@@ -54,5 +54,50 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+/// The sphere model's batch check of 64 states along a small step, the scene part alone (one
+/// iteration is one batch: divide by 64 for a state).
+fn sphere_batch(c: &mut Criterion) {
+    let model = RobotModel::pr2();
+    let scene = SphereScene::new(&office::office());
+    let spheres = model.sphere_model();
+    let mut lanes = SphereBatchWorkspace::new(&model);
+    let mut out = Vec::new();
+    for (spot, spot_name) in [(Spot::Free, "free"), (Spot::Near, "near_desk")] {
+        let first = office::state(&model, spot);
+        for (check, check_name) in [(Check::LeftArm, "left_arm"), (Check::Full, "whole_robot")] {
+            let second = office::step(&model, check, &first);
+            let batch: Vec<Vec<f64>> = (0..64)
+                .map(|k| {
+                    let t = f64::from(k) / 63.0;
+                    first
+                        .iter()
+                        .zip(&second)
+                        .map(|(a, b)| a + (b - a) * t)
+                        .collect()
+                })
+                .collect();
+            let variables =
+                office::moving(&model, check).unwrap_or_else(|| (0..model.state_dim()).collect());
+            let plan = spheres.batch(&model, &variables);
+            c.bench_function(
+                &format!("pr2_sphere_batch64_{check_name}_{spot_name}"),
+                |b| {
+                    b.iter(|| {
+                        plan.scene_clear(
+                            &model,
+                            &spheres,
+                            black_box(&batch),
+                            &scene,
+                            &mut lanes,
+                            &mut out,
+                        );
+                        black_box(out.len())
+                    })
+                },
+            );
+        }
+    }
+}
+
+criterion_group!(benches, bench, sphere_batch);
 criterion_main!(benches);

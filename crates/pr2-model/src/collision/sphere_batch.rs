@@ -508,11 +508,14 @@ impl SphereBatch {
             return;
         }
         self.scene_clear(model, spheres, states, scene, workspace, out);
+        // Without pairs (the base alone moving) no state needs posing for the exact test.
+        let pairs = &self.subset.pairs;
         for (valid, state) in out.iter_mut().zip(states) {
             *valid = *valid
                 && model.state_in_limits(state)
-                && exact.update(model, state).is_ok()
-                && !model.collision.self_collides(&self.subset.pairs, exact);
+                && (pairs.is_empty()
+                    || (exact.update(model, state).is_ok()
+                        && !model.collision.self_collides(pairs, exact)));
         }
     }
 
