@@ -179,6 +179,14 @@ enum Parent {
     Moved(usize),
 }
 
+/// Where one link of a self-collision pair is: carried by a moved slot (its bounding sphere
+/// covers the link's), or held (its own bounding sphere at its first-state pose).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum End {
+    Slot(usize),
+    Held(usize),
+}
+
 /// One moved link of a batch plan.
 #[derive(Debug, Clone, PartialEq)]
 struct BatchLink {
@@ -224,6 +232,8 @@ pub struct SphereBatch {
     /// The moving variables (sorted, each once) and the others.
     moving: Vec<usize>,
     held: Vec<usize>,
+    /// Per self-collision pair of the subset, where each link's bounding sphere comes from.
+    pair_ends: Vec<[End; 2]>,
     subset: CollisionSubset,
 }
 
@@ -262,6 +272,20 @@ pub struct SphereBatchWorkspace {
     values: Vec<f32x8>,
     /// States checked one by one.
     odd: Vec<usize>,
+    /// Whether the chunks also find which self-collision pairs may touch ([`SphereBatch::check`]).
+    with_pairs: bool,
+    /// Per slot, its bounding sphere's centre in the lanes of the current chunk.
+    slot_bounds: Vec<[f32x8; 3]>,
+    /// Per pair end held, its bounding sphere for this batch (x, y, z, radius), by pair.
+    held_bounds: Vec<[[f32; 4]; 2]>,
+    /// Per chunk and pair, the lanes in which the pair's bounding spheres meet.
+    close: Vec<u32>,
+    /// Per state, its chunk and lane, `None` for a state checked one by one.
+    lane_of: Vec<Option<(usize, usize)>>,
+    /// The pairs to test exactly for one state.
+    near_pairs: Vec<(usize, usize)>,
+    /// Link poses of the last batch's first state (for the held pair ends).
+    held_poses: Option<LinkPoses>,
 }
 
 impl SphereBatchWorkspace {
@@ -278,6 +302,13 @@ impl SphereBatchWorkspace {
             origin: Vector3::zeros(),
             values: vec![f32x8::ZERO; model.state_dim()],
             odd: Vec::new(),
+            with_pairs: false,
+            slot_bounds: Vec::new(),
+            held_bounds: Vec::new(),
+            close: Vec::new(),
+            lane_of: Vec::new(),
+            near_pairs: Vec::new(),
+            held_poses: None,
         }
     }
 }
@@ -375,11 +406,19 @@ impl SphereModel {
         let held = (0..model.state_dim())
             .filter(|v| moving.binary_search(v).is_err())
             .collect();
+        let subset = model.collision_subset(variables);
+        let end = |link: usize| place[link].map_or(End::Held(link), |(slot, _)| End::Slot(slot));
+        let pair_ends = subset
+            .pairs
+            .iter()
+            .map(|&(a, b)| [end(a), end(b)])
+            .collect();
         SphereBatch {
             links,
             moving,
             held,
-            subset: model.collision_subset(variables),
+            pair_ends,
+            subset,
         }
     }
 }
@@ -452,6 +491,9 @@ impl SphereBatch {
         self.prepare_fixed(model, first, workspace);
         let origin = workspace.origin;
         prepare_obstacles(scene, &origin, &mut workspace.obstacles);
+        if workspace.with_pairs {
+            self.prepare_held_bounds(model, spheres, first, workspace);
+        }
         workspace.values.resize(model.state_dim(), f32x8::ZERO);
         for &v in &self.held {
             workspace.values[v] = f32x8::splat((first[v] - base_shift(first, v)) as f32);
@@ -459,7 +501,10 @@ impl SphereBatch {
         out.resize(states.len(), false);
         let mut odd = std::mem::take(&mut workspace.odd);
         odd.clear();
-        let (mut lanes, mut filled) = ([0usize; LANES], 0);
+        workspace.lane_of.clear();
+        workspace.lane_of.resize(states.len(), None);
+        workspace.close.clear();
+        let (mut lanes, mut filled, mut chunks) = ([0usize; LANES], 0, 0);
         for (i, state) in states.iter().enumerate() {
             if self.same_held(first, state) {
                 lanes[filled] = i;
@@ -471,7 +516,9 @@ impl SphereBatch {
                 let hit = self.chunk_hits(states, &lanes[..filled], workspace);
                 for (k, &lane) in lanes[..filled].iter().enumerate() {
                     out[lane] = hit & (1 << k) == 0;
+                    workspace.lane_of[lane] = Some((chunks, k));
                 }
+                chunks += 1;
                 filled = 0;
             }
         }
@@ -507,15 +554,105 @@ impl SphereBatch {
             out.resize(states.len(), false);
             return;
         }
+        workspace.with_pairs = true;
         self.scene_clear(model, spheres, states, scene, workspace, out);
-        // Without pairs (the base alone moving) no state needs posing for the exact test.
+        workspace.with_pairs = false;
         let pairs = &self.subset.pairs;
-        for (valid, state) in out.iter_mut().zip(states) {
-            *valid = *valid
-                && model.state_in_limits(state)
-                && (pairs.is_empty()
-                    || (exact.update(model, state).is_ok()
-                        && !model.collision.self_collides(pairs, exact)));
+        for (i, state) in states.iter().enumerate() {
+            if !out[i] || !model.state_in_limits(state) {
+                out[i] = false;
+                continue;
+            }
+            // Only the pairs whose bounding spheres meet in this state's lane need the exact
+            // test (all of them for a state checked one by one); none needs no posing.
+            let mut near = std::mem::take(&mut workspace.near_pairs);
+            near.clear();
+            match workspace.lane_of[i] {
+                Some((chunk, lane)) => near.extend(
+                    pairs
+                        .iter()
+                        .zip(&workspace.close[chunk * pairs.len()..])
+                        .filter(|(_, mask)| *mask & (1 << lane) != 0)
+                        .map(|(&pair, _)| pair),
+                ),
+                None => near.extend_from_slice(pairs),
+            }
+            out[i] = near.is_empty()
+                || (exact.update(model, state).is_ok()
+                    && !model.collision.self_collides(&near, exact));
+            workspace.near_pairs = near;
+        }
+    }
+
+    /// The bounding spheres of the held ends of the subset's pairs at the first state, relative
+    /// to the batch origin.
+    fn prepare_held_bounds(
+        &self,
+        model: &RobotModel,
+        spheres: &SphereModel,
+        first: &[f64],
+        workspace: &mut SphereBatchWorkspace,
+    ) {
+        let origin = workspace.origin;
+        // One incremental FK of the first state: consecutive batches of a planner's motions
+        // mostly share their held values, so little is recomputed.
+        let poses = workspace
+            .held_poses
+            .get_or_insert_with(|| LinkPoses::new(model));
+        // Unposed, a held end reaches everywhere: every pair goes to the exact test.
+        let reach = if model.fk_update(first, poses).is_ok() {
+            0.0
+        } else {
+            f32::INFINITY
+        };
+        let poses = &*poses;
+        let held = |end: End| match end {
+            End::Held(link) => spheres.link_bound(link).map_or([0.0; 4], |b| {
+                let c = poses.poses()[link] * b.center;
+                let c = c.coords - origin;
+                [
+                    c.x as f32,
+                    c.y as f32,
+                    c.z as f32,
+                    b.radius as f32 + BOUND_SLACK + reach,
+                ]
+            }),
+            End::Slot(_) => [0.0; 4],
+        };
+        workspace.held_bounds.clear();
+        workspace
+            .held_bounds
+            .extend(self.pair_ends.iter().map(|&[a, b]| [held(a), held(b)]));
+    }
+
+    /// Appends this chunk's lanes masks, per pair, of the lanes in which the pair's bounding
+    /// spheres meet (spheres that do not meet prove the pair apart, as the spheres cover the
+    /// links' geometry).
+    fn pair_masks(&self, workspace: &mut SphereBatchWorkspace) {
+        let SphereBatchWorkspace {
+            slot_bounds,
+            held_bounds,
+            close,
+            ..
+        } = workspace;
+        for (p, ends) in self.pair_ends.iter().enumerate() {
+            let sphere = |e: usize| match ends[e] {
+                End::Slot(slot) => (
+                    slot_bounds[slot],
+                    self.links[slot].bound.map_or(0.0, |b| b[3]),
+                ),
+                End::Held(_) => {
+                    let b = held_bounds[p][e];
+                    ([b[0], b[1], b[2]].map(f32x8::splat), b[3])
+                }
+            };
+            let ((ca, ra), (cb, rb)) = (sphere(0), sphere(1));
+            let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
+                let d = ca[k] - cb[k];
+                d.mul_add(d, sum)
+            });
+            let reach = f32x8::splat(ra + rb);
+            close.push(d2.simd_le(reach * reach).to_bitmask());
         }
     }
 
@@ -586,6 +723,9 @@ impl SphereBatch {
         }
         workspace.poses.clear();
         workspace.bounds.clear();
+        workspace
+            .slot_bounds
+            .resize(self.links.len(), [f32x8::ZERO; 3]);
         let mut lo = [f32x8::splat(f32::INFINITY); 3];
         let mut hi = [f32x8::splat(f32::NEG_INFINITY); 3];
         for (slot, link) in self.links.iter().enumerate() {
@@ -599,7 +739,11 @@ impl SphereBatch {
                     hi[k] = hi[k].max(c[k] + r);
                 }
                 workspace.bounds.push((slot, c));
+                workspace.slot_bounds[slot] = c;
             }
+        }
+        if workspace.with_pairs {
+            self.pair_masks(workspace);
         }
         let lo = lo.map(|x| x.to_array().into_iter().fold(f32::INFINITY, f32::min));
         let hi = hi.map(|x| x.to_array().into_iter().fold(f32::NEG_INFINITY, f32::max));
@@ -927,12 +1071,23 @@ mod tests {
                 &mut out,
             );
             let mut accepted = 0;
+            let mut single = model.collision_workspace();
             for (state, &valid) in batch.iter().zip(&out) {
                 let truth = model.is_state_valid(state, &scene);
                 assert!(
                     truth || !valid,
                     "the batch accepts a colliding state: {state:?}"
                 );
+                // The pairs whose bounding spheres stay apart change nothing: the batch answers
+                // as the single-state sphere check.
+                let one = spheres.is_state_valid_subset(
+                    &model,
+                    state,
+                    &prepared,
+                    plan.subset(),
+                    &mut single,
+                );
+                assert_eq!(valid, one, "{state:?}");
                 accepted += usize::from(valid);
             }
             assert!(accepted >= 20, "{accepted} accepted for {variables:?}");
