@@ -1,11 +1,14 @@
 //! The sphere check of many states at once: the states of one moving set of variables (a motion
 //! segment's interpolated states, say) are checked eight at a time, one state per SIMD lane.
 //!
-//! Only the links the variables move are posed, in structure-of-arrays form (each of a pose's
-//! twelve numbers is one `f32x8` holding it for eight states). Each link is first tested through
-//! its bounding sphere: the box around that sphere in all eight lanes is compared with the
-//! obstacles' boxes, and only the obstacles it meets are tested sphere by sphere, eight lanes at
-//! a time; a chunk stops at the first link after which every lane has met the scene.
+//! Only the links the variables move (and that carry geometry) are posed, in structure-of-arrays
+//! form (each of a pose's twelve numbers is one `f32x8` holding it for eight states); a link fixed
+//! to a moved one rides on its parent's pose. The box around all links' bounding spheres in all
+//! eight lanes is compared with the obstacles' boxes; only the obstacles it meets are tested, each
+//! link through its bounding sphere, then its spheres in groups of [`GROUP`] under their own
+//! bounds, eight lanes at a time; a chunk stops at the first link after which every lane has met
+//! the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres prove most
+//! self-collision pairs apart in each lane, and only the others go to the exact pair test.
 //!
 //! **Precision.** The lanes compute in f32, and positions are taken relative to a point of the
 //! batch (the first state's pose of the first moved link), so the numbers the lanes hold are
