@@ -10,8 +10,12 @@
 //! the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres prove most
 //! self-collision pairs apart in each lane, and only the others go to the exact pair test.
 //!
+//! The batch is anchored on its first well-formed state: the links the variables do not move are
+//! posed for it, and the other states must hold its values there (those that do not are checked
+//! one by one).
+//!
 //! **Precision.** The lanes compute in f32, and positions are taken relative to a point of the
-//! batch (the first state's pose of the first moved link), so the numbers the lanes hold are
+//! batch (the anchor state's pose of the first moved link), so the numbers the lanes hold are
 //! robot-sized (a few metres) wherever the robot stands. One f32 operation on such numbers
 //! rounds by at most 2⁻²⁴ of the magnitude, under 0.3 µm at 4 m; a sphere centre goes through at
 //! most a few hundred of them down the PR2's chains (each pose product is three-term sums), so it
@@ -169,14 +173,14 @@ enum Motion {
         multiplier: f32,
         offset: f32,
     },
-    /// The planar base (variables 0, 1, 2), its position relative to the batch's first state's.
+    /// The planar base (variables 0, 1, 2), its position relative to the anchor state's.
     Planar,
 }
 
 /// Where a moved link's parent pose comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Parent {
-    /// A link the variables do not move (its pose is the first state's), or none for the root.
+    /// A link the variables do not move (its pose is the anchor state's), or none for the root.
     Held(Option<usize>),
     /// An earlier moved link, by its place in [`SphereBatch::links`].
     Moved(usize),
@@ -287,8 +291,10 @@ pub struct SphereBatchWorkspace {
     lane_of: Vec<Option<(usize, usize)>>,
     /// The pairs to test exactly for one state.
     near_pairs: Vec<(usize, usize)>,
-    /// Link poses of the last batch's first state (for the held pair ends).
+    /// Link poses of the last batch's anchor state (for the held pair ends).
     held_poses: Option<LinkPoses>,
+    /// The state the current batch is anchored on: its first well-formed one.
+    anchor: usize,
 }
 
 impl SphereBatchWorkspace {
@@ -312,6 +318,7 @@ impl SphereBatchWorkspace {
             lane_of: Vec::new(),
             near_pairs: Vec::new(),
             held_poses: None,
+            anchor: 0,
         }
     }
 }
@@ -321,7 +328,7 @@ fn sphere_f32(s: &LinkSphere) -> [f32; 4] {
     [s.center.x, s.center.y, s.center.z, s.radius].map(|v| v as f32)
 }
 
-/// What the lanes subtract from variable `v`: the first state's base position, for `x` and `y`
+/// What the lanes subtract from variable `v`: the anchor state's base position, for `x` and `y`
 /// (module docs), else nothing.
 fn base_shift(first: &[f64], v: usize) -> f64 {
     if v < 2 { first[v] } else { 0.0 }
@@ -472,8 +479,9 @@ impl SphereBatch {
 
     /// For each of `states` (full states, cleared into `out`), whether the spheres of the links
     /// the plan's variables move are clear of `scene`. States whose other variables differ from
-    /// the first state's are checked one by one by [`SphereModel::links_touch_scene`]. No limit
-    /// or self-collision check: see [`SphereBatch::check`].
+    /// the anchor state's are checked one by one by [`SphereModel::links_touch_scene`]; a
+    /// malformed state (wrong length, a non-finite value) is never clear. No limit or
+    /// self-collision check: see [`SphereBatch::check`].
     pub fn scene_clear(
         &self,
         model: &RobotModel,
@@ -484,13 +492,15 @@ impl SphereBatch {
         out: &mut Vec<bool>,
     ) {
         out.clear();
-        let Some(first) = states.first() else {
-            return;
-        };
-        if model.check_length(first).is_err() || first.iter().any(|v| !v.is_finite()) {
+        // The batch is anchored on its first well-formed state (module docs).
+        let well_formed =
+            |s: &[f64]| model.check_length(s).is_ok() && s.iter().all(|v| v.is_finite());
+        let Some(anchor) = states.iter().position(|s| well_formed(s)) else {
             out.resize(states.len(), false);
             return;
-        }
+        };
+        workspace.anchor = anchor;
+        let first = &states[anchor];
         self.prepare_fixed(model, first, workspace);
         let origin = workspace.origin;
         prepare_obstacles(scene, &origin, &mut workspace.obstacles);
@@ -528,7 +538,9 @@ impl SphereBatch {
         if !odd.is_empty() {
             let mut poses = LinkPoses::new(model);
             for &i in &odd {
-                out[i] = model.fk(&states[i], &mut poses).is_ok()
+                // A non-finite value would pose links nowhere, where nothing is met.
+                out[i] = states[i].iter().all(|v| v.is_finite())
+                    && model.fk(&states[i], &mut poses).is_ok()
                     && !spheres.links_touch_scene(&self.subset.scene_links, &poses, scene);
             }
         }
@@ -587,7 +599,7 @@ impl SphereBatch {
         }
     }
 
-    /// The bounding spheres of the held ends of the subset's pairs at the first state, relative
+    /// The bounding spheres of the held ends of the subset's pairs at the anchor state, relative
     /// to the batch origin.
     fn prepare_held_bounds(
         &self,
@@ -597,7 +609,7 @@ impl SphereBatch {
         workspace: &mut SphereBatchWorkspace,
     ) {
         let origin = workspace.origin;
-        // One incremental FK of the first state: consecutive batches of a planner's motions
+        // One incremental FK of the anchor state: consecutive batches of a planner's motions
         // mostly share their held values, so little is recomputed.
         let poses = workspace
             .held_poses
@@ -662,7 +674,7 @@ impl SphereBatch {
     /// Each moved link's constant part for this batch: for a link below a held one, its world
     /// pose before its own joint moves (relative to the batch origin, the first moved link's
     /// position in `first`); below a moved one, its pose in the parent's frame before its joint
-    /// moves. The base's includes the first state's position, the lanes then holding only their
+    /// moves. The base's includes the anchor state's position, the lanes then holding only their
     /// difference from it (and their heading). Held poses come from the chain above each link.
     fn prepare_fixed(
         &self,
@@ -715,9 +727,9 @@ impl SphereBatch {
         // Unused lanes repeat the chunk's first state; their answers are dropped.
         let chunk: [&[f64]; LANES] =
             std::array::from_fn(|k| states[*lanes.get(k).unwrap_or(&lanes[0])].as_slice());
-        // The batch's first state: the one the held poses were made for. The base position is
+        // The anchor state: the one the held poses were made for. The base position is
         // taken relative to it (module docs).
-        let first = states[0].as_slice();
+        let first = states[workspace.anchor].as_slice();
         for &v in &self.moving {
             let shift = base_shift(first, v);
             workspace.values[v] = f32x8::from(std::array::from_fn::<f32, LANES, _>(|k| {
@@ -1036,6 +1048,44 @@ mod tests {
                 out.len()
             );
         }
+    }
+
+    #[test]
+    fn malformed_states_are_never_clear() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        // An empty scene: every well-formed state is clear.
+        let prepared = SphereScene::new(&CollisionScene::new(vec![]).expect("scene"));
+        let left = model.group("left_arm").expect("group").variables.clone();
+        let plan = spheres.batch(&model, &left);
+        let good = model.default_state();
+        let mut moving_nan = good.clone();
+        moving_nan[left[0]] = f64::NAN;
+        let mut held_nan = good.clone();
+        held_nan[0] = f64::INFINITY;
+        let short = good[1..].to_vec();
+        let mut workspace = SphereBatchWorkspace::new(&model);
+        let mut out = Vec::new();
+        let states = [good.clone(), moving_nan, held_nan, short, good];
+        plan.scene_clear(
+            &model,
+            &spheres,
+            &states,
+            &prepared,
+            &mut workspace,
+            &mut out,
+        );
+        assert_eq!(out, [true, false, false, false, true]);
+        // Malformed first states spoil nothing but themselves.
+        plan.scene_clear(
+            &model,
+            &spheres,
+            &states[1..],
+            &prepared,
+            &mut workspace,
+            &mut out,
+        );
+        assert_eq!(out, [false, false, false, true]);
     }
 
     #[test]
