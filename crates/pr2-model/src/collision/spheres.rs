@@ -475,7 +475,6 @@ mod tests {
         let mut workspace = model.collision_workspace();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let (mut both, mut exact_only, mut rejected) = (0, 0, 0);
-        let (mut states, mut accepted) = (Vec::new(), Vec::new());
         let mut tucked = model.default_state();
         for arm in ["left_arm", "right_arm"] {
             model
@@ -508,21 +507,16 @@ mod tests {
                 exact || !sphere,
                 "the spheres accept a colliding state: {state:?}"
             );
-            if (sphere && accepted.len() < 32) || (!sphere && states.len() < 32) {
-                if sphere {
-                    accepted.push(state.clone())
-                } else {
-                    states.push(state.clone())
-                }
-            }
             match (exact, sphere) {
                 (true, true) => both += 1,
                 (true, false) => exact_only += 1,
                 _ => rejected += 1,
             }
         }
+        // Both kinds are well represented, and the spheres accept most of what the exact check
+        // does (453 of 484 at this seed): tight enough to serve as a fast path.
         assert!(
-            both >= 20 && rejected >= 1000,
+            both >= 20 && rejected >= 1000 && both * 10 >= (both + exact_only) * 8,
             "{both} both, {exact_only} exact only, {rejected} rejected"
         );
     }
