@@ -5,9 +5,9 @@
 //! form (each of a pose's twelve numbers is one `f32x8` holding it for eight states); a link fixed
 //! to a moved one rides on its parent's pose. The box around all links' bounding spheres in all
 //! eight lanes is compared with the obstacles' boxes; only the obstacles it meets are tested, each
-//! link through its bounding sphere, then its spheres in groups of [`GROUP`] under their own
-//! bounds, eight lanes at a time; a chunk stops at the first link after which every lane has met
-//! the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres prove most
+//! link through its bounding sphere, then blocks of [`GROUP`] groups of [`GROUP`] spheres, each
+//! under its own bound, eight lanes at a time; a chunk stops at the first link after which every
+//! lane has met the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres prove most
 //! self-collision pairs apart in each lane, and only the others go to the exact pair test.
 //!
 //! The batch is anchored on its first well-formed state: the links the variables do not move are
@@ -210,6 +210,9 @@ struct BatchLink {
     /// Runs of `spheres` (at most [`GROUP`], neighbours in a shape's grid), each with a bounding
     /// sphere (with [`BOUND_SLACK`]), tested before its spheres.
     groups: Vec<([f32; 4], std::ops::Range<usize>)>,
+    /// Runs of `groups` (at most [`GROUP`]), each with a bounding sphere of all their spheres
+    /// (with [`BOUND_SLACK`]), tested before its groups.
+    blocks: Vec<([f32; 4], std::ops::Range<usize>)>,
     /// The bounding sphere, with [`BOUND_SLACK`]; `None` without geometry.
     bound: Option<[f32; 4]>,
 }
@@ -226,6 +229,7 @@ impl BatchLink {
             motion,
             spheres: Vec::new(),
             groups: Vec::new(),
+            blocks: Vec::new(),
             bound: None,
         }
     }
@@ -397,11 +401,17 @@ impl SphereModel {
                     b
                 })
             };
-            for run in runs {
-                let start = link.spheres.len();
-                link.spheres.extend(run.iter().map(sphere_f32));
-                if let Some(b) = bound(run) {
-                    link.groups.push((b, start..link.spheres.len()));
+            for block in runs.chunks(GROUP) {
+                let first_group = link.groups.len();
+                for run in block {
+                    let start = link.spheres.len();
+                    link.spheres.extend(run.iter().map(sphere_f32));
+                    if let Some(b) = bound(run) {
+                        link.groups.push((b, start..link.spheres.len()));
+                    }
+                }
+                if let Some(b) = bound(&block.concat()) {
+                    link.blocks.push((b, first_group..link.groups.len()));
                 }
             }
             link.bound = bound(&runs.concat());
@@ -883,18 +893,28 @@ fn link_hits(
     if near_mask == 0 {
         return 0;
     }
-    let mut hit = 0u32;
-    for (b, range) in &link.groups {
+    // Blocks of groups, then groups, then spheres: each level only where its bound meets one of
+    // the near obstacles in some lane.
+    let meets = |b: &[f32; 4]| {
         let c = pose.apply(&[b[0], b[1], b[2]]);
         let r = f32x8::splat(b[3]);
-        if !near.iter().any(|&i| touches(&obstacles[i], &c, r).any()) {
+        near.iter().any(|&i| touches(&obstacles[i], &c, r).any())
+    };
+    let mut hit = 0u32;
+    for (b, groups) in &link.blocks {
+        if !meets(b) {
             continue;
         }
-        for s in &link.spheres[range.clone()] {
-            let c = pose.apply(&[s[0], s[1], s[2]]);
-            let r = f32x8::splat(s[3]);
-            for &i in near.iter() {
-                hit |= touches(&obstacles[i], &c, r).to_bitmask();
+        for (b, range) in &link.groups[groups.clone()] {
+            if !meets(b) {
+                continue;
+            }
+            for s in &link.spheres[range.clone()] {
+                let c = pose.apply(&[s[0], s[1], s[2]]);
+                let r = f32x8::splat(s[3]);
+                for &i in near.iter() {
+                    hit |= touches(&obstacles[i], &c, r).to_bitmask();
+                }
             }
         }
         if hit & near_mask == near_mask {
