@@ -1,0 +1,1169 @@
+//! The sphere check of many states at once: the states of one moving set of variables (a motion
+//! segment's interpolated states, say) are checked eight at a time, one state per SIMD lane.
+//!
+//! Only the links the variables move (and that carry geometry) are posed, in structure-of-arrays
+//! form (each of a pose's twelve numbers is one `f32x8` holding it for eight states); a link fixed
+//! to a moved one rides on its parent's pose. The box around all links' bounding spheres in all
+//! eight lanes is compared with the obstacles' boxes; only the obstacles it meets are tested, each
+//! link through its bounding sphere, then blocks of [`GROUP`] groups of [`GROUP`] spheres, each
+//! under its own bound, eight lanes at a time; a chunk stops at the first link after which every
+//! lane has met the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres prove most
+//! self-collision pairs apart in each lane, and only the others go to the exact pair test.
+//!
+//! The batch is anchored on its first well-formed state: the links the variables do not move are
+//! posed for it, and the other states must hold its values there (those that do not are checked
+//! one by one).
+//!
+//! **Precision.** The lanes compute in f32, and positions are taken relative to a point of the
+//! batch (the anchor state's pose of the first moved link), so the numbers the lanes hold are
+//! robot-sized (a few metres) wherever the robot stands. One f32 operation on such numbers
+//! rounds by at most 2⁻²⁴ of the magnitude, under 0.3 µm at 4 m; a sphere centre goes through at
+//! most a few hundred of them down the PR2's chains (each pose product is three-term sums), so it
+//! is off by well under 0.1 mm, and the obstacles' data are rounded the same way. Every sphere's
+//! radius carries the 1 mm bound margin, which covers this more than tenfold: the batch stays
+//! sound against the exact checks. It may answer differently from the f64
+//! [`SphereModel::links_touch_scene`] only for a sphere within about a micrometre of touching,
+//! which the tests' random states never hit.
+
+use collision::ObstacleShape;
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use wide::f32x8;
+
+use super::LinkSphere;
+use super::spheres::{SphereModel, SphereScene, enclosing};
+use super::{CollisionSubset, CollisionWorkspace};
+use crate::fk::LinkPoses;
+use crate::model::{JointKind, JointValue, RobotModel};
+
+/// States per SIMD chunk.
+const LANES: usize = 8;
+
+/// Most spheres under one group bound: a link's hundreds of spheres (the base's) are tested only
+/// in the groups whose bound meets an obstacle.
+const GROUP: usize = 8;
+
+/// Slack (m) on a link's bounding sphere in f32, so that its test never drops a lane the
+/// sphere tests would find in contact (rounding, see the module docs).
+const BOUND_SLACK: f32 = 1e-4;
+
+/// A rigid transform in each of eight lanes: rotation rows, then translation.
+#[derive(Debug, Clone, Copy)]
+struct Pose8 {
+    r: [f32x8; 9],
+    t: [f32x8; 3],
+}
+
+impl Pose8 {
+    /// `pose` in every lane, its translation shifted by `-origin`.
+    fn splat(pose: &Isometry3<f64>, origin: &Vector3<f64>) -> Self {
+        let m = pose.rotation.to_rotation_matrix();
+        let t = pose.translation.vector - origin;
+        Self {
+            r: std::array::from_fn(|k| f32x8::splat(m[(k / 3, k % 3)] as f32)),
+            t: std::array::from_fn(|k| f32x8::splat(t[k] as f32)),
+        }
+    }
+
+    /// The rotation by angle `q` (per lane) about unit axis `a` (Rodrigues' formula).
+    fn rotation(a: &[f32; 3], q: f32x8) -> Self {
+        let (s, c) = q.sin_cos();
+        let v = f32x8::ONE - c;
+        let [x, y, z] = a.map(f32x8::splat);
+        Self {
+            r: [
+                c + v * x * x,
+                v * x * y - s * z,
+                v * x * z + s * y,
+                v * x * y + s * z,
+                c + v * y * y,
+                v * y * z - s * x,
+                v * x * z - s * y,
+                v * y * z + s * x,
+                c + v * z * z,
+            ],
+            t: [f32x8::ZERO; 3],
+        }
+    }
+
+    /// The planar motion by (`dx`, `dy`) and a turn `theta` about z.
+    fn planar(dx: f32x8, dy: f32x8, theta: f32x8) -> Self {
+        let (s, c) = theta.sin_cos();
+        let (o, i) = (f32x8::ZERO, f32x8::ONE);
+        Self {
+            r: [c, -s, o, s, c, o, o, o, i],
+            t: [dx, dy, o],
+        }
+    }
+
+    /// `self ∘ other`.
+    fn then(&self, other: &Self) -> Self {
+        let (a, b) = (&self.r, &other.r);
+        let r = std::array::from_fn(|k| {
+            let (i, j) = (k / 3, k % 3);
+            a[3 * i].mul_add(
+                b[j],
+                a[3 * i + 1].mul_add(b[3 + j], a[3 * i + 2] * b[6 + j]),
+            )
+        });
+        Self {
+            r,
+            t: self.apply_v(other.t),
+        }
+    }
+
+    /// `self ∘ translation(d)`: the rotation kept, the translation moved by the turned `d`.
+    fn shifted(&self, d: [f32x8; 3]) -> Self {
+        Self {
+            r: self.r,
+            t: self.apply_v(d),
+        }
+    }
+
+    /// `self ∘ rotation(e_k, q)`: a turn about coordinate axis `k` changes only the two other
+    /// columns.
+    fn turned(&self, k: usize, q: f32x8) -> Self {
+        let (s, c) = q.sin_cos();
+        // The columns (i, j) such that (i, j, k) is a cyclic order of the axes.
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let mut r = self.r;
+        for row in 0..3 {
+            let (a, b) = (self.r[3 * row + i], self.r[3 * row + j]);
+            r[3 * row + i] = c.mul_add(a, s * b);
+            r[3 * row + j] = c.mul_add(b, -(s * a));
+        }
+        Self { r, t: self.t }
+    }
+
+    /// The point `p` (per lane) moved by this pose.
+    fn apply_v(&self, p: [f32x8; 3]) -> [f32x8; 3] {
+        let r = &self.r;
+        std::array::from_fn(|i| {
+            r[3 * i].mul_add(
+                p[0],
+                r[3 * i + 1].mul_add(p[1], r[3 * i + 2].mul_add(p[2], self.t[i])),
+            )
+        })
+    }
+
+    /// The point `p` (the same in every lane) moved by this pose.
+    fn apply(&self, p: &[f32; 3]) -> [f32x8; 3] {
+        self.apply_v(p.map(f32x8::splat))
+    }
+}
+
+/// How a moved link's pose follows from the lanes' variables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Motion {
+    /// A fixed joint: the constant part only.
+    Fixed,
+    /// A revolute or continuous joint about `axis` by `multiplier · state[variable] + offset`;
+    /// `basis` names the axis when it is a coordinate axis (index, sign), the usual case, which
+    /// turns two columns instead of multiplying matrices.
+    Turn {
+        axis: [f32; 3],
+        basis: Option<(usize, f32)>,
+        variable: usize,
+        multiplier: f32,
+        offset: f32,
+    },
+    /// A prismatic joint along `axis`, the value as for `Turn`.
+    Slide {
+        axis: [f32; 3],
+        variable: usize,
+        multiplier: f32,
+        offset: f32,
+    },
+    /// The planar base (variables 0, 1, 2), its position relative to the anchor state's.
+    Planar,
+}
+
+/// Where a moved link's parent pose comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Parent {
+    /// A link the variables do not move (its pose is the anchor state's), or none for the root.
+    Held(Option<usize>),
+    /// An earlier moved link, by its place in [`SphereBatch::links`].
+    Moved(usize),
+}
+
+/// Where one link of a self-collision pair is: carried by a moved slot (its bounding sphere
+/// covers the link's), or held (its own bounding sphere at its first-state pose).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum End {
+    Slot(usize),
+    Held(usize),
+}
+
+/// One moved link of a batch plan.
+#[derive(Debug, Clone, PartialEq)]
+struct BatchLink {
+    parent: Parent,
+    /// The link's pose in its parent's frame before its joint moves (joint origin; for the base,
+    /// the base origin).
+    origin: Isometry3<f64>,
+    /// `origin`'s translation when its rotation is the identity (as URDF joints mostly are), so
+    /// posing below a moved parent is a shift, not a product.
+    shift: Option<[f32; 3]>,
+    motion: Motion,
+    /// Spheres in the link frame, with those of the links fixed to it: x, y, z, radius.
+    spheres: Vec<[f32; 4]>,
+    /// Runs of `spheres` (at most [`GROUP`], neighbours in a shape's grid), each with a bounding
+    /// sphere (with [`BOUND_SLACK`]), tested before its spheres.
+    groups: Vec<([f32; 4], std::ops::Range<usize>)>,
+    /// Runs of `groups` (at most [`GROUP`]), each with a bounding sphere of all their spheres
+    /// (with [`BOUND_SLACK`]), tested before its groups.
+    blocks: Vec<([f32; 4], std::ops::Range<usize>)>,
+    /// The bounding sphere, with [`BOUND_SLACK`]; `None` without geometry.
+    bound: Option<[f32; 4]>,
+}
+
+impl BatchLink {
+    /// A link without spheres yet.
+    fn new(parent: Parent, origin: Isometry3<f64>, motion: Motion) -> Self {
+        let shift = (origin.rotation == UnitQuaternion::identity())
+            .then(|| axis_f32(&origin.translation.vector));
+        Self {
+            parent,
+            origin,
+            shift,
+            motion,
+            spheres: Vec::new(),
+            groups: Vec::new(),
+            blocks: Vec::new(),
+            bound: None,
+        }
+    }
+}
+
+/// A plan for checking many states of one set of moving variables against the scene with the
+/// sphere model, eight states at a time (module docs). Made by [`SphereModel::batch`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereBatch {
+    links: Vec<BatchLink>,
+    /// The moving variables (sorted, each once) and the others.
+    moving: Vec<usize>,
+    held: Vec<usize>,
+    /// Per self-collision pair of the subset, where each link's bounding sphere comes from.
+    pair_ends: Vec<[End; 2]>,
+    subset: CollisionSubset,
+}
+
+/// One obstacle for the lanes: relative to the batch origin, in f32.
+#[derive(Debug, Clone, Copy)]
+struct Obstacle8 {
+    /// World-to-obstacle rotation rows.
+    to_local: [f32; 9],
+    center: [f32; 3],
+    shape: Shape8,
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Shape8 {
+    Box([f32; 3]),
+    Cylinder { radius: f32, half_height: f32 },
+}
+
+/// Scratch space of [`SphereBatch::scene_clear`], reused between calls.
+#[derive(Debug, Clone)]
+pub struct SphereBatchWorkspace {
+    poses: Vec<Pose8>,
+    fixed: Vec<Pose8>,
+    /// Per moved link with geometry: its slot and its bounding sphere's centre in the lanes.
+    bounds: Vec<(usize, [f32x8; 3])>,
+    /// Obstacles the box around all bounding spheres meets.
+    candidates: Vec<usize>,
+    obstacles: Vec<Obstacle8>,
+    near: Vec<usize>,
+    /// The batch origin (module docs).
+    origin: Vector3<f64>,
+    /// Per state variable, its value in the lanes (the base position relative to the first
+    /// state's).
+    values: Vec<f32x8>,
+    /// States checked one by one.
+    odd: Vec<usize>,
+    /// Whether the chunks also find which self-collision pairs may touch ([`SphereBatch::check`]).
+    with_pairs: bool,
+    /// Per slot, its bounding sphere's centre in the lanes of the current chunk.
+    slot_bounds: Vec<[f32x8; 3]>,
+    /// Per pair end held, its bounding sphere for this batch (x, y, z, radius), by pair.
+    held_bounds: Vec<[[f32; 4]; 2]>,
+    /// Per chunk and pair, the lanes in which the pair's bounding spheres meet.
+    close: Vec<u32>,
+    /// Per state, its chunk and lane, `None` for a state checked one by one.
+    lane_of: Vec<Option<(usize, usize)>>,
+    /// The pairs to test exactly for one state.
+    near_pairs: Vec<(usize, usize)>,
+    /// Link poses of the last batch's anchor state (for the held pair ends).
+    held_poses: Option<LinkPoses>,
+    /// The state the current batch is anchored on: its first well-formed one.
+    anchor: usize,
+}
+
+impl SphereBatchWorkspace {
+    /// A workspace for batches of `model`.
+    pub fn new(model: &RobotModel) -> Self {
+        let links = model.links().len();
+        Self {
+            poses: Vec::with_capacity(links),
+            fixed: Vec::with_capacity(links),
+            bounds: Vec::new(),
+            candidates: Vec::new(),
+            obstacles: Vec::new(),
+            near: Vec::new(),
+            origin: Vector3::zeros(),
+            values: vec![f32x8::ZERO; model.state_dim()],
+            odd: Vec::new(),
+            with_pairs: false,
+            slot_bounds: Vec::new(),
+            held_bounds: Vec::new(),
+            close: Vec::new(),
+            lane_of: Vec::new(),
+            near_pairs: Vec::new(),
+            held_poses: None,
+            anchor: 0,
+        }
+    }
+}
+
+/// A sphere as the lanes read it: x, y, z, radius.
+fn sphere_f32(s: &LinkSphere) -> [f32; 4] {
+    [s.center.x, s.center.y, s.center.z, s.radius].map(|v| v as f32)
+}
+
+/// What the lanes subtract from variable `v`: the anchor state's base position, for `x` and `y`
+/// (module docs), else nothing.
+fn base_shift(first: &[f64], v: usize) -> f64 {
+    if v < 2 { first[v] } else { 0.0 }
+}
+
+/// `(k, ±1)` when `axis` is ± the k-th coordinate axis exactly.
+fn basis_axis(axis: &Vector3<f64>) -> Option<(usize, f32)> {
+    (0..3).find_map(|k| {
+        let rest_zero = (0..3).all(|j| j == k || axis[j] == 0.0);
+        (rest_zero && axis[k].abs() == 1.0).then(|| (k, axis[k].signum() as f32))
+    })
+}
+
+fn axis_f32(axis: &Vector3<f64>) -> [f32; 3] {
+    [axis.x as f32, axis.y as f32, axis.z as f32]
+}
+
+impl SphereModel {
+    /// The batch plan for states that differ only in `variables` (state indices): the links they
+    /// move that carry geometry (or have some below them), and the self-collision pairs
+    /// [`RobotModel::collision_subset`] keeps for them.
+    pub fn batch(&self, model: &RobotModel, variables: &[usize]) -> SphereBatch {
+        let moved = model.links_moved_by(variables);
+        // Per link: the slot whose pose carries it, and its pose in that slot's frame.
+        let mut place: Vec<Option<(usize, Isometry3<f64>)>> = vec![None; model.links.len()];
+        let mut links: Vec<BatchLink> = Vec::with_capacity(moved.len());
+        // Per slot, its spheres in runs of at most GROUP, a run from one link.
+        let mut gathered: Vec<Vec<Vec<LinkSphere>>> = Vec::with_capacity(moved.len());
+        // Links with no geometry at or below them (tool frames, sensors) need no pose.
+        let carries = |link: usize| {
+            (link..model.links[link].subtree_end).any(|l| !self.link_spheres(l).is_empty())
+        };
+        for &link in moved.iter().filter(|&&l| carries(l)) {
+            let (origin, motion) = link_motion(model, link);
+            let parent = model.links[link].parent;
+            let here = match (parent.and_then(|p| place[p]), motion) {
+                // Below a moved link through a fixed joint: it rides on its parent's slot, its
+                // spheres moved into that slot's frame.
+                (Some((slot, offset)), Motion::Fixed) => (slot, offset * origin),
+                (above, _) => {
+                    let (parent, origin) = match above {
+                        Some((slot, offset)) => (Parent::Moved(slot), offset * origin),
+                        None => (Parent::Held(parent), origin),
+                    };
+                    links.push(BatchLink::new(parent, origin, motion));
+                    gathered.push(Vec::new());
+                    (links.len() - 1, Isometry3::identity())
+                }
+            };
+            place[link] = Some(here);
+            let moved_in: Vec<LinkSphere> = self
+                .link_spheres(link)
+                .iter()
+                .map(|s| LinkSphere {
+                    center: here.1 * s.center,
+                    radius: s.radius,
+                })
+                .collect();
+            gathered[here.0].extend(moved_in.chunks(GROUP).map(<[LinkSphere]>::to_vec));
+        }
+        for (link, runs) in links.iter_mut().zip(&gathered) {
+            let bound = |spheres: &[LinkSphere]| {
+                enclosing(spheres).map(|b| {
+                    let mut b = sphere_f32(&b);
+                    b[3] += BOUND_SLACK;
+                    b
+                })
+            };
+            for block in runs.chunks(GROUP) {
+                let first_group = link.groups.len();
+                for run in block {
+                    let start = link.spheres.len();
+                    link.spheres.extend(run.iter().map(sphere_f32));
+                    if let Some(b) = bound(run) {
+                        link.groups.push((b, start..link.spheres.len()));
+                    }
+                }
+                if let Some(b) = bound(&block.concat()) {
+                    link.blocks.push((b, first_group..link.groups.len()));
+                }
+            }
+            link.bound = bound(&runs.concat());
+        }
+        let mut moving: Vec<usize> = variables
+            .iter()
+            .copied()
+            .filter(|&v| v < model.state_dim())
+            .collect();
+        moving.sort_unstable();
+        moving.dedup();
+        let held = (0..model.state_dim())
+            .filter(|v| moving.binary_search(v).is_err())
+            .collect();
+        let subset = model.collision_subset(variables);
+        let end = |link: usize| place[link].map_or(End::Held(link), |(slot, _)| End::Slot(slot));
+        let pair_ends = subset
+            .pairs
+            .iter()
+            .map(|&(a, b)| [end(a), end(b)])
+            .collect();
+        SphereBatch {
+            links,
+            moving,
+            held,
+            pair_ends,
+            subset,
+        }
+    }
+}
+
+/// Link `link`'s pose in its parent's frame before its joint moves, and how the joint moves it.
+fn link_motion(model: &RobotModel, link: usize) -> (Isometry3<f64>, Motion) {
+    if link == model.base.link {
+        return (model.base.origin, Motion::Planar);
+    }
+    let Some(j) = model.links[link].parent_joint else {
+        return (Isometry3::identity(), Motion::Fixed);
+    };
+    let joint = &model.joints[j];
+    let (variable, multiplier, offset) = match joint.value {
+        JointValue::Variable(v) => (v, 1.0, 0.0),
+        JointValue::Mimic {
+            variable,
+            multiplier,
+            offset,
+        } => (variable, multiplier as f32, offset as f32),
+        JointValue::Fixed => return (joint.origin, Motion::Fixed),
+    };
+    let axis = axis_f32(&joint.axis);
+    let motion = match joint.kind {
+        JointKind::Revolute | JointKind::Continuous => Motion::Turn {
+            axis,
+            basis: basis_axis(&joint.axis),
+            variable,
+            multiplier,
+            offset,
+        },
+        JointKind::Prismatic => Motion::Slide {
+            axis,
+            variable,
+            multiplier,
+            offset,
+        },
+        JointKind::Fixed | JointKind::Planar => Motion::Fixed,
+    };
+    (joint.origin, motion)
+}
+
+impl SphereBatch {
+    /// The collision subset of the plan's variables (scene links and self-collision pairs).
+    pub fn subset(&self) -> &CollisionSubset {
+        &self.subset
+    }
+
+    /// For each of `states` (full states, cleared into `out`), whether the spheres of the links
+    /// the plan's variables move are clear of `scene`. States whose other variables differ from
+    /// the anchor state's are checked one by one by [`SphereModel::links_touch_scene`]; a
+    /// malformed state (wrong length, a non-finite value) is never clear. No limit or
+    /// self-collision check: see [`SphereBatch::check`].
+    pub fn scene_clear(
+        &self,
+        model: &RobotModel,
+        spheres: &SphereModel,
+        states: &[Vec<f64>],
+        scene: &SphereScene,
+        workspace: &mut SphereBatchWorkspace,
+        out: &mut Vec<bool>,
+    ) {
+        out.clear();
+        // The batch is anchored on its first well-formed state (module docs).
+        let well_formed =
+            |s: &[f64]| model.check_length(s).is_ok() && s.iter().all(|v| v.is_finite());
+        let Some(anchor) = states.iter().position(|s| well_formed(s)) else {
+            out.resize(states.len(), false);
+            return;
+        };
+        workspace.anchor = anchor;
+        let first = &states[anchor];
+        self.prepare_fixed(model, first, workspace);
+        let origin = workspace.origin;
+        prepare_obstacles(scene, &origin, &mut workspace.obstacles);
+        if workspace.with_pairs {
+            self.prepare_held_bounds(model, spheres, first, workspace);
+        }
+        workspace.values.resize(model.state_dim(), f32x8::ZERO);
+        for &v in &self.held {
+            workspace.values[v] = f32x8::splat((first[v] - base_shift(first, v)) as f32);
+        }
+        out.resize(states.len(), false);
+        let mut odd = std::mem::take(&mut workspace.odd);
+        odd.clear();
+        workspace.lane_of.clear();
+        workspace.lane_of.resize(states.len(), None);
+        workspace.close.clear();
+        let (mut lanes, mut filled, mut chunks) = ([0usize; LANES], 0, 0);
+        for (i, state) in states.iter().enumerate() {
+            if self.same_held(first, state) {
+                lanes[filled] = i;
+                filled += 1;
+            } else {
+                odd.push(i);
+            }
+            if filled == LANES || (i + 1 == states.len() && filled > 0) {
+                let hit = self.chunk_hits(states, &lanes[..filled], workspace);
+                for (k, &lane) in lanes[..filled].iter().enumerate() {
+                    out[lane] = hit & (1 << k) == 0;
+                    workspace.lane_of[lane] = Some((chunks, k));
+                }
+                chunks += 1;
+                filled = 0;
+            }
+        }
+        if !odd.is_empty() {
+            let mut poses = LinkPoses::new(model);
+            for &i in &odd {
+                // A non-finite value would pose links nowhere, where nothing is met.
+                out[i] = states[i].iter().all(|v| v.is_finite())
+                    && model.fk(&states[i], &mut poses).is_ok()
+                    && !spheres.links_touch_scene(&self.subset.scene_links, &poses, scene);
+            }
+        }
+        workspace.odd = odd;
+    }
+
+    /// Full validity of each of `states`, into `out` (cleared first): within limits, clear of the
+    /// scene by [`SphereBatch::scene_clear`], and free of self-collision in the plan's pairs by
+    /// the exact pair test. Sound, as [`RobotModel::is_state_valid_subset`], when the variables
+    /// outside the plan hold values at which the full check passed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn check(
+        &self,
+        model: &RobotModel,
+        spheres: &SphereModel,
+        states: &[Vec<f64>],
+        scene: &SphereScene,
+        workspace: &mut SphereBatchWorkspace,
+        exact: &mut CollisionWorkspace,
+        out: &mut Vec<bool>,
+    ) {
+        if self.moving.len() + self.held.len() != model.state_dim()
+            || self.subset.link_count != model.links.len()
+        {
+            out.clear();
+            out.resize(states.len(), false);
+            return;
+        }
+        workspace.with_pairs = true;
+        self.scene_clear(model, spheres, states, scene, workspace, out);
+        workspace.with_pairs = false;
+        let pairs = &self.subset.pairs;
+        for (i, state) in states.iter().enumerate() {
+            if !out[i] || !model.state_in_limits(state) {
+                out[i] = false;
+                continue;
+            }
+            // Only the pairs whose bounding spheres meet in this state's lane need the exact
+            // test (all of them for a state checked one by one); none needs no posing.
+            let mut near = std::mem::take(&mut workspace.near_pairs);
+            near.clear();
+            match workspace.lane_of[i] {
+                Some((chunk, lane)) => near.extend(
+                    pairs
+                        .iter()
+                        .zip(&workspace.close[chunk * pairs.len()..])
+                        .filter(|(_, mask)| *mask & (1 << lane) != 0)
+                        .map(|(&pair, _)| pair),
+                ),
+                None => near.extend_from_slice(pairs),
+            }
+            out[i] = near.is_empty()
+                || (exact.update(model, state).is_ok()
+                    && !model.collision.self_collides(&near, exact));
+            workspace.near_pairs = near;
+        }
+    }
+
+    /// The bounding spheres of the held ends of the subset's pairs at the anchor state, relative
+    /// to the batch origin.
+    fn prepare_held_bounds(
+        &self,
+        model: &RobotModel,
+        spheres: &SphereModel,
+        first: &[f64],
+        workspace: &mut SphereBatchWorkspace,
+    ) {
+        let origin = workspace.origin;
+        // One incremental FK of the anchor state: consecutive batches of a planner's motions
+        // mostly share their held values, so little is recomputed.
+        let poses = workspace
+            .held_poses
+            .get_or_insert_with(|| LinkPoses::new(model));
+        // Unposed, a held end reaches everywhere: every pair goes to the exact test.
+        let reach = if model.fk_update(first, poses).is_ok() {
+            0.0
+        } else {
+            f32::INFINITY
+        };
+        let poses = &*poses;
+        let held = |end: End| match end {
+            End::Held(link) => spheres.link_bound(link).map_or([0.0; 4], |b| {
+                let c = poses.poses()[link] * b.center;
+                let c = c.coords - origin;
+                [
+                    c.x as f32,
+                    c.y as f32,
+                    c.z as f32,
+                    b.radius as f32 + BOUND_SLACK + reach,
+                ]
+            }),
+            End::Slot(_) => [0.0; 4],
+        };
+        workspace.held_bounds.clear();
+        workspace
+            .held_bounds
+            .extend(self.pair_ends.iter().map(|&[a, b]| [held(a), held(b)]));
+    }
+
+    /// Appends this chunk's lanes masks, per pair, of the lanes in which the pair's bounding
+    /// spheres meet (spheres that do not meet prove the pair apart, as the spheres cover the
+    /// links' geometry).
+    fn pair_masks(&self, workspace: &mut SphereBatchWorkspace) {
+        let SphereBatchWorkspace {
+            slot_bounds,
+            held_bounds,
+            close,
+            ..
+        } = workspace;
+        for (p, ends) in self.pair_ends.iter().enumerate() {
+            let sphere = |e: usize| match ends[e] {
+                End::Slot(slot) => (
+                    slot_bounds[slot],
+                    self.links[slot].bound.map_or(0.0, |b| b[3]),
+                ),
+                End::Held(_) => {
+                    let b = held_bounds[p][e];
+                    ([b[0], b[1], b[2]].map(f32x8::splat), b[3])
+                }
+            };
+            let ((ca, ra), (cb, rb)) = (sphere(0), sphere(1));
+            let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
+                let d = ca[k] - cb[k];
+                d.mul_add(d, sum)
+            });
+            let reach = f32x8::splat(ra + rb);
+            close.push(d2.simd_le(reach * reach).to_bitmask());
+        }
+    }
+
+    /// Each moved link's constant part for this batch: for a link below a held one, its world
+    /// pose before its own joint moves (relative to the batch origin, the first moved link's
+    /// position in `first`); below a moved one, its pose in the parent's frame before its joint
+    /// moves. The base's includes the anchor state's position, the lanes then holding only their
+    /// difference from it (and their heading). Held poses come from the chain above each link.
+    fn prepare_fixed(
+        &self,
+        model: &RobotModel,
+        first: &[f64],
+        workspace: &mut SphereBatchWorkspace,
+    ) {
+        let local = |link: &BatchLink| {
+            if link.motion == Motion::Planar {
+                link.origin * Translation3::new(first[0], first[1], 0.0)
+            } else {
+                link.origin
+            }
+        };
+        let above = |link: &BatchLink| match link.parent {
+            Parent::Held(Some(p)) => model.chain_pose(p, first) * local(link),
+            _ => local(link),
+        };
+        let origin = self
+            .links
+            .first()
+            .map_or(Vector3::zeros(), |l| above(l).translation.vector);
+        workspace.origin = origin;
+        workspace.fixed.clear();
+        workspace
+            .fixed
+            .extend(self.links.iter().map(|link| match link.parent {
+                Parent::Held(_) => Pose8::splat(&above(link), &origin),
+                Parent::Moved(_) => Pose8::splat(&local(link), &Vector3::zeros()),
+            }));
+    }
+
+    /// Whether `state` holds `first`'s values in every variable the plan does not move, and
+    /// finite ones in those it moves (`first` being all finite).
+    fn same_held(&self, first: &[f64], state: &[f64]) -> bool {
+        state.len() == first.len()
+            && self.held.iter().all(|&v| state[v] == first[v])
+            && self.moving.iter().all(|&v| state[v].is_finite())
+    }
+
+    /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle: every moved link is
+    /// posed, the box around all their bounding spheres in all lanes picks the obstacles that
+    /// may be met (none, mostly), then each link is tested against those.
+    fn chunk_hits(
+        &self,
+        states: &[Vec<f64>],
+        lanes: &[usize],
+        workspace: &mut SphereBatchWorkspace,
+    ) -> u32 {
+        // Unused lanes repeat the chunk's first state; their answers are dropped.
+        let chunk: [&[f64]; LANES] =
+            std::array::from_fn(|k| states[*lanes.get(k).unwrap_or(&lanes[0])].as_slice());
+        // The anchor state: the one the held poses were made for. The base position is
+        // taken relative to it (module docs).
+        let first = states[workspace.anchor].as_slice();
+        for &v in &self.moving {
+            let shift = base_shift(first, v);
+            workspace.values[v] = f32x8::from(std::array::from_fn::<f32, LANES, _>(|k| {
+                (chunk[k][v] - shift) as f32
+            }));
+        }
+        workspace.poses.clear();
+        workspace.bounds.clear();
+        workspace
+            .slot_bounds
+            .resize(self.links.len(), [f32x8::ZERO; 3]);
+        let mut lo = [f32x8::splat(f32::INFINITY); 3];
+        let mut hi = [f32x8::splat(f32::NEG_INFINITY); 3];
+        for (slot, link) in self.links.iter().enumerate() {
+            let pose = self.link_pose(slot, link, workspace);
+            workspace.poses.push(pose);
+            if let Some(b) = link.bound {
+                let c = pose.apply(&[b[0], b[1], b[2]]);
+                let r = f32x8::splat(b[3]);
+                for k in 0..3 {
+                    lo[k] = lo[k].min(c[k] - r);
+                    hi[k] = hi[k].max(c[k] + r);
+                }
+                workspace.bounds.push((slot, c));
+                workspace.slot_bounds[slot] = c;
+            }
+        }
+        if workspace.with_pairs {
+            self.pair_masks(workspace);
+        }
+        let lo = lo.map(|x| x.to_array().into_iter().fold(f32::INFINITY, f32::min));
+        let hi = hi.map(|x| x.to_array().into_iter().fold(f32::NEG_INFINITY, f32::max));
+        let SphereBatchWorkspace {
+            obstacles,
+            near,
+            candidates,
+            bounds,
+            poses,
+            ..
+        } = workspace;
+        candidates.clear();
+        candidates.extend((0..obstacles.len()).filter(|&i| {
+            (0..3).all(|k| lo[k] <= obstacles[i].hi[k] && obstacles[i].lo[k] <= hi[k])
+        }));
+        if candidates.is_empty() {
+            return 0;
+        }
+        let full = (1u32 << lanes.len()) - 1;
+        let mut hit = 0u32;
+        for &(slot, c) in bounds.iter() {
+            let link = &self.links[slot];
+            hit |= link_hits(link, &c, &poses[slot], obstacles, candidates, near) & full;
+            if hit == full {
+                break;
+            }
+        }
+        hit
+    }
+
+    /// The world pose (relative to the batch origin) of `link` in every lane.
+    fn link_pose(&self, slot: usize, link: &BatchLink, workspace: &SphereBatchWorkspace) -> Pose8 {
+        let value = |variable: usize, multiplier: f32, offset: f32| {
+            workspace.values[variable].mul_add(f32x8::splat(multiplier), f32x8::splat(offset))
+        };
+        let before = match (link.parent, link.shift) {
+            (Parent::Held(_), _) => workspace.fixed[slot],
+            (Parent::Moved(p), Some(t)) => workspace.poses[p].shifted(t.map(f32x8::splat)),
+            (Parent::Moved(p), None) => workspace.poses[p].then(&workspace.fixed[slot]),
+        };
+        match link.motion {
+            Motion::Fixed => before,
+            Motion::Turn {
+                axis,
+                basis,
+                variable,
+                multiplier,
+                offset,
+            } => {
+                let q = value(variable, multiplier, offset);
+                match basis {
+                    Some((k, sign)) => before.turned(k, q * f32x8::splat(sign)),
+                    None => before.then(&Pose8::rotation(&axis, q)),
+                }
+            }
+            Motion::Slide {
+                axis,
+                variable,
+                multiplier,
+                offset,
+            } => {
+                let q = value(variable, multiplier, offset);
+                before.shifted(axis.map(|a| f32x8::splat(a) * q))
+            }
+            Motion::Planar => {
+                let v = &workspace.values;
+                before.then(&Pose8::planar(v[0], v[1], v[2]))
+            }
+        }
+    }
+}
+
+/// Fills `out` with the obstacles of `scene` relative to `origin`, in f32.
+fn prepare_obstacles(scene: &SphereScene, origin: &Vector3<f64>, out: &mut Vec<Obstacle8>) {
+    out.clear();
+    out.extend(scene.obstacles().iter().map(|o| {
+        let v = |x: Vector3<f64>| [x.x as f32, x.y as f32, x.z as f32];
+        let m: &Matrix3<f64> = &o.to_local;
+        Obstacle8 {
+            to_local: std::array::from_fn(|k| m[(k / 3, k % 3)] as f32),
+            center: v(o.center - origin),
+            shape: match o.shape {
+                ObstacleShape::Box { half_extents } => Shape8::Box(half_extents.map(|h| h as f32)),
+                ObstacleShape::Cylinder {
+                    radius,
+                    half_height,
+                } => Shape8::Cylinder {
+                    radius: radius as f32,
+                    half_height: half_height as f32,
+                },
+            },
+            lo: v(o.lo - origin),
+            hi: v(o.hi - origin),
+        }
+    }));
+}
+
+/// The lanes (bits) in which a sphere of `link` at `pose` meets one of the `candidates`
+/// obstacles: those its bounding sphere (centred at `bound` in the lanes) meets in some lane are
+/// kept in `near`, then each sphere is tested against each of them in every lane.
+fn link_hits(
+    link: &BatchLink,
+    bound: &[f32x8; 3],
+    pose: &Pose8,
+    obstacles: &[Obstacle8],
+    candidates: &[usize],
+    near: &mut Vec<usize>,
+) -> u32 {
+    let Some(b) = link.bound else {
+        return 0;
+    };
+    let r = f32x8::splat(b[3]);
+    near.clear();
+    let mut near_mask = 0u32;
+    for &i in candidates {
+        let mask = touches(&obstacles[i], bound, r).to_bitmask();
+        if mask != 0 {
+            near.push(i);
+            near_mask |= mask;
+        }
+    }
+    if near_mask == 0 {
+        return 0;
+    }
+    // Blocks of groups, then groups, then spheres: each level only where its bound meets one of
+    // the near obstacles in some lane.
+    let meets = |b: &[f32; 4]| {
+        let c = pose.apply(&[b[0], b[1], b[2]]);
+        let r = f32x8::splat(b[3]);
+        near.iter().any(|&i| touches(&obstacles[i], &c, r).any())
+    };
+    let mut hit = 0u32;
+    for (b, groups) in &link.blocks {
+        if !meets(b) {
+            continue;
+        }
+        for (b, range) in &link.groups[groups.clone()] {
+            if !meets(b) {
+                continue;
+            }
+            for s in &link.spheres[range.clone()] {
+                let c = pose.apply(&[s[0], s[1], s[2]]);
+                let r = f32x8::splat(s[3]);
+                for &i in near.iter() {
+                    hit |= touches(&obstacles[i], &c, r).to_bitmask();
+                }
+            }
+        }
+        if hit & near_mask == near_mask {
+            break;
+        }
+    }
+    hit
+}
+
+/// Per lane, whether the ball at `c` of radius `r` meets obstacle `o` (a mask).
+fn touches(o: &Obstacle8, c: &[f32x8; 3], r: f32x8) -> f32x8 {
+    let d: [f32x8; 3] = std::array::from_fn(|k| c[k] - f32x8::splat(o.center[k]));
+    let m = o.to_local.map(f32x8::splat);
+    let local: [f32x8; 3] = std::array::from_fn(|i| {
+        m[3 * i].mul_add(d[0], m[3 * i + 1].mul_add(d[1], m[3 * i + 2] * d[2]))
+    });
+    let zero = f32x8::ZERO;
+    let gap2 = match o.shape {
+        Shape8::Box(h) => (0..3).fold(zero, |sum, k| {
+            let g = (local[k].abs() - f32x8::splat(h[k])).max(zero);
+            g.mul_add(g, sum)
+        }),
+        Shape8::Cylinder {
+            radius,
+            half_height,
+        } => {
+            let radial = (local[0].mul_add(local[0], local[1] * local[1]).sqrt()
+                - f32x8::splat(radius))
+            .max(zero);
+            let axial = (local[2].abs() - f32x8::splat(half_height)).max(zero);
+            radial.mul_add(radial, axial * axial)
+        }
+    };
+    gap2.simd_le(r * r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use collision::{CollisionScene, Obstacle};
+    use rand::{RngExt, SeedableRng};
+    use std::f64::consts::PI;
+
+    /// Furniture close around the robot, a thin plate, a pillar and a turned box.
+    fn cluttered() -> CollisionScene {
+        CollisionScene::new(vec![
+            Obstacle::axis_aligned_box("desk", [0.75, 0.0, 0.36], [0.3, 0.6, 0.36]),
+            Obstacle::axis_aligned_box("shelf", [0.0, -0.8, 0.9], [0.5, 0.15, 0.9]),
+            Obstacle::axis_aligned_box("plate", [0.0, 0.75, 1.0], [0.4, 0.004, 0.3]),
+            Obstacle {
+                name: "pillar".into(),
+                shape: ObstacleShape::Cylinder {
+                    radius: 0.1,
+                    half_height: 1.0,
+                },
+                pose: Isometry3::translation(-0.6, 0.4, 1.0),
+            },
+            Obstacle {
+                name: "tilted".into(),
+                shape: ObstacleShape::Box {
+                    half_extents: [0.2, 0.02, 0.3],
+                },
+                pose: Isometry3::new(Vector3::new(-0.5, -0.5, 0.8), Vector3::z() * 0.7),
+            },
+        ])
+        .expect("scene")
+    }
+
+    /// `count` states that vary `variables` of `held` at random within their limits (the base
+    /// within 0.8 m of the origin, any heading).
+    fn states(
+        model: &RobotModel,
+        held: &[f64],
+        variables: &[usize],
+        count: usize,
+        rng: &mut impl rand::Rng,
+    ) -> Vec<Vec<f64>> {
+        (0..count)
+            .map(|_| {
+                let mut s = held.to_vec();
+                for &v in variables {
+                    s[v] = match (v, model.variables()[v].bounds) {
+                        (0 | 1, _) => rng.random_range(-0.8..0.8),
+                        (_, Some(b)) => rng.random_range(b.lower..=b.upper),
+                        (_, None) => rng.random_range(-PI..PI),
+                    };
+                }
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_batch_answers_as_the_scalar_sphere_check() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let prepared = SphereScene::new(&cluttered());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut held = model.default_state();
+        for arm in ["left_arm", "right_arm"] {
+            model
+                .apply_named_pose(&mut held, arm, "tuck")
+                .expect("pose");
+        }
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let everything: Vec<usize> = (0..model.state_dim()).collect();
+        let mut workspace = SphereBatchWorkspace::new(&model);
+        let mut poses = LinkPoses::new(&model);
+        for variables in [
+            group("left_arm"),
+            group("right_arm"),
+            group("base"),
+            [group("base"), group("torso")].concat(),
+            // The heading alone: the base position held.
+            vec![2],
+            everything,
+        ] {
+            let plan = spheres.batch(&model, &variables);
+            let mut batch = states(&model, &held, &variables, 3_000, &mut rng);
+            // A few states that move a held variable too: checked one by one, same answers.
+            for k in (5..batch.len()).step_by(97) {
+                batch[k][model.state_dim() - 1] += 0.01;
+            }
+            let mut out = Vec::new();
+            plan.scene_clear(
+                &model,
+                &spheres,
+                &batch,
+                &prepared,
+                &mut workspace,
+                &mut out,
+            );
+            let scalar: Vec<bool> = batch
+                .iter()
+                .map(|s| {
+                    model.fk(s, &mut poses).expect("fk");
+                    !spheres.links_touch_scene(plan.subset().scene_links(), &poses, &prepared)
+                })
+                .collect();
+            let differ: Vec<usize> = (0..out.len()).filter(|&i| out[i] != scalar[i]).collect();
+            assert!(
+                differ.is_empty(),
+                "{variables:?}: {} differ, first {:?}",
+                differ.len(),
+                differ.first().map(|&i| &batch[i])
+            );
+            let clear = out.iter().filter(|&&c| c).count();
+            assert!(
+                clear >= 20 && clear + 100 <= out.len(),
+                "{clear} of {} clear for {variables:?}",
+                out.len()
+            );
+        }
+    }
+
+    #[test]
+    fn malformed_states_are_never_clear() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        // An empty scene: every well-formed state is clear.
+        let prepared = SphereScene::new(&CollisionScene::new(vec![]).expect("scene"));
+        let left = model.group("left_arm").expect("group").variables.clone();
+        let plan = spheres.batch(&model, &left);
+        let good = model.default_state();
+        let mut moving_nan = good.clone();
+        moving_nan[left[0]] = f64::NAN;
+        let mut held_nan = good.clone();
+        held_nan[0] = f64::INFINITY;
+        let short = good[1..].to_vec();
+        let mut workspace = SphereBatchWorkspace::new(&model);
+        let mut out = Vec::new();
+        let states = [good.clone(), moving_nan, held_nan, short, good];
+        plan.scene_clear(
+            &model,
+            &spheres,
+            &states,
+            &prepared,
+            &mut workspace,
+            &mut out,
+        );
+        assert_eq!(out, [true, false, false, false, true]);
+        // Malformed first states spoil nothing but themselves.
+        plan.scene_clear(
+            &model,
+            &spheres,
+            &states[1..],
+            &prepared,
+            &mut workspace,
+            &mut out,
+        );
+        assert_eq!(out, [false, false, false, true]);
+    }
+
+    #[test]
+    fn the_batch_check_never_accepts_a_state_the_exact_check_rejects() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let scene = cluttered();
+        let prepared = SphereScene::new(&scene);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        let mut held = model.default_state();
+        for arm in ["left_arm", "right_arm"] {
+            model
+                .apply_named_pose(&mut held, arm, "tuck")
+                .expect("pose");
+        }
+        // The base held where the tucked robot is valid, so that the arm's subset check is sound.
+        held[0] = -0.1;
+        assert!(model.is_state_valid(&held, &scene), "held state is valid");
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let everything: Vec<usize> = (0..model.state_dim()).collect();
+        let (mut workspace, mut exact) = (
+            SphereBatchWorkspace::new(&model),
+            model.collision_workspace(),
+        );
+        for variables in [group("left_arm"), group("right_arm"), everything] {
+            let plan = spheres.batch(&model, &variables);
+            let batch = states(&model, &held, &variables, 4_000, &mut rng);
+            let mut out = Vec::new();
+            plan.check(
+                &model,
+                &spheres,
+                &batch,
+                &prepared,
+                &mut workspace,
+                &mut exact,
+                &mut out,
+            );
+            let mut accepted = 0;
+            let mut single = model.collision_workspace();
+            for (state, &valid) in batch.iter().zip(&out) {
+                let truth = model.is_state_valid(state, &scene);
+                assert!(
+                    truth || !valid,
+                    "the batch accepts a colliding state: {state:?}"
+                );
+                // The pairs whose bounding spheres stay apart change nothing: the batch answers
+                // as the single-state sphere check.
+                let one = spheres.is_state_valid_subset(
+                    &model,
+                    state,
+                    &prepared,
+                    plan.subset(),
+                    &mut single,
+                );
+                assert_eq!(valid, one, "{state:?}");
+                accepted += usize::from(valid);
+            }
+            assert!(accepted >= 20, "{accepted} accepted for {variables:?}");
+        }
+    }
+}
