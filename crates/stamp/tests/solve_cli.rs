@@ -528,6 +528,12 @@ fn a_fixed_base_trajectory_lists_only_the_joints_that_move() {
     assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr_of(&out));
     let text = std::fs::read_to_string(&csv).expect("the trajectory is written");
     let header = text.lines().next().expect("a header");
-    assert!(header.starts_with("time_from_start,shoulder_pan/position,"), "{header}");
-    assert!(!header.contains("base_"), "the fixed base is not a joint: {header}");
+    assert!(
+        header.starts_with("time_from_start,shoulder_pan/position,"),
+        "{header}"
+    );
+    assert!(
+        !header.contains("base_"),
+        "the fixed base is not a joint: {header}"
+    );
 }

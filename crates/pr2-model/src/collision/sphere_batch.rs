@@ -953,35 +953,11 @@ fn touches(o: &Obstacle8, c: &[f32x8; 3], r: f32x8) -> f32x8 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::spheres::tests::cluttered;
     use super::*;
-    use collision::{CollisionScene, Obstacle};
+    use collision::CollisionScene;
     use rand::{RngExt, SeedableRng};
     use std::f64::consts::PI;
-
-    /// Furniture close around the robot, a thin plate, a pillar and a turned box.
-    fn cluttered() -> CollisionScene {
-        CollisionScene::new(vec![
-            Obstacle::axis_aligned_box("desk", [0.75, 0.0, 0.36], [0.3, 0.6, 0.36]),
-            Obstacle::axis_aligned_box("shelf", [0.0, -0.8, 0.9], [0.5, 0.15, 0.9]),
-            Obstacle::axis_aligned_box("plate", [0.0, 0.75, 1.0], [0.4, 0.004, 0.3]),
-            Obstacle {
-                name: "pillar".into(),
-                shape: ObstacleShape::Cylinder {
-                    radius: 0.1,
-                    half_height: 1.0,
-                },
-                pose: Isometry3::translation(-0.6, 0.4, 1.0),
-            },
-            Obstacle {
-                name: "tilted".into(),
-                shape: ObstacleShape::Box {
-                    half_extents: [0.2, 0.02, 0.3],
-                },
-                pose: Isometry3::new(Vector3::new(-0.5, -0.5, 0.8), Vector3::z() * 0.7),
-            },
-        ])
-        .expect("scene")
-    }
 
     /// `count` states that vary `variables` of `held` at random within their limits (the base
     /// within 0.8 m of the origin, any heading).

@@ -374,7 +374,7 @@ impl SphereModel {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use collision::Obstacle;
     use nalgebra::Isometry3;
@@ -440,8 +440,9 @@ mod tests {
         }
     }
 
-    /// Furniture around the robot and thin posts.
-    fn cluttered() -> CollisionScene {
+    /// Furniture close around the robot, a thin plate, a pillar and a turned box (the batch
+    /// tests use it too).
+    pub(in crate::collision) fn cluttered() -> CollisionScene {
         CollisionScene::new(vec![
             Obstacle::axis_aligned_box("desk", [0.75, 0.0, 0.36], [0.3, 0.6, 0.36]),
             Obstacle::axis_aligned_box("shelf", [0.0, -0.8, 0.9], [0.5, 0.15, 0.9]),
