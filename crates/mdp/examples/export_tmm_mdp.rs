@@ -7,7 +7,7 @@
 //! reward`), then prints the time of value iteration (γ = 0.95, ε = 0.01) and of `auto`.
 
 use mdp::testing::{PR2_OPTIONS, TmmShape};
-use mdp::{SolveOptions, Solver, solve};
+use mdp::{SolveOptions, Solver, SolverWorkspace, solve};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -94,5 +94,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             solution.values[0]
         );
     }
+    // The same solve into one workspace kept across calls, as the planner keeps it: no
+    // allocation (and no page faults on fresh memory) inside the timed call.
+    let mut workspace = SolverWorkspace::new();
+    let options = SolveOptions {
+        solver: Solver::Auto,
+        ..SolveOptions::default()
+    };
+    workspace.solve(&mdp, &options)?;
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let started = Instant::now();
+        workspace.solve(&mdp, &options)?;
+        best = best.min(started.elapsed().as_secs_f64());
+    }
+    println!(
+        "auto, reused workspace: best of 5 {:.2} ms, V(v0) = {:.4}",
+        best * 1e3,
+        workspace.solution().values[0]
+    );
     Ok(())
 }
