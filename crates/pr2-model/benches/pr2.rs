@@ -66,16 +66,7 @@ fn sphere_batch(c: &mut Criterion) {
         let first = office::state(&model, spot);
         for (check, check_name) in [(Check::LeftArm, "left_arm"), (Check::Full, "whole_robot")] {
             let second = office::step(&model, check, &first);
-            let batch: Vec<Vec<f64>> = (0..64)
-                .map(|k| {
-                    let t = f64::from(k) / 63.0;
-                    first
-                        .iter()
-                        .zip(&second)
-                        .map(|(a, b)| a + (b - a) * t)
-                        .collect()
-                })
-                .collect();
+            let batch = office::segment(&first, &second, 64);
             let variables =
                 office::moving(&model, check).unwrap_or_else(|| (0..model.state_dim()).collect());
             let plan = spheres.batch(&model, &variables);

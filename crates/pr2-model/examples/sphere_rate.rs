@@ -84,16 +84,7 @@ fn rates(
     let prepared = SphereScene::new(&scene);
     let first = office::state(model, spot);
     let second = office::step(model, check, &first);
-    let batch: Vec<Vec<f64>> = (0..64)
-        .map(|k| {
-            let t = f64::from(k) / 63.0;
-            first
-                .iter()
-                .zip(&second)
-                .map(|(a, b)| a + (b - a) * t)
-                .collect()
-        })
-        .collect();
+    let batch = office::segment(&first, &second, 64);
     // Both checkers as the planner uses them: only what the moving joints change.
     let subset = office::moving(model, check).map(|m| model.collision_subset(&m));
     let mut workspace = model.collision_workspace();

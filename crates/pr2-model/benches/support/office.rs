@@ -144,6 +144,23 @@ pub fn moving(model: &RobotModel, check: Check) -> Option<Vec<usize>> {
     }
 }
 
+/// `count` states evenly from `first` to `second`, both included: one motion segment's
+/// interpolated states, as a batch check receives them.
+#[allow(dead_code, reason = "validity_counts checks states one at a time")]
+pub fn segment(first: &[f64], second: &[f64], count: usize) -> Vec<Vec<f64>> {
+    let last = (count.max(2) - 1) as f64;
+    (0..count)
+        .map(|k| {
+            let t = k as f64 / last;
+            first
+                .iter()
+                .zip(second)
+                .map(|(a, b)| a + (b - a) * t)
+                .collect()
+        })
+        .collect()
+}
+
 /// A second state a small step away in the moving variables, so that alternating the two makes
 /// every check recompute what a planner's next state would.
 pub fn step(model: &RobotModel, check: Check, state: &[f64]) -> Vec<f64> {
