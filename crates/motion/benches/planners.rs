@@ -2,8 +2,9 @@
 //! 10-D mobile arm, and an arm-only plan in the office, each with a 3-D checker on the crate's
 //! `CollisionScene` (the OMPL comparison in `benches/ompl/` gives it FCL twins) and (`_sat`) the
 //! analytic 2-D checker shared with that comparison. Each measured plan uses a fresh seed. A
-//! summary (median plan time, validity checks per second, memory) is printed to stderr; a filter
-//! that matches no benchmark (`-- nomatch`) prints only the summary.
+//! summary (median plan time, validity checks per second, memory, paths failing a re-check at 4×
+//! the segment count) is printed to stderr; a filter that matches no benchmark (`-- nomatch`)
+//! prints only the summary.
 
 #[path = "fixtures/mod.rs"]
 mod fixtures;
@@ -14,9 +15,12 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, criterion_group, criterion_main};
 use fixtures::*;
 use motion::{
-    Budget, GoalState, RealVectorSpace, RrtConnect, RrtConnectSettings, StateSpace,
-    StateValidityChecker, Subspace,
+    Budget, GoalState, MotionValidator, RealVectorSpace, RrtConnect, RrtConnectSettings,
+    StateSpace, StateValidityChecker, Subspace,
 };
+
+/// How much finer than planning a path's re-check steps (as `stamp-core` re-checks solutions).
+const RECHECK_FACTOR: usize = 4;
 
 struct Problem<S> {
     name: &'static str,
@@ -58,15 +62,49 @@ impl<S: StateSpace + Clone> Problem<S> {
         outcome
     }
 
+    /// Whether `path` (full states) has a state the checker rejects when each segment is
+    /// divided into `RECHECK_FACTOR` times the validator's segment count, as OMPL's
+    /// `setValidSegmentCountFactor` does (the comparison in `benches/ompl/` re-checks the same
+    /// way).
+    fn fails_recheck(&self, path: &[Vec<f64>]) -> bool {
+        let space = self.subspace.space();
+        let validator = MotionValidator::new(space, self.resolution);
+        let dimension = space.dimension();
+        let (mut a, mut b, mut sub) = (
+            vec![0.0; dimension],
+            vec![0.0; dimension],
+            vec![0.0; dimension],
+        );
+        let mut full = path[0].clone();
+        path.windows(2).any(|pair| {
+            self.subspace.project(&pair[0], &mut a);
+            self.subspace.project(&pair[1], &mut b);
+            let steps = validator.segment_count(space, &a, &b) * RECHECK_FACTOR;
+            (1..steps).any(|j| {
+                space.interpolate(&a, &b, j as f64 / steps as f64, &mut sub);
+                self.subspace.embed(&sub, &mut full);
+                !self.checker.is_valid(&full)
+            })
+        })
+    }
+
     fn report(&self) {
         let runs = 30;
         let mut times = Vec::new();
         let (mut checks, mut spent, mut memory) = (0u64, Duration::ZERO, Vec::new());
         let mut plan_checks = Vec::new();
+        let mut failing = 0;
         for seed in 0..runs {
             let started = Instant::now();
             let outcome = self.solve(1000 + seed);
             let t = started.elapsed();
+            if outcome
+                .path
+                .as_deref()
+                .is_some_and(|p| self.fails_recheck(p))
+            {
+                failing += 1;
+            }
             times.push(t);
             spent += t;
             checks += outcome.statistics.validity_checks;
@@ -78,7 +116,7 @@ impl<S: StateSpace + Clone> Problem<S> {
         plan_checks.sort();
         let mid = runs as usize / 2;
         eprintln!(
-            "{:>20}: median {:>9.3} ms | {:>6.2} M validity checks/s | median {:>7} checks | median memory {:>6.1} KiB ({runs} seeds)",
+            "{:>20}: median {:>9.3} ms | {:>6.2} M validity checks/s | median {:>7} checks | median memory {:>6.1} KiB | {failing:>2} fail a {RECHECK_FACTOR}x re-check ({runs} seeds)",
             self.name,
             times[mid].as_secs_f64() * 1e3,
             checks as f64 / spent.as_secs_f64() / 1e6,

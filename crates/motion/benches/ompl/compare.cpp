@@ -4,10 +4,13 @@
 // with FCL checkers, as an OMPL user with FCL would write them, under the names of the crate's
 // parry benches. `--agree` compares each FCL checker with its analytic twin and exits.
 //
-// The state spaces reproduce the crate's metrics exactly, including its segment count for motion
-// validation, n = ceil(d / (resolution * extent)) over the whole space. Stock OMPL compounds
-// (SE2 and SE2 + arm) take the largest per-component count instead; `--stock-segments` plans with
-// that for reference. Build and run: see README.md beside this file.
+// The state spaces reproduce the crate's metrics exactly. Motion validation counts segments as
+// stock OMPL does (compounds, SE2 included, take the largest per-component count), which is the
+// crate's default too; `--whole-space-segments` counts n = ceil(d / (resolution * extent)) over
+// the whole space instead, the crate's `SegmentCounting::WholeSpace`. Every solution path is
+// re-checked at 4x its segment count (OMPL's `setValidSegmentCountFactor` semantics), and the
+// paths with a state the checker rejects are counted. Build and run: see README.md beside this
+// file.
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/SE2StateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
@@ -34,7 +37,7 @@
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
-static bool stock_segments = false;
+static bool stock_segments = true;
 static bool agree = false;
 
 // ---- geometry: fixtures/mod.rs `OrientedRect`, `rect_hits_aabb`, `rects_overlap` --------------
@@ -464,11 +467,32 @@ static std::vector<Problem> problems() {
     return out;
 }
 
+// How much finer than planning a solution's re-check steps (as the crate's bench re-checks).
+static const unsigned RECHECK_FACTOR = 4;
+
+// Whether `path` has a state `p.valid` rejects when each segment is divided into RECHECK_FACTOR
+// times the space's segment count (not counted as planning checks).
+static bool fails_recheck(const Problem &p, const og::PathGeometric &path) {
+    ob::State *st = p.space->allocState();
+    bool fails = false;
+    for (size_t i = 0; i + 1 < path.getStateCount() && !fails; ++i) {
+        const ob::State *a = path.getState(i), *b = path.getState(i + 1);
+        unsigned steps = p.space->validSegmentCount(a, b) * RECHECK_FACTOR;
+        for (unsigned j = 1; j < steps && !fails; ++j) {
+            p.space->interpolate(a, b, double(j) / steps, st);
+            fails = !p.valid(st);
+        }
+    }
+    p.space->freeState(st);
+    return fails;
+}
+
 int main(int argc, char **argv) {
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
     std::vector<std::string> only;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--stock-segments") == 0) stock_segments = true;
+        else if (std::strcmp(argv[i], "--whole-space-segments") == 0) stock_segments = false;
         else if (std::strcmp(argv[i], "--agree") == 0) agree = true;
         else only.emplace_back(argv[i]);
     }
@@ -500,6 +524,7 @@ int main(int argc, char **argv) {
         std::vector<double> times;
         std::vector<long> plan_checks;
         long total_checks = 0;
+        int failing = 0;
         double total_time = 0.0, longest_segment = 0.0;
         for (int seed = 0; seed < runs; ++seed) {
             ompl::RNG::setSeed(1000 + seed);
@@ -523,6 +548,7 @@ int main(int argc, char **argv) {
                 continue;
             }
             times.push_back(dt);
+            failing += fails_recheck(p, ss.getSolutionPath());
             plan_checks.push_back(checks);
             total_checks += checks;
             total_time += dt;
@@ -531,9 +557,9 @@ int main(int argc, char **argv) {
         std::sort(times.begin(), times.end());
         std::sort(plan_checks.begin(), plan_checks.end());
         std::printf("ompl %20s: median %9.3f ms | %6.2f M validity checks/s | median %7ld checks | "
-                    "segment %.5f (%zu seeds%s)\n",
+                    "segment %.5f | %2d fail a %ux re-check (%zu seeds%s)\n",
                     p.name.c_str(), times[times.size() / 2] * 1e3, total_checks / total_time / 1e6,
-                    plan_checks[plan_checks.size() / 2], longest_segment, times.size(),
-                    stock_segments ? ", stock segment counts" : "");
+                    plan_checks[plan_checks.size() / 2], longest_segment, failing, RECHECK_FACTOR,
+                    times.size(), stock_segments ? ", stock segment counts" : ", whole-space segment counts");
     }
 }
