@@ -155,6 +155,29 @@ impl RobotModel {
         Ok(count)
     }
 
+    /// Recomputes the world poses of `links` for `state` (each listed after its parent when both
+    /// are, as in depth-first order) from their parents' poses in `poses`, with the products
+    /// [`RobotModel::fk`] makes, so a link whose parent's pose is the one `fk` would give gets
+    /// `fk`'s pose bit for bit; every other link keeps its pose. `poses` then no longer stands
+    /// for one state, so its cache is dropped: a later [`RobotModel::fk_update`] computes all.
+    pub(crate) fn fk_links(
+        &self,
+        state: &[f64],
+        links: &[usize],
+        poses: &mut LinkPoses,
+        mut recomputed: impl FnMut(usize),
+    ) {
+        poses.computed = false;
+        for &i in links {
+            let local = self.local_pose(i, state);
+            poses.poses[i] = match self.links[i].parent {
+                Some(p) => poses.poses[p] * local,
+                None => local,
+            };
+            recomputed(i);
+        }
+    }
+
     /// World pose of link `link` for `state`, from the links above it only (no length check:
     /// `state` must be a full state).
     pub(crate) fn chain_pose(&self, link: usize, state: &[f64]) -> Isometry3<f64> {

@@ -166,6 +166,18 @@ impl CollisionModel {
         Some(BoundingBoxes { boxes, len: 4 })
     }
 
+    /// Whether any of `pairs` intersects, bringing up to date only the link boxes of those
+    /// pairs: the same answer as [`Self::self_collides`], for a few pairs out of many links.
+    pub(super) fn pairs_collide(
+        &self,
+        pairs: &[(usize, usize)],
+        workspace: &mut CollisionWorkspace,
+    ) -> bool {
+        pairs
+            .iter()
+            .any(|&pair| self.pair_collides(pair, workspace))
+    }
+
     /// Whether any of `pairs` intersects.
     pub(super) fn self_collides(
         &self,

@@ -136,7 +136,7 @@ pub(crate) struct LinkBox {
 /// Slack (m) added to every bound before it may rule a contact out: far above the f32 rounding
 /// of shape poses (about 1 µm at 10 m) and parry's contact tolerance, far below any clearance
 /// that matters, so a bound never drops a contact the exact test would find.
-const BOUND_MARGIN: f64 = 1e-3;
+pub(crate) const BOUND_MARGIN: f64 = 1e-3;
 
 /// [`BOUND_MARGIN`] plus f32 rounding at `magnitude` metres from the origin.
 fn bound_margin(magnitude: f64) -> f64 {

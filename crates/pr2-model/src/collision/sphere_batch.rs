@@ -7,8 +7,10 @@
 //! eight lanes is compared with the obstacles' boxes; only the obstacles it meets are tested, each
 //! link through its bounding sphere, then blocks of [`GROUP`] groups of [`GROUP`] spheres, each
 //! under its own bound, eight lanes at a time; a chunk stops at the first link after which every
-//! lane has met the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres prove most
-//! self-collision pairs apart in each lane, and only the others go to the exact pair test.
+//! lane has met the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres,
+//! then the separating-axis test of the links' shape boxes, prove self-collision pairs apart in
+//! each lane (module `self_pairs`); only the (lane, pair) left go to the exact pair test, which
+//! re-poses just their links.
 //!
 //! The batch is anchored on its first well-formed state: the links the variables do not move are
 //! posed for it, and the other states must hold its values there (those that do not are checked
@@ -34,6 +36,9 @@ use super::spheres::{SphereModel, SphereScene, enclosing};
 use super::{CollisionSubset, CollisionWorkspace};
 use crate::fk::LinkPoses;
 use crate::model::{JointKind, JointValue, RobotModel};
+use self_pairs::{Box32, HeldBounds, HeldLink, shape_boxes};
+
+mod self_pairs;
 
 /// States per SIMD chunk.
 const LANES: usize = 8;
@@ -187,7 +192,8 @@ enum Parent {
 }
 
 /// Where one link of a self-collision pair is: carried by a moved slot (its bounding sphere
-/// covers the link's), or held (its own bounding sphere at its first-state pose).
+/// covers the link's), or held (by its place in [`SphereBatch::held_links`], posed at the
+/// anchor state).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum End {
     Slot(usize),
@@ -243,8 +249,16 @@ pub struct SphereBatch {
     /// The moving variables (sorted, each once) and the others.
     moving: Vec<usize>,
     held: Vec<usize>,
-    /// Per self-collision pair of the subset, where each link's bounding sphere comes from.
+    /// Per self-collision pair of the subset, where each link's spheres come from.
     pair_ends: Vec<[End; 2]>,
+    /// Per pair, each moved end's shape boxes in its slot's frame (none for a held end: those
+    /// are the held link's, posed per batch).
+    pair_boxes: Vec<[Vec<Box32>; 2]>,
+    /// The held links of those pairs, with their shape boxes.
+    held_links: Vec<HeldLink>,
+    /// Per pair, the moved links whose poses its exact test needs (its links and their moved
+    /// ancestors), in link order.
+    pair_chains: Vec<Vec<usize>>,
     subset: CollisionSubset,
 }
 
@@ -287,14 +301,22 @@ pub struct SphereBatchWorkspace {
     with_pairs: bool,
     /// Per slot, its bounding sphere's centre in the lanes of the current chunk.
     slot_bounds: Vec<[f32x8; 3]>,
-    /// Per pair end held, its bounding sphere for this batch (x, y, z, radius), by pair.
-    held_bounds: Vec<[[f32; 4]; 2]>,
-    /// Per chunk and pair, the lanes in which the pair's bounding spheres meet.
-    close: Vec<u32>,
+    /// Per held link of the pairs, its bounding sphere and shape boxes at the anchor state.
+    held: HeldBounds,
+    /// Per chunk, the pairs (by index, with a lane mask) whose spheres meet in some of its lanes
+    /// that are clear of the scene: chunk `c`'s are `close[close_starts[c]..close_starts[c + 1]]`.
+    close: Vec<(u32, u32)>,
+    close_starts: Vec<usize>,
     /// Per state, its chunk and lane, `None` for a state checked one by one.
     lane_of: Vec<Option<(usize, usize)>>,
-    /// The pairs to test exactly for one state.
+    /// The pairs to test exactly for one state, and the moved links they need posed.
     near_pairs: Vec<(usize, usize)>,
+    near_links: Vec<usize>,
+    /// The exact pair test's workspace for the lanes: the anchor state's poses, with only the
+    /// links of the pairs under test re-posed for each state.
+    pair_exact: CollisionWorkspace,
+    /// Whether `pair_exact` holds the current batch's anchor poses.
+    pair_exact_posed: bool,
     /// Link poses of the last batch's anchor state (for the held pair ends).
     held_poses: Option<LinkPoses>,
     /// The state the current batch is anchored on: its first well-formed one.
@@ -317,10 +339,14 @@ impl SphereBatchWorkspace {
             odd: Vec::new(),
             with_pairs: false,
             slot_bounds: Vec::new(),
-            held_bounds: Vec::new(),
+            held: HeldBounds::default(),
             close: Vec::new(),
+            close_starts: Vec::new(),
             lane_of: Vec::new(),
             near_pairs: Vec::new(),
+            near_links: Vec::new(),
+            pair_exact: model.collision_workspace(),
+            pair_exact_posed: false,
             held_poses: None,
             anchor: 0,
         }
@@ -344,6 +370,33 @@ fn basis_axis(axis: &Vector3<f64>) -> Option<(usize, f32)> {
         let rest_zero = (0..3).all(|j| j == k || axis[j] == 0.0);
         (rest_zero && axis[k].abs() == 1.0).then(|| (k, axis[k].signum() as f32))
     })
+}
+
+/// Per link, whether `moved` (the links a batch's variables move) lists it.
+fn place_moved(moved: &[usize], model: &RobotModel) -> Vec<bool> {
+    let mut is_moved = vec![false; model.links.len()];
+    for &l in moved {
+        is_moved[l] = true;
+    }
+    is_moved
+}
+
+/// The moved links among `ends` and their ancestors, in link order: what a pair's exact test
+/// needs re-posed when every held link keeps its anchor pose.
+fn moved_chains(model: &RobotModel, is_moved: &[bool], ends: [usize; 2]) -> Vec<usize> {
+    let mut chain = Vec::new();
+    for mut link in ends {
+        while is_moved[link] {
+            chain.push(link);
+            match model.links[link].parent {
+                Some(p) => link = p,
+                None => break,
+            }
+        }
+    }
+    chain.sort_unstable();
+    chain.dedup();
+    chain
 }
 
 fn axis_f32(axis: &Vector3<f64>) -> [f32; 3] {
@@ -427,17 +480,36 @@ impl SphereModel {
             .filter(|v| moving.binary_search(v).is_err())
             .collect();
         let subset = model.collision_subset(variables);
-        let end = |link: usize| place[link].map_or(End::Held(link), |(slot, _)| End::Slot(slot));
-        let pair_ends = subset
+        let mut held_links: Vec<HeldLink> = Vec::new();
+        let mut end = |link: usize| match place[link] {
+            Some((slot, offset)) => (End::Slot(slot), shape_boxes(model, link, &offset)),
+            None => (
+                End::Held(HeldLink::place(self, model, link, &mut held_links)),
+                Vec::new(),
+            ),
+        };
+        let (pair_ends, pair_boxes) = subset
             .pairs
             .iter()
-            .map(|&(a, b)| [end(a), end(b)])
+            .map(|&(a, b)| {
+                let ((ea, ba), (eb, bb)) = (end(a), end(b));
+                ([ea, eb], [ba, bb])
+            })
+            .unzip();
+        let is_moved = place_moved(&moved, model);
+        let pair_chains = subset
+            .pairs
+            .iter()
+            .map(|&(a, b)| moved_chains(model, &is_moved, [a, b]))
             .collect();
         SphereBatch {
             links,
             moving,
             held,
             pair_ends,
+            pair_boxes,
+            held_links,
+            pair_chains,
             subset,
         }
     }
@@ -515,7 +587,7 @@ impl SphereBatch {
         let origin = workspace.origin;
         prepare_obstacles(scene, &origin, &mut workspace.obstacles);
         if workspace.with_pairs {
-            self.prepare_held_bounds(model, spheres, first, workspace);
+            self.prepare_held_bounds(model, first, workspace);
         }
         workspace.values.resize(model.state_dim(), f32x8::ZERO);
         for &v in &self.held {
@@ -527,6 +599,8 @@ impl SphereBatch {
         workspace.lane_of.clear();
         workspace.lane_of.resize(states.len(), None);
         workspace.close.clear();
+        workspace.close_starts.clear();
+        workspace.close_starts.push(0);
         let (mut lanes, mut filled, mut chunks) = ([0usize; LANES], 0, 0);
         for (i, state) in states.iter().enumerate() {
             if self.same_held(first, state) {
@@ -559,8 +633,10 @@ impl SphereBatch {
 
     /// Full validity of each of `states`, into `out` (cleared first): within limits, clear of the
     /// scene by [`SphereBatch::scene_clear`], and free of self-collision in the plan's pairs by
-    /// the exact pair test. Sound, as [`RobotModel::is_state_valid_subset`], when the variables
-    /// outside the plan hold values at which the full check passed.
+    /// the exact pair test's answer (the lanes prove most pairs apart first, in a way that never
+    /// changes it). Sound, as [`RobotModel::is_state_valid_subset`], when the variables outside
+    /// the plan hold values at which the full check passed; `exact` serves the states checked one
+    /// by one.
     #[allow(clippy::too_many_arguments)]
     pub fn check(
         &self,
@@ -582,103 +658,72 @@ impl SphereBatch {
         workspace.with_pairs = true;
         self.scene_clear(model, spheres, states, scene, workspace, out);
         workspace.with_pairs = false;
-        let pairs = &self.subset.pairs;
         for (i, state) in states.iter().enumerate() {
-            if !out[i] || !model.state_in_limits(state) {
-                out[i] = false;
-                continue;
-            }
-            // Only the pairs whose bounding spheres meet in this state's lane need the exact
-            // test (all of them for a state checked one by one); none needs no posing.
-            let mut near = std::mem::take(&mut workspace.near_pairs);
-            near.clear();
-            match workspace.lane_of[i] {
-                Some((chunk, lane)) => near.extend(
-                    pairs
-                        .iter()
-                        .zip(&workspace.close[chunk * pairs.len()..])
-                        .filter(|(_, mask)| *mask & (1 << lane) != 0)
-                        .map(|(&pair, _)| pair),
-                ),
-                None => near.extend_from_slice(pairs),
-            }
-            out[i] = near.is_empty()
-                || (exact.update(model, state).is_ok()
-                    && !model.collision.self_collides(&near, exact));
-            workspace.near_pairs = near;
+            out[i] = out[i]
+                && model.state_in_limits(state)
+                && match workspace.lane_of[i] {
+                    Some((chunk, lane)) => {
+                        !self.lane_pairs_collide(model, state, chunk, lane, workspace, exact)
+                    }
+                    // Checked one by one: every pair, by the exact test.
+                    None => {
+                        let pairs = &self.subset.pairs;
+                        pairs.is_empty()
+                            || (exact.update(model, state).is_ok()
+                                && !model.collision.pairs_collide(pairs, exact))
+                    }
+                };
         }
     }
 
-    /// The bounding spheres of the held ends of the subset's pairs at the anchor state, relative
-    /// to the batch origin.
-    fn prepare_held_bounds(
+    /// Whether a pair collides in `state`, lane `lane` of chunk `chunk`: only the pairs whose
+    /// spheres meet there go to the exact test, with only their moved links re-posed (from their
+    /// held parents' anchor poses), which gives the poses full forward kinematics would.
+    fn lane_pairs_collide(
         &self,
         model: &RobotModel,
-        spheres: &SphereModel,
-        first: &[f64],
+        state: &[f64],
+        chunk: usize,
+        lane: usize,
         workspace: &mut SphereBatchWorkspace,
-    ) {
-        let origin = workspace.origin;
-        // One incremental FK of the anchor state: consecutive batches of a planner's motions
-        // mostly share their held values, so little is recomputed.
-        let poses = workspace
-            .held_poses
-            .get_or_insert_with(|| LinkPoses::new(model));
-        // Unposed, a held end reaches everywhere: every pair goes to the exact test.
-        let reach = if model.fk_update(first, poses).is_ok() {
-            0.0
-        } else {
-            f32::INFINITY
-        };
-        let poses = &*poses;
-        let held = |end: End| match end {
-            End::Held(link) => spheres.link_bound(link).map_or([0.0; 4], |b| {
-                let c = poses.poses()[link] * b.center;
-                let c = c.coords - origin;
-                [
-                    c.x as f32,
-                    c.y as f32,
-                    c.z as f32,
-                    b.radius as f32 + BOUND_SLACK + reach,
-                ]
-            }),
-            End::Slot(_) => [0.0; 4],
-        };
-        workspace.held_bounds.clear();
-        workspace
-            .held_bounds
-            .extend(self.pair_ends.iter().map(|&[a, b]| [held(a), held(b)]));
-    }
-
-    /// Appends this chunk's lanes masks, per pair, of the lanes in which the pair's bounding
-    /// spheres meet (spheres that do not meet prove the pair apart, as the spheres cover the
-    /// links' geometry).
-    fn pair_masks(&self, workspace: &mut SphereBatchWorkspace) {
+        exact: &mut CollisionWorkspace,
+    ) -> bool {
         let SphereBatchWorkspace {
-            slot_bounds,
-            held_bounds,
             close,
+            close_starts,
+            near_pairs: near,
+            near_links: links,
+            held,
+            held_poses,
+            pair_exact,
+            pair_exact_posed,
             ..
         } = workspace;
-        for (p, ends) in self.pair_ends.iter().enumerate() {
-            let sphere = |e: usize| match ends[e] {
-                End::Slot(slot) => (
-                    slot_bounds[slot],
-                    self.links[slot].bound.map_or(0.0, |b| b[3]),
-                ),
-                End::Held(_) => {
-                    let b = held_bounds[p][e];
-                    ([b[0], b[1], b[2]].map(f32x8::splat), b[3])
-                }
-            };
-            let ((ca, ra), (cb, rb)) = (sphere(0), sphere(1));
-            let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
-                let d = ca[k] - cb[k];
-                d.mul_add(d, sum)
-            });
-            let reach = f32x8::splat(ra + rb);
-            close.push(d2.simd_le(reach * reach).to_bitmask());
+        near.clear();
+        links.clear();
+        for &(p, mask) in &close[close_starts[chunk]..close_starts[chunk + 1]] {
+            if mask & (1 << lane) != 0 {
+                near.push(self.subset.pairs[p as usize]);
+                links.extend_from_slice(&self.pair_chains[p as usize]);
+            }
         }
+        if near.is_empty() {
+            return false;
+        }
+        let Some(anchor) = held_poses.as_ref().filter(|_| held.posed()) else {
+            // Not reached for a well-formed anchor; the full update stays right regardless.
+            return exact.update(model, state).is_err()
+                || model.collision.pairs_collide(near, exact);
+        };
+        if !*pair_exact_posed {
+            pair_exact.pose_from(model, anchor);
+            *pair_exact_posed = true;
+        }
+        // Depth-first order: a parent's index is below its children's.
+        links.sort_unstable();
+        links.dedup();
+        pair_exact.pose_links(model, state, links);
+        model.collision.pairs_collide(near, pair_exact)
     }
 
     /// Each moved link's constant part for this batch: for a link below a held one, its world
@@ -725,10 +770,27 @@ impl SphereBatch {
             && self.moving.iter().all(|&v| state[v].is_finite())
     }
 
+    /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle ([`Self::scene_hits`]);
+    /// for the full check, also the pairs whose spheres meet in the other lanes.
+    fn chunk_hits(
+        &self,
+        states: &[Vec<f64>],
+        lanes: &[usize],
+        workspace: &mut SphereBatchWorkspace,
+    ) -> u32 {
+        let hit = self.scene_hits(states, lanes, workspace);
+        if workspace.with_pairs {
+            // A lane that meets the scene is invalid whatever its pairs do.
+            let full = (1u32 << lanes.len()) - 1;
+            self.pair_masks(workspace, full & !hit);
+        }
+        hit
+    }
+
     /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle: every moved link is
     /// posed, the box around all their bounding spheres in all lanes picks the obstacles that
     /// may be met (none, mostly), then each link is tested against those.
-    fn chunk_hits(
+    fn scene_hits(
         &self,
         states: &[Vec<f64>],
         lanes: &[usize],
@@ -766,9 +828,6 @@ impl SphereBatch {
                 workspace.bounds.push((slot, c));
                 workspace.slot_bounds[slot] = c;
             }
-        }
-        if workspace.with_pairs {
-            self.pair_masks(workspace);
         }
         let lo = lo.map(|x| x.to_array().into_iter().fold(f32::INFINITY, f32::min));
         let hi = hi.map(|x| x.to_array().into_iter().fold(f32::NEG_INFINITY, f32::max));
@@ -1140,6 +1199,94 @@ mod tests {
                 accepted += usize::from(valid);
             }
             assert!(accepted >= 20, "{accepted} accepted for {variables:?}");
+        }
+    }
+
+    #[test]
+    fn the_batch_check_answers_as_the_exact_subset_check_where_the_spheres_clear_the_scene() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let scene = cluttered();
+        let prepared = SphereScene::new(&scene);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+        let mut held = model.default_state();
+        for arm in ["left_arm", "right_arm"] {
+            model
+                .apply_named_pose(&mut held, arm, "tuck")
+                .expect("pose");
+        }
+        held[0] = -0.1;
+        assert!(model.is_state_valid(&held, &scene), "held state is valid");
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let everything: Vec<usize> = (0..model.state_dim()).collect();
+        let (mut workspace, mut exact, mut single) = (
+            SphereBatchWorkspace::new(&model),
+            model.collision_workspace(),
+            model.collision_workspace(),
+        );
+        for variables in [
+            group("left_arm"),
+            group("right_arm"),
+            [group("base"), group("left_arm")].concat(),
+            everything,
+        ] {
+            let plan = spheres.batch(&model, &variables);
+            // Random states, states near the tucked one (where the arms sit close to the body),
+            // and short segments from them (consecutive states a step apart, as a motion's), so
+            // that lanes hold both scattered and neighbouring states.
+            let mut batch = states(&model, &held, &variables, 2_000, &mut rng);
+            for _ in 0..1_000 {
+                let mut s = held.clone();
+                for &v in &variables {
+                    let step = if v < 2 { 0.05 } else { 0.4 };
+                    s[v] += rng.random_range(-step..step);
+                    if let Some(b) = model.variables()[v].bounds {
+                        s[v] = b.clamp(s[v]);
+                    }
+                }
+                batch.push(s);
+            }
+            for k in 0..1_000 {
+                let mut s = batch[k].clone();
+                for &v in &variables {
+                    s[v] += 0.01 * (k % 7) as f64;
+                }
+                batch.push(s);
+            }
+            let (mut clear, mut valid) = (Vec::new(), Vec::new());
+            plan.scene_clear(
+                &model,
+                &spheres,
+                &batch,
+                &prepared,
+                &mut workspace,
+                &mut clear,
+            );
+            plan.check(
+                &model,
+                &spheres,
+                &batch,
+                &prepared,
+                &mut workspace,
+                &mut exact,
+                &mut valid,
+            );
+            let (mut self_colliding, mut accepted) = (0, 0);
+            for (k, state) in batch.iter().enumerate() {
+                if !clear[k] {
+                    assert!(!valid[k], "{state:?}");
+                    continue;
+                }
+                let truth = model.is_state_valid_subset(state, &scene, plan.subset(), &mut single);
+                assert_eq!(valid[k], truth, "{variables:?}: {state:?}");
+                self_colliding += usize::from(model.state_in_limits(state) && !truth);
+                accepted += usize::from(truth);
+            }
+            // Both answers are well represented among the states the scene part clears.
+            assert!(
+                accepted >= 20 && self_colliding >= 20,
+                "{variables:?}: {accepted} accepted, {self_colliding} self-colliding"
+            );
         }
     }
 }

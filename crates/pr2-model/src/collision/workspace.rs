@@ -35,6 +35,34 @@ impl CollisionWorkspace {
             && self.links.poses().len() == model.links.len()
     }
 
+    /// Takes every link's pose from `poses`, marking all links so their bounds and shapes are
+    /// recomputed when next needed.
+    pub(super) fn pose_from(&mut self, model: &RobotModel, poses: &LinkPoses) {
+        if !self.fits(model) {
+            *self = model.collision_workspace();
+        }
+        self.links.clone_from(poses);
+        self.link_aabb_stale.fill(true);
+        self.shapes_stale.fill(true);
+    }
+
+    /// Recomputes the poses of `links` for `state` from their parents' poses here
+    /// ([`RobotModel::fk_links`]), marking them; the other links keep theirs. For a workspace
+    /// whose other links already hold `state`'s poses (a batch's held links, from
+    /// [`Self::pose_from`]).
+    pub(super) fn pose_links(&mut self, model: &RobotModel, state: &[f64], links: &[usize]) {
+        let Self {
+            links: poses,
+            link_aabb_stale,
+            shapes_stale,
+            ..
+        } = self;
+        model.fk_links(state, links, poses, |link| {
+            link_aabb_stale[link] = true;
+            shapes_stale[link] = true;
+        });
+    }
+
     /// Brings the link poses up to `state` (a full state of finite values), marking every link
     /// that moved so its bounds and shapes are recomputed when next needed.
     pub(super) fn update(&mut self, model: &RobotModel, state: &[f64]) -> Result<(), ModelError> {

@@ -1,0 +1,351 @@
+//! The self-collision pairs of the full batch check, proven apart in the lanes before any goes
+//! to the exact pair test.
+//!
+//! In each lane a pair is first tested through its links' bounding spheres; where those meet,
+//! through the separating-axis test of the oriented boxes around the two links' shapes (the
+//! shape-frame boxes the exact test's own separating-axis step uses), in f32 relative to the
+//! batch origin. A lane in which every shape pair is separated along some axis by more than the
+//! exact test's bound margin plus [`PAIR_SLACK`] needs no exact test: the exact test, computing
+//! the same projections from its own f32 poses (off from the lanes' by far less than the slack),
+//! finds that axis separating too and so answers "apart" as well. So the answer is the exact
+//! test's on every pair; only the lanes left go to it.
+//!
+//! Spheres alone cannot do this: grown spheres of two links that sit close together (a shoulder
+//! beside the base) overlap where the shapes do not, and tested one against one they cost more
+//! than the exact test.
+
+use nalgebra::{Isometry3, Translation3, Vector3};
+use wide::f32x8;
+
+use super::{BOUND_SLACK, End, Pose8, SphereBatch, SphereBatchWorkspace};
+use crate::collision::spheres::SphereModel;
+use crate::collision::{BOUND_MARGIN, LinkSphere};
+use crate::fk::LinkPoses;
+use crate::model::RobotModel;
+
+/// Allowance (m) for the difference between the lanes' separating-axis projections and the exact
+/// test's: both are f32 computations of the same boxes, off by well under 0.1 mm (module docs of
+/// the batch) and a few micrometres, so twice the bound slack covers both.
+const PAIR_SLACK: f32 = 2.0 * BOUND_SLACK;
+
+/// The separating-axis test's allowance for near-parallel axes, as in
+/// `collision::oriented_boxes_separated`.
+const PARALLEL_SLACK: f32 = 1e-6;
+
+/// An oriented box around one shape, in f32: centre, rotation (rows; its columns are the box's
+/// axes) and half extents.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Box32 {
+    center: [f32; 3],
+    axes: [f32; 9],
+    half: [f32; 3],
+}
+
+impl Box32 {
+    /// The box of half extents `half` centred at `pose`, its translation shifted by `-origin`.
+    fn new(pose: &Isometry3<f64>, half: [f32; 3], origin: &Vector3<f64>) -> Self {
+        let m = pose.rotation.to_rotation_matrix();
+        let c = pose.translation.vector - origin;
+        Self {
+            center: [c.x as f32, c.y as f32, c.z as f32],
+            axes: std::array::from_fn(|k| m[(k / 3, k % 3)] as f32),
+            half,
+        }
+    }
+}
+
+/// Link `link`'s shape boxes (the exact test's shape-frame AABBs), each as the pose of its centre
+/// in the link frame and its half extents.
+fn link_boxes(model: &RobotModel, link: usize) -> Vec<(Isometry3<f64>, [f32; 3])> {
+    let collision = &model.collision;
+    let (start, end) = collision.link_shapes[link];
+    (start..end)
+        .map(|s| {
+            let aabb = &collision.local_aabbs[s];
+            let c = aabb.center();
+            let h = aabb.half_extents();
+            let centre = Translation3::new(f64::from(c.x), f64::from(c.y), f64::from(c.z));
+            (collision.shapes[s].offset * centre, [h.x, h.y, h.z])
+        })
+        .collect()
+}
+
+/// Link `link`'s shape boxes in the frame of the slot that carries it, `offset` being the link's
+/// pose in that frame.
+pub(super) fn shape_boxes(model: &RobotModel, link: usize, offset: &Isometry3<f64>) -> Vec<Box32> {
+    link_boxes(model, link)
+        .iter()
+        .map(|(pose, half)| Box32::new(&(offset * pose), *half, &Vector3::zeros()))
+        .collect()
+}
+
+/// A link of the batch's pairs that the variables do not move: its bounding sphere and shape
+/// boxes in its frame.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct HeldLink {
+    link: usize,
+    bound: Option<LinkSphere>,
+    boxes: Vec<(Isometry3<f64>, [f32; 3])>,
+}
+
+impl HeldLink {
+    /// The place of `link` in `held`, which gets it when it is not there yet.
+    pub(super) fn place(
+        spheres: &SphereModel,
+        model: &RobotModel,
+        link: usize,
+        held: &mut Vec<HeldLink>,
+    ) -> usize {
+        if let Some(i) = held.iter().position(|h| h.link == link) {
+            return i;
+        }
+        held.push(HeldLink {
+            link,
+            bound: spheres.link_bound(link),
+            boxes: link_boxes(model, link),
+        });
+        held.len() - 1
+    }
+}
+
+/// The held links' bounding spheres (x, y, z, radius) and shape boxes at the current batch's
+/// anchor state, relative to the batch origin.
+#[derive(Debug, Clone, Default)]
+pub(super) struct HeldBounds {
+    /// Whether the anchor state could be posed (if not, no held end proves anything).
+    posed: bool,
+    /// Per held link, its bounding sphere (with [`BOUND_SLACK`]), `None` without geometry.
+    bounds: Vec<Option<[f32; 4]>>,
+    boxes: Vec<Vec<Box32>>,
+}
+
+impl HeldBounds {
+    /// Whether the anchor state could be posed.
+    pub(super) fn posed(&self) -> bool {
+        self.posed
+    }
+}
+
+/// A box in each lane.
+struct Box8 {
+    c: [f32x8; 3],
+    /// Rotation rows: column `i` is the box's axis `i`.
+    a: [f32x8; 9],
+    h: [f32; 3],
+}
+
+impl Box8 {
+    /// `b` (in a slot's frame) moved by the slot's `pose`, or `b` itself in every lane.
+    fn new(b: &Box32, pose: Option<&Pose8>) -> Self {
+        let Some(pose) = pose else {
+            return Self {
+                c: b.center.map(f32x8::splat),
+                a: b.axes.map(f32x8::splat),
+                h: b.half,
+            };
+        };
+        let (r, m) = (&pose.r, b.axes.map(f32x8::splat));
+        Self {
+            c: pose.apply(&b.center),
+            a: std::array::from_fn(|k| {
+                let (i, j) = (k / 3, k % 3);
+                r[3 * i].mul_add(
+                    m[j],
+                    r[3 * i + 1].mul_add(m[3 + j], r[3 * i + 2] * m[6 + j]),
+                )
+            }),
+            h: b.half,
+        }
+    }
+
+    /// The largest absolute coordinate of the centre, per lane.
+    fn reach(&self) -> f32x8 {
+        self.c[0].abs().max(self.c[1].abs()).max(self.c[2].abs())
+    }
+}
+
+/// The lanes (bits) in which boxes `a` and `b` are separated by more than `margin` along one of
+/// the separating-axis test's 15 axes, computed as `collision::oriented_boxes_separated` does;
+/// the edge axes only when the face axes leave some of `lanes` unseparated.
+fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
+    // r[i][j] = aᵢ · bⱼ, and t = b's centre in a's frame.
+    let r: [[f32x8; 3]; 3] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            a.a[i].mul_add(
+                b.a[j],
+                a.a[3 + i].mul_add(b.a[3 + j], a.a[6 + i] * b.a[6 + j]),
+            )
+        })
+    });
+    let d: [f32x8; 3] = std::array::from_fn(|k| b.c[k] - a.c[k]);
+    let t: [f32x8; 3] =
+        std::array::from_fn(|i| a.a[i].mul_add(d[0], a.a[3 + i].mul_add(d[1], a.a[6 + i] * d[2])));
+    let slack = f32x8::splat(PARALLEL_SLACK);
+    let ar: [[f32x8; 3]; 3] = r.map(|row| row.map(|x| x.abs() + slack));
+    let (ea, eb) = (a.h.map(f32x8::splat), b.h.map(f32x8::splat));
+    let mut apart = f32x8::ZERO.simd_gt(f32x8::ZERO);
+    for i in 0..3 {
+        let rb = eb[0].mul_add(ar[i][0], eb[1].mul_add(ar[i][1], eb[2] * ar[i][2]));
+        apart |= t[i].abs().simd_gt(ea[i] + rb + margin);
+    }
+    for j in 0..3 {
+        let ra = ea[0].mul_add(ar[0][j], ea[1].mul_add(ar[1][j], ea[2] * ar[2][j]));
+        let d = t[0].mul_add(r[0][j], t[1].mul_add(r[1][j], t[2] * r[2][j]));
+        apart |= d.abs().simd_gt(ra + eb[j] + margin);
+    }
+    if apart.to_bitmask() & lanes == lanes {
+        return apart.to_bitmask();
+    }
+    for i in 0..3 {
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        for j in 0..3 {
+            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+            let ra = ea[i1].mul_add(ar[i2][j], ea[i2] * ar[i1][j]);
+            let rb = eb[j1].mul_add(ar[i][j2], eb[j2] * ar[i][j1]);
+            let d = t[i2].mul_add(r[i1][j], -(t[i1] * r[i2][j]));
+            apart |= d.abs().simd_gt(ra + rb + margin);
+        }
+    }
+    apart.to_bitmask()
+}
+
+/// Sphere `s` of `link` at `poses`, relative to `origin` in f32, its radius grown by `slack`.
+fn world(
+    poses: &LinkPoses,
+    link: usize,
+    s: &LinkSphere,
+    origin: &Vector3<f64>,
+    slack: f32,
+) -> [f32; 4] {
+    let c = (poses.poses()[link] * s.center).coords - origin;
+    [c.x as f32, c.y as f32, c.z as f32, s.radius as f32 + slack]
+}
+
+impl SphereBatch {
+    /// The bounding spheres and shape boxes of the held links of the subset's pairs at the anchor
+    /// state, relative to the batch origin.
+    pub(super) fn prepare_held_bounds(
+        &self,
+        model: &RobotModel,
+        first: &[f64],
+        workspace: &mut SphereBatchWorkspace,
+    ) {
+        let SphereBatchWorkspace {
+            held,
+            held_poses,
+            origin,
+            pair_exact_posed,
+            ..
+        } = workspace;
+        *pair_exact_posed = false;
+        // One incremental FK of the anchor state: consecutive batches of a planner's motions
+        // mostly share their held values, so little is recomputed.
+        let poses = held_poses.get_or_insert_with(|| LinkPoses::new(model));
+        held.posed = model.fk_update(first, poses).is_ok();
+        held.bounds.clear();
+        held.bounds.extend(self.held_links.iter().map(|h| {
+            h.bound
+                .map(|b| world(poses, h.link, &b, origin, BOUND_SLACK))
+        }));
+        held.boxes.resize_with(self.held_links.len(), Vec::new);
+        for (h, boxes) in self.held_links.iter().zip(&mut held.boxes) {
+            let at = &poses.poses()[h.link];
+            boxes.clear();
+            boxes.extend(
+                h.boxes
+                    .iter()
+                    .map(|(pose, half)| Box32::new(&(at * pose), *half, origin)),
+            );
+        }
+    }
+
+    /// Appends this chunk's pairs that may touch in some of `lanes` (bits), with those lanes;
+    /// the other pairs are proven apart in every lane of `lanes`.
+    pub(super) fn pair_masks(&self, workspace: &mut SphereBatchWorkspace, lanes: u32) {
+        for p in 0..self.pair_ends.len() {
+            let mask = self.pair_lanes(p, workspace, lanes);
+            if mask != 0 {
+                workspace.close.push((p as u32, mask));
+            }
+        }
+        workspace.close_starts.push(workspace.close.len());
+    }
+
+    /// The lanes of `lanes` in which pair `p` is not proven apart: neither by its bounding
+    /// spheres nor by the separating-axis test of every pair of its shapes' boxes.
+    fn pair_lanes(&self, p: usize, workspace: &SphereBatchWorkspace, lanes: u32) -> u32 {
+        let ends = &self.pair_ends[p];
+        let (Some(a), Some(b)) = (
+            self.end_bound(ends[0], workspace),
+            self.end_bound(ends[1], workspace),
+        ) else {
+            return lanes;
+        };
+        let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
+            let d = a.0[k] - b.0[k];
+            d.mul_add(d, sum)
+        });
+        let reach = a.1 + b.1;
+        let close = d2.simd_le(reach * reach).to_bitmask() & lanes;
+        if close == 0 {
+            return 0;
+        }
+        let [boxes_a, boxes_b] = [0, 1].map(|e| self.end_boxes(p, e, workspace));
+        let (Some((boxes_a, pose_a)), Some((boxes_b, pose_b))) = (boxes_a, boxes_b) else {
+            return close;
+        };
+        if boxes_a.is_empty() || boxes_b.is_empty() {
+            return close;
+        }
+        // The exact test's margin grows with the distance from the world origin.
+        let far = workspace.origin.amax() as f32;
+        let base = f32x8::splat(BOUND_MARGIN as f32 + PAIR_SLACK + 1e-6 * far);
+        // A lane is proven apart when every shape pair is; one pair not separated keeps it for
+        // the exact test. Links have a shape or two, so posing the other end's boxes again is no
+        // waste.
+        let mut unproven = 0;
+        for x in boxes_a.iter().map(|b| Box8::new(b, pose_a)) {
+            for y in boxes_b.iter().map(|b| Box8::new(b, pose_b)) {
+                let margin = base + f32x8::splat(1e-6) * x.reach().max(y.reach());
+                let open = close & !unproven;
+                unproven |= open & !separated(&x, &y, margin, open);
+                if unproven == close {
+                    return close;
+                }
+            }
+        }
+        unproven
+    }
+
+    /// A pair end's bounding sphere in the lanes (a moved end's is its slot's, which covers the
+    /// link's), `None` when there is none to prove anything with.
+    fn end_bound(&self, end: End, workspace: &SphereBatchWorkspace) -> Option<([f32x8; 3], f32x8)> {
+        match end {
+            End::Slot(slot) => self.links[slot]
+                .bound
+                .map(|b| (workspace.slot_bounds[slot], f32x8::splat(b[3]))),
+            End::Held(h) => {
+                let held = &workspace.held;
+                let b = held.bounds[h].filter(|_| held.posed)?;
+                Some(([b[0], b[1], b[2]].map(f32x8::splat), f32x8::splat(b[3])))
+            }
+        }
+    }
+
+    /// End `e` of pair `p`: its shape boxes and the pose that moves them (`None` when they are
+    /// already in the world), or `None` when its held link could not be posed.
+    fn end_boxes<'a>(
+        &'a self,
+        p: usize,
+        e: usize,
+        workspace: &'a SphereBatchWorkspace,
+    ) -> Option<(&'a [Box32], Option<&'a Pose8>)> {
+        match self.pair_ends[p][e] {
+            End::Slot(slot) => Some((&self.pair_boxes[p][e], Some(&workspace.poses[slot]))),
+            End::Held(h) => workspace
+                .held
+                .posed
+                .then(|| (workspace.held.boxes[h].as_slice(), None)),
+        }
+    }
+}
