@@ -36,7 +36,7 @@ use super::spheres::{SphereModel, SphereScene, enclosing};
 use super::{CollisionSubset, CollisionWorkspace};
 use crate::fk::LinkPoses;
 use crate::model::{JointKind, JointValue, RobotModel};
-use self_pairs::{Box32, HeldBounds, HeldLink, shape_boxes};
+use self_pairs::{Box8, BoxSet, HeldBounds, HeldLink, shape_boxes};
 
 mod self_pairs;
 
@@ -251,9 +251,11 @@ pub struct SphereBatch {
     held: Vec<usize>,
     /// Per self-collision pair of the subset, where each link's spheres come from.
     pair_ends: Vec<[End; 2]>,
-    /// Per pair, each moved end's shape boxes in its slot's frame (none for a held end: those
-    /// are the held link's, posed per batch).
-    pair_boxes: Vec<[Vec<Box32>; 2]>,
+    /// Per pair, each end's place in `box_sets`.
+    pair_boxes: Vec<[usize; 2]>,
+    /// Per link of the pairs, its shape boxes (posed in the lanes once a chunk, for all its
+    /// pairs).
+    box_sets: Vec<BoxSet>,
     /// The held links of those pairs, with their shape boxes.
     held_links: Vec<HeldLink>,
     /// Per pair, the moved links whose poses its exact test needs (its links and their moved
@@ -303,6 +305,9 @@ pub struct SphereBatchWorkspace {
     slot_bounds: Vec<[f32x8; 3]>,
     /// Per held link of the pairs, its bounding sphere and shape boxes at the anchor state.
     held: HeldBounds,
+    /// Per box set, its boxes in the lanes, and the chunk (its place in the batch) they are for.
+    lane_boxes: Vec<Vec<Box8>>,
+    lane_boxes_chunk: Vec<usize>,
     /// Per chunk, the pairs (by index, with a lane mask) whose spheres meet in some of its lanes
     /// that are clear of the scene: chunk `c`'s are `close[close_starts[c]..close_starts[c + 1]]`.
     close: Vec<(u32, u32)>,
@@ -340,6 +345,8 @@ impl SphereBatchWorkspace {
             with_pairs: false,
             slot_bounds: Vec::new(),
             held: HeldBounds::default(),
+            lane_boxes: Vec::new(),
+            lane_boxes_chunk: Vec::new(),
             close: Vec::new(),
             close_starts: Vec::new(),
             lane_of: Vec::new(),
@@ -481,19 +488,31 @@ impl SphereModel {
             .collect();
         let subset = model.collision_subset(variables);
         let mut held_links: Vec<HeldLink> = Vec::new();
-        let mut end = |link: usize| match place[link] {
-            Some((slot, offset)) => (End::Slot(slot), shape_boxes(model, link, &offset)),
-            None => (
-                End::Held(HeldLink::place(self, model, link, &mut held_links)),
-                Vec::new(),
-            ),
+        // Per link of a pair, its place in `box_sets`.
+        let mut box_set_of: Vec<Option<usize>> = vec![None; model.links.len()];
+        let mut box_sets: Vec<BoxSet> = Vec::new();
+        let mut end = |link: usize| {
+            let i = *box_set_of[link].get_or_insert_with(|| {
+                box_sets.push(match place[link] {
+                    Some((slot, offset)) => BoxSet {
+                        end: End::Slot(slot),
+                        boxes: shape_boxes(model, link, &offset),
+                    },
+                    None => BoxSet {
+                        end: End::Held(HeldLink::place(self, model, link, &mut held_links)),
+                        boxes: Vec::new(),
+                    },
+                });
+                box_sets.len() - 1
+            });
+            (box_sets[i].end, i)
         };
         let (pair_ends, pair_boxes) = subset
             .pairs
             .iter()
             .map(|&(a, b)| {
-                let ((ea, ba), (eb, bb)) = (end(a), end(b));
-                ([ea, eb], [ba, bb])
+                let ((ea, ia), (eb, ib)) = (end(a), end(b));
+                ([ea, eb], [ia, ib])
             })
             .unzip();
         let is_moved = place_moved(&moved, model);
@@ -508,6 +527,7 @@ impl SphereModel {
             held,
             pair_ends,
             pair_boxes,
+            box_sets,
             held_links,
             pair_chains,
             subset,

@@ -126,8 +126,17 @@ impl HeldBounds {
     }
 }
 
+/// The shape boxes of one link of the batch's pairs: in its slot's frame for a moved link,
+/// none for a held one (its boxes are [`HeldBounds`]').
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct BoxSet {
+    pub(super) end: End,
+    pub(super) boxes: Vec<Box32>,
+}
+
 /// A box in each lane.
-struct Box8 {
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Box8 {
     c: [f32x8; 3],
     /// Rotation rows: column `i` is the box's axis `i`.
     a: [f32x8; 9],
@@ -235,6 +244,8 @@ impl SphereBatch {
             held_poses,
             origin,
             pair_exact_posed,
+            lane_boxes,
+            lane_boxes_chunk,
             ..
         } = workspace;
         *pair_exact_posed = false;
@@ -247,6 +258,7 @@ impl SphereBatch {
             h.bound
                 .map(|b| world(poses, h.link, &b, origin, BOUND_SLACK))
         }));
+        workspace_boxes_reset(self.box_sets.len(), lane_boxes, lane_boxes_chunk);
         held.boxes.resize_with(self.held_links.len(), Vec::new);
         for (h, boxes) in self.held_links.iter().zip(&mut held.boxes) {
             let at = &poses.poses()[h.link];
@@ -262,8 +274,9 @@ impl SphereBatch {
     /// Appends this chunk's pairs that may touch in some of `lanes` (bits), with those lanes;
     /// the other pairs are proven apart in every lane of `lanes`.
     pub(super) fn pair_masks(&self, workspace: &mut SphereBatchWorkspace, lanes: u32) {
+        let chunk = workspace.close_starts.len();
         for p in 0..self.pair_ends.len() {
-            let mask = self.pair_lanes(p, workspace, lanes);
+            let mask = self.pair_lanes(p, chunk, workspace, lanes);
             if mask != 0 {
                 workspace.close.push((p as u32, mask));
             }
@@ -273,7 +286,13 @@ impl SphereBatch {
 
     /// The lanes of `lanes` in which pair `p` is not proven apart: neither by its bounding
     /// spheres nor by the separating-axis test of every pair of its shapes' boxes.
-    fn pair_lanes(&self, p: usize, workspace: &SphereBatchWorkspace, lanes: u32) -> u32 {
+    fn pair_lanes(
+        &self,
+        p: usize,
+        chunk: usize,
+        workspace: &mut SphereBatchWorkspace,
+        lanes: u32,
+    ) -> u32 {
         let ends = &self.pair_ends[p];
         let (Some(a), Some(b)) = (
             self.end_bound(ends[0], workspace),
@@ -290,10 +309,12 @@ impl SphereBatch {
         if close == 0 {
             return 0;
         }
-        let [boxes_a, boxes_b] = [0, 1].map(|e| self.end_boxes(p, e, workspace));
-        let (Some((boxes_a, pose_a)), Some((boxes_b, pose_b))) = (boxes_a, boxes_b) else {
-            return close;
-        };
+        let sets = self.pair_boxes[p];
+        for set in sets {
+            self.pose_boxes(set, chunk, workspace);
+        }
+        let [boxes_a, boxes_b] = sets.map(|set| workspace.lane_boxes[set].as_slice());
+        // No boxes (no shapes, or a held link unposed): nothing proven.
         if boxes_a.is_empty() || boxes_b.is_empty() {
             return close;
         }
@@ -301,14 +322,13 @@ impl SphereBatch {
         let far = workspace.origin.amax() as f32;
         let base = f32x8::splat(BOUND_MARGIN as f32 + PAIR_SLACK + 1e-6 * far);
         // A lane is proven apart when every shape pair is; one pair not separated keeps it for
-        // the exact test. Links have a shape or two, so posing the other end's boxes again is no
-        // waste.
+        // the exact test.
         let mut unproven = 0;
-        for x in boxes_a.iter().map(|b| Box8::new(b, pose_a)) {
-            for y in boxes_b.iter().map(|b| Box8::new(b, pose_b)) {
+        for x in boxes_a {
+            for y in boxes_b {
                 let margin = base + f32x8::splat(1e-6) * x.reach().max(y.reach());
                 let open = close & !unproven;
-                unproven |= open & !separated(&x, &y, margin, open);
+                unproven |= open & !separated(x, y, margin, open);
                 if unproven == close {
                     return close;
                 }
@@ -332,20 +352,40 @@ impl SphereBatch {
         }
     }
 
-    /// End `e` of pair `p`: its shape boxes and the pose that moves them (`None` when they are
-    /// already in the world), or `None` when its held link could not be posed.
-    fn end_boxes<'a>(
-        &'a self,
-        p: usize,
-        e: usize,
-        workspace: &'a SphereBatchWorkspace,
-    ) -> Option<(&'a [Box32], Option<&'a Pose8>)> {
-        match self.pair_ends[p][e] {
-            End::Slot(slot) => Some((&self.pair_boxes[p][e], Some(&workspace.poses[slot]))),
-            End::Held(h) => workspace
-                .held
-                .posed
-                .then(|| (workspace.held.boxes[h].as_slice(), None)),
+    /// Poses box set `set` in the lanes for chunk `chunk`, once: a link's boxes serve all its
+    /// pairs. A held link's are its anchor boxes in every lane (none when it is unposed).
+    fn pose_boxes(&self, set: usize, chunk: usize, workspace: &mut SphereBatchWorkspace) {
+        let SphereBatchWorkspace {
+            lane_boxes,
+            lane_boxes_chunk,
+            poses,
+            held,
+            ..
+        } = workspace;
+        if lane_boxes_chunk[set] == chunk {
+            return;
+        }
+        lane_boxes_chunk[set] = chunk;
+        let out = &mut lane_boxes[set];
+        out.clear();
+        match self.box_sets[set].end {
+            End::Slot(slot) => out.extend(
+                self.box_sets[set]
+                    .boxes
+                    .iter()
+                    .map(|b| Box8::new(b, Some(&poses[slot]))),
+            ),
+            End::Held(h) if held.posed => {
+                out.extend(held.boxes[h].iter().map(|b| Box8::new(b, None)));
+            }
+            End::Held(_) => {}
         }
     }
+}
+
+/// Room for `sets` box sets in the lanes, none posed yet (a new batch).
+fn workspace_boxes_reset(sets: usize, boxes: &mut Vec<Vec<Box8>>, chunks: &mut Vec<usize>) {
+    boxes.resize_with(sets, Vec::new);
+    chunks.clear();
+    chunks.resize(sets, usize::MAX);
 }
