@@ -141,30 +141,49 @@ pub(super) struct Box8 {
     /// Rotation rows: column `i` is the box's axis `i`.
     a: [f32x8; 9],
     h: [f32; 3],
+    /// Half extents of its world AABB.
+    e: [f32x8; 3],
 }
 
 impl Box8 {
     /// `b` (in a slot's frame) moved by the slot's `pose`, or `b` itself in every lane.
     fn new(b: &Box32, pose: Option<&Pose8>) -> Self {
-        let Some(pose) = pose else {
-            return Self {
-                c: b.center.map(f32x8::splat),
-                a: b.axes.map(f32x8::splat),
-                h: b.half,
-            };
+        let m = b.axes.map(f32x8::splat);
+        let (c, a) = match pose {
+            None => (b.center.map(f32x8::splat), m),
+            Some(pose) => {
+                let r = &pose.r;
+                let a = std::array::from_fn(|k| {
+                    let (i, j) = (k / 3, k % 3);
+                    r[3 * i].mul_add(
+                        m[j],
+                        r[3 * i + 1].mul_add(m[3 + j], r[3 * i + 2] * m[6 + j]),
+                    )
+                });
+                (pose.apply(&b.center), a)
+            }
         };
-        let (r, m) = (&pose.r, b.axes.map(f32x8::splat));
-        Self {
-            c: pose.apply(&b.center),
-            a: std::array::from_fn(|k| {
-                let (i, j) = (k / 3, k % 3);
-                r[3 * i].mul_add(
-                    m[j],
-                    r[3 * i + 1].mul_add(m[3 + j], r[3 * i + 2] * m[6 + j]),
-                )
-            }),
-            h: b.half,
-        }
+        let h = b.half.map(f32x8::splat);
+        let e = std::array::from_fn(|k| {
+            a[3 * k].abs().mul_add(
+                h[0],
+                a[3 * k + 1].abs().mul_add(h[1], a[3 * k + 2].abs() * h[2]),
+            )
+        });
+        Self { c, a, h: b.half, e }
+    }
+
+    /// The lanes (bits) in which the world AABBs of `self` and `other`, each grown by `margin`
+    /// (as the exact test grows the shapes' AABBs), are apart by more than `slack` on some axis.
+    fn aabbs_apart(&self, other: &Box8, margin: f32x8, slack: f32x8) -> u32 {
+        let reach = margin + margin + slack;
+        let apart = (0..3).fold(f32x8::ZERO.simd_gt(f32x8::ZERO), |apart, k| {
+            apart
+                | (self.c[k] - other.c[k])
+                    .abs()
+                    .simd_gt(self.e[k] + other.e[k] + reach)
+        });
+        apart.to_bitmask()
     }
 
     /// The largest absolute coordinate of the centre, per lane.
@@ -196,6 +215,9 @@ fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
     for i in 0..3 {
         let rb = eb[0].mul_add(ar[i][0], eb[1].mul_add(ar[i][1], eb[2] * ar[i][2]));
         apart |= t[i].abs().simd_gt(ea[i] + rb + margin);
+    }
+    if apart.to_bitmask() & lanes == lanes {
+        return apart.to_bitmask();
     }
     for j in 0..3 {
         let ra = ea[0].mul_add(ar[0][j], ea[1].mul_add(ar[1][j], ea[2] * ar[2][j]));
@@ -320,15 +342,22 @@ impl SphereBatch {
         }
         // The exact test's margin grows with the distance from the world origin.
         let far = workspace.origin.amax() as f32;
-        let base = f32x8::splat(BOUND_MARGIN as f32 + PAIR_SLACK + 1e-6 * far);
+        let base = f32x8::splat(BOUND_MARGIN as f32 + 1e-6 * far);
         // A lane is proven apart when every shape pair is; one pair not separated keeps it for
         // the exact test.
         let mut unproven = 0;
         for x in boxes_a {
             for y in boxes_b {
+                // The exact test's margin at these boxes (an upper bound on it).
                 let margin = base + f32x8::splat(1e-6) * x.reach().max(y.reach());
                 let open = close & !unproven;
-                unproven |= open & !separated(x, y, margin, open);
+                // The exact test's first shape-pair step: their AABBs, far cheaper than the axes.
+                let aabb = x.aabbs_apart(y, margin, f32x8::splat(PAIR_SLACK));
+                if aabb & open == open {
+                    continue;
+                }
+                let axes = separated(x, y, margin + f32x8::splat(PAIR_SLACK), open & !aabb);
+                unproven |= open & !(aabb | axes);
                 if unproven == close {
                     return close;
                 }
