@@ -308,6 +308,8 @@ pub struct SphereBatchWorkspace {
     /// Per box set, its boxes in the lanes, and the chunk (its place in the batch) they are for.
     lane_boxes: Vec<Vec<Box8>>,
     lane_boxes_chunk: Vec<usize>,
+    /// Per box set, its link's bounding sphere in the lanes of the current chunk.
+    set_balls: Vec<([f32x8; 3], f32x8)>,
     /// Per chunk, the pairs (by index, with a lane mask) whose spheres meet in some of its lanes
     /// that are clear of the scene: chunk `c`'s are `close[close_starts[c]..close_starts[c + 1]]`.
     close: Vec<(u32, u32)>,
@@ -347,6 +349,7 @@ impl SphereBatchWorkspace {
             held: HeldBounds::default(),
             lane_boxes: Vec::new(),
             lane_boxes_chunk: Vec::new(),
+            set_balls: Vec::new(),
             close: Vec::new(),
             close_starts: Vec::new(),
             lane_of: Vec::new(),

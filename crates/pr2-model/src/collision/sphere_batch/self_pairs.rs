@@ -297,6 +297,15 @@ impl SphereBatch {
     /// the other pairs are proven apart in every lane of `lanes`.
     pub(super) fn pair_masks(&self, workspace: &mut SphereBatchWorkspace, lanes: u32) {
         let chunk = workspace.close_starts.len();
+        // Each pair link's bounding sphere once, not once per pair; without one (no geometry,
+        // or a held link unposed) it reaches everywhere, so proves nothing.
+        let mut balls = std::mem::take(&mut workspace.set_balls);
+        balls.clear();
+        balls.extend(self.box_sets.iter().map(|set| {
+            self.end_bound(set.end, workspace)
+                .unwrap_or(([f32x8::ZERO; 3], f32x8::splat(f32::INFINITY)))
+        }));
+        workspace.set_balls = balls;
         for p in 0..self.pair_ends.len() {
             let mask = self.pair_lanes(p, chunk, workspace, lanes);
             if mask != 0 {
@@ -315,13 +324,8 @@ impl SphereBatch {
         workspace: &mut SphereBatchWorkspace,
         lanes: u32,
     ) -> u32 {
-        let ends = &self.pair_ends[p];
-        let (Some(a), Some(b)) = (
-            self.end_bound(ends[0], workspace),
-            self.end_bound(ends[1], workspace),
-        ) else {
-            return lanes;
-        };
+        let sets = self.pair_boxes[p];
+        let (a, b) = (&workspace.set_balls[sets[0]], &workspace.set_balls[sets[1]]);
         let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
             let d = a.0[k] - b.0[k];
             d.mul_add(d, sum)
@@ -331,7 +335,18 @@ impl SphereBatch {
         if close == 0 {
             return 0;
         }
-        let sets = self.pair_boxes[p];
+        self.boxes_unproven(sets, chunk, workspace, close)
+    }
+
+    /// The lanes of `close` in which some pair of the shape boxes of box sets `sets` is
+    /// separated neither by their AABBs nor along one of the separating axes.
+    fn boxes_unproven(
+        &self,
+        sets: [usize; 2],
+        chunk: usize,
+        workspace: &mut SphereBatchWorkspace,
+        close: u32,
+    ) -> u32 {
         for set in sets {
             self.pose_boxes(set, chunk, workspace);
         }
