@@ -54,13 +54,15 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-/// The sphere model's batch check of 64 states along a small step, the scene part alone (one
-/// iteration is one batch: divide by 64 for a state).
+/// The sphere model's batch check of 64 states along a small step, the scene part alone and the
+/// full check (limits and self-collision pairs too; one iteration is one batch: divide by 64 for
+/// a state).
 fn sphere_batch(c: &mut Criterion) {
     let model = RobotModel::pr2();
     let scene = SphereScene::new(&office::office());
     let spheres = model.sphere_model();
     let mut lanes = SphereBatchWorkspace::new(&model);
+    let mut exact = model.collision_workspace();
     let mut out = Vec::new();
     for (spot, spot_name) in [(Spot::Free, "free"), (Spot::Near, "near_desk")] {
         let first = office::state(&model, spot);
@@ -80,6 +82,23 @@ fn sphere_batch(c: &mut Criterion) {
                             black_box(&batch),
                             &scene,
                             &mut lanes,
+                            &mut out,
+                        );
+                        black_box(out.len())
+                    })
+                },
+            );
+            c.bench_function(
+                &format!("pr2_sphere_check64_{check_name}_{spot_name}"),
+                |b| {
+                    b.iter(|| {
+                        plan.check(
+                            &model,
+                            &spheres,
+                            black_box(&batch),
+                            &scene,
+                            &mut lanes,
+                            &mut exact,
                             &mut out,
                         );
                         black_box(out.len())

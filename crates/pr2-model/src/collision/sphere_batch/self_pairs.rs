@@ -2,13 +2,14 @@
 //! to the exact pair test.
 //!
 //! In each lane a pair is first tested through its links' bounding spheres; where those meet,
-//! through the separating-axis test of the oriented boxes around the two links' shapes (the
-//! shape-frame boxes the exact test's own separating-axis step uses), in f32 relative to the
-//! batch origin. A lane in which every shape pair is separated along some axis by more than the
-//! exact test's bound margin plus [`PAIR_SLACK`] needs no exact test: the exact test, computing
-//! the same projections from its own f32 poses (off from the lanes' by far less than the slack),
-//! finds that axis separating too and so answers "apart" as well. So the answer is the exact
-//! test's on every pair; only the lanes left go to it.
+//! each pair of the two links' shapes goes through the steps the exact test begins with, in f32
+//! relative to the batch origin: their world AABBs grown by the exact test's bound margin, then
+//! the separating-axis test of the oriented boxes around them (the shape-frame boxes of the exact
+//! test's own separating-axis step). A lane in which every shape pair is proven apart at one of
+//! these steps with [`PAIR_SLACK`] to spare needs no exact test: the exact test, computing the
+//! same bounds from its own f32 poses (off from the lanes' by far less than the slack), finds the
+//! shapes apart at that step too and answers "apart" as well. So the answer is the exact test's
+//! on every pair; only the lanes left go to it.
 //!
 //! Spheres alone cannot do this: grown spheres of two links that sit close together (a shoulder
 //! beside the base) overlap where the shapes do not, and tested one against one they cost more
