@@ -19,5 +19,5 @@ pub mod validate;
 
 pub use explain::{Explanation, RunActivity, StopReason};
 pub use planner::{RunOverrides, solve};
-pub use problem::{HaveSolution, Parameters, Problem, ProblemError, RecordsMode};
+pub use problem::{CollisionChecker, HaveSolution, Parameters, Problem, ProblemError, RecordsMode};
 pub use report::{Metrics, RunReport, SelectorKind, Solution, SolutionEdge};

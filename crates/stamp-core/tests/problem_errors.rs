@@ -60,6 +60,20 @@ const CASES: &[Case] = &[
         contains: &["parameters.have_solution", "every", "proposal, any_chain"],
     },
     Case {
+        what: "an unknown collision_checker",
+        from: "seed = 3",
+        to: "seed = 3\ncollision_checker = \"boxes\"",
+        line_of: "collision_checker",
+        contains: &["parameters.collision_checker", "boxes", "exact, spheres"],
+    },
+    Case {
+        what: "a collision_checker that is not a string",
+        from: "seed = 3",
+        to: "seed = 3\ncollision_checker = 2",
+        line_of: "collision_checker",
+        contains: &["expected a string"],
+    },
+    Case {
         what: "unknown top-level key",
         from: "name = \"base\"\n",
         to: "name = \"base\"\ncolour = \"blue\"\n",
@@ -392,6 +406,17 @@ fn have_solution_defaults_to_the_proposal_and_reads_any_chain() {
         load(&any).unwrap().parameters.have_solution,
         HaveSolution::AnyChain
     );
+}
+
+#[test]
+fn the_collision_checker_defaults_to_exact_and_reads_spheres() {
+    use stamp_core::CollisionChecker;
+    let checker = |text: &str| load(text).unwrap().parameters.collision_checker;
+    assert_eq!(checker(BASE), CollisionChecker::Exact);
+    for c in CollisionChecker::ALL {
+        let named = format!("seed = 3\ncollision_checker = \"{}\"", c.name());
+        assert_eq!(checker(&BASE.replace("seed = 3", &named)), c);
+    }
 }
 
 #[test]

@@ -20,6 +20,7 @@ impl Run<'_> {
         self.metrics.pct_value_iteration =
             self.value_iteration_time.map(|vi| vi.as_secs_f64() * 1e3);
         self.metrics.mem = self.planner_memory() as f64 / (1024.0 * 1024.0);
+        self.trace_sphere_counts();
         let solution = match &chain {
             Some(chain) => Some(self.build_solution(chain)?),
             None => None,
@@ -36,6 +37,22 @@ impl Run<'_> {
             solution,
             slices: self.log.take().unwrap_or_default(),
         })
+    }
+
+    /// With the sphere checker, how many motion states the spheres decided: the planners'
+    /// validity counts hold only the exact checks.
+    fn trace_sphere_counts(&self) {
+        if self.sphere_checks.is_empty() {
+            return;
+        }
+        let counts = self.sphere_checks.iter().map(|c| c.counts());
+        let (states, rejected) =
+            counts.fold((0, 0), |(s, r), c| (s + c.states(), r + c.rejected()));
+        tracing::debug!(
+            states,
+            rejected,
+            "motion states checked with the sphere model"
+        );
     }
 
     /// The bytes the run's planners hold.

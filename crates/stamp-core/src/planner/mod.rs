@@ -32,8 +32,9 @@
 //! without a plan. [`RecordsMode::Aggregate`] with [`SelectorKind::MdpPaper`] is the paper's
 //! letter.
 //!
-//! One concept a file: the robot's validity checker (`validity`) and an edge's goal set
-//! (`goal`), which the planners are made of; what is known per (edge, start state)
+//! One concept a file: the robot's validity checker (`validity`), the sphere fast path of its
+//! motion checks (`sphere_check`) and an edge's goal set (`goal`), which the planners are made
+//! of; what is known per (edge, start state)
 //! (`attempt`) and which of it the TMM shows (`records`); preparing a run (`setup`) and its loop
 //! (`algorithm`); the walk along a proposal (`walk`) and the complete chains of plans it finds
 //! (`chains`); one call of TMM-MotionPlan (`slice`), RecordSolution's final check (`record`),
@@ -51,6 +52,7 @@ mod record;
 mod records;
 mod setup;
 mod slice;
+mod sphere_check;
 mod tally;
 mod validity;
 mod walk;
@@ -58,6 +60,7 @@ mod walk;
 pub use crate::options::option_subspace;
 pub use crate::select::guarded::STALL_PROPOSALS;
 pub use goal::EdgeGoal;
+pub use sphere_check::{SphereCounts, SphereGeometry, SphereMotionCheck};
 pub use validity::RobotValidity;
 
 use crate::explain::StopReason;
@@ -144,6 +147,9 @@ pub struct Run<'p> {
     budget: BudgetMode,
     tmm: Tmm<TaskRegion>,
     subspaces: Vec<Subspace<CompoundSpace>>,
+    /// Per planning option, with `collision_checker = "spheres"`: the motion check its planners
+    /// get a copy of (empty with the exact checker).
+    sphere_checks: Vec<SphereMotionCheck>,
     moving_groups: Vec<Vec<usize>>,
     /// m(e) per planning option, in the TMM's option order.
     priors: Vec<f64>,

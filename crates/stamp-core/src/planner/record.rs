@@ -3,8 +3,10 @@
 
 use super::attempt::{Attempt, AttemptKey, EdgePlanner, Path, RecordedPlan};
 use super::records::Note;
+use super::sphere_check::SphereMotionCheck;
 use super::validity::RobotValidity;
 use super::{Run, RunError};
+use motion::Resolution;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -24,6 +26,8 @@ impl Run<'_> {
             motion::check_path(planner.space_information().subspace(), &full, path, fine).is_ok()
                 && (!swept || crate::validate::swept_free(self.problem, path).is_ok())
         };
+        let option = self.tmm.edge(edge).map(|e| e.option_index());
+        let sphere_check = option.and_then(|o| self.sphere_checks.get(o));
         let Some(Attempt::Planning(planner, _)) = self.attempts.get_mut(attempt_key) else {
             return None;
         };
@@ -32,12 +36,7 @@ impl Run<'_> {
             let started = Instant::now();
             let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ ((edge.index() as u64) << 32));
             let mut simplified = path.clone();
-            let si = planner.space_information_mut();
-            let planning = si.resolution();
-            let validated = "the problem's resolution was validated";
-            si.set_resolution(fine.fraction).expect(validated);
-            si.simplify(&mut simplified, &mut rng, 5);
-            si.set_resolution(planning).expect(validated);
+            simplify_at(planner, fine, sphere_check, &mut simplified, &mut rng);
             self.motion_time += started.elapsed();
             candidates.push(simplified);
         }
@@ -87,5 +86,29 @@ impl Run<'_> {
             Note::Plan(probability, length),
         )?;
         Ok(())
+    }
+}
+
+/// Simplifies `path` with `planner`'s checks at the validation resolution `fine`, then puts the
+/// planning resolution back. A sphere check is replaced by one at `fine` meanwhile: a motion
+/// validator set by the user does not follow the planner's resolution.
+fn simplify_at(
+    planner: &mut EdgePlanner,
+    fine: Resolution,
+    sphere_check: Option<&SphereMotionCheck>,
+    path: &mut Path,
+    rng: &mut ChaCha8Rng,
+) {
+    let si = planner.space_information_mut();
+    let planning = si.resolution();
+    let validated = "the problem's resolution was validated";
+    si.set_resolution(fine.fraction).expect(validated);
+    if let Some(check) = sphere_check {
+        si.set_motion_validator(Box::new(check.with_resolution(si.space(), fine)));
+    }
+    si.simplify(path, rng, 5);
+    si.set_resolution(planning).expect(validated);
+    if let Some(check) = sphere_check {
+        si.set_motion_validator(Box::new(check.clone()));
     }
 }

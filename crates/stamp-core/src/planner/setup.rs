@@ -2,15 +2,16 @@
 //! bounds the selector is built with, and the overrides applied to the problem's parameters.
 
 use super::records::RecordBook;
+use super::sphere_check::{SphereGeometry, SphereMotionCheck};
 use super::tally::EdgeTally;
 use super::{Run, RunError, RunOverrides};
 use crate::explain::StopReason;
 use crate::options::option_subspace;
-use crate::problem::{BudgetMode, Problem};
+use crate::problem::{BudgetMode, CollisionChecker, Problem};
 use crate::report::Metrics;
 use crate::select::SelectorSetup;
-use motion::Subspace;
 use motion::space::CompoundSpace;
+use motion::{Resolution, Subspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
@@ -70,6 +71,7 @@ impl<'p> Run<'p> {
             plan_bounds: &plan_bounds,
             parameters: p,
         })?;
+        let sphere_checks = sphere_checks(problem, &subspaces);
         Ok(Self {
             problem,
             selector,
@@ -84,6 +86,7 @@ impl<'p> Run<'p> {
             tally: vec![EdgeTally::default(); tmm.edge_count()],
             tmm,
             subspaces,
+            sphere_checks,
             moving_groups,
             priors,
             layouts: Arc::new(problem.layouts.clone()),
@@ -105,6 +108,27 @@ impl<'p> Run<'p> {
             stop: StopReason::MaxTime,
         })
     }
+}
+
+/// With the sphere checker, one motion check per planning option at the problem's resolution,
+/// all sharing one sphere model and scene built here, once per run; none with the exact checker.
+fn sphere_checks(
+    problem: &Problem,
+    subspaces: &[Subspace<CompoundSpace>],
+) -> Vec<SphereMotionCheck> {
+    let p = &problem.parameters;
+    if p.collision_checker != CollisionChecker::Spheres {
+        return Vec::new();
+    }
+    let geometry = Arc::new(SphereGeometry::new(problem.robot.clone(), &problem.scene));
+    let resolution = Resolution {
+        fraction: p.resolution,
+        counting: p.segment_counting,
+    };
+    subspaces
+        .iter()
+        .map(|s| SphereMotionCheck::new(geometry.clone(), s.space(), s.moving(), resolution))
+        .collect()
 }
 
 /// The metrics of a run that has done nothing yet.

@@ -90,9 +90,11 @@ impl Run<'_> {
                 edge: self.edge_label(edge),
                 source,
             })?;
-        planner
-            .space_information_mut()
-            .set_counting(p.segment_counting);
+        let si = planner.space_information_mut();
+        si.set_counting(p.segment_counting);
+        if let Some(check) = self.sphere_checks.get(option) {
+            si.set_motion_validator(Box::new(check.clone()));
+        }
         self.attempts.insert(
             attempt_key.clone(),
             Attempt::Planning(Box::new(planner), None),

@@ -202,6 +202,46 @@ impl std::fmt::Display for RecordsMode {
     }
 }
 
+/// Which checker decides the states of planning's motion checks. Either way a motion is valid
+/// exactly when the exact checker accepts every one of its checked states, so plans are the same
+/// bit for bit; only the time differs. Found plans are re-checked with the exact geometry either
+/// way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CollisionChecker {
+    /// The exact checker ([`crate::planner::RobotValidity`]) for every state.
+    #[default]
+    Exact,
+    /// The sphere model first, many states of a motion at once
+    /// ([`crate::planner::SphereMotionCheck`]); a state it rejects (it rejects some valid ones)
+    /// goes to the exact checker.
+    Spheres,
+}
+
+impl CollisionChecker {
+    /// Every checker, in documentation order.
+    pub const ALL: [CollisionChecker; 2] = [Self::Exact, Self::Spheres];
+
+    /// The name used in problem files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Spheres => "spheres",
+        }
+    }
+
+    /// Parses a name, or says which names there are.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        parse_named(&Self::ALL, Self::name, "collision checker", name)
+    }
+}
+
+impl std::fmt::Display for CollisionChecker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How Algorithm 1 answers HaveSolution(G_M).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -281,6 +321,8 @@ pub struct Parameters {
     pub resolution: f64,
     /// How a motion is divided into checked states (OMPL's per-component rule by default).
     pub segment_counting: SegmentCounting,
+    /// Which checker decides the states of planning's motion checks (the plans are the same).
+    pub collision_checker: CollisionChecker,
     /// RRT-Connect range as a fraction of each space's maximum extent.
     pub range_fraction: f64,
     /// Shortcut found plans before recording them.
@@ -306,6 +348,7 @@ impl Default for Parameters {
             have_solution: HaveSolution::Proposal,
             resolution: 0.01,
             segment_counting: SegmentCounting::PerComponent,
+            collision_checker: CollisionChecker::Exact,
             range_fraction: 0.2,
             simplify: true,
             swept_check: true,

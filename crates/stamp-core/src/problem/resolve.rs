@@ -885,7 +885,8 @@ pub(super) fn resolve_parameters(
     Ok(p)
 }
 
-/// The parameters chosen by name: selector, records mode, HaveSolution, segment counting.
+/// The parameters chosen by name: selector, records mode, HaveSolution, segment counting,
+/// collision checker.
 fn resolve_choices(
     src: &Source<'_>,
     raw: &RawParameters,
@@ -907,6 +908,10 @@ fn resolve_choices(
         let (all, name_of) = (&SegmentCounting::ALL, SegmentCounting::name);
         p.segment_counting = parse_named(all, name_of, "segment counting", c.get_ref())
             .map_err(|message| src.invalid(c.span(), "parameters.segment_counting", message))?;
+    }
+    if let Some(c) = &raw.collision_checker {
+        p.collision_checker = CollisionChecker::parse(c.get_ref())
+            .map_err(|message| src.invalid(c.span(), "parameters.collision_checker", message))?;
     }
     Ok(())
 }

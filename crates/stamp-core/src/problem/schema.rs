@@ -221,6 +221,7 @@ pub(super) struct RawParameters {
     pub(super) iterations: Option<Spanned<u64>>,
     pub(super) resolution: Option<Spanned<f64>>,
     pub(super) segment_counting: Option<Spanned<String>>,
+    pub(super) collision_checker: Option<Spanned<String>>,
     pub(super) range: Option<Spanned<f64>>,
     pub(super) simplify: Option<bool>,
     pub(super) swept_check: Option<bool>,

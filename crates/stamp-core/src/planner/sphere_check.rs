@@ -1,0 +1,337 @@
+//! The sphere fast path of planning's motion checks (`collision_checker = "spheres"`): a
+//! motion's checked states go to the sphere model many at a time, and only the states it rejects
+//! go to the exact checker, so a motion is valid exactly when the exact checker would say so.
+
+use collision::CollisionScene;
+use motion::space::StateSpace;
+use motion::{Motion, MotionCheck, MotionValidator, Resolution};
+use pr2_model::{
+    CollisionWorkspace, RobotModel, SphereBatch, SphereBatchWorkspace, SphereModel, SphereScene,
+};
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// States in a motion's first batch: one SIMD chunk. A colliding motion is usually caught by its
+/// end state or the first bisection points, so the first batch stays small.
+const FIRST_BATCH: usize = 8;
+
+/// The most states in one batch: later batches double up to this, so a long valid motion pays
+/// the batch's set-up (held links, obstacles) a few times only.
+const MAX_BATCH: usize = 64;
+
+/// What every sphere check of a run shares: the robot, its sphere model and the scene prepared
+/// for sphere tests. Built once per run; the planners' checks hold it by `Arc`.
+#[derive(Debug)]
+pub struct SphereGeometry {
+    robot: Arc<RobotModel>,
+    spheres: SphereModel,
+    scene: SphereScene,
+}
+
+impl SphereGeometry {
+    /// The sphere model of `robot` and `scene` prepared for it.
+    pub fn new(robot: Arc<RobotModel>, scene: &CollisionScene) -> Self {
+        Self {
+            spheres: robot.sphere_model(),
+            scene: SphereScene::new(scene),
+            robot,
+        }
+    }
+}
+
+/// The states the sphere checks of one planning option decided, shared by every copy of its
+/// [`SphereMotionCheck`]. The planner's own validity count counts only exact checks (samples,
+/// and the motion states the spheres rejected), so these say what the spheres took over.
+#[derive(Debug, Default)]
+pub struct SphereCounts {
+    states: AtomicU64,
+    rejected: AtomicU64,
+}
+
+impl SphereCounts {
+    /// States given to the sphere check (a batch can run past a motion's first invalid state).
+    pub fn states(&self) -> u64 {
+        self.states.load(Ordering::Relaxed)
+    }
+
+    /// Of those, the states the sphere check rejected, each then decided by the exact checker.
+    pub fn rejected(&self) -> u64 {
+        self.rejected.load(Ordering::Relaxed)
+    }
+}
+
+/// A [`MotionCheck`] that checks the states OMPL's discrete validator would check (same
+/// resolution and segment counting, the end state first, then bisection order) with the sphere
+/// model's batch check ([`SphereBatch::check`]), and asks the exact checker (the planner's
+/// `is_valid`) about every state the spheres reject. The spheres never accept a state the exact
+/// check rejects, so the answer is the exact checker's, and planning gives the same plans.
+#[derive(Debug, Clone)]
+pub struct SphereMotionCheck {
+    geometry: Arc<SphereGeometry>,
+    batch: Arc<SphereBatch>,
+    segments: MotionValidator,
+    counts: Arc<SphereCounts>,
+    scratch: Scratch,
+}
+
+/// What one motion check builds, kept between checks so that they allocate nothing.
+#[derive(Debug, Clone)]
+struct Scratch {
+    /// The motion's steps (1..=segments) in check order.
+    order: Vec<usize>,
+    queue: VecDeque<(usize, usize)>,
+    /// One batch: the steps' planning-space states and full states, and the verdicts.
+    subs: Vec<Vec<f64>>,
+    fulls: Vec<Vec<f64>>,
+    verdicts: Vec<bool>,
+    workspace: SphereBatchWorkspace,
+    exact: CollisionWorkspace,
+}
+
+impl SphereMotionCheck {
+    /// A check of motions that move the state variables `moving` in `space`, at `resolution`.
+    pub fn new(
+        geometry: Arc<SphereGeometry>,
+        space: &dyn StateSpace,
+        moving: &[usize],
+        resolution: Resolution,
+    ) -> Self {
+        let robot = &geometry.robot;
+        let scratch = Scratch {
+            order: Vec::new(),
+            queue: VecDeque::new(),
+            subs: Vec::new(),
+            fulls: Vec::new(),
+            verdicts: Vec::new(),
+            workspace: SphereBatchWorkspace::new(robot),
+            exact: robot.collision_workspace(),
+        };
+        Self {
+            batch: Arc::new(geometry.spheres.batch(robot, moving)),
+            segments: MotionValidator::from_resolution(space, resolution),
+            counts: Arc::default(),
+            scratch,
+            geometry,
+        }
+    }
+
+    /// The same check at another resolution (sharing the batch and the counts), as the
+    /// planner's resolution is changed to simplify a plan at the validation resolution.
+    pub fn with_resolution(&self, space: &dyn StateSpace, resolution: Resolution) -> Self {
+        Self {
+            segments: MotionValidator::from_resolution(space, resolution),
+            ..self.clone()
+        }
+    }
+
+    /// The same check with counts of its own, from zero.
+    pub fn with_new_counts(&self) -> Self {
+        Self {
+            counts: Arc::default(),
+            ..self.clone()
+        }
+    }
+
+    /// What this check and its copies have decided.
+    pub fn counts(&self) -> &SphereCounts {
+        &self.counts
+    }
+
+    /// The checks of `motion` (the states at steps `order[range]`) as one batch: false at the
+    /// first state the spheres reject that the exact checker rejects too.
+    fn check_batch(
+        &mut self,
+        motion: &Motion<'_>,
+        range: std::ops::Range<usize>,
+        is_valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> bool {
+        let count = range.len();
+        let segments = *self
+            .scratch
+            .order
+            .first()
+            .expect("a motion has an end state");
+        let s = &mut self.scratch;
+        s.subs.resize_with(count, Vec::new);
+        s.fulls.resize_with(count, Vec::new);
+        for (slot, &step) in s.order[range].iter().enumerate() {
+            fill_step(
+                motion,
+                step,
+                segments,
+                &mut s.subs[slot],
+                &mut s.fulls[slot],
+            );
+        }
+        let g = &*self.geometry;
+        self.batch.check(
+            &g.robot,
+            &g.spheres,
+            &s.fulls[..count],
+            &g.scene,
+            &mut s.workspace,
+            &mut s.exact,
+            &mut s.verdicts,
+        );
+        let rejected = s.verdicts.iter().filter(|&&ok| !ok).count() as u64;
+        self.counts
+            .states
+            .fetch_add(count as u64, Ordering::Relaxed);
+        self.counts.rejected.fetch_add(rejected, Ordering::Relaxed);
+        // In check order, so a motion stops at its first state the exact checker rejects.
+        (0..count).all(|slot| s.verdicts[slot] || is_valid(&s.subs[slot]))
+    }
+}
+
+/// The planning-space state and full state of step `step` of `segments` along `motion`: the end
+/// state itself at the last step, as the discrete validator checks it.
+fn fill_step(
+    motion: &Motion<'_>,
+    step: usize,
+    segments: usize,
+    sub: &mut Vec<f64>,
+    full: &mut Vec<f64>,
+) {
+    sub.resize(motion.from.len(), 0.0);
+    if step == segments {
+        sub.copy_from_slice(motion.to);
+    } else {
+        let t = step as f64 / segments as f64;
+        motion.space.interpolate(motion.from, motion.to, t, sub);
+    }
+    full.clear();
+    full.extend_from_slice(motion.held);
+    for (&index, &value) in motion.moving.iter().zip(sub.iter()) {
+        full[index] = value;
+    }
+}
+
+/// The steps `1..=segments` of a motion in the discrete validator's order: the end state, then
+/// the interior states in bisection order.
+fn check_order(segments: usize, queue: &mut VecDeque<(usize, usize)>, order: &mut Vec<usize>) {
+    order.clear();
+    order.push(segments);
+    if segments < 2 {
+        return;
+    }
+    queue.clear();
+    queue.push_back((1, segments - 1));
+    while let Some((first, last)) = queue.pop_front() {
+        let mid = (first + last) / 2;
+        order.push(mid);
+        if first < mid {
+            queue.push_back((first, mid - 1));
+        }
+        if last > mid {
+            queue.push_back((mid + 1, last));
+        }
+    }
+}
+
+impl MotionCheck for SphereMotionCheck {
+    fn check_motion(
+        &mut self,
+        motion: &Motion<'_>,
+        is_valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> bool {
+        let segments = self
+            .segments
+            .segment_count(motion.space, motion.from, motion.to);
+        let s = &mut self.scratch;
+        check_order(segments, &mut s.queue, &mut s.order);
+        let (mut done, mut size) = (0, FIRST_BATCH);
+        while done < self.scratch.order.len() {
+            let end = (done + size).min(self.scratch.order.len());
+            if !self.check_batch(motion, done..end, is_valid) {
+                return false;
+            }
+            done = end;
+            size = (size * 2).min(MAX_BATCH);
+        }
+        true
+    }
+
+    fn box_clone(&self) -> Box<dyn MotionCheck> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use motion::SegmentCounting;
+    use motion::space::{CompoundSpace, Interval, JointRange, RealVectorSpace, Se2Space};
+
+    /// The office floor and a two-joint arm, one of them continuous.
+    fn base_and_arm() -> CompoundSpace {
+        let floor = Se2Space::new(Interval::new(0.0, 20.0), Interval::new(0.0, 12.0));
+        let arm = RealVectorSpace::new(&[JointRange::bounded(-2.0, 0.5), JointRange::continuous()]);
+        CompoundSpace::new(vec![
+            (Arc::new(floor.expect("valid")), 1.0),
+            (Arc::new(arm.expect("valid")), 1.0),
+        ])
+        .expect("valid")
+    }
+
+    #[test]
+    fn the_steps_are_the_discrete_validators_states_in_its_order() {
+        let space = base_and_arm();
+        let (from, to) = ([1.0, 2.0, 3.0, -1.5, 3.0], [4.0, 2.5, -2.9, 0.2, -3.0]);
+        let (moving, held) = ([0, 1, 2, 4, 5], [9.0; 6]);
+        let motion = Motion {
+            space: &space,
+            from: &from,
+            to: &to,
+            moving: &moving,
+            held: &held,
+        };
+        for counting in SegmentCounting::ALL {
+            let resolution = Resolution {
+                fraction: 0.01,
+                counting,
+            };
+            let mut validator = MotionValidator::from_resolution(&space, resolution);
+            let mut seen: Vec<Vec<f64>> = Vec::new();
+            validator.check_motion(&space, &from, &to, |s| {
+                seen.push(s.to_vec());
+                true
+            });
+            let segments = validator.segment_count(&space, &from, &to);
+            let (mut queue, mut order) = (VecDeque::new(), Vec::new());
+            check_order(segments, &mut queue, &mut order);
+            let (mut sub, mut full) = (Vec::new(), Vec::new());
+            let ours: Vec<Vec<f64>> = order
+                .iter()
+                .map(|&step| {
+                    fill_step(&motion, step, segments, &mut sub, &mut full);
+                    assert_eq!(full[3], 9.0, "a held variable keeps its value");
+                    sub.clone()
+                })
+                .collect();
+            assert!(segments > 2);
+            let bits = |states: &[Vec<f64>]| -> Vec<Vec<u64>> {
+                states
+                    .iter()
+                    .map(|s| s.iter().map(|v| v.to_bits()).collect())
+                    .collect()
+            };
+            assert_eq!(bits(&ours), bits(&seen), "{counting:?}");
+        }
+    }
+
+    #[test]
+    fn the_check_order_is_the_discrete_validators() {
+        let (mut queue, mut order) = (VecDeque::new(), Vec::new());
+        check_order(8, &mut queue, &mut order);
+        assert_eq!(order, [8, 4, 2, 6, 1, 3, 5, 7]);
+        check_order(1, &mut queue, &mut order);
+        assert_eq!(order, [1]);
+        for segments in 1..40 {
+            check_order(segments, &mut queue, &mut order);
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (1..=segments).collect::<Vec<_>>());
+        }
+    }
+}
