@@ -1,21 +1,28 @@
-//! Base-only and single-arm motion plans in the office fixtures, with the PR2 checker that
-//! Algorithm 1 uses (forward kinematics, the fixture's walls, self-collision; only what the moving
-//! joints affect) and the fixture's own planner settings (range, resolution).
+//! Base-only, single-arm and base-and-arm motion plans in the office fixtures, with the PR2
+//! checker that Algorithm 1 uses (forward kinematics, the fixture's walls, self-collision; only
+//! what the moving joints affect) and the fixture's own planner settings (range, resolution,
+//! segment counting), once with the exact checker alone and once with the sphere fast path
+//! (`collision_checker = "spheres"`, [`SphereMotionCheck`]), which finds the same paths.
 //!
 //! For every task edge u → v of a fixture: a **base** plan from a valid state in Q(u) into v's
-//! base region with both arms held, and an **arm** plan for each arm whose target v changes, from
-//! the same state with the base and the other arm held. Each case is planned from 15 seeds, to a
-//! path or a cap of 200 000 iterations. A summary table (median, 90th percentile, validity checks
-//! per second) is printed first; criterion then times one plan per iteration, cycling through the
-//! cases and seeds.
+//! base region with both arms held, an **arm** plan for each arm whose target v changes, from
+//! the same state with the base and the other arm held, and a **base+arm** plan into v's base
+//! region and that arm's target together (SE(2) and 7 joints). Each case is planned from 15
+//! seeds, to a path or a cap of 200 000 iterations. A summary (median, 90th percentile, exact
+//! validity checks per second, per checker) is printed first; criterion then times one plan per
+//! iteration, cycling through the cases and seeds (`-- nomatch` prints the summary only;
+//! `EDGE_PLANS_ONLY=office2` or `="office1 base"` keeps the fixtures and kinds whose
+//! "fixture kind" contains it).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use motion::space::{CompoundSpace, StateSpace};
-use motion::{Budget, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace};
+use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use stamp_core::Problem;
-use stamp_core::planner::{EdgeGoal, RobotValidity, option_subspace};
+use stamp_core::planner::{
+    EdgeGoal, RobotValidity, SphereGeometry, SphereMotionCheck, option_subspace,
+};
 use stamp_core::region::{GroupLayout, TaskRegion};
 use std::path::Path;
 use std::sync::Arc;
@@ -29,6 +36,17 @@ const ITERATION_CAP: u64 = 200_000;
 enum Kind {
     Base,
     Arm,
+    BaseArm,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Base => "base",
+            Kind::Arm => "arm",
+            Kind::BaseArm => "base+arm",
+        }
+    }
 }
 
 struct Case {
@@ -39,6 +57,8 @@ struct Case {
     start: Vec<f64>,
     goal: TaskRegion,
     layouts: Arc<Vec<GroupLayout>>,
+    /// The case's sphere check, built once as a run builds one per planning option.
+    spheres: SphereMotionCheck,
 }
 
 struct Plan {
@@ -68,10 +88,37 @@ fn representative(problem: &Problem, region: &TaskRegion, rng: &mut ChaCha8Rng) 
     panic!("no valid state found in a fixture's task region");
 }
 
-fn only(region: &TaskRegion, group: usize) -> TaskRegion {
+fn only(region: &TaskRegion, groups: &[usize]) -> TaskRegion {
     let mut goal = TaskRegion::unconstrained(region.constraints.len());
-    goal.constraints[group] = region.constraints[group].clone();
+    for &g in groups {
+        goal.constraints[g] = region.constraints[g].clone();
+    }
     goal
+}
+
+/// Per task edge, the groups of each case: the base alone, and each arm the target changes
+/// alone and with the base.
+fn group_sets(
+    layouts: &[GroupLayout],
+    target: &TaskRegion,
+    start: &[f64],
+) -> Vec<(Kind, Vec<usize>)> {
+    let base = layouts.iter().position(|l| l.is_base);
+    let base_target = base.filter(|&b| target.constraints[b].is_some());
+    let mut sets: Vec<(Kind, Vec<usize>)> = base_target
+        .map(|b| (Kind::Base, vec![b]))
+        .into_iter()
+        .collect();
+    for (g, layout) in layouts.iter().enumerate() {
+        let goal = only(target, &[g]);
+        // An arm plan only where the target changes the arm.
+        if layout.is_base || goal.constraints[g].is_none() || goal.contains(layouts, start) {
+            continue;
+        }
+        sets.push((Kind::Arm, vec![g]));
+        sets.extend(base_target.map(|b| (Kind::BaseArm, vec![b, g])));
+    }
+    sets
 }
 
 fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
@@ -91,45 +138,51 @@ fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
     let dimension = problem.initial_state.len();
     // Shared by every planner, as in a run.
     let layouts = Arc::new(problem.layouts.clone());
+    let geometry = Arc::new(SphereGeometry::new(problem.robot.clone(), &problem.scene));
+    let p = &problem.parameters;
+    let resolution = Resolution {
+        fraction: p.resolution,
+        counting: p.segment_counting,
+    };
     let mut out = Vec::new();
     for &TaskEdge { from, to } in graph.edges() {
         let target = graph.payload(to).expect("vertex of the graph");
         let start = &starts[from.index()];
-        for (g, layout) in problem.layouts.iter().enumerate() {
-            let goal = only(target, g);
-            let kind = if layout.is_base {
-                Kind::Base
-            } else {
-                Kind::Arm
-            };
-            // An arm plan only where the target changes the arm.
-            if goal.constraints[g].is_none()
-                || (kind == Kind::Arm && goal.contains(&problem.layouts, start))
-            {
-                continue;
-            }
-            let (subspace, _) = option_subspace(&problem.layouts, &[g], dimension);
+        for (kind, groups) in group_sets(&problem.layouts, target, start) {
+            let (subspace, _) = option_subspace(&problem.layouts, &groups, dimension);
+            let names: Vec<&str> = groups
+                .iter()
+                .map(|&g| problem.layouts[g].name.as_str())
+                .collect();
+            let spheres = SphereMotionCheck::new(
+                geometry.clone(),
+                subspace.space(),
+                subspace.moving(),
+                resolution,
+            );
             out.push(Case {
                 label: format!(
                     "{fixture} {} → {} ({})",
                     graph.name(from).unwrap_or_default(),
                     graph.name(to).unwrap_or_default(),
-                    layout.name
+                    names.join("+")
                 ),
                 kind,
                 subspace,
-                moving_groups: vec![g],
+                goal: only(target, &groups),
+                moving_groups: groups,
                 start: start.clone(),
-                goal,
                 layouts: layouts.clone(),
+                spheres,
             });
         }
     }
     out
 }
 
-/// One plan, timed from setting the planner up (checker, goal, trees) to the path.
-fn plan(problem: &Problem, case: &Case, seed: u64) -> Plan {
+/// One plan, timed from setting the planner up (checker, goal, trees) to the path, with the
+/// sphere fast path when `spheres`.
+fn plan(problem: &Problem, case: &Case, seed: u64, spheres: bool) -> Plan {
     let started = Instant::now();
     let checker = RobotValidity::new(
         problem.robot.clone(),
@@ -156,6 +209,11 @@ fn plan(problem: &Problem, case: &Case, seed: u64) -> Plan {
         settings,
     )
     .expect("the case's start is valid");
+    let si = planner.space_information_mut();
+    si.set_counting(p.segment_counting);
+    if spheres {
+        si.set_motion_validator(Box::new(case.spheres.clone()));
+    }
     let mut solved = false;
     while planner.statistics().iterations < ITERATION_CAP {
         let outcome = planner
@@ -177,12 +235,13 @@ fn percentile(sorted: &[Duration], q: f64) -> Duration {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
 
-fn summary(fixture: &str, kind: Kind, problem: &Problem, cases: &[&Case]) {
+/// Median, p90, exact checks per second and unsolved plans of every case and seed.
+fn measure(problem: &Problem, cases: &[&Case], spheres: bool) -> (Duration, Duration, f64, usize) {
     let mut times = Vec::new();
     let (mut checks, mut total, mut failures) = (0u64, Duration::ZERO, 0usize);
     for case in cases {
         for seed in 0..SEEDS {
-            let p = plan(problem, case, 1000 + seed);
+            let p = plan(problem, case, 1000 + seed, spheres);
             if !p.solved {
                 failures += 1;
                 eprintln!(
@@ -197,14 +256,40 @@ fn summary(fixture: &str, kind: Kind, problem: &Problem, cases: &[&Case]) {
         }
     }
     times.sort();
+    let rate = checks as f64 / total.as_secs_f64() / 1e6;
+    (
+        percentile(&times, 0.5),
+        percentile(&times, 0.9),
+        rate,
+        failures,
+    )
+}
+
+fn summary(fixture: &str, kind: Kind, problem: &Problem, cases: &[&Case]) {
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    for (checker, spheres) in [("exact", false), ("spheres", true)] {
+        let (median, p90, rate, failures) = measure(problem, cases, spheres);
+        println!(
+            "{fixture:<13} {:<8} {:>3} cases × {SEEDS} seeds, {checker:<7}: median {:>8.3} ms, \
+             p90 {:>8.3} ms, {rate:>5.2} M exact checks/s, {failures} unsolved",
+            kind.name(),
+            cases.len(),
+            ms(median),
+            ms(p90),
+        );
+    }
+    let counts = cases.iter().map(|c| c.spheres.counts());
+    let [states, rejected, overruled] = counts.fold([0; 3], |[s, r, o], c| {
+        [s + c.states(), r + c.rejected(), o + c.overruled()]
+    });
+    let pct = |n: u64| 100.0 * n as f64 / states.max(1) as f64;
     println!(
-        "{fixture:<13} {:<5} {:>3} cases × {SEEDS} seeds: median {:>8.3} ms, p90 {:>8.3} ms, \
-         {:>5.2} M checks/s, {failures} unsolved",
-        format!("{kind:?}").to_lowercase(),
-        cases.len(),
-        percentile(&times, 0.5).as_secs_f64() * 1e3,
-        percentile(&times, 0.9).as_secs_f64() * 1e3,
-        checks as f64 / total.as_secs_f64() / 1e6,
+        "{:<22} spheres checked {:.2} M motion states: rejected {:.1} %, of which the exact \
+         checker accepted {:.1} points",
+        "",
+        states as f64 / 1e6,
+        pct(rejected),
+        pct(overruled),
     );
 }
 
@@ -212,21 +297,25 @@ fn bench(c: &mut Criterion) {
     for fixture in ["office1", "office2"] {
         let problem = load(fixture);
         let all = cases(fixture, &problem);
-        for kind in [Kind::Base, Kind::Arm] {
+        for kind in [Kind::Base, Kind::Arm, Kind::BaseArm] {
             let of_kind: Vec<&Case> = all.iter().filter(|c| c.kind == kind).collect();
-            if of_kind.is_empty() {
+            let wanted = std::env::var("EDGE_PLANS_ONLY")
+                .map_or(true, |w| format!("{fixture} {}", kind.name()).contains(&w));
+            if of_kind.is_empty() || !wanted {
                 continue;
             }
             summary(fixture, kind, &problem, &of_kind);
-            let mut next = 0u64;
-            let name = format!("edge_plan/{fixture}/{}", format!("{kind:?}").to_lowercase());
-            c.bench_function(&name, |b| {
-                b.iter(|| {
-                    let case = of_kind[next as usize % of_kind.len()];
-                    next += 1;
-                    plan(&problem, case, next)
-                })
-            });
+            for (checker, spheres) in [("exact", false), ("spheres", true)] {
+                let mut next = 0u64;
+                let name = format!("edge_plan/{fixture}/{}/{checker}", kind.name());
+                c.bench_function(&name, |b| {
+                    b.iter(|| {
+                        let case = of_kind[next as usize % of_kind.len()];
+                        next += 1;
+                        plan(&problem, case, next, spheres)
+                    })
+                });
+            }
         }
     }
 }

@@ -12,12 +12,20 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// States in a motion's first batch: one SIMD chunk. A colliding motion is usually caught by its
-/// end state or the first bisection points, so the first batch stays small.
+/// The first steps of a motion in check order (its end state and its midpoint) that go to the
+/// exact checker alone: an extension's end is the state most often in collision, and a motion
+/// that crosses an obstacle is mostly caught at its midpoint; one exact check costs less than a
+/// batch's set-up, and a batch's states past the first invalid one are work lost.
+const EXACT_STEPS: usize = 2;
+
+/// States in a motion's first batch: one SIMD chunk (fewer states cost the scene test about as
+/// much). A motion whose end is valid but which crosses an obstacle is mostly caught by the
+/// first bisection points, and the states a batch checks past the first invalid one are work
+/// lost.
 const FIRST_BATCH: usize = 8;
 
-/// The most states in one batch: later batches double up to this, so a long valid motion pays
-/// the batch's set-up (held links, obstacles) a few times only.
+/// The most states in one batch: batches double up to this, so a long valid motion pays the
+/// batch's set-up (held links, obstacles) a few times only.
 const MAX_BATCH: usize = 64;
 
 /// What every sphere check of a run shares: the robot, its sphere model and the scene prepared
@@ -42,11 +50,13 @@ impl SphereGeometry {
 
 /// The states the sphere checks of one planning option decided, shared by every copy of its
 /// [`SphereMotionCheck`]. The planner's own validity count counts only exact checks (samples,
-/// and the motion states the spheres rejected), so these say what the spheres took over.
+/// motions' end states, and the motion states the spheres rejected), so these say what the
+/// spheres took over.
 #[derive(Debug, Default)]
 pub struct SphereCounts {
     states: AtomicU64,
     rejected: AtomicU64,
+    overruled: AtomicU64,
 }
 
 impl SphereCounts {
@@ -55,16 +65,32 @@ impl SphereCounts {
         self.states.load(Ordering::Relaxed)
     }
 
-    /// Of those, the states the sphere check rejected, each then decided by the exact checker.
+    /// Of those, the states the sphere check rejected (those before a motion's first invalid
+    /// state were then decided by the exact checker).
     pub fn rejected(&self) -> u64 {
         self.rejected.load(Ordering::Relaxed)
+    }
+
+    /// Of those, the states the exact checker then accepted: what the spheres' conservatism
+    /// costs.
+    pub fn overruled(&self) -> u64 {
+        self.overruled.load(Ordering::Relaxed)
+    }
+
+    /// The exact checker's verdict `valid` on a state the spheres rejected, counted.
+    fn exact(&self, valid: bool) -> bool {
+        if valid {
+            self.overruled.fetch_add(1, Ordering::Relaxed);
+        }
+        valid
     }
 }
 
 /// A [`MotionCheck`] that checks the states OMPL's discrete validator would check (same
-/// resolution and segment counting, the end state first, then bisection order) with the sphere
-/// model's batch check ([`SphereBatch::check`]), and asks the exact checker (the planner's
-/// `is_valid`) about every state the spheres reject. The spheres never accept a state the exact
+/// resolution and segment counting, the end state first, then bisection order): the end state
+/// with the exact checker (the planner's `is_valid`), the others with the sphere model's batch
+/// check ([`SphereBatch::check`]), asking the exact checker about every state the spheres
+/// reject. The spheres never accept a state the exact
 /// check rejects, so the answer is the exact checker's, and planning gives the same plans.
 #[derive(Debug, Clone)]
 pub struct SphereMotionCheck {
@@ -87,6 +113,16 @@ struct Scratch {
     verdicts: Vec<bool>,
     workspace: SphereBatchWorkspace,
     exact: CollisionWorkspace,
+}
+
+impl Scratch {
+    /// At least `count` state slots; slots are never dropped, so their buffers are reused.
+    fn grow(&mut self, count: usize) {
+        if self.subs.len() < count {
+            self.subs.resize_with(count, Vec::new);
+            self.fulls.resize_with(count, Vec::new);
+        }
+    }
 }
 
 impl SphereMotionCheck {
@@ -138,6 +174,20 @@ impl SphereMotionCheck {
         &self.counts
     }
 
+    /// The exact check of the state at step `order[index]` of `motion`.
+    fn check_exactly(
+        &mut self,
+        motion: &Motion<'_>,
+        index: usize,
+        is_valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> bool {
+        let s = &mut self.scratch;
+        let (step, segments) = (s.order[index], s.order[0]);
+        s.grow(1);
+        fill_step(motion, step, segments, &mut s.subs[0], &mut s.fulls[0]);
+        is_valid(&s.subs[0])
+    }
+
     /// The checks of `motion` (the states at steps `order[range]`) as one batch: false at the
     /// first state the spheres reject that the exact checker rejects too.
     fn check_batch(
@@ -153,8 +203,7 @@ impl SphereMotionCheck {
             .first()
             .expect("a motion has an end state");
         let s = &mut self.scratch;
-        s.subs.resize_with(count, Vec::new);
-        s.fulls.resize_with(count, Vec::new);
+        s.grow(count);
         for (slot, &step) in s.order[range].iter().enumerate() {
             fill_step(
                 motion,
@@ -180,7 +229,8 @@ impl SphereMotionCheck {
             .fetch_add(count as u64, Ordering::Relaxed);
         self.counts.rejected.fetch_add(rejected, Ordering::Relaxed);
         // In check order, so a motion stops at its first state the exact checker rejects.
-        (0..count).all(|slot| s.verdicts[slot] || is_valid(&s.subs[slot]))
+        let counts = &self.counts;
+        (0..count).all(|slot| s.verdicts[slot] || counts.exact(is_valid(&s.subs[slot])))
     }
 }
 
@@ -240,14 +290,18 @@ impl MotionCheck for SphereMotionCheck {
             .segment_count(motion.space, motion.from, motion.to);
         let s = &mut self.scratch;
         check_order(segments, &mut s.queue, &mut s.order);
-        let (mut done, mut size) = (0, FIRST_BATCH);
-        while done < self.scratch.order.len() {
-            let end = (done + size).min(self.scratch.order.len());
-            if !self.check_batch(motion, done..end, is_valid) {
+        let steps = self.scratch.order.len();
+        let exact = EXACT_STEPS.min(steps);
+        if !(0..exact).all(|index| self.check_exactly(motion, index, is_valid)) {
+            return false;
+        }
+        let (mut first, mut size) = (exact, FIRST_BATCH);
+        while first < steps {
+            let end = (first + size).min(steps);
+            if !self.check_batch(motion, first..end, is_valid) {
                 return false;
             }
-            done = end;
-            size = (size * 2).min(MAX_BATCH);
+            (first, size) = (end, (size * 2).min(MAX_BATCH));
         }
         true
     }
