@@ -1,6 +1,6 @@
-//! The sphere fast path of planning's motion checks (`collision_checker = "spheres"`): a
-//! motion's checked states go to the sphere model many at a time, and only the states it rejects
-//! go to the exact checker, so a motion is valid exactly when the exact checker would say so.
+//! The sphere fast path of planning's motion checks (`collision_checker = "spheres"`): most of a
+//! motion's checked states go to the sphere model many at a time, and the states it rejects go
+//! to the exact checker, so a motion is valid exactly when the exact checker would say so.
 
 use collision::CollisionScene;
 use motion::space::StateSpace;
@@ -50,8 +50,8 @@ impl SphereGeometry {
 
 /// The states the sphere checks of one planning option decided, shared by every copy of its
 /// [`SphereMotionCheck`]. The planner's own validity count counts only exact checks (samples,
-/// motions' end states, and the motion states the spheres rejected), so these say what the
-/// spheres took over.
+/// motions' end states and midpoints, and the motion states the spheres rejected), so these say
+/// what the spheres took over.
 #[derive(Debug, Default)]
 pub struct SphereCounts {
     states: AtomicU64,
@@ -88,9 +88,9 @@ impl SphereCounts {
 
 /// A [`MotionCheck`] that checks the states OMPL's discrete validator would check (same
 /// resolution and segment counting, the end state first, then bisection order): the end state
-/// with the exact checker (the planner's `is_valid`), the others with the sphere model's batch
-/// check ([`SphereBatch::check`]), asking the exact checker about every state the spheres
-/// reject. The spheres never accept a state the exact
+/// and the midpoint with the exact checker (the planner's `is_valid`), the others with the
+/// sphere model's batch check ([`SphereBatch::check`]), asking the exact checker about every
+/// state the spheres reject. The spheres never accept a state the exact
 /// check rejects, so the answer is the exact checker's, and planning gives the same plans.
 #[derive(Debug, Clone)]
 pub struct SphereMotionCheck {

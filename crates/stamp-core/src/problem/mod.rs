@@ -212,7 +212,7 @@ pub enum CollisionChecker {
     /// The exact checker ([`crate::planner::RobotValidity`]) for every state.
     #[default]
     Exact,
-    /// The sphere model first, many states of a motion at once
+    /// The sphere model for most states of a motion, many at once
     /// ([`crate::planner::SphereMotionCheck`]); a state it rejects (it rejects some valid ones)
     /// goes to the exact checker.
     Spheres,
