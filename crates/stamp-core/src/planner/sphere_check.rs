@@ -161,14 +161,6 @@ impl SphereMotionCheck {
         }
     }
 
-    /// The same check with counts of its own, from zero.
-    pub fn with_new_counts(&self) -> Self {
-        Self {
-            counts: Arc::default(),
-            ..self.clone()
-        }
-    }
-
     /// What this check and its copies have decided.
     pub fn counts(&self) -> &SphereCounts {
         &self.counts
