@@ -19,9 +19,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 const EXACT_STEPS: usize = 2;
 
 /// States in a motion's first batch: one SIMD chunk (fewer states cost the scene test about as
-/// much). A motion whose end is valid but which crosses an obstacle is mostly caught by the
-/// first bisection points, and the states a batch checks past the first invalid one are work
-/// lost.
+/// much). Later batches double: a motion valid so far is mostly valid to the end.
 const FIRST_BATCH: usize = 8;
 
 /// The most states in one batch: batches double up to this, so a long valid motion pays the
@@ -77,6 +75,14 @@ impl SphereCounts {
         self.overruled.load(Ordering::Relaxed)
     }
 
+    /// One batch's sphere verdicts, counted.
+    fn batch(&self, verdicts: &[bool]) {
+        let rejected = verdicts.iter().filter(|&&ok| !ok).count();
+        self.states
+            .fetch_add(verdicts.len() as u64, Ordering::Relaxed);
+        self.rejected.fetch_add(rejected as u64, Ordering::Relaxed);
+    }
+
     /// The exact checker's verdict `valid` on a state the spheres rejected, counted.
     fn exact(&self, valid: bool) -> bool {
         if valid {
@@ -90,8 +96,8 @@ impl SphereCounts {
 /// resolution and segment counting, the end state first, then bisection order): the end state
 /// and the midpoint with the exact checker (the planner's `is_valid`), the others with the
 /// sphere model's batch check ([`SphereBatch::check`]), asking the exact checker about every
-/// state the spheres reject. The spheres never accept a state the exact
-/// check rejects, so the answer is the exact checker's, and planning gives the same plans.
+/// state the spheres reject. The spheres never accept a state the exact check rejects, so the
+/// answer is the exact checker's, and planning gives the same plans.
 #[derive(Debug, Clone)]
 pub struct SphereMotionCheck {
     geometry: Arc<SphereGeometry>,
@@ -189,12 +195,8 @@ impl SphereMotionCheck {
         is_valid: &mut dyn FnMut(&[f64]) -> bool,
     ) -> bool {
         let count = range.len();
-        let segments = *self
-            .scratch
-            .order
-            .first()
-            .expect("a motion has an end state");
         let s = &mut self.scratch;
+        let segments = s.order[0];
         s.grow(count);
         for (slot, &step) in s.order[range].iter().enumerate() {
             fill_step(
@@ -215,13 +217,9 @@ impl SphereMotionCheck {
             &mut s.exact,
             &mut s.verdicts,
         );
-        let rejected = s.verdicts.iter().filter(|&&ok| !ok).count() as u64;
-        self.counts
-            .states
-            .fetch_add(count as u64, Ordering::Relaxed);
-        self.counts.rejected.fetch_add(rejected, Ordering::Relaxed);
-        // In check order, so a motion stops at its first state the exact checker rejects.
         let counts = &self.counts;
+        counts.batch(&s.verdicts);
+        // In check order, so a motion stops at its first state the exact checker rejects.
         (0..count).all(|slot| s.verdicts[slot] || counts.exact(is_valid(&s.subs[slot])))
     }
 }
