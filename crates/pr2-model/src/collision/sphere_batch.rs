@@ -310,6 +310,8 @@ pub struct SphereBatchWorkspace {
     lane_boxes_chunk: Vec<usize>,
     /// Per box set, its link's bounding sphere in the lanes of the current chunk.
     set_balls: Vec<([f32x8; 3], f32x8)>,
+    /// Per box set, one sphere around its bounding sphere's eight lanes.
+    set_unions: Vec<[f32; 4]>,
     /// Per chunk, the pairs (by index, with a lane mask) whose spheres meet in some of its lanes
     /// that are clear of the scene: chunk `c`'s are `close[close_starts[c]..close_starts[c + 1]]`.
     close: Vec<(u32, u32)>,
@@ -350,6 +352,7 @@ impl SphereBatchWorkspace {
             lane_boxes: Vec::new(),
             lane_boxes_chunk: Vec::new(),
             set_balls: Vec::new(),
+            set_unions: Vec::new(),
             close: Vec::new(),
             close_starts: Vec::new(),
             lane_of: Vec::new(),

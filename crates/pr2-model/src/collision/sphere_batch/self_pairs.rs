@@ -33,6 +33,14 @@ const PAIR_SLACK: f32 = 2.0 * BOUND_SLACK;
 /// `collision::oriented_boxes_separated`.
 const PARALLEL_SLACK: f32 = 1e-6;
 
+/// Growth (m) of [`lanes_union`]'s radius over the f32 rounding of the lanes' distances from
+/// its centre (about a micrometre at the robot-sized coordinates the lanes hold).
+const UNION_SLACK: f32 = 1e-5;
+
+/// `lane_boxes_chunk` of a held link's boxes once posed: the same in every chunk, they are
+/// posed once a batch.
+const WHOLE_BATCH: usize = usize::MAX - 1;
+
 /// An oriented box around one shape, in f32: centre, rotation (rows; its columns are the box's
 /// axes) and half extents.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -241,6 +249,37 @@ fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
     apart.to_bitmask()
 }
 
+/// One sphere around a bounding sphere's eight lanes, `[x, y, z, radius]`: lane 0's centre,
+/// the largest of every lane's distance from it plus its radius, and [`UNION_SLACK`]. Where two
+/// of these are apart, the two links' bounding spheres are apart in every lane with room to
+/// spare for the lanes' own rounding, so the lane test would find them apart too. A non-finite
+/// lane (no bounding sphere: an infinite radius) gives an infinite radius, which proves nothing.
+fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32; 4] {
+    let c0 = c.map(|x| x.to_array()[0]);
+    let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
+        let d = c[k] - f32x8::splat(c0[k]);
+        d.mul_add(d, sum)
+    });
+    let far = (d2.sqrt() + *r)
+        .to_array()
+        .into_iter()
+        .try_fold(0.0f32, |m, x| x.is_finite().then(|| m.max(x)));
+    [
+        c0[0],
+        c0[1],
+        c0[2],
+        far.map_or(f32::INFINITY, |m| m + UNION_SLACK),
+    ]
+}
+
+/// Whether spheres `a` and `b` (`[x, y, z, radius]`) are apart; never for a non-finite one.
+/// (No scalar `mul_add`: without FMA in the target it is a library call.)
+fn spheres_apart(a: &[f32; 4], b: &[f32; 4]) -> bool {
+    let d2 = (0..3).fold(0.0f32, |sum, k| sum + (a[k] - b[k]) * (a[k] - b[k]));
+    let reach = a[3] + b[3];
+    d2 > reach * reach
+}
+
 /// Sphere `s` of `link` at `poses`, relative to `origin` in f32, its radius grown by `slack`.
 fn world(
     poses: &LinkPoses,
@@ -306,6 +345,8 @@ impl SphereBatch {
             self.end_bound(set.end, workspace)
                 .unwrap_or(([f32x8::ZERO; 3], f32x8::splat(f32::INFINITY)))
         }));
+        workspace.set_unions.clear();
+        workspace.set_unions.extend(balls.iter().map(lanes_union));
         workspace.set_balls = balls;
         for p in 0..self.pair_ends.len() {
             let mask = self.pair_lanes(p, chunk, workspace, lanes);
@@ -326,6 +367,12 @@ impl SphereBatch {
         lanes: u32,
     ) -> u32 {
         let sets = self.pair_boxes[p];
+        // Most pairs are far apart in all eight lanes: one scalar test of their lanes' unions
+        // spares the lane test.
+        let [ua, ub] = sets.map(|s| &workspace.set_unions[s]);
+        if spheres_apart(ua, ub) {
+            return 0;
+        }
         let (a, b) = (&workspace.set_balls[sets[0]], &workspace.set_balls[sets[1]]);
         let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
             let d = a.0[k] - b.0[k];
@@ -398,7 +445,8 @@ impl SphereBatch {
     }
 
     /// Poses box set `set` in the lanes for chunk `chunk`, once: a link's boxes serve all its
-    /// pairs. A held link's are its anchor boxes in every lane (none when it is unposed).
+    /// pairs. A held link's are its anchor boxes in every lane (none when it is unposed), posed
+    /// once for the whole batch.
     fn pose_boxes(&self, set: usize, chunk: usize, workspace: &mut SphereBatchWorkspace) {
         let SphereBatchWorkspace {
             lane_boxes,
@@ -407,10 +455,14 @@ impl SphereBatch {
             held,
             ..
         } = workspace;
-        if lane_boxes_chunk[set] == chunk {
+        let stamp = match self.box_sets[set].end {
+            End::Slot(_) => chunk,
+            End::Held(_) => WHOLE_BATCH,
+        };
+        if lane_boxes_chunk[set] == stamp {
             return;
         }
-        lane_boxes_chunk[set] = chunk;
+        lane_boxes_chunk[set] = stamp;
         let out = &mut lane_boxes[set];
         out.clear();
         match self.box_sets[set].end {
