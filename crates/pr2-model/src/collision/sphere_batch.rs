@@ -684,19 +684,26 @@ impl SphereBatch {
         workspace.with_pairs = true;
         self.scene_clear(model, spheres, states, scene, workspace, out);
         workspace.with_pairs = false;
+        // A state in the lanes holds the anchor's values in the variables the plan does not
+        // move, so those limits are tested once, on the anchor (which exists once any state is
+        // clear), and each lane's state only in the moved ones.
+        let held_in_limits = out.iter().any(|&clear| clear)
+            && in_limits(model, &states[workspace.anchor], &self.held);
         for (i, state) in states.iter().enumerate() {
             out[i] = out[i]
-                && model.state_in_limits(state)
                 && match workspace.lane_of[i] {
                     Some((chunk, lane)) => {
-                        !self.lane_pairs_collide(model, state, chunk, lane, workspace, exact)
+                        held_in_limits
+                            && in_limits(model, state, &self.moving)
+                            && !self.lane_pairs_collide(model, state, chunk, lane, workspace, exact)
                     }
                     // Checked one by one: every pair, by the exact test.
                     None => {
                         let pairs = &self.subset.pairs;
-                        pairs.is_empty()
-                            || (exact.update(model, state).is_ok()
-                                && !model.collision.pairs_collide(pairs, exact))
+                        model.state_in_limits(state)
+                            && (pairs.is_empty()
+                                || (exact.update(model, state).is_ok()
+                                    && !model.collision.pairs_collide(pairs, exact)))
                     }
                 };
         }
@@ -924,6 +931,15 @@ impl SphereBatch {
             }
         }
     }
+}
+
+/// Whether `state`'s values of `variables` are finite and within their limits, as
+/// [`RobotModel::state_in_limits`] tests each (`state` being of the model's length).
+fn in_limits(model: &RobotModel, state: &[f64], variables: &[usize]) -> bool {
+    variables.iter().all(|&v| {
+        let value = state[v];
+        value.is_finite() && model.variables[v].bounds.is_none_or(|b| b.contains(value))
+    })
 }
 
 /// Fills `out` with the obstacles of `scene` relative to `origin`, in f32.
