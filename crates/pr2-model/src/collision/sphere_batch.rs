@@ -117,26 +117,24 @@ impl Pose8 {
     }
 
     /// `self ∘ translation(d)`: the rotation kept, the translation moved by the turned `d`.
-    fn shifted(&self, d: [f32x8; 3]) -> Self {
-        Self {
-            r: self.r,
-            t: self.apply_v(d),
-        }
+    /// (By value, changed in place: a copy of the pose costs as much as the change.)
+    fn shifted(mut self, d: [f32x8; 3]) -> Self {
+        self.t = self.apply_v(d);
+        self
     }
 
     /// `self ∘ rotation(e_k, q)`: a turn about coordinate axis `k` changes only the two other
-    /// columns.
-    fn turned(&self, k: usize, q: f32x8) -> Self {
+    /// columns (by value, changed in place, as [`Self::shifted`]).
+    fn turned(mut self, k: usize, q: f32x8) -> Self {
         let (s, c) = q.sin_cos();
         // The columns (i, j) such that (i, j, k) is a cyclic order of the axes.
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let mut r = self.r;
         for row in 0..3 {
             let (a, b) = (self.r[3 * row + i], self.r[3 * row + j]);
-            r[3 * row + i] = c.mul_add(a, s * b);
-            r[3 * row + j] = c.mul_add(b, -(s * a));
+            self.r[3 * row + i] = c.mul_add(a, s * b);
+            self.r[3 * row + j] = c.mul_add(b, -(s * a));
         }
-        Self { r, t: self.t }
+        self
     }
 
     /// The point `p` (per lane) moved by this pose.

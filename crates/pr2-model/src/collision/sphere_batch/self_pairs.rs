@@ -260,16 +260,13 @@ fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32; 4] {
         let d = c[k] - f32x8::splat(c0[k]);
         d.mul_add(d, sum)
     });
-    let far = (d2.sqrt() + *r)
-        .to_array()
-        .into_iter()
-        .try_fold(0.0f32, |m, x| x.is_finite().then(|| m.max(x)));
-    [
-        c0[0],
-        c0[1],
-        c0[2],
-        far.map_or(f32::INFINITY, |m| m + UNION_SLACK),
-    ]
+    let reach = d2.sqrt() + *r;
+    let far = if reach.is_finite().all() {
+        reach.to_array().into_iter().fold(0.0f32, f32::max) + UNION_SLACK
+    } else {
+        f32::INFINITY
+    };
+    [c0[0], c0[1], c0[2], far]
 }
 
 /// Whether spheres `a` and `b` (`[x, y, z, radius]`) are apart; never for a non-finite one.
@@ -331,23 +328,20 @@ impl SphereBatch {
                     .map(|(pose, half)| Box32::new(&(at * pose), *half, origin)),
             );
         }
+        self.prepare_set_balls(workspace);
     }
 
     /// Appends this chunk's pairs that may touch in some of `lanes` (bits), with those lanes;
     /// the other pairs are proven apart in every lane of `lanes`.
     pub(super) fn pair_masks(&self, workspace: &mut SphereBatchWorkspace, lanes: u32) {
         let chunk = workspace.close_starts.len();
-        // Each pair link's bounding sphere once, not once per pair; without one (no geometry,
-        // or a held link unposed) it reaches everywhere, so proves nothing.
-        let mut balls = std::mem::take(&mut workspace.set_balls);
-        balls.clear();
-        balls.extend(self.box_sets.iter().map(|set| {
-            self.end_bound(set.end, workspace)
-                .unwrap_or(([f32x8::ZERO; 3], f32x8::splat(f32::INFINITY)))
-        }));
-        workspace.set_unions.clear();
-        workspace.set_unions.extend(balls.iter().map(lanes_union));
-        workspace.set_balls = balls;
+        // Each moved pair link's bounding sphere once, not once per pair (the held ones' are
+        // the batch's, [`Self::prepare_set_balls`]).
+        for (set, box_set) in self.box_sets.iter().enumerate() {
+            if let End::Slot(_) = box_set.end {
+                self.set_ball(set, workspace);
+            }
+        }
         for p in 0..self.pair_ends.len() {
             let mask = self.pair_lanes(p, chunk, workspace, lanes);
             if mask != 0 {
@@ -355,6 +349,31 @@ impl SphereBatch {
             }
         }
         workspace.close_starts.push(workspace.close.len());
+    }
+
+    /// Box set `set`'s bounding sphere in the lanes, and the sphere around its lanes; without
+    /// one (no geometry, or a held link unposed) it reaches everywhere, so proves nothing.
+    fn set_ball(&self, set: usize, workspace: &mut SphereBatchWorkspace) {
+        let ball = self
+            .end_bound(self.box_sets[set].end, workspace)
+            .unwrap_or(([f32x8::ZERO; 3], f32x8::splat(f32::INFINITY)));
+        workspace.set_unions[set] = lanes_union(&ball);
+        workspace.set_balls[set] = ball;
+    }
+
+    /// Room for every box set's bounding spheres, and the held links' (the same in every
+    /// chunk), once a batch.
+    fn prepare_set_balls(&self, workspace: &mut SphereBatchWorkspace) {
+        let sets = self.box_sets.len();
+        workspace
+            .set_balls
+            .resize(sets, ([f32x8::ZERO; 3], f32x8::ZERO));
+        workspace.set_unions.resize(sets, [0.0; 4]);
+        for (set, box_set) in self.box_sets.iter().enumerate() {
+            if let End::Held(_) = box_set.end {
+                self.set_ball(set, workspace);
+            }
+        }
     }
 
     /// The lanes of `lanes` in which pair `p` is not proven apart: neither by its bounding
