@@ -692,7 +692,7 @@ impl SphereBatch {
                 && match workspace.lane_of[i] {
                     Some((chunk, lane)) => {
                         held_in_limits
-                            && in_limits(model, state, &self.moving)
+                            && self.moved_in_limits(model, state)
                             && !self.lane_pairs_collide(model, state, chunk, lane, workspace, exact)
                     }
                     // Checked one by one: every pair, by the exact test.
@@ -704,6 +704,16 @@ impl SphereBatch {
                                     && !model.collision.pairs_collide(pairs, exact)))
                     }
                 };
+        }
+    }
+
+    /// Whether `state` (of a lane) is within the limits of the variables the plan moves; all of
+    /// them tested in order when it moves every one, which costs less than by index.
+    fn moved_in_limits(&self, model: &RobotModel, state: &[f64]) -> bool {
+        if self.held.is_empty() {
+            model.state_in_limits(state)
+        } else {
+            in_limits(model, state, &self.moving)
         }
     }
 
