@@ -309,7 +309,7 @@ pub struct SphereBatchWorkspace {
     /// Per box set, its link's bounding sphere in the lanes of the current chunk.
     set_balls: Vec<([f32x8; 3], f32x8)>,
     /// Per box set, one sphere around its bounding sphere's eight lanes.
-    set_unions: Vec<[f32; 4]>,
+    set_unions: Vec<[wide::f32x4; 2]>,
     /// Per chunk, the pairs (by index, with a lane mask) whose spheres meet in some of its lanes
     /// that are clear of the scene: chunk `c`'s are `close[close_starts[c]..close_starts[c + 1]]`.
     close: Vec<(u32, u32)>,

@@ -16,7 +16,7 @@
 //! than the exact test.
 
 use nalgebra::{Isometry3, Translation3, Vector3};
-use wide::f32x8;
+use wide::{f32x4, f32x8};
 
 use super::{BOUND_SLACK, End, Pose8, SphereBatch, SphereBatchWorkspace};
 use crate::collision::spheres::SphereModel;
@@ -254,7 +254,8 @@ fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
 /// of these are apart, the two links' bounding spheres are apart in every lane with room to
 /// spare for the lanes' own rounding, so the lane test would find them apart too. A non-finite
 /// lane (no bounding sphere: an infinite radius) gives an infinite radius, which proves nothing.
-fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32; 4] {
+/// It is kept twice, `[x, y, z, radius]` and `[x, y, z, -radius]`, for [`spheres_apart`].
+fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32x4; 2] {
     let c0 = c.map(|x| x.to_array()[0]);
     let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
         let d = c[k] - f32x8::splat(c0[k]);
@@ -266,15 +267,16 @@ fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32; 4] {
     } else {
         f32::INFINITY
     };
-    [c0[0], c0[1], c0[2], far]
+    let [x, y, z] = c0;
+    [f32x4::new([x, y, z, far]), f32x4::new([x, y, z, -far])]
 }
 
-/// Whether spheres `a` and `b` (`[x, y, z, radius]`) are apart; never for a non-finite one.
-/// (No scalar `mul_add`: without FMA in the target it is a library call.)
-fn spheres_apart(a: &[f32; 4], b: &[f32; 4]) -> bool {
-    let d2 = (0..3).fold(0.0f32, |sum, k| sum + (a[k] - b[k]) * (a[k] - b[k]));
-    let reach = a[3] + b[3];
-    d2 > reach * reach
+/// Whether spheres `a` and `b` (each as [`lanes_union`] keeps it) are apart; never for a
+/// non-finite one. One subtraction gives the centres' difference and the sum of the radii.
+fn spheres_apart(a: &[f32x4; 2], b: &[f32x4; 2]) -> bool {
+    let d = a[0] - b[1];
+    let [x, y, z, reach] = (d * d).to_array();
+    x + y + z > reach
 }
 
 /// Sphere `s` of `link` at `poses`, relative to `origin` in f32, its radius grown by `slack`.
@@ -368,7 +370,7 @@ impl SphereBatch {
         workspace
             .set_balls
             .resize(sets, ([f32x8::ZERO; 3], f32x8::ZERO));
-        workspace.set_unions.resize(sets, [0.0; 4]);
+        workspace.set_unions.resize(sets, [f32x4::ZERO; 2]);
         for (set, box_set) in self.box_sets.iter().enumerate() {
             if let End::Held(_) = box_set.end {
                 self.set_ball(set, workspace);
