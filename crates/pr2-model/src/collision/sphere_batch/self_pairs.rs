@@ -152,6 +152,9 @@ pub(super) struct Box8 {
     h: [f32; 3],
     /// Half extents of its world AABB.
     e: [f32x8; 3],
+    /// The largest absolute coordinate of the centre, per lane (for the exact test's margin,
+    /// once a box rather than once a pair of boxes).
+    reach: f32x8,
 }
 
 impl Box8 {
@@ -179,7 +182,14 @@ impl Box8 {
                 a[3 * k + 1].abs().mul_add(h[1], a[3 * k + 2].abs() * h[2]),
             )
         });
-        Self { c, a, h: b.half, e }
+        let reach = c[0].abs().max(c[1].abs()).max(c[2].abs());
+        Self {
+            c,
+            a,
+            h: b.half,
+            e,
+            reach,
+        }
     }
 
     /// The lanes (bits) in which the world AABBs of `self` and `other`, each grown by `margin`
@@ -193,11 +203,6 @@ impl Box8 {
                     .simd_gt(self.e[k] + other.e[k] + reach)
         });
         apart.to_bitmask()
-    }
-
-    /// The largest absolute coordinate of the centre, per lane.
-    fn reach(&self) -> f32x8 {
-        self.c[0].abs().max(self.c[1].abs()).max(self.c[2].abs())
     }
 }
 
@@ -433,7 +438,7 @@ impl SphereBatch {
         for x in boxes_a {
             for y in boxes_b {
                 // The exact test's margin at these boxes (an upper bound on it).
-                let margin = base + f32x8::splat(1e-6) * x.reach().max(y.reach());
+                let margin = base + f32x8::splat(1e-6) * x.reach.max(y.reach);
                 let open = close & !unproven;
                 // The exact test's first shape-pair step: their AABBs, far cheaper than the axes.
                 let aabb = x.aabbs_apart(y, margin, f32x8::splat(PAIR_SLACK));
