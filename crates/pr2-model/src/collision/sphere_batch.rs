@@ -1092,18 +1092,33 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn the_batch_answers_as_the_scalar_sphere_check() {
-        let model = RobotModel::pr2();
-        let spheres = model.sphere_model();
-        let prepared = SphereScene::new(&cluttered());
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+    /// The default state with both arms tucked.
+    fn tucked(model: &RobotModel) -> Vec<f64> {
         let mut held = model.default_state();
         for arm in ["left_arm", "right_arm"] {
             model
                 .apply_named_pose(&mut held, arm, "tuck")
                 .expect("pose");
         }
+        held
+    }
+
+    /// [`tucked`] with the base where the tucked robot is valid in `scene`, so that an arm's
+    /// subset check is sound.
+    fn tucked_beside_the_furniture(model: &RobotModel, scene: &CollisionScene) -> Vec<f64> {
+        let mut held = tucked(model);
+        held[0] = -0.1;
+        assert!(model.is_state_valid(&held, scene), "held state is valid");
+        held
+    }
+
+    #[test]
+    fn the_batch_answers_as_the_scalar_sphere_check() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let prepared = SphereScene::new(&cluttered());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let held = tucked(&model);
         let group = |name: &str| model.group(name).expect("group").variables.clone();
         let everything: Vec<usize> = (0..model.state_dim()).collect();
         let mut workspace = SphereBatchWorkspace::new(&model);
@@ -1200,15 +1215,7 @@ mod tests {
         let scene = cluttered();
         let prepared = SphereScene::new(&scene);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
-        let mut held = model.default_state();
-        for arm in ["left_arm", "right_arm"] {
-            model
-                .apply_named_pose(&mut held, arm, "tuck")
-                .expect("pose");
-        }
-        // The base held where the tucked robot is valid, so that the arm's subset check is sound.
-        held[0] = -0.1;
-        assert!(model.is_state_valid(&held, &scene), "held state is valid");
+        let held = tucked_beside_the_furniture(&model, &scene);
         let group = |name: &str| model.group(name).expect("group").variables.clone();
         let everything: Vec<usize> = (0..model.state_dim()).collect();
         let (mut workspace, mut exact) = (
@@ -1259,14 +1266,7 @@ mod tests {
         let scene = cluttered();
         let prepared = SphereScene::new(&scene);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
-        let mut held = model.default_state();
-        for arm in ["left_arm", "right_arm"] {
-            model
-                .apply_named_pose(&mut held, arm, "tuck")
-                .expect("pose");
-        }
-        held[0] = -0.1;
-        assert!(model.is_state_valid(&held, &scene), "held state is valid");
+        let held = tucked_beside_the_furniture(&model, &scene);
         let group = |name: &str| model.group(name).expect("group").variables.clone();
         let everything: Vec<usize> = (0..model.state_dim()).collect();
         let (mut workspace, mut exact, mut single) = (
