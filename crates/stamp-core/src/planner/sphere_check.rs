@@ -9,8 +9,8 @@ use pr2_model::{
     CollisionWorkspace, RobotModel, SphereBatch, SphereBatchWorkspace, SphereModel, SphereScene,
 };
 use std::collections::VecDeque;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// The first steps of a motion in check order (its end state and its midpoint) that go to the
 /// exact checker alone: an extension's end is the state most often in collision, and a motion
@@ -104,11 +104,15 @@ pub struct SphereMotionCheck {
     batch: Arc<SphereBatch>,
     segments: MotionValidator,
     counts: Arc<SphereCounts>,
-    scratch: Scratch,
+    /// Shared by the copies: a planner's copy then costs no workspaces of its own, and the
+    /// batch workspace keeps the held links posed from one planner to the next (a run's
+    /// planners of one option mostly hold the same values). A run's planners run one at a
+    /// time, so the lock is never contended.
+    scratch: Arc<Mutex<Scratch>>,
 }
 
 /// What one motion check builds, kept between checks so that they allocate nothing.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 struct Scratch {
     /// The motion's steps (1..=segments) in check order.
     order: Vec<usize>,
@@ -153,7 +157,7 @@ impl SphereMotionCheck {
             batch: Arc::new(geometry.spheres.batch(robot, moving)),
             segments: MotionValidator::from_resolution(space, resolution),
             counts: Arc::default(),
-            scratch,
+            scratch: Arc::new(Mutex::new(scratch)),
             geometry,
         }
     }
@@ -174,12 +178,11 @@ impl SphereMotionCheck {
 
     /// The exact check of the state at step `order[index]` of `motion`.
     fn check_exactly(
-        &mut self,
+        s: &mut Scratch,
         motion: &Motion<'_>,
         index: usize,
         is_valid: &mut dyn FnMut(&[f64]) -> bool,
     ) -> bool {
-        let s = &mut self.scratch;
         let (step, segments) = (s.order[index], s.order[0]);
         s.grow(1);
         fill_step(motion, step, segments, &mut s.subs[0], &mut s.fulls[0]);
@@ -189,13 +192,13 @@ impl SphereMotionCheck {
     /// The checks of `motion` (the states at steps `order[range]`) as one batch: false at the
     /// first state the spheres reject that the exact checker rejects too.
     fn check_batch(
-        &mut self,
+        &self,
+        s: &mut Scratch,
         motion: &Motion<'_>,
         range: std::ops::Range<usize>,
         is_valid: &mut dyn FnMut(&[f64]) -> bool,
     ) -> bool {
         let count = range.len();
-        let s = &mut self.scratch;
         let segments = s.order[0];
         s.grow(count);
         for (slot, &step) in s.order[range].iter().enumerate() {
@@ -278,17 +281,19 @@ impl MotionCheck for SphereMotionCheck {
         let segments = self
             .segments
             .segment_count(motion.space, motion.from, motion.to);
-        let s = &mut self.scratch;
+        let scratch = Arc::clone(&self.scratch);
+        let mut guard = scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let s = &mut *guard;
         check_order(segments, &mut s.queue, &mut s.order);
-        let steps = self.scratch.order.len();
+        let steps = s.order.len();
         let exact = EXACT_STEPS.min(steps);
-        if !(0..exact).all(|index| self.check_exactly(motion, index, is_valid)) {
+        if !(0..exact).all(|index| Self::check_exactly(s, motion, index, is_valid)) {
             return false;
         }
         let (mut first, mut size) = (exact, FIRST_BATCH);
         while first < steps {
             let end = (first + size).min(steps);
-            if !self.check_batch(motion, first..end, is_valid) {
+            if !self.check_batch(s, motion, first..end, is_valid) {
                 return false;
             }
             (first, size) = (end, (size * 2).min(MAX_BATCH));
