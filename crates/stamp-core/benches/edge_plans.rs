@@ -16,7 +16,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use motion::space::{CompoundSpace, StateSpace};
-use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace};
+use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, Subspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use stamp_core::Problem;
@@ -24,10 +24,13 @@ use stamp_core::planner::{
     EdgeGoal, RobotValidity, SphereGeometry, SphereMotionCheck, option_subspace,
 };
 use stamp_core::region::{GroupLayout, TaskRegion};
-use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tmm_graph::TaskEdge;
+
+#[path = "../tests/support/fixture_edges.rs"]
+mod fixture_edges;
+use fixture_edges::{load, only, representative};
 
 const SEEDS: u64 = 15;
 const ITERATION_CAP: u64 = 200_000;
@@ -65,35 +68,6 @@ struct Plan {
     time: Duration,
     checks: u64,
     solved: bool,
-}
-
-fn load(fixture: &str) -> Problem {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(fixture)
-        .join("problem.toml");
-    Problem::load(&path).expect("bundled fixture loads")
-}
-
-/// A collision-free state in Q(v): the initial state with every constrained group sampled.
-fn representative(problem: &Problem, region: &TaskRegion, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let all: Vec<usize> = (0..problem.layouts.len()).collect();
-    let full = RobotValidity::new(problem.robot.clone(), problem.scene.clone(), None);
-    for _ in 0..10_000 {
-        let mut state = problem.initial_state.clone();
-        if region.sample_into(&problem.layouts, &all, rng, &mut state) && full.is_valid(&state) {
-            return state;
-        }
-    }
-    panic!("no valid state found in a fixture's task region");
-}
-
-fn only(region: &TaskRegion, groups: &[usize]) -> TaskRegion {
-    let mut goal = TaskRegion::unconstrained(region.constraints.len());
-    for &g in groups {
-        goal.constraints[g] = region.constraints[g].clone();
-    }
-    goal
 }
 
 /// Per task edge, the groups of each case: the base alone, and each arm the target changes

@@ -4,7 +4,7 @@
 //! fixtures), and whole runs with `collision_checker = "spheres"` report the same solutions.
 
 use motion::space::{CompoundSpace, StateSpace};
-use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, StateValidityChecker, Subspace};
+use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, Subspace};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use stamp_core::planner::{
@@ -12,22 +12,16 @@ use stamp_core::planner::{
 };
 use stamp_core::region::{GroupLayout, TaskRegion};
 use stamp_core::{CollisionChecker, Problem, RunOverrides, solve};
-use std::path::Path;
 use std::sync::Arc;
 use tmm_graph::TaskEdge;
+
+mod support;
+use support::fixture_edges::{load, only, representative};
 
 const SEEDS: [u64; 3] = [11, 12, 13];
 /// Iterations per `solve` call, and the most a plan gets: deterministic budgets.
 const STEP: u64 = 200;
 const CAP: u64 = 2_000;
-
-fn load(fixture: &str) -> Problem {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures")
-        .join(fixture)
-        .join("problem.toml");
-    Problem::load(&path).expect("bundled fixture loads")
-}
 
 /// One edge plan: the groups it moves, from where, to which goal.
 struct Case {
@@ -36,28 +30,6 @@ struct Case {
     subspace: Subspace<CompoundSpace>,
     start: Vec<f64>,
     goal: TaskRegion,
-}
-
-/// A collision-free state in Q(v): the initial state with every constrained group sampled.
-fn representative(problem: &Problem, region: &TaskRegion, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let all: Vec<usize> = (0..problem.layouts.len()).collect();
-    let full = RobotValidity::new(problem.robot.clone(), problem.scene.clone(), None);
-    (0..10_000)
-        .find_map(|_| {
-            let mut state = problem.initial_state.clone();
-            let sampled = region.sample_into(&problem.layouts, &all, rng, &mut state);
-            (sampled && full.is_valid(&state)).then_some(state)
-        })
-        .expect("a valid state in a fixture's task region")
-}
-
-/// `region` restricted to `groups`.
-fn only(region: &TaskRegion, groups: &[usize]) -> TaskRegion {
-    let mut goal = TaskRegion::unconstrained(region.constraints.len());
-    for &g in groups {
-        goal.constraints[g] = region.constraints[g].clone();
-    }
-    goal
 }
 
 /// Per task edge: the base alone, each arm the target changes alone, and the base with it.
