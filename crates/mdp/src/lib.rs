@@ -39,6 +39,7 @@
 #[cfg(feature = "json")]
 pub mod json;
 mod model;
+mod row_split;
 mod solve;
 
 #[cfg(any(test, feature = "testing"))]

@@ -1,6 +1,7 @@
 //! The MDP itself: identifiers, the builder that validates and normalises, and the compressed
 //! sparse storage the solvers read.
 
+use crate::row_split::RowSplit;
 use faer::sparse::{SparseRowMat, SparseRowMatRef, SymbolicSparseRowMat};
 use std::collections::HashMap;
 use std::ops::Range;
@@ -398,6 +399,14 @@ impl MdpBuilder {
         let terminal = self.terminal;
         let (sweep_order, cycle) = sweep_order(&transitions, &state_rows);
         let (predecessor_ptr, predecessors) = predecessor_lists(&transitions, &state_rows);
+        let enabled = vec![true; row_count];
+        let row_split = RowSplit::new(
+            &transitions,
+            &state_rows,
+            &terminal,
+            &expected_rewards,
+            &enabled,
+        );
         Ok(Mdp {
             state_names: self.state_names,
             state_index: self.state_index,
@@ -411,7 +420,8 @@ impl MdpBuilder {
             sweep_position: positions(&sweep_order),
             sweep_order,
             cycle,
-            enabled: vec![true; row_count],
+            enabled,
+            row_split,
             predecessor_ptr,
             predecessors,
             id: next_mdp_id(),
@@ -827,6 +837,8 @@ pub struct Mdp {
     sweep_position: Vec<usize>,
     cycle: Option<Vec<StateId>>,
     enabled: Vec<bool>,
+    /// Terminal rows apart from open ones, kept current by [`Mdp::touch`].
+    row_split: RowSplit,
     predecessor_ptr: Vec<usize>,
     predecessors: Vec<usize>,
     /// Unique per instance: a solution of another MDP (or of a clone) is never taken for ours.
@@ -853,6 +865,7 @@ impl Clone for Mdp {
             sweep_position: self.sweep_position.clone(),
             cycle: self.cycle.clone(),
             enabled: self.enabled.clone(),
+            row_split: self.row_split.clone(),
             predecessor_ptr: self.predecessor_ptr.clone(),
             predecessors: self.predecessors.clone(),
             id: next_mdp_id(),
@@ -865,6 +878,12 @@ impl Clone for Mdp {
 impl Mdp {
     /// Counts one in-place update of a state's rows.
     fn touch(&mut self, state: usize) {
+        self.row_split.refresh(
+            state,
+            &self.state_rows,
+            &self.expected_rewards,
+            &self.enabled,
+        );
         self.revision += 1;
         self.state_changed[state] = self.revision;
     }
@@ -909,6 +928,11 @@ impl Mdp {
     /// Per row, whether its action is enabled.
     pub fn enabled_rows(&self) -> &[bool] {
         &self.enabled
+    }
+
+    /// Each state's terminal rows apart from its open ones (see [`RowSplit`]).
+    pub(crate) fn row_split(&self) -> &RowSplit {
+        &self.row_split
     }
 
     fn checked_row(&self, action: ActionId) -> Result<usize, MdpError> {

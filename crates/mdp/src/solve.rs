@@ -2,6 +2,7 @@
 //! sparse-LU evaluation, and exact backward induction on acyclic MDPs.
 
 use crate::model::{ActionId, Mdp, StateId};
+use crate::row_split::{NO_ROW, RowSplit};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use rayon::prelude::*;
@@ -325,7 +326,7 @@ impl SolverWorkspace {
                 continue;
             }
             let old = solution.values[s];
-            let (value, action) = match kernel.best(s, gamma, &solution.values) {
+            let (value, action) = match kernel.best_with_terminal_zero(s, gamma, &solution.values) {
                 Some((q, index)) => (q, Some(action_id(s, index))),
                 None => (0.0, None),
             };
@@ -396,6 +397,8 @@ struct Kernel<'a> {
     expected_rewards: &'a [f64],
     /// Per row: whether the action may be chosen (see [`Mdp::set_action_enabled`]).
     enabled: &'a [bool],
+    /// Terminal rows apart from open ones, for passes in which terminal values are 0.
+    split: &'a RowSplit,
     /// From this many states on, sweeps run in parallel ([`PARALLEL_STATES`]; tests vary it).
     parallel_from: usize,
 }
@@ -410,6 +413,7 @@ impl<'a> Kernel<'a> {
             probabilities: transitions.val(),
             expected_rewards: mdp.expected_rewards(),
             enabled: mdp.enabled_rows(),
+            split: mdp.row_split(),
             parallel_from: PARALLEL_STATES,
         }
     }
@@ -462,6 +466,40 @@ impl<'a> Kernel<'a> {
             start = end;
         }
         best
+    }
+
+    /// [`Kernel::best`], bit for bit, where every terminal state's value is 0 (backward
+    /// induction, and resolves of its result): the state's cached best terminal row, then its
+    /// open rows alone. Ties still go to the lowest index. A NaN Q, which the order-dependent
+    /// first-row rule treats specially, sends the state to [`Kernel::best`].
+    #[inline(always)]
+    fn best_with_terminal_zero(
+        &self,
+        state: usize,
+        gamma: f64,
+        values: &[f64],
+    ) -> Option<(f64, usize)> {
+        let (mut best_q, mut best_index) = self.split.terminal_best(state);
+        let first = self.state_rows[state];
+        for &row in self.split.open_rows(state) {
+            if !self.enabled[row] {
+                continue;
+            }
+            let (start, end) = (self.row_ptr[row], self.row_ptr[row + 1]);
+            let mut expected_next = 0.0;
+            for k in start..end {
+                expected_next += self.probabilities[k] * values[self.col_idx[k]];
+            }
+            let q = self.expected_rewards[row] + gamma * expected_next;
+            let index = row - first;
+            if q.is_nan() {
+                return self.best(state, gamma, values);
+            }
+            if best_index == NO_ROW || q > best_q || (q == best_q && index < best_index) {
+                (best_q, best_index) = (q, index);
+            }
+        }
+        (best_index != NO_ROW).then_some((best_q, best_index))
     }
 
     /// One Jacobi sweep over the states `first..first + current.len()`: `current[i]` becomes
@@ -574,7 +612,7 @@ fn backward_induction(
     // enabled).
     let (values, policy) = (&mut solution.values, &mut solution.policy);
     for &s in mdp.reverse_topological_order() {
-        let (value, action) = match kernel.best(s, gamma, values) {
+        let (value, action) = match kernel.best_with_terminal_zero(s, gamma, values) {
             Some((q, index)) => (q, Some(action_id(s, index))),
             None => (0.0, None),
         };
@@ -1041,6 +1079,56 @@ mod tests {
             assert_eq!(sequential.last_span.to_bits(), parallel.last_span.to_bits());
             for (a, b) in sequential.values.iter().zip(&parallel.values) {
                 assert_eq!(a.to_bits(), b.to_bits());
+            }
+        }
+    }
+
+    /// Backward induction over every row with [`Kernel::best`]: the reference for the pass
+    /// that reads terminal rows from the MDP's cache.
+    fn full_row_pass(mdp: &Mdp, gamma: f64) -> (Vec<u64>, Vec<Option<ActionId>>) {
+        let kernel = Kernel::new(mdp);
+        let mut values = vec![0.0; mdp.state_count()];
+        let mut policy = vec![None; mdp.state_count()];
+        for &s in mdp.reverse_topological_order() {
+            let best = kernel.best(s, gamma, &values);
+            values[s] = best.map_or(0.0, |(q, _)| q);
+            policy[s] = best.map(|(_, index)| action_id(s, index));
+        }
+        (values.iter().map(|v| v.to_bits()).collect(), policy)
+    }
+
+    #[test]
+    fn cached_terminal_rows_give_the_full_pass_to_the_bit_through_updates() {
+        use rand::{RngExt, SeedableRng};
+        let mut mdp = crate::testing::TmmShape::acyclic(2_000, 9).build().unwrap();
+        let rows: Vec<ActionId> = mdp.states().flat_map(|s| mdp.actions_of(s)).collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut workspace = SolverWorkspace::new();
+        for round in 0..40 {
+            // Small whole-number rewards (and −0) make ties between terminal and open rows.
+            for _ in 0..50 {
+                let action = rows[rng.random_range(0..rows.len())];
+                if rng.random_bool(0.3) {
+                    let enabled = mdp.is_action_enabled(action);
+                    mdp.set_action_enabled(action, !enabled).unwrap();
+                    continue;
+                }
+                let n = mdp.outcomes(action).len();
+                let p: Vec<f64> = (0..n).map(|_| rng.random_range(1..4) as f64).collect();
+                let r: Vec<f64> = (0..n)
+                    .map(|_| [-0.0, 0.0, -1.0, 1.0][rng.random_range(0..4)])
+                    .collect();
+                mdp.set_outcome_values(action, &p, &r, Normalization::Normalize)
+                    .unwrap();
+            }
+            let options = options(Solver::BackwardInduction);
+            let (values, policy) = full_row_pass(&mdp, options.gamma);
+            let fresh = solve(&mdp, &options).unwrap();
+            let kept = workspace.resolve(&mdp, &options).unwrap();
+            for solution in [&fresh, kept] {
+                let bits: Vec<u64> = solution.values.iter().map(|v| v.to_bits()).collect();
+                assert_eq!(bits, values, "round {round}");
+                assert_eq!(solution.policy, policy, "round {round}");
             }
         }
     }
