@@ -1,5 +1,7 @@
-//! Nearest-neighbour search: linear scan against the metric tree, by tree size, in SE(2) and in a
-//! 7-joint space. `motion::nn::default_tree_crossover` comes from these numbers.
+//! Nearest-neighbour search: linear scan against the metric tree, by tree size, in SE(2), in a
+//! 7-joint space and in the 10-D mobile arm (SE(2) and 7 joints, a compound whose distance stops
+//! adding components past the best so far). `motion::nn::default_tree_crossover` comes from
+//! these numbers. `NEAREST_ONLY=mobile10` keeps the spaces whose name contains it.
 
 #[path = "fixtures/mod.rs"]
 mod fixtures;
@@ -25,8 +27,10 @@ fn nearest(c: &mut Criterion) {
     let spaces: Vec<(&str, Box<dyn StateSpace>)> = vec![
         ("se2", Box::new(fixtures::office_space())),
         ("joints7", Box::new(fixtures::chain_space(7))),
+        ("mobile10", Box::new(fixtures::mobile_arm_space(7))),
     ];
-    for (name, space) in &spaces {
+    let only = std::env::var("NEAREST_ONLY").unwrap_or_default();
+    for (name, space) in spaces.iter().filter(|(name, _)| name.contains(only.as_str())) {
         let mut group = c.benchmark_group(format!("nearest_{name}"));
         for count in [32usize, 64, 128, 256, 512, 2048, 8192] {
             for (kind, crossover) in [("linear", usize::MAX), ("tree", 0)] {

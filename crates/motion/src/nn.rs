@@ -2,7 +2,9 @@
 //!
 //! Points live in one contiguous `f64` buffer. Below a crossover size the search is a linear scan
 //! of that buffer; from the crossover on, a metric tree in the spirit of OMPL's GNAT is built and
-//! kept up to date incrementally. The tree prunes with the triangle inequality only (covering radii
+//! kept up to date incrementally. Wherever only a distance below the best so far matters (scans
+//! of points, the nearest pivot of an insert or a split), it is taken with
+//! [`StateSpace::distance_below`], so a compound space skips components once past the best. The tree prunes with the triangle inequality only (covering radii
 //! and the generalised-hyperplane bound between sibling pivots), so it is exact for every metric
 //! here, SE(2) wrap-around and compound weights included.
 
@@ -124,7 +126,7 @@ impl NearestNeighbors {
             let mut best = (f64::INFINITY, 0u32);
             for &c in children {
                 let pivot = self.nodes[c as usize].pivot as usize;
-                let dc = space.distance(self.point(pivot), self.point(point));
+                let dc = space.distance_below(self.point(pivot), self.point(point), best.0);
                 if dc < best.0 {
                     best = (dc, c);
                 }
@@ -160,7 +162,11 @@ impl NearestNeighbors {
             let k = pivots.len();
             pivots.push(new_pivot);
             for (entry, &p) in nearest_pivot.iter_mut().zip(&points) {
-                let d = space.distance(self.point(new_pivot as usize), self.point(p as usize));
+                let d = space.distance_below(
+                    self.point(new_pivot as usize),
+                    self.point(p as usize),
+                    entry.0,
+                );
                 if d < entry.0 {
                     *entry = (d, k);
                 }
@@ -203,7 +209,7 @@ impl NearestNeighbors {
         if self.nodes.is_empty() {
             let mut best = (f64::INFINITY, 0usize);
             for (i, p) in self.data.chunks_exact(self.dimension).enumerate() {
-                let d = space.distance(p, query);
+                let d = space.distance_below(p, query, best.0);
                 if d < best.0 {
                     best = (d, i);
                 }
@@ -226,7 +232,7 @@ impl NearestNeighbors {
         let n = &self.nodes[node];
         if n.children.is_empty() {
             for &p in &n.points {
-                let d = space.distance(self.point(p as usize), query);
+                let d = space.distance_below(self.point(p as usize), query, best.0);
                 if d < best.0 {
                     *best = (d, p as usize);
                 }

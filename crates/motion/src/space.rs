@@ -112,6 +112,14 @@ pub trait StateSpace: Send + Sync + Debug {
     fn sample_uniform(&self, rng: &mut dyn Rng, out: &mut [f64]);
     /// The metric between two states.
     fn distance(&self, a: &[f64], b: &[f64]) -> f64;
+    /// [`StateSpace::distance`] where it is below `bound`, to the bit; where it is not, some
+    /// value at least `bound`. A nearest-neighbour scan passes the best distance so far, so a
+    /// compound space stops adding components once their weighted sum reaches it. The default
+    /// is the distance itself.
+    fn distance_below(&self, a: &[f64], b: &[f64], bound: f64) -> f64 {
+        let _ = bound;
+        self.distance(a, b)
+    }
     /// Writes the state a fraction `t ∈ [0, 1]` of the way from `a` to `b` into `out`.
     fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]);
     /// Brings `state` into bounds (clamping, or wrapping for continuous components).
@@ -185,6 +193,9 @@ macro_rules! forward_state_space {
             }
             fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
                 (**self).distance(a, b)
+            }
+            fn distance_below(&self, a: &[f64], b: &[f64], bound: f64) -> f64 {
+                (**self).distance_below(a, b, bound)
             }
             fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
                 (**self).interpolate(a, b, t, out)
@@ -594,9 +605,21 @@ impl StateSpace for CompoundSpace {
         }
     }
     fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        self.parts()
-            .map(|(space, w, r)| w * space.distance(&a[r.clone()], &b[r]))
-            .sum()
+        self.distance_below(a, b, f64::INFINITY)
+    }
+    /// The weighted sum of the components' distances, in order, stopped once it reaches
+    /// `bound`: every later term is ≥ 0, so the whole sum would be at least as large.
+    fn distance_below(&self, a: &[f64], b: &[f64], bound: f64) -> f64 {
+        // Left to right from +0, as a plain sum; the first term is never −0, so the start's
+        // sign changes nothing.
+        let mut total = 0.0;
+        for (space, w, r) in self.parts() {
+            total += w * space.distance(&a[r.clone()], &b[r]);
+            if total >= bound {
+                break;
+            }
+        }
+        total
     }
     fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
         for (space, _, r) in self.parts() {
@@ -783,6 +806,36 @@ mod tests {
                 prop_assert!(dab <= detour + 1e-9, "{:?}: {} > {}", space, dab, detour);
                 prop_assert!(dab <= space.maximum_extent() + 1e-9);
             }
+        }
+
+        #[test]
+        fn distance_below_is_the_distance_below_its_bound(
+            raw in proptest::collection::vec(0.0f64..1.0, 12),
+            fraction in 0.0f64..=1.2,
+        ) {
+            for space in all_spaces() {
+                let n = space.dimension();
+                let a = state_in(space.as_ref(), &raw[0..n]);
+                let b = state_in(space.as_ref(), &raw[6..6 + n]);
+                let d = space.distance(&a, &b);
+                let bound = fraction * space.maximum_extent();
+                let below = space.distance_below(&a, &b, bound);
+                if below < bound {
+                    prop_assert_eq!(below.to_bits(), d.to_bits());
+                } else {
+                    prop_assert!(d >= bound, "{:?}: {} < {} but {} returned", space, d, bound, below);
+                }
+                prop_assert_eq!(space.distance_below(&a, &b, f64::INFINITY).to_bits(), d.to_bits());
+            }
+            // The compound's distance is the plain weighted sum, to the bit.
+            let space = compound();
+            let n = space.dimension();
+            let (a, b) = (state_in(&space, &raw[0..n]), state_in(&space, &raw[6..6 + n]));
+            let sum: f64 = space
+                .parts()
+                .map(|(part, w, r)| w * part.distance(&a[r.clone()], &b[r]))
+                .sum();
+            prop_assert_eq!(space.distance(&a, &b).to_bits(), sum.to_bits());
         }
 
         #[test]
