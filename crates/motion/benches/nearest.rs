@@ -30,7 +30,10 @@ fn nearest(c: &mut Criterion) {
         ("mobile10", Box::new(fixtures::mobile_arm_space(7))),
     ];
     let only = std::env::var("NEAREST_ONLY").unwrap_or_default();
-    for (name, space) in spaces.iter().filter(|(name, _)| name.contains(only.as_str())) {
+    for (name, space) in spaces
+        .iter()
+        .filter(|(name, _)| name.contains(only.as_str()))
+    {
         let mut group = c.benchmark_group(format!("nearest_{name}"));
         for count in [32usize, 64, 128, 256, 512, 2048, 8192] {
             for (kind, crossover) in [("linear", usize::MAX), ("tree", 0)] {

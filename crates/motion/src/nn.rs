@@ -240,15 +240,29 @@ impl NearestNeighbors {
             return;
         }
         let mut order = [(0.0f64, 0u32); DEGREE];
-        for (slot, &c) in order.iter_mut().zip(&n.children) {
-            let pivot = self.nodes[c as usize].pivot as usize;
-            let d = space.distance(self.point(pivot), query);
+        let mut open = 0;
+        for &c in &n.children {
+            let child = &self.nodes[c as usize];
+            let pivot = child.pivot as usize;
+            // A child at least `radius` past the best is never searched and its pivot is no
+            // nearer, so its distance is needed only below that bound. Leaving it out of
+            // `closest` only weakens the hyperplane bound below, and the children searched
+            // come in the same order, so the answer is the same.
+            let far = best.0 + child.radius;
+            let d = space.distance_below(self.point(pivot), query, far);
+            if d >= far {
+                continue;
+            }
             if d < best.0 {
                 *best = (d, pivot);
             }
-            *slot = (d, c);
+            order[open] = (d, c);
+            open += 1;
         }
-        let order = &mut order[..n.children.len()];
+        let order = &mut order[..open];
+        if order.is_empty() {
+            return;
+        }
         order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let closest = order[0].0;
         for &(d, c) in order.iter() {
@@ -354,6 +368,7 @@ mod tests {
             check_matches_brute_force(&se2(), seed, count, 0);
             check_matches_brute_force(&se2(), seed, count, usize::MAX);
             check_matches_brute_force(&compound, seed, count, 64);
+            check_matches_brute_force(&compound, seed, count, 0);
         }
     }
 }
