@@ -470,8 +470,9 @@ impl<'a> Kernel<'a> {
 
     /// [`Kernel::best`], bit for bit, where every terminal state's value is 0 (backward
     /// induction, and resolves of its result): the state's cached best terminal row, then its
-    /// open rows alone. Ties still go to the lowest index. A NaN Q, which the order-dependent
-    /// first-row rule treats specially, sends the state to [`Kernel::best`].
+    /// open rows alone. Ties still go to the lowest index. A state without an enabled terminal
+    /// row, and a NaN Q (which the order-dependent first-row rule treats specially), take
+    /// [`Kernel::best`].
     #[inline(always)]
     fn best_with_terminal_zero(
         &self,
@@ -480,6 +481,10 @@ impl<'a> Kernel<'a> {
         values: &[f64],
     ) -> Option<(f64, usize)> {
         let (mut best_q, mut best_index) = self.split.terminal_best(state);
+        // No enabled terminal row: the full loop reads the same rows, contiguously.
+        if best_index == NO_ROW {
+            return self.best(state, gamma, values);
+        }
         let first = self.state_rows[state];
         for &row in self.split.open_rows(state) {
             if !self.enabled[row] {
