@@ -17,8 +17,6 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use motion::space::{CompoundSpace, StateSpace};
 use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, Subspace};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use stamp_core::Problem;
 use stamp_core::planner::{
     EdgeGoal, RobotValidity, SphereGeometry, SphereMotionCheck, option_subspace,
@@ -30,7 +28,7 @@ use tmm_graph::TaskEdge;
 
 #[path = "../tests/support/fixture_edges.rs"]
 mod fixture_edges;
-use fixture_edges::{load, only, representative};
+use fixture_edges::{load, only, vertex_starts};
 
 const SEEDS: u64 = 15;
 const ITERATION_CAP: u64 = 200_000;
@@ -97,18 +95,7 @@ fn group_sets(
 
 fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
     let graph = &problem.task;
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let starts: Vec<Vec<f64>> = graph
-        .vertex_ids()
-        .map(|v| {
-            if v == graph.root() {
-                problem.initial_state.clone()
-            } else {
-                let region = graph.payload(v).expect("vertex of the graph");
-                representative(problem, region, &mut rng)
-            }
-        })
-        .collect();
+    let starts = vertex_starts(problem, 7);
     let dimension = problem.initial_state.len();
     // Shared by every planner, as in a run.
     let layouts = Arc::new(problem.layouts.clone());

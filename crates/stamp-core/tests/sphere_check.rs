@@ -5,8 +5,6 @@
 
 use motion::space::{CompoundSpace, StateSpace};
 use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, Subspace};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use stamp_core::planner::{
     EdgeGoal, RobotValidity, SphereGeometry, SphereMotionCheck, option_subspace,
 };
@@ -16,7 +14,7 @@ use std::sync::Arc;
 use tmm_graph::TaskEdge;
 
 mod support;
-use support::fixture_edges::{load, only, representative};
+use support::fixture_edges::{load, only, vertex_starts};
 
 const SEEDS: [u64; 3] = [11, 12, 13];
 /// Iterations per `solve` call, and the most a plan gets: deterministic budgets.
@@ -49,14 +47,7 @@ fn group_sets(layouts: &[GroupLayout], target: &TaskRegion, start: &[f64]) -> Ve
 
 fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
     let graph = &problem.task;
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let starts: Vec<Vec<f64>> = graph
-        .vertex_ids()
-        .map(|v| match graph.payload(v) {
-            Some(region) if v != graph.root() => representative(problem, region, &mut rng),
-            _ => problem.initial_state.clone(),
-        })
-        .collect();
+    let starts = vertex_starts(problem, 7);
     let mut out = Vec::new();
     for &TaskEdge { from, to } in graph.edges() {
         let target = graph.payload(to).expect("vertex of the graph");

@@ -1103,13 +1103,32 @@ mod tests {
         held
     }
 
-    /// [`tucked`] with the base where the tucked robot is valid in `scene`, so that an arm's
+    /// The PR2 and its sphere model among the [`cluttered`] furniture, and the state the batch
+    /// tests hold: [`tucked`] with the base where the tucked robot is valid, so that an arm's
     /// subset check is sound.
-    fn tucked_beside_the_furniture(model: &RobotModel, scene: &CollisionScene) -> Vec<f64> {
-        let mut held = tucked(model);
+    struct Beside {
+        model: RobotModel,
+        spheres: SphereModel,
+        scene: CollisionScene,
+        prepared: SphereScene,
+        held: Vec<f64>,
+    }
+
+    fn beside_the_furniture() -> Beside {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let scene = cluttered();
+        let prepared = SphereScene::new(&scene);
+        let mut held = tucked(&model);
         held[0] = -0.1;
-        assert!(model.is_state_valid(&held, scene), "held state is valid");
-        held
+        assert!(model.is_state_valid(&held, &scene), "held state is valid");
+        Beside {
+            model,
+            spheres,
+            scene,
+            prepared,
+            held,
+        }
     }
 
     #[test]
@@ -1210,12 +1229,14 @@ mod tests {
 
     #[test]
     fn the_batch_check_never_accepts_a_state_the_exact_check_rejects() {
-        let model = RobotModel::pr2();
-        let spheres = model.sphere_model();
-        let scene = cluttered();
-        let prepared = SphereScene::new(&scene);
+        let Beside {
+            model,
+            spheres,
+            scene,
+            prepared,
+            held,
+        } = beside_the_furniture();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
-        let held = tucked_beside_the_furniture(&model, &scene);
         let group = |name: &str| model.group(name).expect("group").variables.clone();
         let everything: Vec<usize> = (0..model.state_dim()).collect();
         let (mut workspace, mut exact) = (
@@ -1261,12 +1282,14 @@ mod tests {
 
     #[test]
     fn the_batch_check_answers_as_the_exact_subset_check_where_the_spheres_clear_the_scene() {
-        let model = RobotModel::pr2();
-        let spheres = model.sphere_model();
-        let scene = cluttered();
-        let prepared = SphereScene::new(&scene);
+        let Beside {
+            model,
+            spheres,
+            scene,
+            prepared,
+            held,
+        } = beside_the_furniture();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
-        let held = tucked_beside_the_furniture(&model, &scene);
         let group = |name: &str| model.group(name).expect("group").variables.clone();
         let everything: Vec<usize> = (0..model.state_dim()).collect();
         let (mut workspace, mut exact, mut single) = (

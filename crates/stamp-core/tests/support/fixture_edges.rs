@@ -1,7 +1,9 @@
 //! What the sphere-check test and the edge-plan bench share to make edge plans of the bundled
-//! fixtures: loading a fixture, a valid state in a task region, a region cut to some groups.
+//! fixtures: loading a fixture, a valid state in a task region (and one per task vertex), a
+//! region cut to some groups.
 
 use motion::StateValidityChecker;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use stamp_core::Problem;
 use stamp_core::planner::RobotValidity;
@@ -28,6 +30,20 @@ pub fn representative(problem: &Problem, region: &TaskRegion, rng: &mut ChaCha8R
             (sampled && full.is_valid(&state)).then_some(state)
         })
         .expect("a valid state in a fixture's task region")
+}
+
+/// Per task vertex, where its edges are planned from: the initial state at the root, a
+/// [`representative`] state elsewhere, drawn in vertex order from one generator seeded `seed`.
+pub fn vertex_starts(problem: &Problem, seed: u64) -> Vec<Vec<f64>> {
+    let graph = &problem.task;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    graph
+        .vertex_ids()
+        .map(|v| match graph.payload(v) {
+            Some(region) if v != graph.root() => representative(problem, region, &mut rng),
+            _ => problem.initial_state.clone(),
+        })
+        .collect()
 }
 
 /// `region` restricted to `groups`.
