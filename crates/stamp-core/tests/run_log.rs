@@ -217,7 +217,14 @@ fn a_run_cut_short_explains_which_edges_and_options_took_its_slices() {
 #[test]
 fn a_solved_run_has_no_explanation() {
     let problem = tuck_band();
-    let report = run(&problem, SelectorKind::Dijkstra, false);
+    // The full budget of 1000 iterations a slice: 200 leave some seeds unsolved in 16 slices.
+    let overrides = RunOverrides {
+        selector: Some(SelectorKind::Dijkstra),
+        seed: Some(1),
+        iterations: Some(1000),
+        ..RunOverrides::default()
+    };
+    let report = solve(&problem, &overrides).unwrap();
     assert!(report.solution.is_some());
     assert!(report.explanation().is_none());
     // The activity is kept but not printed.

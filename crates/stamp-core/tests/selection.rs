@@ -2,7 +2,8 @@
 //! problems of the shapes on which the paper's MDP ran to MaxT without a plan (tuck poses, a
 //! vertex pair solved only by dark plans) and scored below Dijkstra (a layered task graph).
 
-use stamp_core::{Problem, RunOverrides, RunReport, SelectorKind, solve};
+use stamp_core::runlog::SliceOutcome;
+use stamp_core::{Problem, RecordsMode, RunOverrides, RunReport, SelectorKind, solve};
 use std::path::{Path, PathBuf};
 
 /// The budget the shapes were seen to fail with.
@@ -101,4 +102,39 @@ fn on_a_long_task_graph_the_default_completes_a_chain_within_the_budget() {
         let report = run(&problem, problem.parameters.selector, seed);
         assert!(accepted(&report), "seed {seed}: {:?}", report.metrics);
     }
+}
+
+/// How many planned edges out of the root were found infeasible from the initial state, a
+/// slice record each, in a logged run of the tuck shape with these records.
+fn root_edges_found_blocked(records: RecordsMode, selector: SelectorKind, seed: u64) -> usize {
+    let overrides = RunOverrides {
+        selector: Some(selector),
+        seed: Some(seed),
+        iterations: Some(ITERATIONS),
+        records: Some(records),
+        record_slices: true,
+        ..RunOverrides::default()
+    };
+    let report = solve(&problem("tuck-band.toml"), &overrides).unwrap();
+    report
+        .slices
+        .iter()
+        .filter(|s| s.edge.from == "ROOT" && matches!(s.outcome, SliceOutcome::Infeasible { .. }))
+        .count()
+}
+
+#[test]
+fn with_chain_records_no_proposal_is_spent_finding_a_blocked_edge_at_the_root() {
+    // The root's stance is the initial state for the whole run, and its blocked out-edges are
+    // marked before the first proposal: no selector proposes one, nor SelectEdge retries one.
+    // Aggregate records mark nothing before it is planned, so there the run finds them.
+    let mut found_by_planning = 0;
+    for seed in SEEDS {
+        for selector in [SelectorKind::Mdp, SelectorKind::Dijkstra] {
+            let chain = root_edges_found_blocked(RecordsMode::Chain, selector, seed);
+            assert_eq!(chain, 0, "{selector} seed {seed}");
+            found_by_planning += root_edges_found_blocked(RecordsMode::Aggregate, selector, seed);
+        }
+    }
+    assert!(found_by_planning > 0);
 }

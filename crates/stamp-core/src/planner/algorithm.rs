@@ -29,6 +29,10 @@ impl Run<'_> {
     pub fn execute(mut self) -> Result<RunReport, RunError> {
         let mut stalled = 0u32;
         let mut solution_chain = None;
+        // The chain starts at the root, from the initial state: the first proposal already
+        // sees what is known from there.
+        let (root, initial) = (self.tmm.root(), self.problem.initial_state.clone());
+        self.stand(root, &initial)?;
         while self.time_spent < self.max_time {
             let before = self.progress();
             if let Iteration::Stop(chain) = self.iterate()? {

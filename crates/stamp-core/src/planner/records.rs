@@ -85,19 +85,19 @@ impl RecordBook {
 
     /// With [`RecordsMode::Chain`]: makes `v`'s out-edges show their records from `state`
     /// (nothing known where nothing was tried), so that the selectors judge the edges out of
-    /// `v` from where the chain of plans stands there.
+    /// `v` from where the chain of plans stands there. Returns whether the stance changed.
     pub(super) fn stand<G>(
         &mut self,
         tmm: &mut Tmm<G>,
         v: VertexId,
         state: &[f64],
-    ) -> Result<(), RunError> {
+    ) -> Result<bool, RunError> {
         if self.mode == RecordsMode::Aggregate {
-            return Ok(());
+            return Ok(false);
         }
         let k = state_key(state);
         if self.stance[v.index()].as_ref() == Some(&k) {
-            return Ok(());
+            return Ok(false);
         }
         let out: Vec<EdgeId> = tmm.out_edges(v).expect("vertex of the TMM").collect();
         for e in out {
@@ -105,6 +105,6 @@ impl RecordBook {
             tmm.set_record(e, record.unwrap_or_default())?;
         }
         self.stance[v.index()] = Some(k);
-        Ok(())
+        Ok(true)
     }
 }

@@ -56,21 +56,18 @@ impl Run<'_> {
             .expect("selected edges belong to the TMM");
         let (to, option) = (e.to(), e.option_index());
         self.metrics.edges_tried += 1;
+        self.tally[edge.index()].starts += 1;
+        if let Some(group) = self.blocking_group(edge, start) {
+            self.note_blocked(attempt_key.clone(), group)?;
+            return Ok(Some(group));
+        }
         let region = self
             .tmm
             .task_graph()
             .payload(to)
             .expect("vertex of the TMM")
             .clone();
-        self.tally[edge.index()].starts += 1;
         let moving = &self.moving_groups[option];
-        if let Some(group) = region.blocking_group(&self.layouts, moving, start) {
-            self.book
-                .note(&mut self.tmm, edge, &attempt_key.1, Note::Infeasible)?;
-            self.attempts
-                .insert(attempt_key.clone(), Attempt::Infeasible(group));
-            return Ok(Some(group));
-        }
         let subspace = self.subspaces[option].clone();
         let checker = RobotValidity::new(
             self.problem.robot.clone(),
@@ -100,6 +97,35 @@ impl Run<'_> {
             Attempt::Planning(Box::new(planner), None),
         );
         Ok(None)
+    }
+
+    /// The first group that `edge`'s option holds and that lies outside its target's
+    /// constraint in `start`: if any, the edge is infeasible from there.
+    pub(super) fn blocking_group(&self, edge: EdgeId, start: &[f64]) -> Option<usize> {
+        let e = self.tmm.edge(edge).expect("edge of the TMM");
+        let region = self
+            .tmm
+            .task_graph()
+            .payload(e.to())
+            .expect("vertex of the TMM");
+        region.blocking_group(&self.layouts, &self.moving_groups[e.option_index()], start)
+    }
+
+    /// Notes the attempt's edge infeasible from its start, `group` lying outside the target.
+    pub(super) fn note_blocked(
+        &mut self,
+        attempt_key: AttemptKey,
+        group: usize,
+    ) -> Result<(), RunError> {
+        self.book.note(
+            &mut self.tmm,
+            attempt_key.0,
+            &attempt_key.1,
+            Note::Infeasible,
+        )?;
+        self.attempts
+            .insert(attempt_key, Attempt::Infeasible(group));
+        Ok(())
     }
 
     /// One slice of the attempt's planner, charged to the run and noted: the path it found, or

@@ -1,11 +1,12 @@
 //! SelectEdgeFromPath and SelectEdge: walking a proposed task path along recorded plans to the
-//! first edge without one, and the option to retry a vertex pair with.
+//! first edge without one, and the option to retry a vertex pair with; and where the walk
+//! stands at each vertex, with the out-edges known blocked from there.
 
 use super::attempt::{Attempt, state_key};
 use super::{Run, RunError};
 use crate::problem::RecordsMode;
 use rand::RngExt;
-use tmm_graph::EdgeId;
+use tmm_graph::{EdgeId, VertexId};
 
 /// Where walking a proposed task path along recorded plans ends.
 pub(super) enum Walk {
@@ -25,8 +26,7 @@ impl Run<'_> {
     /// a goal is the first exploring edge planned, and the chain is kept as the run's fallback.
     pub(super) fn select_edge_from_path(&mut self, path: &[EdgeId]) -> Result<Walk, RunError> {
         let mut state = self.problem.initial_state.clone();
-        let root = self.tmm.root();
-        self.book.stand(&mut self.tmm, root, &state)?;
+        self.stand(self.tmm.root(), &state)?;
         let mut chain = Vec::with_capacity(path.len());
         let mut exploring = None;
         for &edge in path {
@@ -45,7 +45,7 @@ impl Run<'_> {
             state = plan.states.last().expect("plans are non-empty").clone();
             chain.push(used);
             let (_, to) = self.tmm.endpoints(used).expect("edge of the TMM");
-            self.book.stand(&mut self.tmm, to, &state)?;
+            self.stand(to, &state)?;
         }
         match exploring {
             Some((edge, start)) => {
@@ -54,6 +54,30 @@ impl Run<'_> {
             }
             None => Ok(Walk::Complete(chain)),
         }
+    }
+
+    /// Makes `v`'s out-edges show their records from `state`. With [`RecordsMode::Chain`], at
+    /// a stance new to `v`, the out-edges whose option holds a group outside the target's
+    /// constraint are noted infeasible from there at once: the test an attempt starts with,
+    /// made before the selectors see the stance, so that no proposal is spent finding it.
+    pub(super) fn stand(&mut self, v: VertexId, state: &[f64]) -> Result<(), RunError> {
+        if !self.book.stand(&mut self.tmm, v, state)? {
+            return Ok(());
+        }
+        let key = state_key(state);
+        let out: Vec<EdgeId> = self.tmm.out_edges(v).expect("vertex of the TMM").collect();
+        for edge in out {
+            let Some(group) = self.blocking_group(edge, state) else {
+                continue;
+            };
+            let attempt_key = (edge, key.clone());
+            if !self.attempts.contains_key(&attempt_key) {
+                self.note_blocked(attempt_key, group)?;
+                self.metrics.edges_tried += 1;
+                self.tally[edge.index()].starts += 1;
+            }
+        }
+        Ok(())
     }
 
     /// With [`RecordsMode::Chain`], the most probable plan from `state` of another option of

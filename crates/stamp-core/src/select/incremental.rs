@@ -424,9 +424,22 @@ impl MdpSelector {
     pub fn select<G>(
         &mut self,
         tmm: &Tmm<G>,
+        given: (&[f64], UntriedBounds<'_>),
+        params: &MdpParameters,
+        extraction: Extraction,
+    ) -> Result<Option<Vec<EdgeId>>, SelectError> {
+        self.select_given(tmm, given, params, extraction, Given::Compare)
+    }
+
+    /// [`MdpSelector::select`]; with [`Given::Kept`] the caller vouches that the priors and
+    /// bounds are those the kept MDP was built for, if one is kept, and they are not compared.
+    fn select_given<G>(
+        &mut self,
+        tmm: &Tmm<G>,
         (priors, untried): (&[f64], UntriedBounds<'_>),
         params: &MdpParameters,
         extraction: Extraction,
+        given: Given,
     ) -> Result<Option<Vec<EdgeId>>, SelectError> {
         if priors.len() != tmm.options().len() {
             return Err(SelectError::Priors {
@@ -437,9 +450,9 @@ impl MdpSelector {
         // Revisions name their TMM instance, so another TMM (or a clone) is never taken for ours.
         let reusable = self.cached.as_ref().is_some_and(|kept| {
             kept.revision.is_of(tmm)
-                && kept.priors == priors
-                && kept.untried.as_deref() == untried
                 && kept.params == *params
+                && (given == Given::Kept
+                    || (kept.priors == priors && kept.untried.as_deref() == untried))
         });
         if reusable {
             let kept = self.cached.as_mut().expect("checked above");
@@ -459,6 +472,16 @@ impl MdpSelector {
         let solution = self.workspace.resolve(&kept.model.mdp, &options)?;
         Ok(kept.extract(tmm, solution, params, extraction))
     }
+}
+
+/// Whether [`MdpSelector`] compares the priors and bounds it is given with those of the MDP it
+/// keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Given {
+    /// Compare them: a caller may pass other ones at any call.
+    Compare,
+    /// The caller vouches that they are the kept MDP's.
+    Kept,
 }
 
 /// SelectPossibleTaskPath with the MDP, built afresh: the TMM edges of the extracted path, root
@@ -500,6 +523,8 @@ impl MdpProposer {
     /// instead of the constant h (decisions.md D17): `bounds[t]` for task edge `t`.
     pub fn with_untried_bounds(mut self, bounds: &[f64]) -> Self {
         self.untried = Some(bounds.to_vec());
+        // What the engine keeps was built for the bounds before.
+        self.engine = MdpSelector::new();
         self
     }
 
@@ -519,11 +544,15 @@ impl MdpProposer {
 
     /// The path the MDP of `tmm`'s current records proposes.
     pub fn propose<G>(&mut self, tmm: &Tmm<G>) -> Result<Option<Vec<EdgeId>>, SelectError> {
-        self.engine.select(
+        // The engine is this proposer's alone and its priors and bounds never change, so the
+        // MDP it keeps (built or seeded for them) needs no comparison with them: with a bound
+        // per task edge, comparing them was 7 % of a proposal's instructions on a 30 × 8 graph.
+        self.engine.select_given(
             tmm,
             (&self.priors, self.untried.as_deref()),
             &self.params,
             self.extraction,
+            Given::Kept,
         )
     }
 
