@@ -25,7 +25,7 @@
 //! Why the budget guard: on a large task graph the MDP keeps exploring for brighter plans while
 //! the budget runs out, and a run that ends at MaxT with no complete chain returns nothing where
 //! Dijkstra, blind to probabilities, completes one. Once the budget left would no longer cover
-//! the longest task path at the pace plans have come so far (with a margin of
+//! Dijkstra's path, one plan an edge at the pace plans have come so far (with a margin of
 //! [`BUDGET_MARGIN`]), the selector proposes Dijkstra's paths for the rest of the run (D18), and
 //! the run returns the most probable complete chain it holds: the one Dijkstra's path completes
 //! or one the exploration found. The walk along Dijkstra's paths crosses vertex pairs by the
@@ -42,8 +42,8 @@ use tmm_graph::{EdgeId, Tmm};
 /// dominant (until the next plan).
 pub const STALL_PROPOSALS: u32 = 8;
 
-/// How many times the budget the unplanned edges of Dijkstra's path would take at the run's
-/// pace must be left for the `mdp` selector to go on exploring.
+/// How many times the budget Dijkstra's path would take at the run's pace (one plan an edge)
+/// must be left for the `mdp` selector to go on exploring.
 pub const BUDGET_MARGIN: f64 = 2.0;
 
 /// Which of its proposers the `mdp` selector used last.
@@ -62,7 +62,7 @@ pub struct GuardedMdp {
     dominant: PlainMdp,
     /// What completes a run once the budget runs low.
     dijkstra: Dijkstra,
-    /// The most edges of a task path: no path has more unplanned edges.
+    /// The most edges of a task path: Dijkstra's has no more.
     longest: usize,
     /// Proposals in a row that led to no plan, this one included.
     proposals_without_plan: u32,
@@ -112,10 +112,27 @@ impl GuardedMdp {
         })
     }
 
-    /// Whether the budget left no longer covers, with the margin, the longest task path at the
-    /// run's pace.
-    fn budget_runs_low(&self, progress: RunProgress) -> bool {
-        progress.left() <= self.longest as f64 * BUDGET_MARGIN * progress.pace()
+    /// Whether the budget left no longer covers, with the margin, Dijkstra's path at the run's
+    /// pace.
+    ///
+    /// The longest task path bounds that reserve, so Dijkstra's path is only looked for once
+    /// the longest path's reserve is reached. Early in a run the pace rests on a plan or two and
+    /// may be several slices; a reserve for the longest path (a route through every room, say)
+    /// then took over runs whose Dijkstra path has two edges after four slices.
+    fn budget_runs_low<G>(
+        &mut self,
+        tmm: &Tmm<G>,
+        progress: RunProgress,
+    ) -> Result<bool, SelectError> {
+        let covers = |edges: usize| progress.left() > edges as f64 * BUDGET_MARGIN * progress.pace();
+        if covers(self.longest) {
+            return Ok(false);
+        }
+        let edges = self
+            .dijkstra
+            .propose(tmm, progress)?
+            .map_or(self.longest, |path| path.len());
+        Ok(!covers(edges))
     }
 }
 
@@ -130,7 +147,7 @@ impl<G> TaskPathSelector<G> for GuardedMdp {
             self.proposals_without_plan = 0;
         }
         self.proposals_without_plan += 1;
-        if self.last != Proposer::Dijkstra && self.budget_runs_low(progress) {
+        if self.last != Proposer::Dijkstra && self.budget_runs_low(tmm, progress)? {
             tracing::debug!(
                 left = progress.left(),
                 "budget runs low: Dijkstra completes the run"
@@ -224,6 +241,42 @@ mod tests {
             ..progress(50.0)
         };
         mdp.propose(&tmm, faster).unwrap();
+        assert!(TaskPathSelector::<()>::completing(&mdp));
+    }
+
+    #[test]
+    fn the_reserve_is_for_dijkstras_path_not_the_longest() {
+        // A chain of seven edges and a shortcut v0 → v6: Dijkstra's path has two edges.
+        let tmm = layered(8, &[(0, 4)]);
+        let pri = priors(&tmm);
+        let parameters = Parameters::default();
+        let bounds = vec![1.0; tmm.task_graph().edge_count()];
+        let setup = SelectorSetup {
+            tmm: &tmm,
+            priors: &pri,
+            plan_bounds: &bounds,
+            parameters: &parameters,
+        };
+        let mut mdp = GuardedMdp::new(&setup).unwrap();
+        let dijkstra = dijkstra_task_path(&tmm, &parameters.dijkstra.costs().unwrap()).unwrap();
+        assert_eq!((mdp.longest, dijkstra.len()), (7, 2));
+        // One plan in 2 s: a pace of 2 s. 18 s left would not cover the longest path
+        // (7 · 2 · 2 = 28 s) but covers Dijkstra's (2 · 2 · 2 = 8 s).
+        let early = RunProgress {
+            plans_found: 1,
+            spent: 2.0,
+            max_time: 20.0,
+            slice: 0.5,
+        };
+        mdp.propose(&tmm, early).unwrap();
+        assert!(!TaskPathSelector::<()>::completing(&mdp));
+        // 7 s later, 11 s left of the 18 s (2 · 2 · 4.5) Dijkstra's path now needs.
+        let late = RunProgress {
+            plans_found: 2,
+            spent: 9.0,
+            ..early
+        };
+        assert_eq!(mdp.propose(&tmm, late).unwrap(), Some(dijkstra));
         assert!(TaskPathSelector::<()>::completing(&mdp));
     }
 }
