@@ -124,7 +124,8 @@ impl GuardedMdp {
         tmm: &Tmm<G>,
         progress: RunProgress,
     ) -> Result<bool, SelectError> {
-        let covers = |edges: usize| progress.left() > edges as f64 * BUDGET_MARGIN * progress.pace();
+        let covers =
+            |edges: usize| progress.left() > edges as f64 * BUDGET_MARGIN * progress.pace();
         if covers(self.longest) {
             return Ok(false);
         }
