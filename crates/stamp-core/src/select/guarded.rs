@@ -205,6 +205,25 @@ mod tests {
     use crate::select::dijkstra_task_path;
     use crate::select::testing::{layered, priors};
 
+    /// The default selector for `tmm` with the test priors, no plan bounds and the default
+    /// parameters, and Dijkstra's path under the same parameters.
+    fn guarded_and_dijkstra(tmm: &Tmm<()>) -> (GuardedMdp, Option<Vec<EdgeId>>) {
+        let pri = priors(tmm);
+        let parameters = Parameters::default();
+        let bounds = vec![1.0; tmm.task_graph().edge_count()];
+        let setup = SelectorSetup {
+            tmm,
+            priors: &pri,
+            plan_bounds: &bounds,
+            parameters: &parameters,
+        };
+        let costs = parameters.dijkstra.costs().unwrap();
+        (
+            GuardedMdp::new(&setup).unwrap(),
+            dijkstra_task_path(tmm, &costs),
+        )
+    }
+
     fn progress(spent: f64) -> RunProgress {
         RunProgress {
             plans_found: 2,
@@ -217,17 +236,7 @@ mod tests {
     #[test]
     fn once_the_budget_runs_low_it_completes_with_dijkstra_for_the_rest_of_the_run() {
         let tmm = layered(6, &[(0, 1), (2, 0)]);
-        let pri = priors(&tmm);
-        let parameters = Parameters::default();
-        let bounds = vec![1.0; tmm.task_graph().edge_count()];
-        let setup = SelectorSetup {
-            tmm: &tmm,
-            priors: &pri,
-            plan_bounds: &bounds,
-            parameters: &parameters,
-        };
-        let mut mdp = GuardedMdp::new(&setup).unwrap();
-        let dijkstra = dijkstra_task_path(&tmm, &parameters.dijkstra.costs().unwrap());
+        let (mut mdp, dijkstra) = guarded_and_dijkstra(&tmm);
         // Five edges on the longest path. Two plans in 1 s: a pace of one slice (0.5 s), a
         // reserve of 5 · 2 · 0.5 = 5 s of the 59 s left. Two plans in 55 s: a pace of 27.5 s.
         assert_eq!(mdp.longest, 5);
@@ -249,17 +258,8 @@ mod tests {
     fn the_reserve_is_for_dijkstras_path_not_the_longest() {
         // A chain of seven edges and a shortcut v0 → v6: Dijkstra's path has two edges.
         let tmm = layered(8, &[(0, 4)]);
-        let pri = priors(&tmm);
-        let parameters = Parameters::default();
-        let bounds = vec![1.0; tmm.task_graph().edge_count()];
-        let setup = SelectorSetup {
-            tmm: &tmm,
-            priors: &pri,
-            plan_bounds: &bounds,
-            parameters: &parameters,
-        };
-        let mut mdp = GuardedMdp::new(&setup).unwrap();
-        let dijkstra = dijkstra_task_path(&tmm, &parameters.dijkstra.costs().unwrap()).unwrap();
+        let (mut mdp, dijkstra) = guarded_and_dijkstra(&tmm);
+        let dijkstra = dijkstra.unwrap();
         assert_eq!((mdp.longest, dijkstra.len()), (7, 2));
         // One plan in 2 s: a pace of 2 s. 18 s left would not cover the longest path
         // (7 · 2 · 2 = 28 s) but covers Dijkstra's (2 · 2 · 2 = 8 s).
