@@ -428,9 +428,10 @@ fn fails_recheck(problem: &Problem, case: &Case, exact: &RobotValidity, path: &[
     })
 }
 
-fn median<T: Ord + Copy>(mut values: Vec<T>) -> T {
+/// The value at fraction `q` of the sorted values (the median at 0.5, as `pr2_compare.cpp`).
+fn quantile<T: Ord + Copy>(mut values: Vec<T>, q: f64) -> T {
     values.sort();
-    values[values.len() / 2]
+    values[((values.len() - 1) as f64 * q).round() as usize]
 }
 
 /// Every case of one kind from every seed, with one checker: the summary line.
@@ -441,17 +442,19 @@ fn summary(fixture: &str, kind: Kind, problem: &Problem, cases: &[&Case], sphere
         .collect();
     let solved: Vec<&Plan> = plans.iter().filter(|p| p.solved).collect();
     let failing = solved.iter().filter(|p| p.fails_recheck).count();
-    let time = median(solved.iter().map(|p| p.time).collect());
-    let checks = median(solved.iter().map(|p| p.checks).collect());
-    let states = median(solved.iter().map(|p| p.sphere_states).collect());
+    let times: Vec<Duration> = solved.iter().map(|p| p.time).collect();
+    let checks = quantile(solved.iter().map(|p| p.checks).collect(), 0.5);
+    let states = quantile(solved.iter().map(|p| p.sphere_states).collect(), 0.5);
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
     println!(
         "ours {fixture:<8} {:<9} {:<7}: {:>3} cases x {SEEDS} seeds | median {:>8.3} ms | \
-         median {checks:>6} exact checks | median {states:>6} sphere states | \
+         p90 {:>8.3} ms | median {checks:>6} exact checks | median {states:>6} sphere states | \
          {failing} of {} fail a {RECHECK_FACTOR}x exact re-check | {} unsolved",
         kind.name(),
         if spheres { "spheres" } else { "exact" },
         cases.len(),
-        time.as_secs_f64() * 1e3,
+        ms(quantile(times.clone(), 0.5)),
+        ms(quantile(times, 0.9)),
         solved.len(),
         plans.len() - solved.len(),
     );

@@ -569,9 +569,10 @@ static Plan plan(const Export &e, const CaseDef &c, const FclScene &scene, int s
     return p;
 }
 
-template <class T> static T median(std::vector<T> v) {
+// The value at fraction `q` of the sorted values (as the crate's example).
+template <class T> static T quantile(std::vector<T> v, double q) {
     std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
+    return v[std::lround((v.size() - 1) * q)];
 }
 
 static void summary(const Export &e, const FclScene &scene, const std::string &kind) {
@@ -594,10 +595,11 @@ static void summary(const Export &e, const FclScene &scene, const std::string &k
         }
     }
     if (times.empty()) return;
-    std::printf("ompl %-8s %-9s fcl%s: %3d cases x %d seeds | median %8.3f ms | median %6ld checks | "
-                "%d of %zu fail a %ux re-check | %d unsolved\n",
-                e.cases.front().fixture.c_str(), kind.c_str(), threaded_ptc ? " (thread)" : "", cases, seeds, median(times) * 1e3,
-                median(plan_checks), failing, times.size(), RECHECK_FACTOR, unsolved);
+    std::printf("ompl %-8s %-9s fcl%s: %3d cases x %d seeds | median %8.3f ms | p90 %8.3f ms | "
+                "median %6ld checks | %d of %zu fail a %ux re-check | %d unsolved\n",
+                e.cases.front().fixture.c_str(), kind.c_str(), threaded_ptc ? " (thread)" : "",
+                cases, seeds, quantile(times, 0.5) * 1e3, quantile(times, 0.9) * 1e3,
+                quantile(plan_checks, 0.5), failing, times.size(), RECHECK_FACTOR, unsolved);
     std::fflush(stdout);
 }
 
