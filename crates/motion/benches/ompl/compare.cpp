@@ -39,6 +39,10 @@ namespace og = ompl::geometric;
 
 static bool stock_segments = true;
 static bool agree = false;
+// `Planner::solve(60.0)` checks the time limit from a separate thread (limits of a second or
+// more); `--inline-ptc` checks it inline instead (`pr2_compare.cpp`'s default), which the
+// tables measured before it do not.
+static bool inline_ptc = false;
 
 // ---- geometry: fixtures/mod.rs `OrientedRect`, `rect_hits_aabb`, `rects_overlap` --------------
 
@@ -494,6 +498,7 @@ int main(int argc, char **argv) {
         if (std::strcmp(argv[i], "--stock-segments") == 0) stock_segments = true;
         else if (std::strcmp(argv[i], "--whole-space-segments") == 0) stock_segments = false;
         else if (std::strcmp(argv[i], "--agree") == 0) agree = true;
+        else if (std::strcmp(argv[i], "--inline-ptc") == 0) inline_ptc = true;
         else only.emplace_back(argv[i]);
     }
     std::vector<Problem> all = problems();
@@ -541,7 +546,9 @@ int main(int argc, char **argv) {
             longest_segment = p.space->getLongestValidSegmentLength();
             checks = 0;
             auto t0 = std::chrono::steady_clock::now();
-            ob::PlannerStatus solved = ss.getPlanner()->ob::Planner::solve(60.0);
+            ob::PlannerStatus solved =
+                inline_ptc ? ss.getPlanner()->solve(ob::timedPlannerTerminationCondition(60.0))
+                           : ss.getPlanner()->ob::Planner::solve(60.0);
             double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             if (solved != ob::PlannerStatus::EXACT_SOLUTION) {
                 std::printf("%s: unsolved for seed %d\n", p.name.c_str(), 1000 + seed);
