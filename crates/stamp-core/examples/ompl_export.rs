@@ -273,15 +273,34 @@ fn write_scene(out: &mut String, problem: &Problem) {
     }
 }
 
-/// One case: its subspace (`se2 XLO XHI YLO YHI` or `joints N (LO HI WRAPS)×N` per group),
-/// the moving variables, full start and goal, resolution, range, the links tested against the
-/// scene, the links the moving variables move, the self pairs, and `AGREE_STATES` random states
-/// of the subspace (embedded in the start) with the exact checker's verdict.
+/// One case: its subspace, the moving variables, full start and goal, resolution, range, what
+/// the exact checker tests, and `AGREE_STATES` random states with the exact checker's verdict.
 fn write_case(out: &mut String, problem: &Problem, case: &Case, seed: u64) {
-    let layouts = &problem.layouts;
     writeln!(out, "case {} {}", case.label, case.kind.name()).unwrap();
-    writeln!(out, "components {}", case.groups.len()).unwrap();
-    for &g in &case.groups {
+    write_subspace(out, &problem.layouts, &case.groups);
+    let space = case.subspace.space();
+    let range = problem.parameters.range_fraction * space.maximum_extent();
+    let vector = |v: &[f64]| format!("{} {}", v.len(), numbers(v.iter().copied()));
+    writeln!(out, "moving {}", list(case.subspace.moving())).unwrap();
+    writeln!(out, "start {}", vector(&case.start)).unwrap();
+    writeln!(out, "goal {}", vector(&case.goal)).unwrap();
+    writeln!(out, "resolution {:?}", problem.parameters.resolution).unwrap();
+    writeln!(out, "range {range:?}").unwrap();
+    write_checks(out, &problem.robot, case.subspace.moving());
+    write_agree_states(out, problem, case, seed);
+    writeln!(out, "end").unwrap();
+}
+
+/// `N I1 … IN`.
+fn list(v: &[usize]) -> String {
+    let items: Vec<String> = v.iter().map(usize::to_string).collect();
+    format!("{} {}", v.len(), items.join(" "))
+}
+
+/// Per group: `se2 XLO XHI YLO YHI`, or `joints N` then `LO HI WRAPS` per joint.
+fn write_subspace(out: &mut String, layouts: &[GroupLayout], groups: &[usize]) {
+    writeln!(out, "components {}", groups.len()).unwrap();
+    for &g in groups {
         let l = &layouts[g];
         if l.is_base {
             let [x, y] = [l.bounds[0], l.bounds[1]];
@@ -296,20 +315,12 @@ fn write_case(out: &mut String, problem: &Problem, case: &Case, seed: u64) {
             writeln!(out, "joints {} {}", joints.len(), joints.join(" ")).unwrap();
         }
     }
-    let list = |v: &[usize]| {
-        let items: Vec<String> = v.iter().map(usize::to_string).collect();
-        format!("{} {}", v.len(), items.join(" "))
-    };
-    let moving = case.subspace.moving();
-    let subset = problem.robot.collision_subset(moving);
-    let space = case.subspace.space();
-    let range = problem.parameters.range_fraction * space.maximum_extent();
-    writeln!(out, "moving {}", list(moving)).unwrap();
-    let vector = |v: &[f64]| format!("{} {}", v.len(), numbers(v.iter().copied()));
-    writeln!(out, "start {}", vector(&case.start)).unwrap();
-    writeln!(out, "goal {}", vector(&case.goal)).unwrap();
-    writeln!(out, "resolution {:?}", problem.parameters.resolution).unwrap();
-    writeln!(out, "range {range:?}").unwrap();
+}
+
+/// What the exact checker of a plan moving `moving` tests: the links against the scene, the
+/// links the variables move (to re-pose), and the self-collision pairs.
+fn write_checks(out: &mut String, robot: &RobotModel, moving: &[usize]) {
+    let subset = robot.collision_subset(moving);
     writeln!(out, "scene_links {}", list(subset.scene_links())).unwrap();
     writeln!(out, "moved_links {}", list(&subset.moved_links)).unwrap();
     let pairs: Vec<String> = subset
@@ -318,7 +329,13 @@ fn write_case(out: &mut String, problem: &Problem, case: &Case, seed: u64) {
         .map(|(a, b)| format!("{a} {b}"))
         .collect();
     writeln!(out, "pairs {} {}", pairs.len(), pairs.join(" ")).unwrap();
+}
+
+/// `state VERDICT FULL_STATE`: the moving groups uniform in the subspace, the rest at the start.
+fn write_agree_states(out: &mut String, problem: &Problem, case: &Case, seed: u64) {
+    let moving = case.subspace.moving();
     let checker = RobotValidity::new(problem.robot.clone(), problem.scene.clone(), Some(moving));
+    let space = case.subspace.space();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut sub = vec![0.0; space.dimension()];
     writeln!(out, "states {AGREE_STATES}").unwrap();
@@ -329,7 +346,6 @@ fn write_case(out: &mut String, problem: &Problem, case: &Case, seed: u64) {
         let verdict = u8::from(checker.is_valid(&full));
         writeln!(out, "state {verdict} {}", numbers(full)).unwrap();
     }
-    writeln!(out, "end").unwrap();
 }
 
 fn export(path: &Path, problem: &Problem, cases: &[Case]) {
