@@ -30,25 +30,12 @@ use tmm_graph::TaskEdge;
 mod fixture_edges;
 use fixture_edges::{load, only, vertex_starts};
 
+#[path = "../tests/support/edge_cases.rs"]
+mod edge_cases;
+use edge_cases::{Kind, group_sets};
+
 const SEEDS: u64 = 15;
 const ITERATION_CAP: u64 = 200_000;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    Base,
-    Arm,
-    BaseArm,
-}
-
-impl Kind {
-    fn name(self) -> &'static str {
-        match self {
-            Kind::Base => "base",
-            Kind::Arm => "arm",
-            Kind::BaseArm => "base+arm",
-        }
-    }
-}
 
 struct Case {
     label: String,
@@ -66,31 +53,6 @@ struct Plan {
     time: Duration,
     checks: u64,
     solved: bool,
-}
-
-/// Per task edge, the groups of each case: the base alone, and each arm the target changes
-/// alone and with the base.
-fn group_sets(
-    layouts: &[GroupLayout],
-    target: &TaskRegion,
-    start: &[f64],
-) -> Vec<(Kind, Vec<usize>)> {
-    let base = layouts.iter().position(|l| l.is_base);
-    let base_target = base.filter(|&b| target.constraints[b].is_some());
-    let mut sets: Vec<(Kind, Vec<usize>)> = base_target
-        .map(|b| (Kind::Base, vec![b]))
-        .into_iter()
-        .collect();
-    for (g, layout) in layouts.iter().enumerate() {
-        let goal = only(target, &[g]);
-        // An arm plan only where the target changes the arm.
-        if layout.is_base || goal.constraints[g].is_none() || goal.contains(layouts, start) {
-            continue;
-        }
-        sets.push((Kind::Arm, vec![g]));
-        sets.extend(base_target.map(|b| (Kind::BaseArm, vec![b, g])));
-    }
-    sets
 }
 
 fn cases(fixture: &str, problem: &Problem) -> Vec<Case> {
@@ -258,7 +220,7 @@ fn bench(c: &mut Criterion) {
     for fixture in ["office1", "office2"] {
         let problem = load(fixture);
         let all = cases(fixture, &problem);
-        for kind in [Kind::Base, Kind::Arm, Kind::BaseArm] {
+        for kind in Kind::ALL {
             let of_kind: Vec<&Case> = all.iter().filter(|c| c.kind == kind).collect();
             let wanted = std::env::var("EDGE_PLANS_ONLY")
                 .map_or(true, |w| format!("{fixture} {}", kind.name()).contains(&w));

@@ -41,6 +41,10 @@ use tmm_graph::TaskEdge;
 mod fixture_edges;
 use fixture_edges::{load, only, vertex_starts};
 
+#[path = "../tests/support/edge_cases.rs"]
+mod edge_cases;
+use edge_cases::{Kind, group_sets};
+
 /// Seeds 1000..1000 + SEEDS, as the OMPL side.
 const SEEDS: u64 = 30;
 /// OMPL's `GoalState` tolerance in `compare.cpp`, used on both sides.
@@ -50,25 +54,6 @@ const RECHECK_FACTOR: usize = 4;
 /// Random states per case with the exact checker's verdict, for the FCL checker's agreement test.
 const AGREE_STATES: usize = 200;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    Base,
-    Arm,
-    BaseArm,
-}
-
-impl Kind {
-    const ALL: [Kind; 3] = [Kind::Base, Kind::Arm, Kind::BaseArm];
-
-    fn name(self) -> &'static str {
-        match self {
-            Kind::Base => "base",
-            Kind::Arm => "arm",
-            Kind::BaseArm => "base+arm",
-        }
-    }
-}
-
 struct Case {
     label: String,
     kind: Kind,
@@ -77,30 +62,6 @@ struct Case {
     start: Vec<f64>,
     goal: Vec<f64>,
     spheres: SphereMotionCheck,
-}
-
-/// Per task edge, the groups of each case, as `benches/edge_plans.rs` chooses them: the base
-/// alone, and each arm the target changes alone and with the base.
-fn group_sets(
-    layouts: &[GroupLayout],
-    target: &TaskRegion,
-    start: &[f64],
-) -> Vec<(Kind, Vec<usize>)> {
-    let base = layouts.iter().position(|l| l.is_base);
-    let base_target = base.filter(|&b| target.constraints[b].is_some());
-    let mut sets: Vec<(Kind, Vec<usize>)> = base_target
-        .map(|b| (Kind::Base, vec![b]))
-        .into_iter()
-        .collect();
-    for (g, layout) in layouts.iter().enumerate() {
-        let goal = only(target, &[g]);
-        if layout.is_base || goal.constraints[g].is_none() || goal.contains(layouts, start) {
-            continue;
-        }
-        sets.push((Kind::Arm, vec![g]));
-        sets.extend(base_target.map(|b| (Kind::BaseArm, vec![b, g])));
-    }
-    sets
 }
 
 /// A goal state for `groups`: `start` with those groups sampled from `region` until the exact
