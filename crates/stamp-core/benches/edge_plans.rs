@@ -15,8 +15,8 @@
 //! "fixture kind" contains it).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use motion::space::{CompoundSpace, StateSpace};
-use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, Subspace};
+use motion::space::CompoundSpace;
+use motion::{Budget, Resolution, Subspace};
 use stamp_core::Problem;
 use stamp_core::planner::{
     EdgeGoal, RobotValidity, SphereGeometry, SphereMotionCheck, option_subspace,
@@ -32,7 +32,7 @@ use fixture_edges::{load, only, vertex_starts};
 
 #[path = "../tests/support/edge_cases.rs"]
 mod edge_cases;
-use edge_cases::{Kind, group_sets};
+use edge_cases::{Kind, fixture_planner, group_sets};
 
 const SEEDS: u64 = 15;
 const ITERATION_CAP: u64 = 200_000;
@@ -117,26 +117,14 @@ fn plan(problem: &Problem, case: &Case, seed: u64, spheres: bool) -> Plan {
         case.layouts.clone(),
         case.moving_groups.clone(),
     );
-    let p = &problem.parameters;
-    let settings = RrtConnectSettings {
-        range: Some(p.range_fraction * case.subspace.space().maximum_extent()),
-        resolution: p.resolution,
+    let mut planner = fixture_planner(
+        problem,
+        &case.subspace,
+        (checker, goal),
+        &case.start,
         seed,
-        ..RrtConnectSettings::default()
-    };
-    let mut planner = RrtConnect::new(
-        case.subspace.clone(),
-        checker,
-        goal,
-        case.start.clone(),
-        settings,
-    )
-    .expect("the case's start is valid");
-    let si = planner.space_information_mut();
-    si.set_counting(p.segment_counting);
-    if spheres {
-        si.set_motion_validator(Box::new(case.spheres.clone()));
-    }
+        spheres.then_some(&case.spheres),
+    );
     let mut solved = false;
     while planner.statistics().iterations < ITERATION_CAP {
         let outcome = planner

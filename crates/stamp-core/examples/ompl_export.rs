@@ -20,10 +20,7 @@
 
 use collision::ObstacleShape;
 use motion::space::{CompoundSpace, StateSpace};
-use motion::{
-    Budget, GoalState, MotionValidator, Resolution, RrtConnect, RrtConnectSettings,
-    StateValidityChecker, Subspace,
-};
+use motion::{Budget, GoalState, MotionValidator, Resolution, StateValidityChecker, Subspace};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use pr2_model::{JointKind, JointValue, RobotModel, ShapeKind};
 use rand::SeedableRng;
@@ -43,7 +40,7 @@ use fixture_edges::{load, only, vertex_starts};
 
 #[path = "../tests/support/edge_cases.rs"]
 mod edge_cases;
-use edge_cases::{Kind, group_sets};
+use edge_cases::{Kind, fixture_planner, group_sets};
 
 /// Seeds 1000..1000 + SEEDS, as the OMPL side.
 const SEEDS: u64 = 30;
@@ -345,28 +342,16 @@ fn plan(problem: &Problem, case: &Case, seed: u64, spheres: bool) -> Plan {
         case.subspace.projected(&case.goal),
         GOAL_TOLERANCE,
     );
-    let p = &problem.parameters;
-    let settings = RrtConnectSettings {
-        range: Some(p.range_fraction * case.subspace.space().maximum_extent()),
-        resolution: p.resolution,
-        seed,
-        ..RrtConnectSettings::default()
-    };
     let sphere_states = case.spheres.counts().states();
     let started = Instant::now();
-    let mut planner = RrtConnect::new(
-        case.subspace.clone(),
-        checker,
-        goal,
-        case.start.clone(),
-        settings,
-    )
-    .expect("the case's start is valid");
-    let si = planner.space_information_mut();
-    si.set_counting(p.segment_counting);
-    if spheres {
-        si.set_motion_validator(Box::new(case.spheres.clone()));
-    }
+    let mut planner = fixture_planner(
+        problem,
+        &case.subspace,
+        (checker, goal),
+        &case.start,
+        seed,
+        spheres.then_some(&case.spheres),
+    );
     let outcome = planner
         .solve(Budget::Iterations(1_000_000))
         .expect("planning succeeds or runs out of budget");

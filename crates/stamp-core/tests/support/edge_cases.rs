@@ -2,6 +2,10 @@
 //! the base alone, and each arm the target changes, alone and with the base.
 
 use crate::fixture_edges::only;
+use motion::space::{CompoundSpace, StateSpace};
+use motion::{GoalRegion, RrtConnect, RrtConnectSettings, Subspace};
+use stamp_core::Problem;
+use stamp_core::planner::{RobotValidity, SphereMotionCheck};
 use stamp_core::region::{GroupLayout, TaskRegion};
 
 /// What an edge plan moves.
@@ -47,4 +51,32 @@ pub fn group_sets(
         sets.extend(base_target.map(|b| (Kind::BaseArm, vec![b, g])));
     }
     sets
+}
+
+/// RRT-Connect for `subspace` from `start` into `goal` with the fixture's planner settings
+/// (range, resolution, segment counting) and `seed`, with the sphere fast path as its motion
+/// validator when `spheres` is given.
+pub fn fixture_planner<G: GoalRegion>(
+    problem: &Problem,
+    subspace: &Subspace<CompoundSpace>,
+    (checker, goal): (RobotValidity, G),
+    start: &[f64],
+    seed: u64,
+    spheres: Option<&SphereMotionCheck>,
+) -> RrtConnect<CompoundSpace, RobotValidity, G> {
+    let p = &problem.parameters;
+    let settings = RrtConnectSettings {
+        range: Some(p.range_fraction * subspace.space().maximum_extent()),
+        resolution: p.resolution,
+        seed,
+        ..RrtConnectSettings::default()
+    };
+    let mut planner = RrtConnect::new(subspace.clone(), checker, goal, start.to_vec(), settings)
+        .expect("the case's start is valid");
+    let si = planner.space_information_mut();
+    si.set_counting(p.segment_counting);
+    if let Some(spheres) = spheres {
+        si.set_motion_validator(Box::new(spheres.clone()));
+    }
+    planner
 }
