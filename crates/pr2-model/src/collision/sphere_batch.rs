@@ -43,6 +43,26 @@ mod self_pairs;
 /// States per SIMD chunk.
 const LANES: usize = 8;
 
+/// Which [`SphereBatch`] or [`SphereScene`] a workspace's prepared anchor data were made for:
+/// unique per construction and kept by clones (neither changes once made), so a workspace used
+/// with another batch or scene prepares afresh. Equality of batches or scenes is of their
+/// content and ignores it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Identity(u64);
+
+impl Identity {
+    pub(super) fn new() -> Self {
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        Self(NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
+impl PartialEq for Identity {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// Most spheres under one group bound: a link's hundreds of spheres (the base's) are tested only
 /// in the groups whose bound meets an obstacle.
 const GROUP: usize = 8;
@@ -52,7 +72,7 @@ const GROUP: usize = 8;
 const BOUND_SLACK: f32 = 1e-4;
 
 /// A rigid transform in each of eight lanes: rotation rows, then translation.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Pose8 {
     r: [f32x8; 9],
     t: [f32x8; 3],
@@ -219,6 +239,9 @@ struct BatchLink {
     blocks: Vec<([f32; 4], std::ops::Range<usize>)>,
     /// The bounding sphere, with [`BOUND_SLACK`]; `None` without geometry.
     bound: Option<[f32; 4]>,
+    /// Below a moved link (never the base), `origin` in every lane: its part of
+    /// [`SphereBatchWorkspace::fixed`], the same for every anchor, so made once.
+    moved_fixed: Option<Pose8>,
 }
 
 impl BatchLink {
@@ -226,6 +249,8 @@ impl BatchLink {
     fn new(parent: Parent, origin: Isometry3<f64>, motion: Motion) -> Self {
         let shift = (origin.rotation == UnitQuaternion::identity())
             .then(|| axis_f32(&origin.translation.vector));
+        let moved_fixed = (matches!(parent, Parent::Moved(_)) && motion != Motion::Planar)
+            .then(|| Pose8::splat(&origin, &Vector3::zeros()));
         Self {
             parent,
             origin,
@@ -235,6 +260,7 @@ impl BatchLink {
             groups: Vec::new(),
             blocks: Vec::new(),
             bound: None,
+            moved_fixed,
         }
     }
 }
@@ -260,6 +286,10 @@ pub struct SphereBatch {
     /// ancestors), in link order.
     pair_chains: Vec<Vec<usize>>,
     subset: CollisionSubset,
+    /// The variables whose values at the anchor state the batch-wide preparation reads (module
+    /// docs): the held ones, and the base position when the base moves.
+    anchor_variables: Vec<usize>,
+    identity: Identity,
 }
 
 /// One obstacle for the lanes: relative to the batch origin, in f32.
@@ -289,6 +319,8 @@ pub struct SphereBatchWorkspace {
     /// Obstacles the box around all bounding spheres meets.
     candidates: Vec<usize>,
     obstacles: Vec<Obstacle8>,
+    /// The scene `obstacles` were made from.
+    obstacles_scene: Option<u64>,
     near: Vec<usize>,
     /// The batch origin (module docs).
     origin: Vector3<f64>,
@@ -328,6 +360,16 @@ pub struct SphereBatchWorkspace {
     held_poses: Option<LinkPoses>,
     /// The state the current batch is anchored on: its first well-formed one.
     anchor: usize,
+    /// What the batch-wide preparation (the held links' poses, the origin, the obstacles and,
+    /// with pairs, the held links' bounds) was last made for: the batch, the scene and the bits
+    /// of the anchor's values of [`SphereBatch::anchor_variables`]. A batch whose anchor matches
+    /// reuses it: a planner's motions all hold the same values, so for a plan that keeps the
+    /// base still only its first batch prepares.
+    prepared: Option<(u64, u64)>,
+    prepared_values: Vec<u64>,
+    /// Whether the held links' bounds are part of that preparation (made by the first full
+    /// check since).
+    held_prepared: bool,
 }
 
 impl SphereBatchWorkspace {
@@ -340,6 +382,7 @@ impl SphereBatchWorkspace {
             bounds: Vec::new(),
             candidates: Vec::new(),
             obstacles: Vec::new(),
+            obstacles_scene: None,
             near: Vec::new(),
             origin: Vector3::zeros(),
             values: vec![f32x8::ZERO; model.state_dim()],
@@ -360,6 +403,9 @@ impl SphereBatchWorkspace {
             pair_exact_posed: false,
             held_poses: None,
             anchor: 0,
+            prepared: None,
+            prepared_values: Vec::new(),
+            held_prepared: false,
         }
     }
 }
@@ -487,7 +533,7 @@ impl SphereModel {
             .collect();
         moving.sort_unstable();
         moving.dedup();
-        let held = (0..model.state_dim())
+        let held: Vec<usize> = (0..model.state_dim())
             .filter(|v| moving.binary_search(v).is_err())
             .collect();
         let subset = model.collision_subset(variables);
@@ -520,6 +566,10 @@ impl SphereModel {
             })
             .unzip();
         let is_moved = place_moved(&moved, model);
+        let base_moves = links.iter().any(|l| l.motion == Motion::Planar);
+        // The base position first: where it moves, it tells anchors apart at once.
+        let mut anchor_variables = if base_moves { vec![0, 1] } else { Vec::new() };
+        anchor_variables.extend(&held);
         let pair_chains = subset
             .pairs
             .iter()
@@ -529,6 +579,8 @@ impl SphereModel {
             links,
             moving,
             held,
+            anchor_variables,
+            identity: Identity::new(),
             pair_ends,
             pair_boxes,
             box_sets,
@@ -607,11 +659,25 @@ impl SphereBatch {
         };
         workspace.anchor = anchor;
         let first = &states[anchor];
-        self.prepare_fixed(model, first, workspace);
-        let origin = workspace.origin;
-        prepare_obstacles(scene, &origin, &mut workspace.obstacles);
-        if workspace.with_pairs {
-            self.prepare_held_bounds(model, first, workspace);
+        if !self.is_prepared(first, scene, workspace) {
+            self.prepare_fixed(model, first, workspace);
+            let origin = workspace.origin;
+            prepare_obstacles(
+                scene,
+                &origin,
+                &mut workspace.obstacles,
+                &mut workspace.obstacles_scene,
+            );
+            workspace.held_prepared = false;
+        }
+        // Without pairs (a base plan's) nothing reads the held links' bounds.
+        if workspace.with_pairs && !self.pair_ends.is_empty() {
+            if workspace.held_prepared {
+                self.reuse_held_bounds(workspace);
+            } else {
+                self.prepare_held_bounds(model, first, workspace);
+                workspace.held_prepared = true;
+            }
         }
         workspace.values.resize(model.state_dim(), f32x8::ZERO);
         for &v in &self.held {
@@ -795,12 +861,35 @@ impl SphereBatch {
             .map_or(Vector3::zeros(), |l| above(l).translation.vector);
         workspace.origin = origin;
         workspace.fixed.clear();
-        workspace
-            .fixed
-            .extend(self.links.iter().map(|link| match link.parent {
-                Parent::Held(_) => Pose8::splat(&above(link), &origin),
-                Parent::Moved(_) => Pose8::splat(&local(link), &Vector3::zeros()),
-            }));
+        workspace.fixed.extend(self.links.iter().map(|link| {
+            match (link.parent, link.moved_fixed) {
+                (Parent::Held(_), _) => Pose8::splat(&above(link), &origin),
+                (Parent::Moved(_), Some(fixed)) => fixed,
+                (Parent::Moved(_), None) => Pose8::splat(&local(link), &Vector3::zeros()),
+            }
+        }));
+    }
+
+    /// Whether `workspace` holds the batch-wide preparation for this batch, `scene` and the
+    /// anchor state `first` (bit for bit in the values it reads); if not, records that it is
+    /// about to be made for them.
+    fn is_prepared(
+        &self,
+        first: &[f64],
+        scene: &SphereScene,
+        workspace: &mut SphereBatchWorkspace,
+    ) -> bool {
+        let target = (self.identity.0, scene.identity().0);
+        let values = self.anchor_variables.iter().map(|&v| first[v].to_bits());
+        if workspace.prepared == Some(target)
+            && values.clone().eq(workspace.prepared_values.iter().copied())
+        {
+            return true;
+        }
+        workspace.prepared = Some(target);
+        workspace.prepared_values.clear();
+        workspace.prepared_values.extend(values);
+        false
     }
 
     /// Whether `state` holds `first`'s values in every variable the plan does not move, and
@@ -951,10 +1040,26 @@ fn in_limits(model: &RobotModel, state: &[f64], variables: &[usize]) -> bool {
 }
 
 /// Fills `out` with the obstacles of `scene` relative to `origin`, in f32.
-fn prepare_obstacles(scene: &SphereScene, origin: &Vector3<f64>, out: &mut Vec<Obstacle8>) {
+/// `made_for` is the scene `out` holds, if any: then only the parts relative to the origin are
+/// made again (a base plan's batches each have their own origin).
+fn prepare_obstacles(
+    scene: &SphereScene,
+    origin: &Vector3<f64>,
+    out: &mut Vec<Obstacle8>,
+    made_for: &mut Option<u64>,
+) {
+    let v = |x: Vector3<f64>| [x.x as f32, x.y as f32, x.z as f32];
+    if *made_for == Some(scene.identity().0) && out.len() == scene.obstacles().len() {
+        for (o, out) in scene.obstacles().iter().zip(out.iter_mut()) {
+            out.center = v(o.center - origin);
+            out.lo = v(o.lo - origin);
+            out.hi = v(o.hi - origin);
+        }
+        return;
+    }
+    *made_for = Some(scene.identity().0);
     out.clear();
     out.extend(scene.obstacles().iter().map(|o| {
-        let v = |x: Vector3<f64>| [x.x as f32, x.y as f32, x.z as f32];
         let m: &Matrix3<f64> = &o.to_local;
         Obstacle8 {
             to_local: std::array::from_fn(|k| m[(k / 3, k % 3)] as f32),
@@ -1186,6 +1291,93 @@ mod tests {
                 "{clear} of {} clear for {variables:?}",
                 out.len()
             );
+        }
+    }
+
+    /// Scene and full verdicts of `batch` through `workspace`, which may hold an earlier
+    /// batch's preparation.
+    fn verdicts(
+        plan: &SphereBatch,
+        b: &Beside,
+        scene: &SphereScene,
+        batch: &[Vec<f64>],
+        workspace: &mut SphereBatchWorkspace,
+    ) -> (Vec<bool>, Vec<bool>) {
+        let (mut clear, mut valid) = (Vec::new(), Vec::new());
+        let mut exact = b.model.collision_workspace();
+        plan.scene_clear(&b.model, &b.spheres, batch, scene, workspace, &mut clear);
+        plan.check(
+            &b.model, &b.spheres, batch, scene, workspace, &mut exact, &mut valid,
+        );
+        (clear, valid)
+    }
+
+    #[test]
+    fn a_workspace_reused_across_batches_answers_as_a_fresh_one() {
+        let b = beside_the_furniture();
+        let model = &b.model;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let torso = group("torso")[0];
+        let empty = SphereScene::new(&CollisionScene::new(vec![]).expect("scene"));
+        let mut raised = b.held.clone();
+        raised[torso] = model.variables()[torso].bounds.expect("limits").upper;
+        let mut workspace = SphereBatchWorkspace::new(model);
+        for variables in [
+            group("left_arm"),
+            group("right_arm"),
+            [group("base"), group("left_arm")].concat(),
+        ] {
+            let plan = b.spheres.batch(model, &variables);
+            // Motions' worth of states: held at the tucked state, then with the torso raised
+            // (a changed held state), then against another scene, then as at first again.
+            let motions: Vec<Vec<Vec<f64>>> = (0..12)
+                .map(|k| states(model, &b.held, &variables, 3 + k % 9, &mut rng))
+                .collect();
+            let with_held = |motion: &[Vec<f64>], held: &[f64]| -> Vec<Vec<f64>> {
+                let mut out = motion.to_vec();
+                for s in &mut out {
+                    for &v in &plan.held {
+                        s[v] = held[v];
+                    }
+                }
+                out
+            };
+            let (mut changed, mut reused) = (0, 0);
+            for (k, motion) in motions.iter().enumerate() {
+                let (held, scene) = match k % 4 {
+                    1 => (&raised, &b.prepared),
+                    2 => (&b.held, &empty),
+                    _ => (&b.held, &b.prepared),
+                };
+                let batch = with_held(motion, held);
+                let anchor = &batch[0];
+                reused += usize::from(plan.is_prepared(anchor, scene, &mut workspace.clone()));
+                let ours = verdicts(&plan, &b, scene, &batch, &mut workspace);
+                let fresh = verdicts(
+                    &plan,
+                    &b,
+                    scene,
+                    &batch,
+                    &mut SphereBatchWorkspace::new(model),
+                );
+                assert_eq!(ours, fresh, "{variables:?}, motion {k}");
+                // The same moving values at the first held state and scene answer otherwise:
+                // a preparation kept past a change would show.
+                let first = verdicts(
+                    &plan,
+                    &b,
+                    &b.prepared,
+                    &with_held(motion, &b.held),
+                    &mut SphereBatchWorkspace::new(model),
+                );
+                changed += usize::from(k % 4 != 0 && first != fresh);
+            }
+            assert!(changed >= 3, "{variables:?}: {changed} changed answers");
+            // An arm's batches after the first on one held state and scene reuse its
+            // preparation; with the base moving, each anchor is another.
+            let base_moves = variables.contains(&0);
+            assert_eq!(reused > 0, !base_moves, "{variables:?}: {reused} reused");
         }
     }
 

@@ -26,6 +26,7 @@
 use collision::{CollisionScene, ObstacleShape};
 use nalgebra::{Matrix3, Point3, Vector3};
 
+use super::sphere_batch::Identity;
 use super::{BOUND_MARGIN, CollisionSubset, CollisionWorkspace, LinkShape};
 use crate::fk::LinkPoses;
 use crate::model::RobotModel;
@@ -64,6 +65,7 @@ pub(super) struct SphereObstacle {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SphereScene {
     obstacles: Vec<SphereObstacle>,
+    identity: Identity,
 }
 
 impl SphereScene {
@@ -92,7 +94,15 @@ impl SphereScene {
                 }
             })
             .collect();
-        Self { obstacles }
+        Self {
+            obstacles,
+            identity: Identity::new(),
+        }
+    }
+
+    /// Which scene this is, for a batch workspace's prepared obstacles.
+    pub(super) fn identity(&self) -> Identity {
+        self.identity
     }
 
     /// The obstacles.

@@ -338,6 +338,19 @@ impl SphereBatch {
         self.prepare_set_balls(workspace);
     }
 
+    /// Starts a batch whose anchor matches the last one's ([`SphereBatch::is_prepared`]): the
+    /// held links' bounds, boxes and balls stay; the moved links' boxes are posed afresh per
+    /// chunk, and the exact pair test's workspace from the anchor poses, as after
+    /// [`Self::prepare_held_bounds`].
+    pub(super) fn reuse_held_bounds(&self, workspace: &mut SphereBatchWorkspace) {
+        workspace.pair_exact_posed = false;
+        for stamp in &mut workspace.lane_boxes_chunk {
+            if *stamp != WHOLE_BATCH {
+                *stamp = usize::MAX;
+            }
+        }
+    }
+
     /// Appends this chunk's pairs that may touch in some of `lanes` (bits), with those lanes;
     /// the other pairs are proven apart in every lane of `lanes`.
     pub(super) fn pair_masks(&self, workspace: &mut SphereBatchWorkspace, lanes: u32) {
