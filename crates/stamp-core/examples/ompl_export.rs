@@ -16,11 +16,14 @@
 //! with the exact checker at 4× their segment count.
 //!
 //! `cargo run --release -p stamp-core --example ompl_export -- [DIR] [--export-only]` (DIR
-//! defaults to `/tmp`).
+//! defaults to `/tmp`). `OMPL_EXPORT_ONLY=office1:arm,office2:base:spheres` plans only those
+//! fixtures and kinds (with both checkers or the one named; every file is still written).
 
 use collision::ObstacleShape;
 use motion::space::{CompoundSpace, StateSpace};
-use motion::{Budget, GoalState, MotionValidator, Resolution, StateValidityChecker, Subspace};
+use motion::{
+    Budget, GoalState, MotionValidator, PlanOutcome, Resolution, StateValidityChecker, Subspace,
+};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use pr2_model::{JointKind, JointValue, RobotModel, ShapeKind};
 use rand::SeedableRng;
@@ -344,17 +347,7 @@ fn plan(problem: &Problem, case: &Case, seed: u64, spheres: bool) -> Plan {
     );
     let sphere_states = case.spheres.counts().states();
     let started = Instant::now();
-    let mut planner = fixture_planner(
-        problem,
-        &case.subspace,
-        (checker, goal),
-        &case.start,
-        seed,
-        spheres.then_some(&case.spheres),
-    );
-    let outcome = planner
-        .solve(Budget::Iterations(1_000_000))
-        .expect("planning succeeds or runs out of budget");
+    let outcome = timed_plan(problem, case, (checker, goal), seed, spheres);
     let time = started.elapsed();
     let exact = RobotValidity::new(problem.robot.clone(), problem.scene.clone(), Some(moving));
     Plan {
@@ -367,6 +360,29 @@ fn plan(problem: &Problem, case: &Case, seed: u64, spheres: bool) -> Plan {
             .as_deref()
             .is_some_and(|path| fails_recheck(problem, case, &exact, path)),
     }
+}
+
+/// The timed part of [`plan`]: building the planner and solving. Not inlined, so that a
+/// profiler can count this part alone (`callgrind --toggle-collect='*timed_plan*'`).
+#[inline(never)]
+fn timed_plan(
+    problem: &Problem,
+    case: &Case,
+    problem_parts: (RobotValidity, GoalState<CompoundSpace>),
+    seed: u64,
+    spheres: bool,
+) -> PlanOutcome {
+    let mut planner = fixture_planner(
+        problem,
+        &case.subspace,
+        problem_parts,
+        &case.start,
+        seed,
+        spheres.then_some(&case.spheres),
+    );
+    planner
+        .solve(Budget::Iterations(1_000_000))
+        .expect("planning succeeds or runs out of budget")
 }
 
 /// Whether `path` has a state the exact checker rejects when each segment is divided into
@@ -422,6 +438,18 @@ fn summary(fixture: &str, kind: Kind, problem: &Problem, cases: &[&Case], sphere
     );
 }
 
+/// Whether `OMPL_EXPORT_ONLY` selects this fixture, kind and checker for planning, to profile
+/// one alone: comma-separated `FIXTURE:KIND` or `FIXTURE:KIND:CHECKER` (e.g. `office1:arm`,
+/// `office1:base:spheres`); unset for all.
+fn selected(fixture: &str, kind: Kind, spheres: bool) -> bool {
+    let checker = if spheres { "spheres" } else { "exact" };
+    let case = format!("{fixture}:{}", kind.name());
+    std::env::var("OMPL_EXPORT_ONLY").map_or(true, |only| {
+        only.split(',')
+            .any(|item| item == case || item == format!("{case}:{checker}"))
+    })
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let export_only = args.iter().any(|a| a == "--export-only");
@@ -439,11 +467,10 @@ fn main() {
         }
         for kind in Kind::ALL {
             let of_kind: Vec<&Case> = all.iter().filter(|c| c.kind == kind).collect();
-            if of_kind.is_empty() {
-                continue;
-            }
             for spheres in [false, true] {
-                summary(fixture, kind, &problem, &of_kind, spheres);
+                if !of_kind.is_empty() && selected(fixture, kind, spheres) {
+                    summary(fixture, kind, &problem, &of_kind, spheres);
+                }
             }
         }
     }
