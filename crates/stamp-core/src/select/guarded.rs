@@ -1,7 +1,8 @@
 //! The default selector: the MDP of Eq. 1–3 with each edge without a plan worth its plan bound
 //! (the most the feasibility model allows any plan for it, decisions.md D17, where the paper has
-//! a constant h), its path read by each successor's contribution T·(R + γV − R_Fail), with a
-//! stall guard and a budget guard. After [`STALL_PROPOSALS`] proposals in a row without a new
+//! a constant h), its path read edge by edge: at each vertex the edge (task edge and option)
+//! with the largest contribution T·(R + γV − R_Fail) over every enabled option
+//! ([`Extraction::BestEdge`], D22), with a stall guard and a budget guard. After [`STALL_PROPOSALS`] proposals in a row without a new
 //! plan, proposals come from the MDP with Fail dominant (a [`PlainMdp`] with
 //! [`FailReward::Dominant`]) until a plan is found; once the budget runs low, from Dijkstra.
 //! [`GuardedMdp::half`] is the same with the paper's constant h (`mdp-half`).
@@ -15,6 +16,11 @@
 //! is *less* likely to be reached: on layered graphs it walks into dark plans. Shifting by
 //! R_Fail makes every term the successor's gain over failing, so a likelier and better
 //! successor always wins (decisions.md D12).
+//!
+//! Why over every option: the policy's option maximises Q, a sum over all of its successors, so
+//! an option with several fair out-edges outscores one with a single bright edge, and reading
+//! the successor within the policy's option alone walks the fair edge. A task path takes one
+//! edge a step, so the edge is chosen by its own contribution (D22).
 //!
 //! Why the guard: the paper's MDP can prefer an option that keeps failing, or one known
 //! infeasible from where the chain stands (see
@@ -78,9 +84,9 @@ impl GuardedMdp {
     pub fn new<G>(setup: &SelectorSetup<'_, G>) -> Result<Self, SelectError> {
         Self::with(
             setup,
-            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution)
+            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::BestEdge)
                 .with_untried_bounds(setup.plan_bounds),
-            PlainMdp::new(setup, Extraction::Contribution, FailReward::Dominant)
+            PlainMdp::new(setup, Extraction::BestEdge, FailReward::Dominant)
                 .with_untried_bounds(setup.plan_bounds),
         )
     }
@@ -91,8 +97,8 @@ impl GuardedMdp {
     pub fn half<G>(setup: &SelectorSetup<'_, G>) -> Result<Self, SelectError> {
         Self::with(
             setup,
-            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::Contribution),
-            PlainMdp::new(setup, Extraction::Contribution, FailReward::Dominant),
+            MdpProposer::new(setup.priors, setup.parameters.mdp, Extraction::BestEdge),
+            PlainMdp::new(setup, Extraction::BestEdge, FailReward::Dominant),
         )
     }
 

@@ -4,7 +4,9 @@
 //! The path is extracted with the paper's rule s_{i+1} = argmax_{s'} T(s_i, π(s_i), s') ·
 //! R(s', π(s_i)) over the successors s' ≠ Fail with T > 0 ([`Extraction::Paper`]), or with the
 //! named variant argmax T · (R + γ V(s')) ([`Extraction::Lookahead`]), or by each successor's
-//! contribution ([`Extraction::Contribution`]); ties go to the task edge declared first.
+//! contribution ([`Extraction::Contribution`]); ties go to the task edge declared first. Those
+//! read the successor within the policy's option; [`Extraction::BestEdge`] reads the edge with
+//! the largest contribution over every enabled option.
 
 use super::SelectError;
 use super::model::{
@@ -41,6 +43,13 @@ pub enum Extraction {
     /// its T falls. The other two rules multiply T by a number that is usually negative and so
     /// prefer the edge that has failed longest.
     Contribution,
+    /// The same contribution, maximised over every enabled option's row rather than within the
+    /// policy's: the edge (task edge and option) whose T·(R + γV(s') − R_Fail) is largest, ties
+    /// to the task edge, then the option, declared first. The policy's option maximises Q, a
+    /// sum over all of its successors, so an option with several fair out-edges beats one with
+    /// a single bright edge; a task path takes one edge a step, and an option's other
+    /// successors are not on it (decisions.md D19).
+    BestEdge,
 }
 
 /// A task edge out of a vertex as its MDP rows see it: the task edge and its target, in the
@@ -293,36 +302,93 @@ impl CachedMdp {
                 return Some(path);
             }
             let state = model.mdp.state(s.index())?;
+            // A policy that leads into a dead end proposes nothing, whatever the rule.
             let action = solution.action(state)?;
             let option = model.action_option[model.mdp.row_of(action)]?;
             let columns = &self.columns[self.column_start[s.index()]..];
-            // (score, task edge, next vertex); ties go to the task edge declared first.
-            let mut best: Option<(f64, TaskEdgeId, VertexId)> = None;
-            for (column, outcome) in columns.iter().zip(model.mdp.outcomes(action)) {
-                // Only possible successors: an edge found infeasible has T = 0 and is no
-                // transition (with negative rewards its T·R = 0 would otherwise beat every real
-                // successor). Fail, the last column, has no entry in `columns`.
-                if outcome.to == model.fail || outcome.probability <= 0.0 {
-                    continue;
-                }
-                let future = outcome.reward + params.gamma * solution.value(outcome.to);
-                let score = match extraction {
-                    Extraction::Paper => outcome.probability * outcome.reward,
-                    Extraction::Lookahead => outcome.probability * future,
-                    Extraction::Contribution => outcome.probability * (future - params.fail_reward),
-                };
-                if best.is_none_or(|(b, t, _)| {
-                    score > b || (score == b && column.task_edge.index() < t.index())
-                }) {
-                    best = Some((score, column.task_edge, column.to));
-                }
-            }
-            let (_, task_edge, next) = best?;
+            let (task_edge, option, next) = if extraction == Extraction::BestEdge {
+                self.best_edge(s, columns, solution, params)?
+            } else {
+                let (task_edge, next) =
+                    best_successor(model, columns, action, solution, params, extraction)?;
+                (task_edge, option, next)
+            };
             path.push(tmm.edge_for(task_edge, option)?);
             s = next;
         }
         tmm.is_goal(s).then_some(path)
     }
+
+    /// [`Extraction::BestEdge`] at vertex `v`: the task edge, option and next vertex of the
+    /// enabled row's successor with the largest contribution.
+    fn best_edge(
+        &self,
+        v: VertexId,
+        columns: &[Column],
+        solution: &mdp::MdpSolution,
+        params: &MdpParameters,
+    ) -> Option<(TaskEdgeId, usize, VertexId)> {
+        let model = &self.model;
+        let enabled = model.mdp.enabled_rows();
+        // A vertex's rows are its options in order, then the dead end, which has no edge.
+        let first = self.first_row[v.index()];
+        let options = self.first_row[v.index() + 1] - first - 1;
+        // (score, task edge, option, next vertex).
+        let mut best: Option<(f64, TaskEdgeId, usize, VertexId)> = None;
+        for (option, &action) in self.actions[first..first + options].iter().enumerate() {
+            if !enabled[model.mdp.row_of(action)] {
+                continue;
+            }
+            for (column, outcome) in columns.iter().zip(model.mdp.outcomes(action)) {
+                if outcome.to == model.fail || outcome.probability <= 0.0 {
+                    continue;
+                }
+                let future = outcome.reward + params.gamma * solution.value(outcome.to);
+                let score = outcome.probability * (future - params.fail_reward);
+                let key = (column.task_edge.index(), option);
+                if best.is_none_or(|(b, t, o, _)| score > b || (score == b && key < (t.index(), o)))
+                {
+                    best = Some((score, column.task_edge, option, column.to));
+                }
+            }
+        }
+        best.map(|(_, task_edge, option, next)| (task_edge, option, next))
+    }
+}
+
+/// The successor of `action`'s row that the rule picks: its task edge and next vertex.
+fn best_successor(
+    model: &TmmMdp,
+    columns: &[Column],
+    action: ActionId,
+    solution: &mdp::MdpSolution,
+    params: &MdpParameters,
+    extraction: Extraction,
+) -> Option<(TaskEdgeId, VertexId)> {
+    // (score, task edge, next vertex); ties go to the task edge declared first.
+    let mut best: Option<(f64, TaskEdgeId, VertexId)> = None;
+    for (column, outcome) in columns.iter().zip(model.mdp.outcomes(action)) {
+        // Only possible successors: an edge found infeasible has T = 0 and is no transition
+        // (with negative rewards its T·R = 0 would otherwise beat every real successor). Fail,
+        // the last column, has no entry in `columns`.
+        if outcome.to == model.fail || outcome.probability <= 0.0 {
+            continue;
+        }
+        let future = outcome.reward + params.gamma * solution.value(outcome.to);
+        let score = match extraction {
+            Extraction::Paper => outcome.probability * outcome.reward,
+            Extraction::Lookahead => outcome.probability * future,
+            Extraction::Contribution | Extraction::BestEdge => {
+                outcome.probability * (future - params.fail_reward)
+            }
+        };
+        if best.is_none_or(|(b, t, _)| {
+            score > b || (score == b && column.task_edge.index() < t.index())
+        }) {
+            best = Some((score, column.task_edge, column.to));
+        }
+    }
+    best.map(|(_, task_edge, next)| (task_edge, next))
 }
 
 /// Scratch space for rewriting rows, reused from call to call so that an update allocates nothing.
@@ -591,6 +657,68 @@ mod tests {
     use crate::select::model::build_mdp;
     use crate::select::testing::{layered, motivating, paper, priors};
     use proptest::prelude::*;
+
+    /// ROOT → a, b, c → G. From ROOT, `base` has fair plans to a and b (p 0.6) and none to c;
+    /// `left_arm` has a bright plan to c (p 0.95) and none to a or b; every other option of a
+    /// root edge is infeasible. Every option of the edges into G has a plan at p 1.
+    fn fan() -> Tmm<()> {
+        let mut b = tmm_graph::TaskGraph::builder();
+        for v in ["ROOT", "a", "b", "c", "G"] {
+            b.add_vertex(v, ());
+        }
+        for x in ["a", "b", "c"] {
+            b.add_edge("ROOT", x).add_edge(x, "G");
+        }
+        b.root("ROOT").goal("G");
+        let mut tmm =
+            Tmm::with_all_options(b.build().unwrap(), tmm_graph::testing::pr2_catalog()).unwrap();
+        let ids: Vec<EdgeId> = tmm.edge_ids().collect();
+        for id in ids {
+            let (from, to, option) = {
+                let e = tmm.edge(id).unwrap();
+                let g = tmm.task_graph();
+                let name = tmm.options()[e.option_index()].name(tmm.catalog());
+                (
+                    g.name(e.from()).unwrap().to_string(),
+                    g.name(e.to()).unwrap().to_string(),
+                    name,
+                )
+            };
+            match (from.as_str(), to.as_str(), option.as_str()) {
+                ("ROOT", "a" | "b", "base") => tmm.record_plan(id, 0.6, 2.0).unwrap(),
+                ("ROOT", "c", "left_arm") => tmm.record_plan(id, 0.95, 2.0).unwrap(),
+                ("ROOT", _, _) => tmm.mark_infeasible(id).unwrap(),
+                _ => tmm.record_plan(id, 1.0, 2.0).unwrap(),
+            }
+        }
+        tmm
+    }
+
+    #[test]
+    fn the_best_edge_is_read_over_every_option_not_within_the_policys() {
+        let tmm = fan();
+        let pri = priors(&tmm);
+        let p = paper();
+        let label = |path: &[EdgeId]| {
+            let e = tmm.edge(path[0]).unwrap();
+            let g = tmm.task_graph();
+            let option = tmm.options()[e.option_index()].name(tmm.catalog());
+            format!("{} {option}", g.name(e.to()).unwrap())
+        };
+        let mut selector = MdpSelector::new();
+        let within = selector.select(&tmm, (&pri, None), &p, Extraction::Contribution);
+        let within = within.unwrap().unwrap();
+        // `base` reaches a or b for sure (its T sum to more than 1), `left_arm` may fail: the
+        // policy takes `base`, and reading within it walks a fair edge.
+        assert_eq!(label(&within), "a base");
+        let best = selector.select(&tmm, (&pri, None), &p, Extraction::BestEdge);
+        let best = best.unwrap().unwrap();
+        assert_eq!(label(&best), "c left_arm");
+        assert_eq!(best.len(), 2);
+        // The same as a fresh build reads.
+        let fresh = mdp_task_path(&tmm, &pri, &p, Extraction::BestEdge).unwrap();
+        assert_eq!(fresh, Some(best));
+    }
 
     #[test]
     fn untried_bounds_replace_h_edge_by_edge() {

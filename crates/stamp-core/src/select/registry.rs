@@ -75,7 +75,8 @@ registry! {
         "Dijkstra over edge costs, the earlier TMM work",
         |s| boxed(Dijkstra::new(s)?);
     /// The MDP of Eq. 1–3 with each edge without a plan worth its plan bound (D17), path by
-    /// each successor's contribution T·(R + γV − R_Fail), with a stall guard (Fail dominant
+    /// each edge's contribution T·(R + γV − R_Fail) over every enabled option (D22), with a
+    /// stall guard (Fail dominant
     /// after [`STALL_PROPOSALS`](super::guarded::STALL_PROPOSALS) proposals in a row without a
     /// plan) and a budget guard (Dijkstra completes the run when the budget runs low). The
     /// default.
