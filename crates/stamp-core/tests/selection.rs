@@ -104,6 +104,38 @@ fn on_a_long_task_graph_the_default_completes_a_chain_within_the_budget() {
     }
 }
 
+#[test]
+fn the_default_answers_with_the_brighter_chain_it_completed_while_exploring() {
+    // Eq. 1–3 weigh each edge's chance of failing: having completed the fourteen edges through
+    // the rooms, the MDP goes on to accept the dark direct edge, as Dijkstra does. The run holds
+    // both chains and answers with the more probable one (D23). Some seeds accept the direct
+    // edge before exploring at all, so the bar is on the mean, as in the sweeps.
+    let problem = problem("office-rooms.toml");
+    let mean_prob = |selector| {
+        let probs: Vec<f64> = SEEDS
+            .iter()
+            .map(|&seed| {
+                let report = run(&problem, selector, seed);
+                assert!(
+                    accepted(&report),
+                    "{selector} seed {seed}: {:?}",
+                    report.metrics
+                );
+                report.metrics.prob.expect("solved")
+            })
+            .collect();
+        mean_and_spread(&probs).0
+    };
+    let (mdp, dijkstra) = (
+        mean_prob(problem.parameters.selector),
+        mean_prob(SelectorKind::Dijkstra),
+    );
+    assert!(
+        mdp >= dijkstra + 0.1,
+        "MDP {mdp:.3}, Dijkstra {dijkstra:.3}"
+    );
+}
+
 /// How many planned edges out of the root were found infeasible from the initial state, a
 /// slice record each, in a logged run of the tuck shape with these records.
 fn root_edges_found_blocked(records: RecordsMode, selector: SelectorKind, seed: u64) -> usize {

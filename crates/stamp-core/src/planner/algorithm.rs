@@ -104,10 +104,11 @@ impl Run<'_> {
     }
 
     /// The run's answer once a proposal's walk is complete: its chain, or, when the selector
-    /// proposed it only to complete a chain, the most probable complete chain the run holds.
+    /// answers with the best chain (its proposal made only to complete one, or the guarded
+    /// selectors always), the most probable complete chain the run holds.
     fn accept(&mut self, chain: Vec<EdgeId>) -> Option<Vec<EdgeId>> {
         self.stop = StopReason::Accepted;
-        if !self.task_selector.completing() {
+        if !self.task_selector.answers_with_best_chain() {
             return Some(chain);
         }
         self.offer_fallback(chain);

@@ -36,6 +36,11 @@
 //! the run returns the most probable complete chain it holds: the one Dijkstra's path completes
 //! or one the exploration found. The walk along Dijkstra's paths crosses vertex pairs by the
 //! plans the exploration found, the most probable first.
+//!
+//! Why the best chain held, whichever proposal is accepted: Eq. 1–3 weigh a chain's chance of
+//! failing, which falls with every edge, so the MDP can accept a short dark chain after its
+//! exploration completed a long bright one; both are proven, and the run answers with the more
+//! probable (D23, [`answers_with_best_chain`](TaskPathSelector::answers_with_best_chain)).
 
 use super::dijkstra::Dijkstra;
 use super::incremental::{Extraction, MdpProposer};
@@ -201,6 +206,13 @@ impl<G> TaskPathSelector<G> for GuardedMdp {
 
     fn completing(&self) -> bool {
         self.last == Proposer::Dijkstra
+    }
+
+    /// Always: a chain the exploration completed is as proven as the one accepted, and the
+    /// MDP, weighing each edge's chance of failing, can accept a short dark chain over a
+    /// brighter long one it already holds (D23).
+    fn answers_with_best_chain(&self) -> bool {
+        true
     }
 }
 

@@ -113,6 +113,14 @@ pub trait TaskPathSelector<G = TaskRegion>: Send {
     fn completing(&self) -> bool {
         false
     }
+
+    /// Whether the run, on accepting the last proposal, answers with the most probable complete
+    /// chain it holds (by the reported `prob`: this one or one its exploration completed)
+    /// rather than with this one. By default only when the proposal was
+    /// [`completing`](Self::completing); Algorithm 1's letter returns the accepted chain.
+    fn answers_with_best_chain(&self) -> bool {
+        self.completing()
+    }
 }
 
 /// Why no task path could be proposed.

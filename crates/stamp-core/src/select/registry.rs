@@ -78,10 +78,10 @@ registry! {
     /// each edge's contribution T·(R + γV − R_Fail) over every enabled option (D22), with a
     /// stall guard (Fail dominant
     /// after [`STALL_PROPOSALS`](super::guarded::STALL_PROPOSALS) proposals in a row without a
-    /// plan) and a budget guard (Dijkstra completes the run when the budget runs low). The
-    /// default.
+    /// plan) and a budget guard (Dijkstra completes the run when the budget runs low); a run
+    /// answers with the most probable complete chain it holds (D23). The default.
     Mdp: "mdp", "MDP", [0xe0, 0x40, 0x10],
-        "the MDP with each untried edge worth its plan bound, path by contribution, with stall and budget guards (the default)",
+        "the MDP with each untried edge worth its plan bound, path by the best edge over every option, with stall and budget guards (the default)",
         |s| boxed(GuardedMdp::new(s)?);
     /// The paper's MDP as written (Fail rewarded −10000), path extracted by argmax T·R.
     MdpPaper: "mdp-paper", "MDP-P", [0x7b, 0x3f, 0xa0],
