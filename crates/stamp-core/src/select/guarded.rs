@@ -2,9 +2,10 @@
 //! (the most the feasibility model allows any plan for it, decisions.md D17, where the paper has
 //! a constant h), its path read edge by edge: at each vertex the edge (task edge and option)
 //! with the largest contribution T·(R + γV − R_Fail) over every enabled option
-//! ([`Extraction::BestEdge`], D22), with a stall guard and a budget guard. After [`STALL_PROPOSALS`] proposals in a row without a new
-//! plan, proposals come from the MDP with Fail dominant (a [`PlainMdp`] with
-//! [`FailReward::Dominant`]) until a plan is found; once the budget runs low, from Dijkstra.
+//! ([`Extraction::BestEdge`], D22), with a stall guard and a budget guard. After
+//! [`STALL_PROPOSALS`] proposals in a row without a new plan, proposals come from the MDP with
+//! Fail dominant (a [`PlainMdp`] with [`FailReward::Dominant`]) until a plan is found; once the
+//! budget runs low, from Dijkstra.
 //! [`GuardedMdp::half`] is the same with the paper's constant h (`mdp-half`).
 //!
 //! Why the bound: with h = ½ any plan at p > ½ beats every untried edge, so the first mediocre

@@ -48,7 +48,7 @@ pub enum Extraction {
     /// to the task edge, then the option, declared first. The policy's option maximises Q, a
     /// sum over all of its successors, so an option with several fair out-edges beats one with
     /// a single bright edge; a task path takes one edge a step, and an option's other
-    /// successors are not on it (decisions.md D19).
+    /// successors are not on it (decisions.md D22).
     BestEdge,
 }
 
@@ -309,7 +309,7 @@ impl CachedMdp {
             let (task_edge, option, next) = if extraction == Extraction::BestEdge {
                 self.best_edge(s, columns, solution, params)?
             } else {
-                let (task_edge, next) =
+                let (_, task_edge, next) =
                     best_successor(model, columns, action, solution, params, extraction)?;
                 (task_edge, option, next)
             };
@@ -320,7 +320,8 @@ impl CachedMdp {
     }
 
     /// [`Extraction::BestEdge`] at vertex `v`: the task edge, option and next vertex of the
-    /// enabled row's successor with the largest contribution.
+    /// enabled row's successor with the largest contribution; ties to the task edge, then the
+    /// option, declared first.
     fn best_edge(
         &self,
         v: VertexId,
@@ -333,30 +334,29 @@ impl CachedMdp {
         // A vertex's rows are its options in order, then the dead end, which has no edge.
         let first = self.first_row[v.index()];
         let options = self.first_row[v.index() + 1] - first - 1;
-        // (score, task edge, option, next vertex).
+        // (score, task edge, option, next vertex). Each row's best already has the row's
+        // first task edge among its ties, so comparing the rows' bests is the argmax.
         let mut best: Option<(f64, TaskEdgeId, usize, VertexId)> = None;
         for (option, &action) in self.actions[first..first + options].iter().enumerate() {
             if !enabled[model.mdp.row_of(action)] {
                 continue;
             }
-            for (column, outcome) in columns.iter().zip(model.mdp.outcomes(action)) {
-                if outcome.to == model.fail || outcome.probability <= 0.0 {
-                    continue;
-                }
-                let future = outcome.reward + params.gamma * solution.value(outcome.to);
-                let score = outcome.probability * (future - params.fail_reward);
-                let key = (column.task_edge.index(), option);
-                if best.is_none_or(|(b, t, o, _)| score > b || (score == b && key < (t.index(), o)))
-                {
-                    best = Some((score, column.task_edge, option, column.to));
-                }
+            let extraction = Extraction::Contribution;
+            let Some((score, task_edge, next)) =
+                best_successor(model, columns, action, solution, params, extraction)
+            else {
+                continue;
+            };
+            let key = (task_edge.index(), option);
+            if best.is_none_or(|(b, t, o, _)| score > b || (score == b && key < (t.index(), o))) {
+                best = Some((score, task_edge, option, next));
             }
         }
         best.map(|(_, task_edge, option, next)| (task_edge, option, next))
     }
 }
 
-/// The successor of `action`'s row that the rule picks: its task edge and next vertex.
+/// The successor of `action`'s row that the rule picks: its score, task edge and next vertex.
 fn best_successor(
     model: &TmmMdp,
     columns: &[Column],
@@ -364,7 +364,7 @@ fn best_successor(
     solution: &mdp::MdpSolution,
     params: &MdpParameters,
     extraction: Extraction,
-) -> Option<(TaskEdgeId, VertexId)> {
+) -> Option<(f64, TaskEdgeId, VertexId)> {
     // (score, task edge, next vertex); ties go to the task edge declared first.
     let mut best: Option<(f64, TaskEdgeId, VertexId)> = None;
     for (column, outcome) in columns.iter().zip(model.mdp.outcomes(action)) {
@@ -388,7 +388,7 @@ fn best_successor(
             best = Some((score, column.task_edge, column.to));
         }
     }
-    best.map(|(_, task_edge, next)| (task_edge, next))
+    best
 }
 
 /// Scratch space for rewriting rows, reused from call to call so that an update allocates nothing.
