@@ -193,3 +193,99 @@ fn runs_with_the_sphere_checker_report_the_exact_runs_solutions() {
         }
     }
 }
+
+/// One motion of `case` from its start to `to` through `check`: its verdict and how many
+/// states it asked the exact checker `exact` about.
+fn exact_calls(
+    check: &mut SphereMotionCheck,
+    case: &Case,
+    exact: &RobotValidity,
+    to: &[f64],
+) -> (bool, usize) {
+    use motion::{Motion, MotionCheck, StateValidityChecker};
+    let from = case.subspace.projected(&case.start);
+    let motion = Motion {
+        space: case.subspace.space(),
+        from: &from,
+        to,
+        moving: case.subspace.moving(),
+        held: &case.start,
+    };
+    let mut calls = 0;
+    let mut full = case.start.clone();
+    let valid = check.check_motion(&motion, &mut |sub| {
+        calls += 1;
+        case.subspace.embed(sub, &mut full);
+        exact.is_valid(&full)
+    });
+    (valid, calls)
+}
+
+#[test]
+fn end_states_go_to_the_batch_while_they_are_mostly_valid_and_to_the_exact_checker_while_not() {
+    use motion::{MotionValidator, StateValidityChecker};
+    use rand::SeedableRng;
+    let problem = load("office1");
+    let p = &problem.parameters;
+    let resolution = Resolution {
+        fraction: p.resolution,
+        counting: p.segment_counting,
+    };
+    let all = cases("office1", &problem);
+    let case = all
+        .iter()
+        .find(|c| kind(&problem, &c.groups) == 1)
+        .expect("an arm case");
+    let (space, moving) = (case.subspace.space(), case.subspace.moving());
+    let exact = RobotValidity::new(problem.robot.clone(), problem.scene.clone(), Some(moving));
+    // Short valid motions (several steps each) and motions into invalid states, towards
+    // states drawn uniformly from the arm's bounds.
+    let from = case.subspace.projected(&case.start);
+    let mut validator = MotionValidator::from_resolution(space, resolution);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let (mut far, mut full) = (from.clone(), case.start.clone());
+    let (mut short_valid, mut into_invalid) = (Vec::new(), Vec::new());
+    while short_valid.len() < 40 || into_invalid.len() < 40 {
+        space.sample_uniform(&mut rng, &mut far);
+        case.subspace.embed(&far, &mut full);
+        if !exact.is_valid(&full) {
+            into_invalid.push(far.clone());
+            continue;
+        }
+        let mut near = from.clone();
+        space.interpolate(&from, &far, 0.05, &mut near);
+        let valid = validator.check_motion(space, &from, &near, |sub| {
+            let mut full = case.start.clone();
+            case.subspace.embed(sub, &mut full);
+            exact.is_valid(&full)
+        });
+        if valid && validator.segment_count(space, &from, &near) >= 3 {
+            short_valid.push(near);
+        }
+    }
+    let geometry = Arc::new(SphereGeometry::new(problem.robot.clone(), &problem.scene));
+    let mut check = SphereMotionCheck::new(geometry, space, moving, resolution);
+    let mut calls = |targets: &[Vec<f64>]| -> Vec<usize> {
+        targets
+            .iter()
+            .map(|to| exact_calls(&mut check, case, &exact, to).1)
+            .collect()
+    };
+    let valid_ends = calls(&short_valid);
+    assert!(
+        valid_ends[0] >= 2,
+        "a new check asks the exact checker first: {valid_ends:?}"
+    );
+    let late: usize = valid_ends[30..].iter().sum();
+    assert!(
+        late < 10,
+        "after valid ends, the batch takes them: {valid_ends:?}"
+    );
+    let invalid_ends = calls(&into_invalid);
+    assert!(invalid_ends.iter().all(|&c| c >= 1), "{invalid_ends:?}");
+    let after = calls(&short_valid[..1]);
+    assert!(
+        after[0] >= 2,
+        "after invalid ends, the exact checker goes first: {after:?}"
+    );
+}

@@ -14,7 +14,8 @@
 // 1000-1029, and the time limit checked inline (see `threaded_ptc`). Every solution is
 // re-checked at 4x its segment count. `--agree` instead compares the FCL checker with the
 // exported verdicts of the crate's exact checker (and prints the closest contact of each
-// disagreement) and exits.
+// disagreement) and exits. `--kind KIND` (base, arm or base+arm; repeatable) plans only those
+// kinds, as `OMPL_EXPORT_ONLY` restricts the example.
 //
 // Build and run: see README.md beside this file.
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -626,16 +627,21 @@ static int agreement(const Export &e, const FclScene &scene) {
 int main(int argc, char **argv) {
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
     bool agree = false;
-    std::vector<std::string> files;
+    std::vector<std::string> files, kinds;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--agree") == 0) agree = true;
         else if (std::strcmp(argv[i], "--threaded-ptc") == 0) threaded_ptc = true;
+        else if (std::strcmp(argv[i], "--kind") == 0 && i + 1 < argc) kinds.emplace_back(argv[++i]);
         else files.emplace_back(argv[i]);
     }
     if (files.empty()) {
-        std::fprintf(stderr, "usage: %s [--agree] [--threaded-ptc] EXPORT.txt...\n", argv[0]);
+        std::fprintf(stderr,
+                     "usage: %s [--agree] [--threaded-ptc] [--kind base|arm|base+arm]... "
+                     "EXPORT.txt...\n",
+                     argv[0]);
         return 2;
     }
+    if (kinds.empty()) kinds = {"base", "arm", "base+arm"};
     int disagreements = 0;
     for (const std::string &f : files) {
         Export e = read_export(f);
@@ -645,7 +651,7 @@ int main(int argc, char **argv) {
             disagreements += agreement(e, scene);
             continue;
         }
-        for (const char *kind : {"base", "arm", "base+arm"}) summary(e, scene, kind);
+        for (const std::string &kind : kinds) summary(e, scene, kind);
     }
     return disagreements == 0 ? 0 : 1;
 }

@@ -13,10 +13,23 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// The first steps of a motion in check order (its end state and its midpoint) that go to the
-/// exact checker alone: an extension's end is the state most often in collision, and a motion
-/// that crosses an obstacle is mostly caught at its midpoint; one exact check costs less than a
-/// batch's set-up, and a batch's states past the first invalid one are work lost.
+/// exact checker alone while end states are often invalid: an extension's end is the state most
+/// often in collision, and a motion that crosses an obstacle is mostly caught at its midpoint;
+/// one exact check costs less than a batch's set-up, and a batch's states past the first
+/// invalid one are work lost.
 const EXACT_STEPS: usize = 2;
+
+/// Below this share of invalid end states lately, a motion's end state and midpoint go to the
+/// first batch with the rest: in open space (the office's arm plans) two exact checks a motion
+/// cost more than the batch they would spare, in narrow passages (`office2`'s doors, where half
+/// the ends collide) a batch wasted on an invalid end costs more. Measured on the office
+/// fixtures, any value from 0.2 to 0.35 keeps the best of either (docs/stamp-core.md).
+const BATCH_FIRST_BELOW: f64 = 0.3;
+
+/// The motions the share of invalid end states is a running mean over (its weight 1/16 for
+/// the latest): long enough not to switch on every motion, short enough to follow a planner
+/// from open space into a passage.
+const END_WINDOW: f64 = 16.0;
 
 /// States in a motion's first batch: one SIMD chunk (fewer states cost the scene test about as
 /// much). Later batches double: a motion valid so far is mostly valid to the end.
@@ -48,8 +61,8 @@ impl SphereGeometry {
 
 /// The states the sphere checks of one planning option decided, shared by every copy of its
 /// [`SphereMotionCheck`]. The planner's own validity count counts only exact checks (samples,
-/// motions' end states and midpoints, and the motion states the spheres rejected), so these say
-/// what the spheres took over.
+/// motions' end states and midpoints when they go to it first, and the motion states the
+/// spheres rejected), so these say what the spheres took over.
 #[derive(Debug, Default)]
 pub struct SphereCounts {
     states: AtomicU64,
@@ -93,10 +106,11 @@ impl SphereCounts {
 }
 
 /// A [`MotionCheck`] that checks the states OMPL's discrete validator would check (same
-/// resolution and segment counting, the end state first, then bisection order): the end state
-/// and the midpoint with the exact checker (the planner's `is_valid`), the others with the
-/// sphere model's batch check ([`SphereBatch::check`]), asking the exact checker about every
-/// state the spheres reject. The spheres never accept a state the exact check rejects, so the
+/// resolution and segment counting, the end state first, then bisection order) with the sphere
+/// model's batch check ([`SphereBatch::check`]), asking the exact checker (the planner's
+/// `is_valid`) about every state the spheres reject; while end states are often invalid
+/// ([`BATCH_FIRST_BELOW`]), a motion's end state and midpoint go to the exact checker alone
+/// first. The spheres never accept a state the exact check rejects, so the
 /// answer is the exact checker's, and planning gives the same plans.
 #[derive(Debug, Clone)]
 pub struct SphereMotionCheck {
@@ -123,6 +137,9 @@ struct Scratch {
     verdicts: Vec<bool>,
     workspace: SphereBatchWorkspace,
     exact: CollisionWorkspace,
+    /// The share of motions whose end state was invalid, a running mean over about
+    /// [`END_WINDOW`] motions; it starts at 1 (exact end states first) until it has seen some.
+    end_invalid: f64,
 }
 
 impl Scratch {
@@ -152,6 +169,7 @@ impl SphereMotionCheck {
             verdicts: Vec::new(),
             workspace: SphereBatchWorkspace::new(robot),
             exact: robot.collision_workspace(),
+            end_invalid: 1.0,
         };
         Self {
             batch: Arc::new(geometry.spheres.batch(robot, moving)),
@@ -189,15 +207,41 @@ impl SphereMotionCheck {
         is_valid(&s.subs[0])
     }
 
-    /// The checks of `motion` (the states at steps `order[range]`) as one batch: false at the
-    /// first state the spheres reject that the exact checker rejects too.
+    /// The index in check order of the first invalid state of `motion`, if any: the first
+    /// `exact` states by the exact checker alone, the rest in batches.
+    fn first_invalid(
+        &self,
+        s: &mut Scratch,
+        motion: &Motion<'_>,
+        exact: usize,
+        is_valid: &mut dyn FnMut(&[f64]) -> bool,
+    ) -> Option<usize> {
+        let steps = s.order.len();
+        if let Some(index) =
+            (0..exact).find(|&index| !Self::check_exactly(s, motion, index, is_valid))
+        {
+            return Some(index);
+        }
+        let (mut first, mut size) = (exact, FIRST_BATCH);
+        while first < steps {
+            let end = (first + size).min(steps);
+            if let Some(slot) = self.check_batch(s, motion, first..end, is_valid) {
+                return Some(first + slot);
+            }
+            (first, size) = (end, (size * 2).min(MAX_BATCH));
+        }
+        None
+    }
+
+    /// The checks of `motion` (the states at steps `order[range]`) as one batch: the slot (in
+    /// `range`) of the first state the spheres reject that the exact checker rejects too.
     fn check_batch(
         &self,
         s: &mut Scratch,
         motion: &Motion<'_>,
         range: std::ops::Range<usize>,
         is_valid: &mut dyn FnMut(&[f64]) -> bool,
-    ) -> bool {
+    ) -> Option<usize> {
         let count = range.len();
         let segments = s.order[0];
         s.grow(count);
@@ -223,7 +267,7 @@ impl SphereMotionCheck {
         let counts = &self.counts;
         counts.batch(&s.verdicts);
         // In check order, so a motion stops at its first state the exact checker rejects.
-        (0..count).all(|slot| s.verdicts[slot] || counts.exact(is_valid(&s.subs[slot])))
+        (0..count).find(|&slot| !(s.verdicts[slot] || counts.exact(is_valid(&s.subs[slot]))))
     }
 }
 
@@ -285,20 +329,15 @@ impl MotionCheck for SphereMotionCheck {
         let mut guard = scratch.lock().unwrap_or_else(|e| e.into_inner());
         let s = &mut *guard;
         check_order(segments, &mut s.queue, &mut s.order);
-        let steps = s.order.len();
-        let exact = EXACT_STEPS.min(steps);
-        if !(0..exact).all(|index| Self::check_exactly(s, motion, index, is_valid)) {
-            return false;
-        }
-        let (mut first, mut size) = (exact, FIRST_BATCH);
-        while first < steps {
-            let end = (first + size).min(steps);
-            if !self.check_batch(s, motion, first..end, is_valid) {
-                return false;
-            }
-            (first, size) = (end, (size * 2).min(MAX_BATCH));
-        }
-        true
+        let exact = if s.end_invalid < BATCH_FIRST_BELOW {
+            0
+        } else {
+            EXACT_STEPS.min(s.order.len())
+        };
+        let first_invalid = self.first_invalid(s, motion, exact, is_valid);
+        let end_invalid = if first_invalid == Some(0) { 1.0 } else { 0.0 };
+        s.end_invalid += (end_invalid - s.end_invalid) / END_WINDOW;
+        first_invalid.is_none()
     }
 
     fn box_clone(&self) -> Box<dyn MotionCheck> {
