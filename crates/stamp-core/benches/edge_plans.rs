@@ -1,6 +1,6 @@
-//! Base-only, single-arm and base-and-arm motion plans in the office fixtures, with the PR2
-//! checker that Algorithm 1 uses (forward kinematics, the fixture's walls, self-collision; only
-//! what the moving joints affect) and the fixture's own planner settings (range, resolution,
+//! Base-only, single-arm and base-and-arm motion plans in the office fixtures and the shelf,
+//! with the PR2 checker that Algorithm 1 uses (forward kinematics, the fixture's walls,
+//! self-collision; only what the moving joints affect) and the fixture's own planner settings (range, resolution,
 //! segment counting), once with the exact checker alone and once with the sphere fast path
 //! (`collision_checker = "spheres"`, [`SphereMotionCheck`]), which finds the same paths.
 //!
@@ -205,7 +205,7 @@ fn summary(fixture: &str, kind: Kind, problem: &Problem, cases: &[&Case]) {
 }
 
 fn bench(c: &mut Criterion) {
-    for fixture in ["office1", "office2"] {
+    for fixture in ["office1", "office2", "shelf"] {
         let problem = load(fixture);
         let all = cases(fixture, &problem);
         for kind in Kind::ALL {

@@ -1,6 +1,7 @@
-//! PR2 motion plans in the office fixtures, written out for OMPL + FCL and planned here.
+//! PR2 motion plans in the office fixtures and the shelf, written out for OMPL + FCL and
+//! planned here.
 //!
-//! For `office1` and `office2`, the cases of `benches/edge_plans.rs` (every task edge's base
+//! For `office1`, `office2` and `shelf`, the cases of `benches/edge_plans.rs` (every task edge's base
 //! plan, and each arm plan the target changes, alone and with the base), each to one goal
 //! *state*: the start with the moving groups sampled from the target region (a fixed seed per
 //! case), valid under the exact checker. Each fixture becomes a text file
@@ -458,7 +459,7 @@ fn main() {
         .find(|a| !a.starts_with("--"))
         .map_or_else(|| PathBuf::from("/tmp"), PathBuf::from);
     std::fs::create_dir_all(&dir).expect("the export directory can be made");
-    for fixture in ["office1", "office2"] {
+    for fixture in ["office1", "office2", "shelf"] {
         let problem = load(fixture);
         let all = cases(fixture, &problem);
         export(&dir.join(format!("pr2_{fixture}.txt")), &problem, &all);

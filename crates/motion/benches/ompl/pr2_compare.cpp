@@ -1,5 +1,5 @@
-// OMPL 1.5 RRT-Connect with an FCL 0.7 checker on the PR2 cases of the office fixtures, as
-// written out by `cargo run --release -p stamp-core --example ompl_export` (one file per fixture;
+// OMPL 1.5 RRT-Connect with an FCL 0.7 checker on the PR2 cases of the office fixtures and the
+// shelf, as written out by `cargo run --release -p stamp-core --example ompl_export` (one file per fixture;
 // the format is described in that example). The checker is what an OMPL user with FCL writes:
 // forward kinematics of the PR2 in C++ (Eigen) from the exported joints, each link's boxes,
 // cylinders and spheres as fcl::CollisionObjects posed per state, the scene in a
