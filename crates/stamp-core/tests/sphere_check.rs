@@ -1,7 +1,7 @@
 //! The sphere fast path of motion checks changes no plan: RRT-Connect with
 //! [`SphereMotionCheck`] finds the same paths, bit for bit, as with the exact checker alone, for
 //! the same seeds and iteration budgets (base, one-arm and base-and-arm edges of the office
-//! fixtures), and whole runs with `collision_checker = "spheres"` report the same solutions.
+//! fixtures and the shelf), and whole runs with `collision_checker = "spheres"` report the same solutions.
 
 use motion::space::{CompoundSpace, StateSpace};
 use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, Subspace};
@@ -132,7 +132,7 @@ fn kind(problem: &Problem, groups: &[usize]) -> usize {
 #[test]
 fn sphere_checked_plans_are_the_exact_plans_bit_for_bit() {
     let (mut states, mut rejected, mut solved, mut kinds) = (0, 0, 0, [0usize; 3]);
-    for fixture in ["office1", "office2"] {
+    for fixture in ["office1", "office2", "shelf"] {
         let problem = load(fixture);
         let geometry = Arc::new(SphereGeometry::new(problem.robot.clone(), &problem.scene));
         let p = &problem.parameters;
