@@ -108,10 +108,10 @@ impl SphereCounts {
 /// A [`MotionCheck`] that checks the states OMPL's discrete validator would check (same
 /// resolution and segment counting, the end state first, then bisection order) with the sphere
 /// model's batch check ([`SphereBatch::check`]), asking the exact checker (the planner's
-/// `is_valid`) about every state the spheres reject; while end states are often invalid
-/// ([`BATCH_FIRST_BELOW`]), a motion's end state and midpoint go to the exact checker alone
-/// first. The spheres never accept a state the exact check rejects, so the
-/// answer is the exact checker's, and planning gives the same plans.
+/// `is_valid`) about every state the spheres reject; while end states are often invalid (in
+/// 0.3 of the last motions or more, a running mean), a motion's end state and midpoint go to
+/// the exact checker alone first. The spheres never accept a state the exact check rejects, so
+/// the answer is the exact checker's, and planning gives the same plans.
 #[derive(Debug, Clone)]
 pub struct SphereMotionCheck {
     geometry: Arc<SphereGeometry>,
