@@ -1,8 +1,9 @@
 //! Base-only, single-arm and base-and-arm motion plans in the office fixtures and the shelf,
 //! with the PR2 checker that Algorithm 1 uses (forward kinematics, the fixture's walls,
-//! self-collision; only what the moving joints affect) and the fixture's own planner settings (range, resolution,
-//! segment counting), once with the exact checker alone and once with the sphere fast path
-//! (`collision_checker = "spheres"`, [`SphereMotionCheck`]), which finds the same paths.
+//! self-collision; only what the moving joints affect) and the fixture's own planner settings
+//! (range, resolution, segment counting), once with the exact checker alone and once with the
+//! sphere fast path (`collision_checker = "spheres"`, [`SphereMotionCheck`]), which finds the
+//! same paths.
 //!
 //! For every task edge u → v of a fixture: a **base** plan from a valid state in Q(u) into v's
 //! base region with both arms held, an **arm** plan for each arm whose target v changes, from

@@ -1,8 +1,8 @@
 //! PR2 motion plans in the office fixtures and the shelf, written out for OMPL + FCL and
 //! planned here.
 //!
-//! For `office1`, `office2` and `shelf`, the cases of `benches/edge_plans.rs` (every task edge's base
-//! plan, and each arm plan the target changes, alone and with the base), each to one goal
+//! For `office1`, `office2` and `shelf`, the cases of `benches/edge_plans.rs` (every task edge's
+//! base plan, and each arm plan the target changes, alone and with the base), each to one goal
 //! *state*: the start with the moving groups sampled from the target region (a fixed seed per
 //! case), valid under the exact checker. Each fixture becomes a text file
 //! (`DIR/pr2_<fixture>.txt`, one record per line, read by

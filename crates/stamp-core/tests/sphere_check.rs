@@ -1,7 +1,8 @@
 //! The sphere fast path of motion checks changes no plan: RRT-Connect with
 //! [`SphereMotionCheck`] finds the same paths, bit for bit, as with the exact checker alone, for
 //! the same seeds and iteration budgets (base, one-arm and base-and-arm edges of the office
-//! fixtures and the shelf), and whole runs with `collision_checker = "spheres"` report the same solutions.
+//! fixtures and the shelf), and whole runs with `collision_checker = "spheres"` report the same
+//! solutions.
 
 use motion::space::{CompoundSpace, StateSpace};
 use motion::{Budget, Resolution, RrtConnect, RrtConnectSettings, Subspace};
@@ -194,14 +195,14 @@ fn runs_with_the_sphere_checker_report_the_exact_runs_solutions() {
     }
 }
 
-/// One motion of `case` from its start to `to` through `check`: its verdict and how many
-/// states it asked the exact checker `exact` about.
+/// How many states one motion of `case` from its start to `to` through `check` asked the exact
+/// checker `exact` about.
 fn exact_calls(
     check: &mut SphereMotionCheck,
     case: &Case,
     exact: &RobotValidity,
     to: &[f64],
-) -> (bool, usize) {
+) -> usize {
     use motion::{Motion, MotionCheck, StateValidityChecker};
     let from = case.subspace.projected(&case.start);
     let motion = Motion {
@@ -213,12 +214,12 @@ fn exact_calls(
     };
     let mut calls = 0;
     let mut full = case.start.clone();
-    let valid = check.check_motion(&motion, &mut |sub| {
+    check.check_motion(&motion, &mut |sub| {
         calls += 1;
         case.subspace.embed(sub, &mut full);
         exact.is_valid(&full)
     });
-    (valid, calls)
+    calls
 }
 
 #[test]
@@ -268,7 +269,7 @@ fn end_states_go_to_the_batch_while_they_are_mostly_valid_and_to_the_exact_check
     let mut calls = |targets: &[Vec<f64>]| -> Vec<usize> {
         targets
             .iter()
-            .map(|to| exact_calls(&mut check, case, &exact, to).1)
+            .map(|to| exact_calls(&mut check, case, &exact, to))
             .collect()
     };
     let valid_ends = calls(&short_valid);
