@@ -18,7 +18,9 @@
 //!
 //! **Precision.** The lanes compute in f32, and positions are taken relative to a point of the
 //! batch (the anchor state's pose of the first moved link), so the numbers the lanes hold are
-//! robot-sized (a few metres) wherever the robot stands. One f32 operation on such numbers
+//! robot-sized (a few metres) wherever the robot stands; so are the moved variables' values, which
+//! a state must hold within ±1 000 (rad, or m from the anchor's base position) to go into the
+//! lanes (a joint turned further is checked one by one). One f32 operation on such numbers
 //! rounds by at most 2⁻²⁴ of the magnitude, under 0.3 µm at 4 m; a sphere centre goes through at
 //! most a few hundred of them down the PR2's chains (each pose product is three-term sums), so it
 //! is off by well under 0.1 mm, and the obstacles' data are rounded the same way. Every sphere's
@@ -67,6 +69,13 @@ impl PartialEq for Identity {
 /// in the groups whose bound meets an obstacle.
 const GROUP: usize = 8;
 
+/// Largest magnitude of a moved variable's value in the lanes (rad or m; the base position
+/// relative to the anchor's). Below it an f32 value is off by at most 2⁻²⁴ · 1 000 ≈ 0.06 mrad
+/// or 0.06 mm, within what the module docs' precision account allows; a continuous joint
+/// turned thousands of times, where an f32 angle would be off by whole degrees, is checked one
+/// by one in f64 instead.
+const LANE_RANGE: f64 = 1_000.0;
+
 /// Slack (m) on a link's bounding sphere in f32, so that its test never drops a lane the
 /// sphere tests would find in contact (rounding, see the module docs).
 const BOUND_SLACK: f32 = 1e-4;
@@ -90,6 +99,7 @@ impl Pose8 {
     }
 
     /// The rotation by angle `q` (per lane) about unit axis `a` (Rodrigues' formula).
+    #[inline(always)]
     fn rotation(a: &[f32; 3], q: f32x8) -> Self {
         let (s, c) = q.sin_cos();
         let v = f32x8::ONE - c;
@@ -111,6 +121,7 @@ impl Pose8 {
     }
 
     /// The planar motion by (`dx`, `dy`) and a turn `theta` about z.
+    #[inline(always)]
     fn planar(dx: f32x8, dy: f32x8, theta: f32x8) -> Self {
         let (s, c) = theta.sin_cos();
         let (o, i) = (f32x8::ZERO, f32x8::ONE);
@@ -121,6 +132,7 @@ impl Pose8 {
     }
 
     /// `self ∘ other`.
+    #[inline(always)]
     fn then(&self, other: &Self) -> Self {
         let (a, b) = (&self.r, &other.r);
         let r = std::array::from_fn(|k| {
@@ -138,6 +150,7 @@ impl Pose8 {
 
     /// `self ∘ translation(d)`: the rotation kept, the translation moved by the turned `d`.
     /// (By value, changed in place: a copy of the pose costs as much as the change.)
+    #[inline(always)]
     fn shifted(mut self, d: [f32x8; 3]) -> Self {
         self.t = self.apply_v(d);
         self
@@ -145,6 +158,7 @@ impl Pose8 {
 
     /// `self ∘ rotation(e_k, q)`: a turn about coordinate axis `k` changes only the two other
     /// columns (by value, changed in place, as [`Self::shifted`]).
+    #[inline(always)]
     fn turned(mut self, k: usize, q: f32x8) -> Self {
         let (s, c) = q.sin_cos();
         // The columns (i, j) such that (i, j, k) is a cyclic order of the axes.
@@ -158,6 +172,7 @@ impl Pose8 {
     }
 
     /// The point `p` (per lane) moved by this pose.
+    #[inline(always)]
     fn apply_v(&self, p: [f32x8; 3]) -> [f32x8; 3] {
         let r = &self.r;
         std::array::from_fn(|i| {
@@ -169,6 +184,7 @@ impl Pose8 {
     }
 
     /// The point `p` (the same in every lane) moved by this pose.
+    #[inline(always)]
     fn apply(&self, p: &[f32; 3]) -> [f32x8; 3] {
         self.apply_v(p.map(f32x8::splat))
     }
@@ -637,8 +653,9 @@ impl SphereBatch {
 
     /// For each of `states` (full states, cleared into `out`), whether the spheres of the links
     /// the plan's variables move are clear of `scene`. States whose other variables differ from
-    /// the anchor state's are checked one by one by [`SphereModel::links_touch_scene`]; a
-    /// malformed state (wrong length, a non-finite value) is never clear. No limit or
+    /// the anchor state's, or whose moved values are too large for the lanes (module docs), are
+    /// checked one by one by [`SphereModel::links_touch_scene`]; a malformed state (wrong
+    /// length, a non-finite value) is never clear. No limit or
     /// self-collision check: see [`SphereBatch::check`].
     pub fn scene_clear(
         &self,
@@ -893,11 +910,15 @@ impl SphereBatch {
     }
 
     /// Whether `state` holds `first`'s values in every variable the plan does not move, and
-    /// finite ones in those it moves (`first` being all finite).
+    /// values the lanes hold precisely enough in those it moves: finite and within
+    /// [`LANE_RANGE`] (the base position relative to `first`'s).
     fn same_held(&self, first: &[f64], state: &[f64]) -> bool {
         state.len() == first.len()
             && self.held.iter().all(|&v| state[v] == first[v])
-            && self.moving.iter().all(|&v| state[v].is_finite())
+            && self
+                .moving
+                .iter()
+                .all(|&v| (state[v] - base_shift(first, v)).abs() <= LANE_RANGE)
     }
 
     /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle ([`Self::scene_hits`]);
@@ -989,6 +1010,7 @@ impl SphereBatch {
     }
 
     /// The world pose (relative to the batch origin) of `link` in every lane.
+    #[inline(always)]
     fn link_pose(&self, slot: usize, link: &BatchLink, workspace: &SphereBatchWorkspace) -> Pose8 {
         let value = |variable: usize, multiplier: f32, offset: f32| {
             workspace.values[variable].mul_add(f32x8::splat(multiplier), f32x8::splat(offset))
@@ -1139,6 +1161,7 @@ fn link_hits(
 }
 
 /// Per lane, whether the ball at `c` of radius `r` meets obstacle `o` (a mask).
+#[inline(always)]
 fn touches(o: &Obstacle8, c: &[f32x8; 3], r: f32x8) -> f32x8 {
     let d: [f32x8; 3] = std::array::from_fn(|k| c[k] - f32x8::splat(o.center[k]));
     let m = o.to_local.map(f32x8::splat);
@@ -1261,6 +1284,16 @@ mod tests {
             // A few states that move a held variable too: checked one by one, same answers.
             for k in (5..batch.len()).step_by(97) {
                 batch[k][model.state_dim() - 1] += 0.01;
+            }
+            // A few continuous joints (and headings) turned ten million times over, where an
+            // f32 angle would be off by radians: also one by one, same answers.
+            let turned = 2.0 * PI * 1e7;
+            for k in (7..batch.len()).step_by(5) {
+                for &v in &variables {
+                    if v == 2 || (v > 2 && model.variables()[v].bounds.is_none()) {
+                        batch[k][v] += turned;
+                    }
+                }
             }
             let mut out = Vec::new();
             plan.scene_clear(

@@ -159,6 +159,7 @@ pub(super) struct Box8 {
 
 impl Box8 {
     /// `b` (in a slot's frame) moved by the slot's `pose`, or `b` itself in every lane.
+    #[inline(always)]
     fn new(b: &Box32, pose: Option<&Pose8>) -> Self {
         let m = b.axes.map(f32x8::splat);
         let (c, a) = match pose {
@@ -194,6 +195,7 @@ impl Box8 {
 
     /// The lanes (bits) in which the world AABBs of `self` and `other`, each grown by `margin`
     /// (as the exact test grows the shapes' AABBs), are apart by more than `slack` on some axis.
+    #[inline(always)]
     fn aabbs_apart(&self, other: &Box8, margin: f32x8, slack: f32x8) -> u32 {
         let reach = margin + margin + slack;
         let apart = (0..3).fold(f32x8::ZERO.simd_gt(f32x8::ZERO), |apart, k| {
@@ -209,6 +211,7 @@ impl Box8 {
 /// The lanes (bits) in which boxes `a` and `b` are separated by more than `margin` along one of
 /// the separating-axis test's 15 axes, computed as `collision::oriented_boxes_separated` does;
 /// the edge axes only when the face axes leave some of `lanes` unseparated.
+#[inline(always)]
 fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
     // r[i][j] = aᵢ · bⱼ, and t = b's centre in a's frame.
     let r: [[f32x8; 3]; 3] = std::array::from_fn(|i| {
@@ -260,6 +263,7 @@ fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
 /// spare for the lanes' own rounding, so the lane test would find them apart too. A non-finite
 /// lane (no bounding sphere: an infinite radius) gives an infinite radius, which proves nothing.
 /// It is kept twice, `[x, y, z, radius]` and `[x, y, z, -radius]`, for [`spheres_apart`].
+#[inline(always)]
 fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32x4; 2] {
     let c0 = c.map(|x| x.to_array()[0]);
     let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
@@ -278,6 +282,7 @@ fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32x4; 2] {
 
 /// Whether spheres `a` and `b` (each as [`lanes_union`] keeps it) are apart; never for a
 /// non-finite one. One subtraction gives the centres' difference and the sum of the radii.
+#[inline(always)]
 fn spheres_apart(a: &[f32x4; 2], b: &[f32x4; 2]) -> bool {
     let d = a[0] - b[1];
     let [x, y, z, reach] = (d * d).to_array();
