@@ -3,7 +3,7 @@
 //! check, in free space and beside a desk; and the sphere model's batch check of 64 states.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pr2_model::{LinkPoses, RobotModel, SphereBatchWorkspace, SphereScene};
+use pr2_model::{LinkPoses, RobotModel, Simd, SphereBatchWorkspace, SphereScene};
 use std::hint::black_box;
 
 #[path = "support/office.rs"]
@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
 
 /// The sphere model's batch check of 64 states along a small step, the scene part alone and the
 /// full check (limits and self-collision pairs too; one iteration is one batch: divide by 64 for
-/// a state).
+/// a state), with the best instructions the processor has and (`_baseline`) with the baseline.
 fn sphere_batch(c: &mut Criterion) {
     let model = RobotModel::pr2();
     let scene = SphereScene::new(&office::office());
@@ -72,39 +72,42 @@ fn sphere_batch(c: &mut Criterion) {
             let variables =
                 office::moving(&model, check).unwrap_or_else(|| (0..model.state_dim()).collect());
             let plan = spheres.batch(&model, &variables);
-            c.bench_function(
-                &format!("pr2_sphere_batch64_{check_name}_{spot_name}"),
-                |b| {
-                    b.iter(|| {
-                        plan.scene_clear(
-                            &model,
-                            &spheres,
-                            black_box(&batch),
-                            &scene,
-                            &mut lanes,
-                            &mut out,
-                        );
-                        black_box(out.len())
-                    })
-                },
-            );
-            c.bench_function(
-                &format!("pr2_sphere_check64_{check_name}_{spot_name}"),
-                |b| {
-                    b.iter(|| {
-                        plan.check(
-                            &model,
-                            &spheres,
-                            black_box(&batch),
-                            &scene,
-                            &mut lanes,
-                            &mut exact,
-                            &mut out,
-                        );
-                        black_box(out.len())
-                    })
-                },
-            );
+            for (simd, simd_name) in [(Simd::Best, ""), (Simd::Baseline, "_baseline")] {
+                lanes.set_simd(simd);
+                c.bench_function(
+                    &format!("pr2_sphere_batch64_{check_name}_{spot_name}{simd_name}"),
+                    |b| {
+                        b.iter(|| {
+                            plan.scene_clear(
+                                &model,
+                                &spheres,
+                                black_box(&batch),
+                                &scene,
+                                &mut lanes,
+                                &mut out,
+                            );
+                            black_box(out.len())
+                        })
+                    },
+                );
+                c.bench_function(
+                    &format!("pr2_sphere_check64_{check_name}_{spot_name}{simd_name}"),
+                    |b| {
+                        b.iter(|| {
+                            plan.check(
+                                &model,
+                                &spheres,
+                                black_box(&batch),
+                                &scene,
+                                &mut lanes,
+                                &mut exact,
+                                &mut out,
+                            );
+                            black_box(out.len())
+                        })
+                    },
+                );
+            }
         }
     }
 }

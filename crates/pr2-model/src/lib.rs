@@ -40,7 +40,7 @@ mod xml;
 
 pub use collision::{
     CollisionModel, CollisionSubset, CollisionWorkspace, LinkShape, LinkSphere,
-    MISSING_MESH_FALLBACK_RADIUS, PairSkipReason, SPHERE_PROTRUSION, ShapeKind, SphereBatch,
+    MISSING_MESH_FALLBACK_RADIUS, PairSkipReason, SPHERE_PROTRUSION, ShapeKind, Simd, SphereBatch,
     SphereBatchWorkspace, SphereModel, SphereScene, SweptSettings, SweptVerdict, SweptWorkspace,
 };
 pub use error::{ModelError, SourceLocation};

@@ -35,7 +35,7 @@ use parry3d::math::Pose;
 use parry3d::shape::SharedShape;
 use std::path::Path;
 
-pub use sphere_batch::{SphereBatch, SphereBatchWorkspace};
+pub use sphere_batch::{Simd, SphereBatch, SphereBatchWorkspace};
 pub use spheres::{LinkSphere, SPHERE_PROTRUSION, SphereModel, SphereScene};
 pub use swept::{SweptSettings, SweptVerdict, SweptWorkspace};
 

@@ -31,19 +31,19 @@
 
 use collision::ObstacleShape;
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use wide::f32x8;
 
 use super::LinkSphere;
 use super::spheres::{SphereModel, SphereScene, enclosing};
 use super::{CollisionSubset, CollisionWorkspace};
 use crate::fk::LinkPoses;
 use crate::model::{JointKind, JointValue, RobotModel};
+use lanes::{Baseline, Isa, LANES, Lane, Mask, arr3, arr9};
 use self_pairs::{Box8, BoxSet, HeldBounds, HeldLink, shape_boxes};
 
-mod self_pairs;
+pub use lanes::Simd;
 
-/// States per SIMD chunk.
-const LANES: usize = 8;
+mod lanes;
+mod self_pairs;
 
 /// Which [`SphereBatch`] or [`SphereScene`] a workspace's prepared anchor data were made for:
 /// unique per construction and kept by clones (neither changes once made), so a workspace used
@@ -81,29 +81,37 @@ const LANE_RANGE: f64 = 1_000.0;
 const BOUND_SLACK: f32 = 1e-4;
 
 /// A rigid transform in each of eight lanes: rotation rows, then translation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Pose8 {
-    r: [f32x8; 9],
-    t: [f32x8; 3],
+#[derive(Debug, Clone, Copy)]
+struct Pose8<F> {
+    r: [F; 9],
+    t: [F; 3],
 }
 
-impl Pose8 {
+impl<F: Lane> Pose8<F> {
     /// `pose` in every lane, its translation shifted by `-origin`.
-    fn splat(pose: &Isometry3<f64>, origin: &Vector3<f64>) -> Self {
+    #[inline(always)]
+    fn splat<S: Isa<F = F>>(isa: S, pose: &Isometry3<f64>, origin: &Vector3<f64>) -> Self {
         let m = pose.rotation.to_rotation_matrix();
         let t = pose.translation.vector - origin;
         Self {
-            r: std::array::from_fn(|k| f32x8::splat(m[(k / 3, k % 3)] as f32)),
-            t: std::array::from_fn(|k| f32x8::splat(t[k] as f32)),
+            r: arr9(
+                #[inline(always)]
+                |k| isa.splat(m[(k / 3, k % 3)] as f32),
+            ),
+            t: arr3(
+                #[inline(always)]
+                |k| isa.splat(t[k] as f32),
+            ),
         }
     }
 
     /// The rotation by angle `q` (per lane) about unit axis `a` (Rodrigues' formula).
     #[inline(always)]
-    fn rotation(a: &[f32; 3], q: f32x8) -> Self {
+    fn rotation<S: Isa<F = F>>(isa: S, a: &[f32; 3], q: F) -> Self {
         let (s, c) = q.sin_cos();
-        let v = f32x8::ONE - c;
-        let [x, y, z] = a.map(f32x8::splat);
+        let v = isa.splat(1.0) - c;
+        let [x, y, z] = isa.splat3(a);
+        let o = isa.splat(0.0);
         Self {
             r: [
                 c + v * x * x,
@@ -116,15 +124,15 @@ impl Pose8 {
                 v * y * z + s * x,
                 c + v * z * z,
             ],
-            t: [f32x8::ZERO; 3],
+            t: [o, o, o],
         }
     }
 
     /// The planar motion by (`dx`, `dy`) and a turn `theta` about z.
     #[inline(always)]
-    fn planar(dx: f32x8, dy: f32x8, theta: f32x8) -> Self {
+    fn planar<S: Isa<F = F>>(isa: S, dx: F, dy: F, theta: F) -> Self {
         let (s, c) = theta.sin_cos();
-        let (o, i) = (f32x8::ZERO, f32x8::ONE);
+        let (o, i) = (isa.splat(0.0), isa.splat(1.0));
         Self {
             r: [c, -s, o, s, c, o, o, o, i],
             t: [dx, dy, o],
@@ -135,13 +143,16 @@ impl Pose8 {
     #[inline(always)]
     fn then(&self, other: &Self) -> Self {
         let (a, b) = (&self.r, &other.r);
-        let r = std::array::from_fn(|k| {
-            let (i, j) = (k / 3, k % 3);
-            a[3 * i].mul_add(
-                b[j],
-                a[3 * i + 1].mul_add(b[3 + j], a[3 * i + 2] * b[6 + j]),
-            )
-        });
+        let r = arr9(
+            #[inline(always)]
+            |k| {
+                let (i, j) = (k / 3, k % 3);
+                a[3 * i].mul_add(
+                    b[j],
+                    a[3 * i + 1].mul_add(b[3 + j], a[3 * i + 2] * b[6 + j]),
+                )
+            },
+        );
         Self {
             r,
             t: self.apply_v(other.t),
@@ -151,7 +162,7 @@ impl Pose8 {
     /// `self ∘ translation(d)`: the rotation kept, the translation moved by the turned `d`.
     /// (By value, changed in place: a copy of the pose costs as much as the change.)
     #[inline(always)]
-    fn shifted(mut self, d: [f32x8; 3]) -> Self {
+    fn shifted(mut self, d: [F; 3]) -> Self {
         self.t = self.apply_v(d);
         self
     }
@@ -159,7 +170,7 @@ impl Pose8 {
     /// `self ∘ rotation(e_k, q)`: a turn about coordinate axis `k` changes only the two other
     /// columns (by value, changed in place, as [`Self::shifted`]).
     #[inline(always)]
-    fn turned(mut self, k: usize, q: f32x8) -> Self {
+    fn turned(mut self, k: usize, q: F) -> Self {
         let (s, c) = q.sin_cos();
         // The columns (i, j) such that (i, j, k) is a cyclic order of the axes.
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
@@ -173,20 +184,23 @@ impl Pose8 {
 
     /// The point `p` (per lane) moved by this pose.
     #[inline(always)]
-    fn apply_v(&self, p: [f32x8; 3]) -> [f32x8; 3] {
+    fn apply_v(&self, p: [F; 3]) -> [F; 3] {
         let r = &self.r;
-        std::array::from_fn(|i| {
-            r[3 * i].mul_add(
-                p[0],
-                r[3 * i + 1].mul_add(p[1], r[3 * i + 2].mul_add(p[2], self.t[i])),
-            )
-        })
+        arr3(
+            #[inline(always)]
+            |i| {
+                r[3 * i].mul_add(
+                    p[0],
+                    r[3 * i + 1].mul_add(p[1], r[3 * i + 2].mul_add(p[2], self.t[i])),
+                )
+            },
+        )
     }
 
     /// The point `p` (the same in every lane) moved by this pose.
     #[inline(always)]
-    fn apply(&self, p: &[f32; 3]) -> [f32x8; 3] {
-        self.apply_v(p.map(f32x8::splat))
+    fn apply<S: Isa<F = F>>(&self, isa: S, p: &[f32; 3]) -> [F; 3] {
+        self.apply_v(isa.splat3(p))
     }
 }
 
@@ -255,9 +269,6 @@ struct BatchLink {
     blocks: Vec<([f32; 4], std::ops::Range<usize>)>,
     /// The bounding sphere, with [`BOUND_SLACK`]; `None` without geometry.
     bound: Option<[f32; 4]>,
-    /// Below a moved link (never the base), `origin` in every lane: its part of
-    /// [`SphereBatchWorkspace::fixed`], the same for every anchor, so made once.
-    moved_fixed: Option<Pose8>,
 }
 
 impl BatchLink {
@@ -265,8 +276,6 @@ impl BatchLink {
     fn new(parent: Parent, origin: Isometry3<f64>, motion: Motion) -> Self {
         let shift = (origin.rotation == UnitQuaternion::identity())
             .then(|| axis_f32(&origin.translation.vector));
-        let moved_fixed = (matches!(parent, Parent::Moved(_)) && motion != Motion::Planar)
-            .then(|| Pose8::splat(&origin, &Vector3::zeros()));
         Self {
             parent,
             origin,
@@ -276,7 +285,6 @@ impl BatchLink {
             groups: Vec::new(),
             blocks: Vec::new(),
             bound: None,
-            moved_fixed,
         }
     }
 }
@@ -328,10 +336,8 @@ enum Shape8 {
 /// Scratch space of [`SphereBatch::scene_clear`], reused between calls.
 #[derive(Debug, Clone)]
 pub struct SphereBatchWorkspace {
-    poses: Vec<Pose8>,
-    fixed: Vec<Pose8>,
-    /// Per moved link with geometry: its slot and its bounding sphere's centre in the lanes.
-    bounds: Vec<(usize, [f32x8; 3])>,
+    /// The lane values kept between chunks and batches, per instruction set.
+    lanes: LaneStores,
     /// Obstacles the box around all bounding spheres meets.
     candidates: Vec<usize>,
     obstacles: Vec<Obstacle8>,
@@ -340,22 +346,14 @@ pub struct SphereBatchWorkspace {
     near: Vec<usize>,
     /// The batch origin (module docs).
     origin: Vector3<f64>,
-    /// Per state variable, its value in the lanes (the base position relative to the first
-    /// state's).
-    values: Vec<f32x8>,
     /// States checked one by one.
     odd: Vec<usize>,
     /// Whether the chunks also find which self-collision pairs may touch ([`SphereBatch::check`]).
     with_pairs: bool,
-    /// Per slot, its bounding sphere's centre in the lanes of the current chunk.
-    slot_bounds: Vec<[f32x8; 3]>,
     /// Per held link of the pairs, its bounding sphere and shape boxes at the anchor state.
     held: HeldBounds,
-    /// Per box set, its boxes in the lanes, and the chunk (its place in the batch) they are for.
-    lane_boxes: Vec<Vec<Box8>>,
+    /// Per box set, the chunk (its place in the batch) its boxes in the lanes are for.
     lane_boxes_chunk: Vec<usize>,
-    /// Per box set, its link's bounding sphere in the lanes of the current chunk.
-    set_balls: Vec<([f32x8; 3], f32x8)>,
     /// Per box set, one sphere around its bounding sphere's eight lanes.
     set_unions: Vec<[wide::f32x4; 2]>,
     /// Per chunk, the pairs (by index, with a lane mask) whose spheres meet in some of its lanes
@@ -386,29 +384,106 @@ pub struct SphereBatchWorkspace {
     /// Whether the held links' bounds are part of that preparation (made by the first full
     /// check since).
     held_prepared: bool,
+    simd: Simd,
+}
+
+/// The lane values a workspace keeps between chunks and batches, for one instruction set.
+#[derive(Debug, Clone)]
+struct LaneData<F> {
+    poses: Vec<Pose8<F>>,
+    fixed: Vec<Pose8<F>>,
+    /// Per moved link with geometry: its slot and its bounding sphere's centre in the lanes.
+    bounds: Vec<(usize, [F; 3])>,
+    /// Per state variable, its value in the lanes (the base position relative to the first
+    /// state's).
+    values: Vec<F>,
+    /// Per slot, its bounding sphere's centre in the lanes of the current chunk.
+    slot_bounds: Vec<[F; 3]>,
+    /// Per box set, its boxes in the lanes (for the chunk `lane_boxes_chunk` names).
+    lane_boxes: Vec<Vec<Box8<F>>>,
+    /// Per box set, its link's bounding sphere in the lanes of the current chunk.
+    set_balls: Vec<([F; 3], F)>,
+}
+
+impl<F> Default for LaneData<F> {
+    fn default() -> Self {
+        Self {
+            poses: Vec::new(),
+            fixed: Vec::new(),
+            bounds: Vec::new(),
+            values: Vec::new(),
+            slot_bounds: Vec::new(),
+            lane_boxes: Vec::new(),
+            set_balls: Vec::new(),
+        }
+    }
+}
+
+/// A workspace's [`LaneData`] for each instruction set.
+#[derive(Debug, Clone, Default)]
+struct LaneStores {
+    baseline: LaneData<wide::f32x8>,
+    #[cfg(target_arch = "x86_64")]
+    avx: LaneData<lanes::Avx8>,
+}
+
+/// An instruction set with its place in [`LaneStores`].
+trait Store: Isa {
+    fn data(stores: &mut LaneStores) -> &mut LaneData<Self::F>;
+}
+
+impl Store for Baseline {
+    #[inline(always)]
+    fn data(stores: &mut LaneStores) -> &mut LaneData<wide::f32x8> {
+        &mut stores.baseline
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Store for pulp::x86::V3 {
+    #[inline(always)]
+    fn data(stores: &mut LaneStores) -> &mut LaneData<lanes::Avx8> {
+        &mut stores.avx
+    }
+}
+
+/// Lane work generic over the instruction set, for [`run`].
+trait WithIsa {
+    type Output;
+    fn call<S: Store>(self, isa: S) -> Self::Output;
+}
+
+/// `job` on the best instruction set `simd` allows and the processor has, everything it inlines
+/// compiled for that set ([`lanes`]).
+#[inline(always)]
+fn run<J: WithIsa>(simd: Simd, job: J) -> J::Output {
+    #[cfg(target_arch = "x86_64")]
+    if simd == Simd::Best
+        && let Some(v3) = pulp::x86::V3::try_new()
+    {
+        return v3.vectorize(
+            #[inline(always)]
+            || job.call(v3),
+        );
+    }
+    let _ = simd;
+    job.call(Baseline)
 }
 
 impl SphereBatchWorkspace {
     /// A workspace for batches of `model`.
     pub fn new(model: &RobotModel) -> Self {
-        let links = model.links().len();
         Self {
-            poses: Vec::with_capacity(links),
-            fixed: Vec::with_capacity(links),
-            bounds: Vec::new(),
+            lanes: LaneStores::default(),
             candidates: Vec::new(),
             obstacles: Vec::new(),
             obstacles_scene: None,
             near: Vec::new(),
             origin: Vector3::zeros(),
-            values: vec![f32x8::ZERO; model.state_dim()],
             odd: Vec::new(),
             with_pairs: false,
-            slot_bounds: Vec::new(),
             held: HeldBounds::default(),
-            lane_boxes: Vec::new(),
             lane_boxes_chunk: Vec::new(),
-            set_balls: Vec::new(),
             set_unions: Vec::new(),
             close: Vec::new(),
             close_starts: Vec::new(),
@@ -422,7 +497,19 @@ impl SphereBatchWorkspace {
             prepared: None,
             prepared_values: Vec::new(),
             held_prepared: false,
+            simd: Simd::default(),
         }
+    }
+
+    /// The instruction set the chunks run with ([`Simd::Best`] unless set).
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
+    /// Runs the chunks with `simd` from now on (the next batch prepares afresh).
+    pub fn set_simd(&mut self, simd: Simd) {
+        self.simd = simd;
+        self.prepared = None;
     }
 }
 
@@ -675,9 +762,84 @@ impl SphereBatch {
             return;
         };
         workspace.anchor = anchor;
-        let first = &states[anchor];
-        if !self.is_prepared(first, scene, workspace) {
-            self.prepare_fixed(model, first, workspace);
+        let prepare = !self.is_prepared(&states[anchor], scene, workspace);
+        out.resize(states.len(), false);
+        let mut odd = std::mem::take(&mut workspace.odd);
+        odd.clear();
+        /// [`SphereBatch::scene_lanes`] as a call of [`run`].
+        struct Lanes<'a> {
+            batch: &'a SphereBatch,
+            model: &'a RobotModel,
+            states: &'a [Vec<f64>],
+            scene: &'a SphereScene,
+            prepare: bool,
+            workspace: &'a mut SphereBatchWorkspace,
+            out: &'a mut [bool],
+            odd: &'a mut Vec<usize>,
+        }
+        impl WithIsa for Lanes<'_> {
+            type Output = ();
+
+            #[inline(always)]
+            fn call<S: Store>(self, isa: S) {
+                let Lanes {
+                    batch,
+                    model,
+                    states,
+                    scene,
+                    prepare,
+                    workspace,
+                    out,
+                    odd,
+                } = self;
+                batch.scene_lanes(isa, model, states, scene, prepare, workspace, out, odd);
+            }
+        }
+        let simd = workspace.simd;
+        run(
+            simd,
+            Lanes {
+                batch: self,
+                model,
+                states,
+                scene,
+                prepare,
+                workspace,
+                out,
+                odd: &mut odd,
+            },
+        );
+        if !odd.is_empty() {
+            let mut poses = LinkPoses::new(model);
+            for &i in &odd {
+                // A non-finite value would pose links nowhere, where nothing is met.
+                out[i] = states[i].iter().all(|v| v.is_finite())
+                    && model.fk(&states[i], &mut poses).is_ok()
+                    && !spheres.links_touch_scene(&self.subset.scene_links, &poses, scene);
+            }
+        }
+        workspace.odd = odd;
+    }
+
+    /// The lane part of [`Self::scene_clear`], on the instruction set `isa`: the batch-wide
+    /// preparation when `prepare`, then every chunk, each lane's answer into `out`; the states
+    /// that cannot go into the lanes into `odd`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn scene_lanes<S: Store>(
+        &self,
+        isa: S,
+        model: &RobotModel,
+        states: &[Vec<f64>],
+        scene: &SphereScene,
+        prepare: bool,
+        workspace: &mut SphereBatchWorkspace,
+        out: &mut [bool],
+        odd: &mut Vec<usize>,
+    ) {
+        let first = &states[workspace.anchor];
+        if prepare {
+            self.prepare_fixed(isa, model, first, workspace);
             let origin = workspace.origin;
             prepare_obstacles(
                 scene,
@@ -692,17 +854,15 @@ impl SphereBatch {
             if workspace.held_prepared {
                 self.reuse_held_bounds(workspace);
             } else {
-                self.prepare_held_bounds(model, first, workspace);
+                self.prepare_held_bounds(isa, model, first, workspace);
                 workspace.held_prepared = true;
             }
         }
-        workspace.values.resize(model.state_dim(), f32x8::ZERO);
+        let data = S::data(&mut workspace.lanes);
+        data.values.resize(model.state_dim(), isa.splat(0.0));
         for &v in &self.held {
-            workspace.values[v] = f32x8::splat((first[v] - base_shift(first, v)) as f32);
+            data.values[v] = isa.splat((first[v] - base_shift(first, v)) as f32);
         }
-        out.resize(states.len(), false);
-        let mut odd = std::mem::take(&mut workspace.odd);
-        odd.clear();
         workspace.lane_of.clear();
         workspace.lane_of.resize(states.len(), None);
         workspace.close.clear();
@@ -717,7 +877,7 @@ impl SphereBatch {
                 odd.push(i);
             }
             if filled == LANES || (i + 1 == states.len() && filled > 0) {
-                let hit = self.chunk_hits(states, &lanes[..filled], workspace);
+                let hit = self.chunk_hits(isa, states, &lanes[..filled], workspace);
                 for (k, &lane) in lanes[..filled].iter().enumerate() {
                     out[lane] = hit & (1 << k) == 0;
                     workspace.lane_of[lane] = Some((chunks, k));
@@ -726,16 +886,6 @@ impl SphereBatch {
                 filled = 0;
             }
         }
-        if !odd.is_empty() {
-            let mut poses = LinkPoses::new(model);
-            for &i in &odd {
-                // A non-finite value would pose links nowhere, where nothing is met.
-                out[i] = states[i].iter().all(|v| v.is_finite())
-                    && model.fk(&states[i], &mut poses).is_ok()
-                    && !spheres.links_touch_scene(&self.subset.scene_links, &poses, scene);
-            }
-        }
-        workspace.odd = odd;
     }
 
     /// Full validity of each of `states`, into `out` (cleared first): within limits, clear of the
@@ -855,8 +1005,10 @@ impl SphereBatch {
     /// position in `first`); below a moved one, its pose in the parent's frame before its joint
     /// moves. The base's includes the anchor state's position, the lanes then holding only their
     /// difference from it (and their heading). Held poses come from the chain above each link.
-    fn prepare_fixed(
+    #[inline(always)]
+    fn prepare_fixed<S: Store>(
         &self,
+        isa: S,
         model: &RobotModel,
         first: &[f64],
         workspace: &mut SphereBatchWorkspace,
@@ -877,14 +1029,14 @@ impl SphereBatch {
             .first()
             .map_or(Vector3::zeros(), |l| above(l).translation.vector);
         workspace.origin = origin;
-        workspace.fixed.clear();
-        workspace.fixed.extend(self.links.iter().map(|link| {
-            match (link.parent, link.moved_fixed) {
-                (Parent::Held(_), _) => Pose8::splat(&above(link), &origin),
-                (Parent::Moved(_), Some(fixed)) => fixed,
-                (Parent::Moved(_), None) => Pose8::splat(&local(link), &Vector3::zeros()),
-            }
-        }));
+        let fixed = &mut S::data(&mut workspace.lanes).fixed;
+        fixed.clear();
+        for link in &self.links {
+            fixed.push(match link.parent {
+                Parent::Held(_) => Pose8::splat(isa, &above(link), &origin),
+                Parent::Moved(_) => Pose8::splat(isa, &local(link), &Vector3::zeros()),
+            });
+        }
     }
 
     /// Whether `workspace` holds the batch-wide preparation for this batch, `scene` and the
@@ -923,17 +1075,19 @@ impl SphereBatch {
 
     /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle ([`Self::scene_hits`]);
     /// for the full check, also the pairs whose spheres meet in the other lanes.
-    fn chunk_hits(
+    #[inline(always)]
+    fn chunk_hits<S: Store>(
         &self,
+        isa: S,
         states: &[Vec<f64>],
         lanes: &[usize],
         workspace: &mut SphereBatchWorkspace,
     ) -> u32 {
-        let hit = self.scene_hits(states, lanes, workspace);
+        let hit = self.scene_hits(isa, states, lanes, workspace);
         if workspace.with_pairs {
             // A lane that meets the scene is invalid whatever its pairs do.
             let full = (1u32 << lanes.len()) - 1;
-            self.pair_masks(workspace, full & !hit);
+            self.pair_masks(isa, workspace, full & !hit);
         }
         hit
     }
@@ -941,8 +1095,10 @@ impl SphereBatch {
     /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle: every moved link is
     /// posed, the box around all their bounding spheres in all lanes picks the obstacles that
     /// may be met (none, mostly), then each link is tested against those.
-    fn scene_hits(
+    #[inline(always)]
+    fn scene_hits<S: Store>(
         &self,
+        isa: S,
         states: &[Vec<f64>],
         lanes: &[usize],
         workspace: &mut SphereBatchWorkspace,
@@ -953,31 +1109,31 @@ impl SphereBatch {
         // The anchor state: the one the held poses were made for. The base position is
         // taken relative to it (module docs).
         let first = states[workspace.anchor].as_slice();
+        let data = S::data(&mut workspace.lanes);
         for &v in &self.moving {
             let shift = base_shift(first, v);
-            workspace.values[v] = f32x8::from(std::array::from_fn::<f32, LANES, _>(|k| {
+            data.values[v] = isa.load(std::array::from_fn::<f32, LANES, _>(|k| {
                 (chunk[k][v] - shift) as f32
             }));
         }
-        workspace.poses.clear();
-        workspace.bounds.clear();
-        workspace
-            .slot_bounds
-            .resize(self.links.len(), [f32x8::ZERO; 3]);
-        let mut lo = [f32x8::splat(f32::INFINITY); 3];
-        let mut hi = [f32x8::splat(f32::NEG_INFINITY); 3];
+        data.poses.clear();
+        data.bounds.clear();
+        data.slot_bounds
+            .resize(self.links.len(), [isa.splat(0.0); 3]);
+        let mut lo = [isa.splat(f32::INFINITY); 3];
+        let mut hi = [isa.splat(f32::NEG_INFINITY); 3];
         for (slot, link) in self.links.iter().enumerate() {
-            let pose = self.link_pose(slot, link, workspace);
-            workspace.poses.push(pose);
+            let pose = self.link_pose(isa, slot, link, data);
+            data.poses.push(pose);
             if let Some(b) = link.bound {
-                let c = pose.apply(&[b[0], b[1], b[2]]);
-                let r = f32x8::splat(b[3]);
+                let c = pose.apply(isa, &[b[0], b[1], b[2]]);
+                let r = isa.splat(b[3]);
                 for k in 0..3 {
                     lo[k] = lo[k].min(c[k] - r);
                     hi[k] = hi[k].max(c[k] + r);
                 }
-                workspace.bounds.push((slot, c));
-                workspace.slot_bounds[slot] = c;
+                data.bounds.push((slot, c));
+                data.slot_bounds[slot] = c;
             }
         }
         let lo = lo.map(|x| x.to_array().into_iter().fold(f32::INFINITY, f32::min));
@@ -986,8 +1142,6 @@ impl SphereBatch {
             obstacles,
             near,
             candidates,
-            bounds,
-            poses,
             ..
         } = workspace;
         candidates.clear();
@@ -999,9 +1153,17 @@ impl SphereBatch {
         }
         let full = (1u32 << lanes.len()) - 1;
         let mut hit = 0u32;
-        for &(slot, c) in bounds.iter() {
+        for &(slot, c) in data.bounds.iter() {
             let link = &self.links[slot];
-            hit |= link_hits(link, &c, &poses[slot], obstacles, candidates, near) & full;
+            hit |= link_hits(
+                isa,
+                link,
+                &c,
+                &data.poses[slot],
+                obstacles,
+                candidates,
+                near,
+            ) & full;
             if hit == full {
                 break;
             }
@@ -1011,14 +1173,21 @@ impl SphereBatch {
 
     /// The world pose (relative to the batch origin) of `link` in every lane.
     #[inline(always)]
-    fn link_pose(&self, slot: usize, link: &BatchLink, workspace: &SphereBatchWorkspace) -> Pose8 {
-        let value = |variable: usize, multiplier: f32, offset: f32| {
-            workspace.values[variable].mul_add(f32x8::splat(multiplier), f32x8::splat(offset))
-        };
+    fn link_pose<S: Isa>(
+        &self,
+        isa: S,
+        slot: usize,
+        link: &BatchLink,
+        data: &LaneData<S::F>,
+    ) -> Pose8<S::F> {
+        #[inline(always)]
+        fn value<S: Isa>(isa: S, values: &[S::F], variable: usize, scale: f32, add: f32) -> S::F {
+            values[variable].mul_add(isa.splat(scale), isa.splat(add))
+        }
         let before = match (link.parent, link.shift) {
-            (Parent::Held(_), _) => workspace.fixed[slot],
-            (Parent::Moved(p), Some(t)) => workspace.poses[p].shifted(t.map(f32x8::splat)),
-            (Parent::Moved(p), None) => workspace.poses[p].then(&workspace.fixed[slot]),
+            (Parent::Held(_), _) => data.fixed[slot],
+            (Parent::Moved(p), Some(t)) => data.poses[p].shifted(isa.splat3(&t)),
+            (Parent::Moved(p), None) => data.poses[p].then(&data.fixed[slot]),
         };
         match link.motion {
             Motion::Fixed => before,
@@ -1029,10 +1198,10 @@ impl SphereBatch {
                 multiplier,
                 offset,
             } => {
-                let q = value(variable, multiplier, offset);
+                let q = value(isa, &data.values, variable, multiplier, offset);
                 match basis {
-                    Some((k, sign)) => before.turned(k, q * f32x8::splat(sign)),
-                    None => before.then(&Pose8::rotation(&axis, q)),
+                    Some((k, sign)) => before.turned(k, q * isa.splat(sign)),
+                    None => before.then(&Pose8::rotation(isa, &axis, q)),
                 }
             }
             Motion::Slide {
@@ -1041,12 +1210,15 @@ impl SphereBatch {
                 multiplier,
                 offset,
             } => {
-                let q = value(variable, multiplier, offset);
-                before.shifted(axis.map(|a| f32x8::splat(a) * q))
+                let q = value(isa, &data.values, variable, multiplier, offset);
+                before.shifted(arr3(
+                    #[inline(always)]
+                    |k| isa.splat(axis[k]) * q,
+                ))
             }
             Motion::Planar => {
-                let v = &workspace.values;
-                before.then(&Pose8::planar(v[0], v[1], v[2]))
+                let v = &data.values;
+                before.then(&Pose8::planar(isa, v[0], v[1], v[2]))
             }
         }
     }
@@ -1105,10 +1277,12 @@ fn prepare_obstacles(
 /// The lanes (bits) in which a sphere of `link` at `pose` meets one of the `candidates`
 /// obstacles: those its bounding sphere (centred at `bound` in the lanes) meets in some lane are
 /// kept in `near`, then each sphere is tested against each of them in every lane.
-fn link_hits(
+#[inline(always)]
+fn link_hits<S: Isa>(
+    isa: S,
     link: &BatchLink,
-    bound: &[f32x8; 3],
-    pose: &Pose8,
+    bound: &[S::F; 3],
+    pose: &Pose8<S::F>,
     obstacles: &[Obstacle8],
     candidates: &[usize],
     near: &mut Vec<usize>,
@@ -1116,11 +1290,11 @@ fn link_hits(
     let Some(b) = link.bound else {
         return 0;
     };
-    let r = f32x8::splat(b[3]);
+    let r = isa.splat(b[3]);
     near.clear();
     let mut near_mask = 0u32;
     for &i in candidates {
-        let mask = touches(&obstacles[i], bound, r).to_bitmask();
+        let mask = touches(isa, &obstacles[i], bound, r).to_bitmask();
         if mask != 0 {
             near.push(i);
             near_mask |= mask;
@@ -1131,25 +1305,20 @@ fn link_hits(
     }
     // Blocks of groups, then groups, then spheres: each level only where its bound meets one of
     // the near obstacles in some lane.
-    let meets = |b: &[f32; 4]| {
-        let c = pose.apply(&[b[0], b[1], b[2]]);
-        let r = f32x8::splat(b[3]);
-        near.iter().any(|&i| touches(&obstacles[i], &c, r).any())
-    };
     let mut hit = 0u32;
     for (b, groups) in &link.blocks {
-        if !meets(b) {
+        if !meets(isa, pose, b, obstacles, near) {
             continue;
         }
         for (b, range) in &link.groups[groups.clone()] {
-            if !meets(b) {
+            if !meets(isa, pose, b, obstacles, near) {
                 continue;
             }
             for s in &link.spheres[range.clone()] {
-                let c = pose.apply(&[s[0], s[1], s[2]]);
-                let r = f32x8::splat(s[3]);
+                let c = pose.apply(isa, &[s[0], s[1], s[2]]);
+                let r = isa.splat(s[3]);
                 for &i in near.iter() {
-                    hit |= touches(&obstacles[i], &c, r).to_bitmask();
+                    hit |= touches(isa, &obstacles[i], &c, r).to_bitmask();
                 }
             }
         }
@@ -1160,28 +1329,55 @@ fn link_hits(
     hit
 }
 
+/// Whether sphere `b` (in the frame of `pose`) meets one of the `near` obstacles in some lane.
+#[inline(always)]
+fn meets<S: Isa>(
+    isa: S,
+    pose: &Pose8<S::F>,
+    b: &[f32; 4],
+    obstacles: &[Obstacle8],
+    near: &[usize],
+) -> bool {
+    let c = pose.apply(isa, &[b[0], b[1], b[2]]);
+    let r = isa.splat(b[3]);
+    for &i in near {
+        if touches(isa, &obstacles[i], &c, r).any() {
+            return true;
+        }
+    }
+    false
+}
+
 /// Per lane, whether the ball at `c` of radius `r` meets obstacle `o` (a mask).
 #[inline(always)]
-fn touches(o: &Obstacle8, c: &[f32x8; 3], r: f32x8) -> f32x8 {
-    let d: [f32x8; 3] = std::array::from_fn(|k| c[k] - f32x8::splat(o.center[k]));
-    let m = o.to_local.map(f32x8::splat);
-    let local: [f32x8; 3] = std::array::from_fn(|i| {
-        m[3 * i].mul_add(d[0], m[3 * i + 1].mul_add(d[1], m[3 * i + 2] * d[2]))
-    });
-    let zero = f32x8::ZERO;
+fn touches<S: Isa>(isa: S, o: &Obstacle8, c: &[S::F; 3], r: S::F) -> <S::F as Lane>::Mask {
+    let d: [S::F; 3] = arr3(
+        #[inline(always)]
+        |k| c[k] - isa.splat(o.center[k]),
+    );
+    let m = isa.splat9(&o.to_local);
+    let local: [S::F; 3] = arr3(
+        #[inline(always)]
+        |i| m[3 * i].mul_add(d[0], m[3 * i + 1].mul_add(d[1], m[3 * i + 2] * d[2])),
+    );
+    let zero = isa.splat(0.0);
     let gap2 = match o.shape {
-        Shape8::Box(h) => (0..3).fold(zero, |sum, k| {
-            let g = (local[k].abs() - f32x8::splat(h[k])).max(zero);
-            g.mul_add(g, sum)
-        }),
+        Shape8::Box(h) => {
+            let mut sum = zero;
+            for k in 0..3 {
+                let g = (local[k].abs() - isa.splat(h[k])).max(zero);
+                sum = g.mul_add(g, sum);
+            }
+            sum
+        }
         Shape8::Cylinder {
             radius,
             half_height,
         } => {
             let radial = (local[0].mul_add(local[0], local[1] * local[1]).sqrt()
-                - f32x8::splat(radius))
+                - isa.splat(radius))
             .max(zero);
-            let axial = (local[2].abs() - f32x8::splat(half_height)).max(zero);
+            let axial = (local[2].abs() - isa.splat(half_height)).max(zero);
             radial.mul_add(radial, axial * axial)
         }
     };

@@ -16,9 +16,10 @@
 //! than the exact test.
 
 use nalgebra::{Isometry3, Translation3, Vector3};
-use wide::{f32x4, f32x8};
+use wide::f32x4;
 
-use super::{BOUND_SLACK, End, Pose8, SphereBatch, SphereBatchWorkspace};
+use super::lanes::{Isa, Lane, Mask, arr3, arr9};
+use super::{BOUND_SLACK, End, LaneData, Pose8, SphereBatch, SphereBatchWorkspace, Store};
 use crate::collision::spheres::SphereModel;
 use crate::collision::{BOUND_MARGIN, LinkSphere};
 use crate::fk::LinkPoses;
@@ -145,44 +146,50 @@ pub(super) struct BoxSet {
 
 /// A box in each lane.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Box8 {
-    c: [f32x8; 3],
+pub(super) struct Box8<F> {
+    c: [F; 3],
     /// Rotation rows: column `i` is the box's axis `i`.
-    a: [f32x8; 9],
+    a: [F; 9],
     h: [f32; 3],
     /// Half extents of its world AABB.
-    e: [f32x8; 3],
+    e: [F; 3],
     /// The largest absolute coordinate of the centre, per lane (for the exact test's margin,
     /// once a box rather than once a pair of boxes).
-    reach: f32x8,
+    reach: F,
 }
 
-impl Box8 {
+impl<F: Lane> Box8<F> {
     /// `b` (in a slot's frame) moved by the slot's `pose`, or `b` itself in every lane.
     #[inline(always)]
-    fn new(b: &Box32, pose: Option<&Pose8>) -> Self {
-        let m = b.axes.map(f32x8::splat);
+    fn new<S: Isa<F = F>>(isa: S, b: &Box32, pose: Option<&Pose8<F>>) -> Self {
+        let m = isa.splat9(&b.axes);
         let (c, a) = match pose {
-            None => (b.center.map(f32x8::splat), m),
+            None => (isa.splat3(&b.center), m),
             Some(pose) => {
                 let r = &pose.r;
-                let a = std::array::from_fn(|k| {
-                    let (i, j) = (k / 3, k % 3);
-                    r[3 * i].mul_add(
-                        m[j],
-                        r[3 * i + 1].mul_add(m[3 + j], r[3 * i + 2] * m[6 + j]),
-                    )
-                });
-                (pose.apply(&b.center), a)
+                let a = arr9(
+                    #[inline(always)]
+                    |k| {
+                        let (i, j) = (k / 3, k % 3);
+                        r[3 * i].mul_add(
+                            m[j],
+                            r[3 * i + 1].mul_add(m[3 + j], r[3 * i + 2] * m[6 + j]),
+                        )
+                    },
+                );
+                (pose.apply(isa, &b.center), a)
             }
         };
-        let h = b.half.map(f32x8::splat);
-        let e = std::array::from_fn(|k| {
-            a[3 * k].abs().mul_add(
-                h[0],
-                a[3 * k + 1].abs().mul_add(h[1], a[3 * k + 2].abs() * h[2]),
-            )
-        });
+        let h = isa.splat3(&b.half);
+        let e = arr3(
+            #[inline(always)]
+            |k| {
+                a[3 * k].abs().mul_add(
+                    h[0],
+                    a[3 * k + 1].abs().mul_add(h[1], a[3 * k + 2].abs() * h[2]),
+                )
+            },
+        );
         let reach = c[0].abs().max(c[1].abs()).max(c[2].abs());
         Self {
             c,
@@ -196,14 +203,16 @@ impl Box8 {
     /// The lanes (bits) in which the world AABBs of `self` and `other`, each grown by `margin`
     /// (as the exact test grows the shapes' AABBs), are apart by more than `slack` on some axis.
     #[inline(always)]
-    fn aabbs_apart(&self, other: &Box8, margin: f32x8, slack: f32x8) -> u32 {
+    fn aabbs_apart(&self, other: &Self, margin: F, slack: F) -> u32 {
         let reach = margin + margin + slack;
-        let apart = (0..3).fold(f32x8::ZERO.simd_gt(f32x8::ZERO), |apart, k| {
-            apart
-                | (self.c[k] - other.c[k])
-                    .abs()
-                    .simd_gt(self.e[k] + other.e[k] + reach)
-        });
+        let mut apart = (self.c[0] - other.c[0])
+            .abs()
+            .simd_gt(self.e[0] + other.e[0] + reach);
+        for k in 1..3 {
+            apart |= (self.c[k] - other.c[k])
+                .abs()
+                .simd_gt(self.e[k] + other.e[k] + reach);
+        }
         apart.to_bitmask()
     }
 }
@@ -212,23 +221,42 @@ impl Box8 {
 /// the separating-axis test's 15 axes, computed as `collision::oriented_boxes_separated` does;
 /// the edge axes only when the face axes leave some of `lanes` unseparated.
 #[inline(always)]
-fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
+fn separated<S: Isa>(isa: S, a: &Box8<S::F>, b: &Box8<S::F>, margin: S::F, lanes: u32) -> u32 {
     // r[i][j] = aᵢ · bⱼ, and t = b's centre in a's frame.
-    let r: [[f32x8; 3]; 3] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            a.a[i].mul_add(
-                b.a[j],
-                a.a[3 + i].mul_add(b.a[3 + j], a.a[6 + i] * b.a[6 + j]),
+    let r: [[S::F; 3]; 3] = arr3(
+        #[inline(always)]
+        |i| {
+            arr3(
+                #[inline(always)]
+                |j| {
+                    a.a[i].mul_add(
+                        b.a[j],
+                        a.a[3 + i].mul_add(b.a[3 + j], a.a[6 + i] * b.a[6 + j]),
+                    )
+                },
             )
-        })
-    });
-    let d: [f32x8; 3] = std::array::from_fn(|k| b.c[k] - a.c[k]);
-    let t: [f32x8; 3] =
-        std::array::from_fn(|i| a.a[i].mul_add(d[0], a.a[3 + i].mul_add(d[1], a.a[6 + i] * d[2])));
-    let slack = f32x8::splat(PARALLEL_SLACK);
-    let ar: [[f32x8; 3]; 3] = r.map(|row| row.map(|x| x.abs() + slack));
-    let (ea, eb) = (a.h.map(f32x8::splat), b.h.map(f32x8::splat));
-    let mut apart = f32x8::ZERO.simd_gt(f32x8::ZERO);
+        },
+    );
+    let d: [S::F; 3] = arr3(
+        #[inline(always)]
+        |k| b.c[k] - a.c[k],
+    );
+    let t: [S::F; 3] = arr3(
+        #[inline(always)]
+        |i| a.a[i].mul_add(d[0], a.a[3 + i].mul_add(d[1], a.a[6 + i] * d[2])),
+    );
+    let slack = isa.splat(PARALLEL_SLACK);
+    let ar: [[S::F; 3]; 3] = arr3(
+        #[inline(always)]
+        |i| {
+            arr3(
+                #[inline(always)]
+                |j| r[i][j].abs() + slack,
+            )
+        },
+    );
+    let (ea, eb) = (isa.splat3(&a.h), isa.splat3(&b.h));
+    let mut apart = isa.none();
     for i in 0..3 {
         let rb = eb[0].mul_add(ar[i][0], eb[1].mul_add(ar[i][1], eb[2] * ar[i][2]));
         apart |= t[i].abs().simd_gt(ea[i] + rb + margin);
@@ -264,12 +292,13 @@ fn separated(a: &Box8, b: &Box8, margin: f32x8, lanes: u32) -> u32 {
 /// lane (no bounding sphere: an infinite radius) gives an infinite radius, which proves nothing.
 /// It is kept twice, `[x, y, z, radius]` and `[x, y, z, -radius]`, for [`spheres_apart`].
 #[inline(always)]
-fn lanes_union((c, r): &([f32x8; 3], f32x8)) -> [f32x4; 2] {
-    let c0 = c.map(|x| x.to_array()[0]);
-    let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
-        let d = c[k] - f32x8::splat(c0[k]);
-        d.mul_add(d, sum)
-    });
+fn lanes_union<S: Isa>(isa: S, (c, r): &([S::F; 3], S::F)) -> [f32x4; 2] {
+    let c0 = [c[0].to_array()[0], c[1].to_array()[0], c[2].to_array()[0]];
+    let mut d2 = isa.splat(0.0);
+    for k in 0..3 {
+        let d = c[k] - isa.splat(c0[k]);
+        d2 = d.mul_add(d, d2);
+    }
     let reach = d2.sqrt() + *r;
     let far = if reach.is_finite().all() {
         reach.to_array().into_iter().fold(0.0f32, f32::max) + UNION_SLACK
@@ -304,8 +333,10 @@ fn world(
 impl SphereBatch {
     /// The bounding spheres and shape boxes of the held links of the subset's pairs at the anchor
     /// state, relative to the batch origin.
-    pub(super) fn prepare_held_bounds(
+    #[inline(always)]
+    pub(super) fn prepare_held_bounds<S: Store>(
         &self,
+        isa: S,
         model: &RobotModel,
         first: &[f64],
         workspace: &mut SphereBatchWorkspace,
@@ -315,7 +346,7 @@ impl SphereBatch {
             held_poses,
             origin,
             pair_exact_posed,
-            lane_boxes,
+            lanes,
             lane_boxes_chunk,
             ..
         } = workspace;
@@ -329,7 +360,10 @@ impl SphereBatch {
             h.bound
                 .map(|b| world(poses, h.link, &b, origin, BOUND_SLACK))
         }));
-        workspace_boxes_reset(self.box_sets.len(), lane_boxes, lane_boxes_chunk);
+        let lane_boxes = &mut S::data(lanes).lane_boxes;
+        lane_boxes.resize_with(self.box_sets.len(), Vec::new);
+        lane_boxes_chunk.clear();
+        lane_boxes_chunk.resize(self.box_sets.len(), usize::MAX);
         held.boxes.resize_with(self.held_links.len(), Vec::new);
         for (h, boxes) in self.held_links.iter().zip(&mut held.boxes) {
             let at = &poses.poses()[h.link];
@@ -340,7 +374,7 @@ impl SphereBatch {
                     .map(|(pose, half)| Box32::new(&(at * pose), *half, origin)),
             );
         }
-        self.prepare_set_balls(workspace);
+        self.prepare_set_balls(isa, workspace);
     }
 
     /// Starts a batch whose anchor matches the last one's ([`SphereBatch::is_prepared`]): the
@@ -358,17 +392,23 @@ impl SphereBatch {
 
     /// Appends this chunk's pairs that may touch in some of `lanes` (bits), with those lanes;
     /// the other pairs are proven apart in every lane of `lanes`.
-    pub(super) fn pair_masks(&self, workspace: &mut SphereBatchWorkspace, lanes: u32) {
+    #[inline(always)]
+    pub(super) fn pair_masks<S: Store>(
+        &self,
+        isa: S,
+        workspace: &mut SphereBatchWorkspace,
+        lanes: u32,
+    ) {
         let chunk = workspace.close_starts.len();
         // Each moved pair link's bounding sphere once, not once per pair (the held ones' are
         // the batch's, [`Self::prepare_set_balls`]).
         for (set, box_set) in self.box_sets.iter().enumerate() {
             if let End::Slot(_) = box_set.end {
-                self.set_ball(set, workspace);
+                self.set_ball(isa, set, workspace);
             }
         }
         for p in 0..self.pair_ends.len() {
-            let mask = self.pair_lanes(p, chunk, workspace, lanes);
+            let mask = self.pair_lanes(isa, p, chunk, workspace, lanes);
             if mask != 0 {
                 workspace.close.push((p as u32, mask));
             }
@@ -378,33 +418,37 @@ impl SphereBatch {
 
     /// Box set `set`'s bounding sphere in the lanes, and the sphere around its lanes; without
     /// one (no geometry, or a held link unposed) it reaches everywhere, so proves nothing.
-    fn set_ball(&self, set: usize, workspace: &mut SphereBatchWorkspace) {
+    #[inline(always)]
+    fn set_ball<S: Store>(&self, isa: S, set: usize, workspace: &mut SphereBatchWorkspace) {
         let ball = self
-            .end_bound(self.box_sets[set].end, workspace)
-            .unwrap_or(([f32x8::ZERO; 3], f32x8::splat(f32::INFINITY)));
-        workspace.set_unions[set] = lanes_union(&ball);
-        workspace.set_balls[set] = ball;
+            .end_bound(isa, self.box_sets[set].end, workspace)
+            .unwrap_or(([isa.splat(0.0); 3], isa.splat(f32::INFINITY)));
+        workspace.set_unions[set] = lanes_union(isa, &ball);
+        S::data(&mut workspace.lanes).set_balls[set] = ball;
     }
 
     /// Room for every box set's bounding spheres, and the held links' (the same in every
     /// chunk), once a batch.
-    fn prepare_set_balls(&self, workspace: &mut SphereBatchWorkspace) {
+    #[inline(always)]
+    fn prepare_set_balls<S: Store>(&self, isa: S, workspace: &mut SphereBatchWorkspace) {
         let sets = self.box_sets.len();
-        workspace
+        S::data(&mut workspace.lanes)
             .set_balls
-            .resize(sets, ([f32x8::ZERO; 3], f32x8::ZERO));
+            .resize(sets, ([isa.splat(0.0); 3], isa.splat(0.0)));
         workspace.set_unions.resize(sets, [f32x4::ZERO; 2]);
         for (set, box_set) in self.box_sets.iter().enumerate() {
             if let End::Held(_) = box_set.end {
-                self.set_ball(set, workspace);
+                self.set_ball(isa, set, workspace);
             }
         }
     }
 
     /// The lanes of `lanes` in which pair `p` is not proven apart: neither by its bounding
     /// spheres nor by the separating-axis test of every pair of its shapes' boxes.
-    fn pair_lanes(
+    #[inline(always)]
+    fn pair_lanes<S: Store>(
         &self,
+        isa: S,
         p: usize,
         chunk: usize,
         workspace: &mut SphereBatchWorkspace,
@@ -413,57 +457,65 @@ impl SphereBatch {
         let sets = self.pair_boxes[p];
         // Most pairs are far apart in all eight lanes: one scalar test of their lanes' unions
         // spares the lane test.
-        let [ua, ub] = sets.map(|s| &workspace.set_unions[s]);
+        let (ua, ub) = (
+            &workspace.set_unions[sets[0]],
+            &workspace.set_unions[sets[1]],
+        );
         if spheres_apart(ua, ub) {
             return 0;
         }
-        let (a, b) = (&workspace.set_balls[sets[0]], &workspace.set_balls[sets[1]]);
-        let d2 = (0..3).fold(f32x8::ZERO, |sum, k| {
+        let balls = &S::data(&mut workspace.lanes).set_balls;
+        let (a, b) = (&balls[sets[0]], &balls[sets[1]]);
+        let mut d2 = isa.splat(0.0);
+        for k in 0..3 {
             let d = a.0[k] - b.0[k];
-            d.mul_add(d, sum)
-        });
+            d2 = d.mul_add(d, d2);
+        }
         let reach = a.1 + b.1;
         let close = d2.simd_le(reach * reach).to_bitmask() & lanes;
         if close == 0 {
             return 0;
         }
-        self.boxes_unproven(sets, chunk, workspace, close)
+        self.boxes_unproven(isa, sets, chunk, workspace, close)
     }
 
     /// The lanes of `close` in which some pair of the shape boxes of box sets `sets` is
     /// separated neither by their AABBs nor along one of the separating axes.
-    fn boxes_unproven(
+    #[inline(always)]
+    fn boxes_unproven<S: Store>(
         &self,
+        isa: S,
         sets: [usize; 2],
         chunk: usize,
         workspace: &mut SphereBatchWorkspace,
         close: u32,
     ) -> u32 {
         for set in sets {
-            self.pose_boxes(set, chunk, workspace);
+            self.pose_boxes(isa, set, chunk, workspace);
         }
-        let [boxes_a, boxes_b] = sets.map(|set| workspace.lane_boxes[set].as_slice());
+        // The exact test's margin grows with the distance from the world origin.
+        let far = workspace.origin.amax() as f32;
+        let lane_boxes = &S::data(&mut workspace.lanes).lane_boxes;
+        let (boxes_a, boxes_b) = (&lane_boxes[sets[0]], &lane_boxes[sets[1]]);
         // No boxes (no shapes, or a held link unposed): nothing proven.
         if boxes_a.is_empty() || boxes_b.is_empty() {
             return close;
         }
-        // The exact test's margin grows with the distance from the world origin.
-        let far = workspace.origin.amax() as f32;
-        let base = f32x8::splat(BOUND_MARGIN as f32 + 1e-6 * far);
+        let base = isa.splat(BOUND_MARGIN as f32 + 1e-6 * far);
         // A lane is proven apart when every shape pair is; one pair not separated keeps it for
         // the exact test.
         let mut unproven = 0;
         for x in boxes_a {
             for y in boxes_b {
                 // The exact test's margin at these boxes (an upper bound on it).
-                let margin = base + f32x8::splat(1e-6) * x.reach.max(y.reach);
+                let margin = base + isa.splat(1e-6) * x.reach.max(y.reach);
                 let open = close & !unproven;
                 // The exact test's first shape-pair step: their AABBs, far cheaper than the axes.
-                let aabb = x.aabbs_apart(y, margin, f32x8::splat(PAIR_SLACK));
+                let aabb = x.aabbs_apart(y, margin, isa.splat(PAIR_SLACK));
                 if aabb & open == open {
                     continue;
                 }
-                let axes = separated(x, y, margin + f32x8::splat(PAIR_SLACK), open & !aabb);
+                let axes = separated(isa, x, y, margin + isa.splat(PAIR_SLACK), open & !aabb);
                 unproven |= open & !(aabb | axes);
                 if unproven == close {
                     return close;
@@ -475,15 +527,22 @@ impl SphereBatch {
 
     /// A pair end's bounding sphere in the lanes (a moved end's is its slot's, which covers the
     /// link's), `None` when there is none to prove anything with.
-    fn end_bound(&self, end: End, workspace: &SphereBatchWorkspace) -> Option<([f32x8; 3], f32x8)> {
+    #[inline(always)]
+    fn end_bound<S: Store>(
+        &self,
+        isa: S,
+        end: End,
+        workspace: &mut SphereBatchWorkspace,
+    ) -> Option<([S::F; 3], S::F)> {
         match end {
-            End::Slot(slot) => self.links[slot]
-                .bound
-                .map(|b| (workspace.slot_bounds[slot], f32x8::splat(b[3]))),
+            End::Slot(slot) => self.links[slot].bound.map(|b| {
+                let data: &LaneData<S::F> = S::data(&mut workspace.lanes);
+                (data.slot_bounds[slot], isa.splat(b[3]))
+            }),
             End::Held(h) => {
                 let held = &workspace.held;
                 let b = held.bounds[h].filter(|_| held.posed)?;
-                Some(([b[0], b[1], b[2]].map(f32x8::splat), f32x8::splat(b[3])))
+                Some((isa.splat3(&[b[0], b[1], b[2]]), isa.splat(b[3])))
             }
         }
     }
@@ -491,11 +550,17 @@ impl SphereBatch {
     /// Poses box set `set` in the lanes for chunk `chunk`, once: a link's boxes serve all its
     /// pairs. A held link's are its anchor boxes in every lane (none when it is unposed), posed
     /// once for the whole batch.
-    fn pose_boxes(&self, set: usize, chunk: usize, workspace: &mut SphereBatchWorkspace) {
+    #[inline(always)]
+    fn pose_boxes<S: Store>(
+        &self,
+        isa: S,
+        set: usize,
+        chunk: usize,
+        workspace: &mut SphereBatchWorkspace,
+    ) {
         let SphereBatchWorkspace {
-            lane_boxes,
+            lanes,
             lane_boxes_chunk,
-            poses,
             held,
             ..
         } = workspace;
@@ -507,26 +572,23 @@ impl SphereBatch {
             return;
         }
         lane_boxes_chunk[set] = stamp;
-        let out = &mut lane_boxes[set];
+        let data = S::data(lanes);
+        let mut out = std::mem::take(&mut data.lane_boxes[set]);
         out.clear();
         match self.box_sets[set].end {
-            End::Slot(slot) => out.extend(
-                self.box_sets[set]
-                    .boxes
-                    .iter()
-                    .map(|b| Box8::new(b, Some(&poses[slot]))),
-            ),
+            End::Slot(slot) => {
+                let pose = &data.poses[slot];
+                for b in &self.box_sets[set].boxes {
+                    out.push(Box8::new(isa, b, Some(pose)));
+                }
+            }
             End::Held(h) if held.posed => {
-                out.extend(held.boxes[h].iter().map(|b| Box8::new(b, None)));
+                for b in &held.boxes[h] {
+                    out.push(Box8::new(isa, b, None));
+                }
             }
             End::Held(_) => {}
         }
+        data.lane_boxes[set] = out;
     }
-}
-
-/// Room for `sets` box sets in the lanes, none posed yet (a new batch).
-fn workspace_boxes_reset(sets: usize, boxes: &mut Vec<Vec<Box8>>, chunks: &mut Vec<usize>) {
-    boxes.resize_with(sets, Vec::new);
-    chunks.clear();
-    chunks.resize(sets, usize::MAX);
 }
