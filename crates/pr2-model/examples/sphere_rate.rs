@@ -8,13 +8,14 @@
 //! ```
 //!
 //! With a check (and a spot) named, only that check's rates are measured (for an instruction
-//! count under callgrind).
+//! count under callgrind). The batches are measured with the best instructions the processor
+//! has (AVX2 and FMA on x86-64-v3) and with the target's baseline.
 
 #[path = "../benches/support/office.rs"]
 mod office;
 
 use office::{Check, Spot};
-use pr2_model::{RobotModel, SphereBatchWorkspace, SphereModel, SphereScene};
+use pr2_model::{RobotModel, Simd, SphereBatchWorkspace, SphereModel, SphereScene};
 use rand::{RngExt, SeedableRng};
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -104,41 +105,47 @@ fn rates(
             None => spheres.is_state_valid(model, s, &prepared, &mut workspace),
         }
     });
+    println!(
+        "{label}, {spot:?}: exact {:.3} M/s ({valid}/{iterations} valid); spheres single {:.3} M/s ({single_valid} valid)",
+        exact / 1e6,
+        single / 1e6,
+    );
     let plan = spheres.batch(model, &variables(model, check));
     let mut lanes = SphereBatchWorkspace::new(model);
     let mut out = Vec::new();
     let rounds = (iterations / 64).max(1);
-    let (scene_rate, clear) = per_second(rounds, |_| {
-        plan.scene_clear(
-            model,
-            spheres,
-            black_box(&batch),
-            &prepared,
-            &mut lanes,
-            &mut out,
+    for (simd, simd_name) in [(Simd::Best, "best"), (Simd::Baseline, "baseline")] {
+        lanes.set_simd(simd);
+        let (scene_rate, clear) = per_second(rounds, |_| {
+            plan.scene_clear(
+                model,
+                spheres,
+                black_box(&batch),
+                &prepared,
+                &mut lanes,
+                &mut out,
+            );
+            out.iter().all(|&v| v)
+        });
+        let (full_rate, full_valid) = per_second(rounds, |_| {
+            plan.check(
+                model,
+                spheres,
+                black_box(&batch),
+                &prepared,
+                &mut lanes,
+                &mut workspace,
+                &mut out,
+            );
+            out.iter().all(|&v| v)
+        });
+        println!(
+            "  batch, {simd_name} instructions: scene part {:.2} M/s ({clear}/{rounds} batches clear), \
+             full {:.3} M/s ({full_valid}/{rounds} batches valid)",
+            scene_rate * 64.0 / 1e6,
+            full_rate * 64.0 / 1e6,
         );
-        out.iter().all(|&v| v)
-    });
-    let (full_rate, full_valid) = per_second(rounds, |_| {
-        plan.check(
-            model,
-            spheres,
-            black_box(&batch),
-            &prepared,
-            &mut lanes,
-            &mut workspace,
-            &mut out,
-        );
-        out.iter().all(|&v| v)
-    });
-    println!(
-        "{label}, {spot:?}: exact {:.3} M/s ({valid}/{iterations} valid); spheres single {:.3} M/s ({single_valid} valid); \
-         batch scene part {:.2} M/s ({clear}/{rounds} batches clear), batch full {:.3} M/s ({full_valid}/{rounds} batches valid)",
-        exact / 1e6,
-        single / 1e6,
-        scene_rate * 64.0 / 1e6,
-        full_rate * 64.0 / 1e6,
-    );
+    }
 }
 
 /// Calls per second of `f` over `n` calls, and how many returned true.

@@ -15,8 +15,8 @@
 //!   [`CollisionScene`](::collision::CollisionScene) and for self-collision.
 //! - [`SphereModel`] covers the collision geometry with spheres for a conservative scene check
 //!   (never accepting what the exact checks reject), and [`SphereBatch`] checks many states of
-//!   one moving set of variables at once, eight SIMD lanes at a time; the exact checks stay the
-//!   reference and the default.
+//!   one moving set of variables at once, eight SIMD lanes at a time (AVX2 where the processor
+//!   has it, chosen at run time: [`Simd`]); the exact checks stay the reference and the default.
 //! - [`RobotModel::pr2`] is the project's PR2, written from the published PR2 facts with primitive
 //!   shapes (see `fixtures/pr2/README.md`).
 //! - [`RobotModel::ground_outlines`] projects chosen links' collision shapes on the ground plane

@@ -1466,7 +1466,7 @@ mod tests {
         let everything: Vec<usize> = (0..model.state_dim()).collect();
         let mut workspace = SphereBatchWorkspace::new(&model);
         let mut poses = LinkPoses::new(&model);
-        for variables in [
+        let sets = [
             group("left_arm"),
             group("right_arm"),
             group("base"),
@@ -1474,7 +1474,13 @@ mod tests {
             // The heading alone: the base position held.
             vec![2],
             everything,
-        ] {
+        ];
+        // Both instruction sets (the best one is the baseline where the processor has no AVX2).
+        for (simd, variables) in [Simd::Best, Simd::Baseline]
+            .into_iter()
+            .flat_map(|simd| sets.clone().map(|v| (simd, v)))
+        {
+            workspace.set_simd(simd);
             let plan = spheres.batch(&model, &variables);
             let mut batch = states(&model, &held, &variables, 3_000, &mut rng);
             // A few states that move a held variable too: checked one by one, same answers.
@@ -1510,7 +1516,7 @@ mod tests {
             let differ: Vec<usize> = (0..out.len()).filter(|&i| out[i] != scalar[i]).collect();
             assert!(
                 differ.is_empty(),
-                "{variables:?}: {} differ, first {:?}",
+                "{simd:?} {variables:?}: {} differ, first {:?}",
                 differ.len(),
                 differ.first().map(|&i| &batch[i])
             );
@@ -1664,7 +1670,12 @@ mod tests {
             SphereBatchWorkspace::new(&model),
             model.collision_workspace(),
         );
-        for variables in [group("left_arm"), group("right_arm"), everything] {
+        let sets = [group("left_arm"), group("right_arm"), everything];
+        for (simd, variables) in [Simd::Best, Simd::Baseline]
+            .into_iter()
+            .flat_map(|simd| sets.clone().map(|v| (simd, v)))
+        {
+            workspace.set_simd(simd);
             let plan = spheres.batch(&model, &variables);
             let batch = states(&model, &held, &variables, 4_000, &mut rng);
             let mut out = Vec::new();
