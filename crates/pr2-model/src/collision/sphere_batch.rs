@@ -1,10 +1,11 @@
 //! The sphere check of many states at once: the states of one moving set of variables (a motion
-//! segment's interpolated states, say) are checked eight at a time, one state per SIMD lane.
+//! segment's interpolated states, say) are checked eight at a time, one state per SIMD lane, in
+//! AVX2 where the processor has it and in the target's baseline otherwise (module `lanes`).
 //!
 //! Only the links the variables move (and that carry geometry) are posed, in structure-of-arrays
-//! form (each of a pose's twelve numbers is one `f32x8` holding it for eight states); a link fixed
-//! to a moved one rides on its parent's pose. The box around all links' bounding spheres in all
-//! eight lanes is compared with the obstacles' boxes; only the obstacles it meets are tested, each
+//! form (each of a pose's twelve numbers is one eight-lane value holding it for eight states); a
+//! link fixed to a moved one rides on its parent's pose. The box around all links' bounding
+//! spheres in all eight lanes is compared with the obstacles' boxes; only the obstacles it meets are tested, each
 //! link through its bounding sphere, then blocks of [`GROUP`] groups of [`GROUP`] spheres, each
 //! under its own bound, eight lanes at a time; a chunk stops at the first link after which every
 //! lane has met the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres,
