@@ -143,21 +143,26 @@ impl<F: Lane> Pose8<F> {
     /// `self ∘ other`.
     #[inline(always)]
     fn then(&self, other: &Self) -> Self {
-        let (a, b) = (&self.r, &other.r);
-        let r = arr9(
+        Self {
+            r: self.rotate(&other.r),
+            t: self.apply_v(other.t),
+        }
+    }
+
+    /// This pose's rotation times the rotation `m` (rows).
+    #[inline(always)]
+    fn rotate(&self, m: &[F; 9]) -> [F; 9] {
+        let a = &self.r;
+        arr9(
             #[inline(always)]
             |k| {
                 let (i, j) = (k / 3, k % 3);
                 a[3 * i].mul_add(
-                    b[j],
-                    a[3 * i + 1].mul_add(b[3 + j], a[3 * i + 2] * b[6 + j]),
+                    m[j],
+                    a[3 * i + 1].mul_add(m[3 + j], a[3 * i + 2] * m[6 + j]),
                 )
             },
-        );
-        Self {
-            r,
-            t: self.apply_v(other.t),
-        }
+        )
     }
 
     /// `self ∘ translation(d)`: the rotation kept, the translation moved by the turned `d`.
@@ -783,17 +788,10 @@ impl SphereBatch {
 
             #[inline(always)]
             fn call<S: Store>(self, isa: S) {
-                let Lanes {
-                    batch,
-                    model,
-                    states,
-                    scene,
-                    prepare,
-                    workspace,
-                    out,
-                    odd,
-                } = self;
-                batch.scene_lanes(isa, model, states, scene, prepare, workspace, out, odd);
+                let (batch, model, states, scene) =
+                    (self.batch, self.model, self.states, self.scene);
+                let (workspace, out, odd) = (self.workspace, self.out, self.odd);
+                batch.scene_lanes(isa, model, states, scene, self.prepare, workspace, out, odd);
             }
         }
         let simd = workspace.simd;

@@ -18,7 +18,7 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 use wide::f32x4;
 
-use super::lanes::{Isa, Lane, Mask, arr3, arr9};
+use super::lanes::{Isa, Lane, Mask, arr3};
 use super::{BOUND_SLACK, End, LaneData, Pose8, SphereBatch, SphereBatchWorkspace, Store};
 use crate::collision::spheres::SphereModel;
 use crate::collision::{BOUND_MARGIN, LinkSphere};
@@ -165,20 +165,7 @@ impl<F: Lane> Box8<F> {
         let m = isa.splat9(&b.axes);
         let (c, a) = match pose {
             None => (isa.splat3(&b.center), m),
-            Some(pose) => {
-                let r = &pose.r;
-                let a = arr9(
-                    #[inline(always)]
-                    |k| {
-                        let (i, j) = (k / 3, k % 3);
-                        r[3 * i].mul_add(
-                            m[j],
-                            r[3 * i + 1].mul_add(m[3 + j], r[3 * i + 2] * m[6 + j]),
-                        )
-                    },
-                );
-                (pose.apply(isa, &b.center), a)
-            }
+            Some(pose) => (pose.apply(isa, &b.center), pose.rotate(&m)),
         };
         let h = isa.splat3(&b.half);
         let e = arr3(
