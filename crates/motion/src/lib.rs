@@ -17,8 +17,8 @@ pub mod validity;
 pub use path::{InvalidSegment, SimplifySettings, check_path, interpolate_path, path_length};
 pub use rrt::{Budget, PlanOutcome, PlannerStatistics, RrtConnect, RrtConnectSettings};
 pub use space::{
-    CompoundSpace, Interval, JointRange, RealVectorSpace, Se2Space, SpaceError, StateError,
-    StateSpace,
+    CompoundSpace, Interval, JointRange, KnownSpace, RealVectorSpace, Se2Space, SpaceError,
+    StateError, StateSpace,
 };
 pub use space_information::{PlanError, SpaceInformation};
 pub use subspace::{Subspace, SubspaceError};

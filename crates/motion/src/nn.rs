@@ -19,6 +19,8 @@ pub fn default_tree_crossover(dimension: usize) -> usize {
 
 const LEAF_CAPACITY: usize = 24;
 const DEGREE: usize = 8;
+/// Points measured in one [`StateSpace::distances_below`] call of a scan.
+const RUN: usize = 8;
 
 #[derive(Debug, Clone)]
 struct Node {
@@ -208,11 +210,14 @@ impl NearestNeighbors {
         }
         if self.nodes.is_empty() {
             let mut best = (f64::INFINITY, 0usize);
-            for (i, p) in self.data.chunks_exact(self.dimension).enumerate() {
-                let d = space.distance_below(p, query, best.0);
-                if d < best.0 {
-                    best = (d, i);
+            let mut points = self.data.chunks_exact(self.dimension);
+            for start in (0..self.len()).step_by(RUN) {
+                let mut run: [&[f64]; RUN] = [&[]; RUN];
+                let n = RUN.min(self.len() - start);
+                for (slot, p) in run.iter_mut().zip(points.by_ref().take(n)) {
+                    *slot = p;
                 }
+                self.closest_of(space, &run[..n], query, &mut best, |k| start + k);
             }
             return Some((best.1, best.0));
         }
@@ -220,6 +225,28 @@ impl NearestNeighbors {
         let mut best = (space.distance(self.point(root_pivot), query), root_pivot);
         self.search(space, 0, query, &mut best);
         Some((best.1, best.0))
+    }
+
+    /// Makes `best` the nearest of `points` to `query` where one is nearer, `index(k)` naming
+    /// point `k`. Measured together under the best at the start, which is no smaller than the
+    /// best when each is compared, every point nearer than the best so far has its exact
+    /// distance and no other passes: the answer is the one-by-one scan's.
+    fn closest_of<S: StateSpace + ?Sized>(
+        &self,
+        space: &S,
+        points: &[&[f64]],
+        query: &[f64],
+        best: &mut (f64, usize),
+        index: impl Fn(usize) -> usize,
+    ) {
+        let mut distances = [0.0; RUN];
+        let distances = &mut distances[..points.len()];
+        space.distances_below(points, query, best.0, distances);
+        for (k, &d) in distances.iter().enumerate() {
+            if d < best.0 {
+                *best = (d, index(k));
+            }
+        }
     }
 
     fn search<S: StateSpace + ?Sized>(
@@ -231,25 +258,37 @@ impl NearestNeighbors {
     ) {
         let n = &self.nodes[node];
         if n.children.is_empty() {
-            for &p in &n.points {
-                let d = space.distance_below(self.point(p as usize), query, best.0);
-                if d < best.0 {
-                    *best = (d, p as usize);
+            for run in n.points.chunks(RUN) {
+                let mut points: [&[f64]; RUN] = [&[]; RUN];
+                for (slot, &p) in points.iter_mut().zip(run) {
+                    *slot = self.point(p as usize);
                 }
+                self.closest_of(space, &points[..run.len()], query, best, |k| {
+                    run[k] as usize
+                });
             }
             return;
         }
+        // A child at least `radius` past the best is never searched and its pivot is no nearer,
+        // so its distance is needed only below that bound (at most the largest, taken before
+        // the best shrinks). Leaving it out of `closest` only weakens the hyperplane bound
+        // below, and the children searched come in the same order, so the answer is the same.
+        let mut pivots: [&[f64]; DEGREE] = [&[]; DEGREE];
+        let mut far = 0.0f64;
+        for (slot, &c) in pivots.iter_mut().zip(&n.children) {
+            let child = &self.nodes[c as usize];
+            *slot = self.point(child.pivot as usize);
+            far = far.max(best.0 + child.radius);
+        }
+        let mut distances = [0.0; DEGREE];
+        let count = n.children.len();
+        space.distances_below(&pivots[..count], query, far, &mut distances[..count]);
         let mut order = [(0.0f64, 0u32); DEGREE];
         let mut open = 0;
-        for &c in &n.children {
+        for (&c, &d) in n.children.iter().zip(&distances) {
             let child = &self.nodes[c as usize];
             let pivot = child.pivot as usize;
-            // A child at least `radius` past the best is never searched and its pivot is no
-            // nearer, so its distance is needed only below that bound. Leaving it out of
-            // `closest` only weakens the hyperplane bound below, and the children searched
-            // come in the same order, so the answer is the same.
             let far = best.0 + child.radius;
-            let d = space.distance_below(self.point(pivot), query, far);
             if d >= far {
                 continue;
             }

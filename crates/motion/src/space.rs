@@ -12,6 +12,8 @@ use std::sync::Arc;
 
 use rand::{Rng, RngExt};
 
+mod lanes;
+
 /// A closed interval `[low, high]` bounding one state dimension.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Interval {
@@ -120,6 +122,15 @@ pub trait StateSpace: Send + Sync + Debug {
         let _ = bound;
         self.distance(a, b)
     }
+    /// [`StateSpace::distance_below`] from each of `points` to `b`, all under `bound`, into
+    /// `out` (as long as `points`). A nearest-neighbour scan measures its points in such runs.
+    /// The default measures them one by one; this crate's spaces (and a [`CompoundSpace`] of
+    /// them, [`KnownSpace`]) measure four at a time in SIMD lanes, to the same bits.
+    fn distances_below(&self, points: &[&[f64]], b: &[f64], bound: f64, out: &mut [f64]) {
+        for (p, o) in points.iter().zip(out.iter_mut()) {
+            *o = self.distance_below(p, b, bound);
+        }
+    }
     /// Writes the state a fraction `t ∈ [0, 1]` of the way from `a` to `b` into `out`.
     fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]);
     /// Brings `state` into bounds (clamping, or wrapping for continuous components).
@@ -153,6 +164,12 @@ pub trait StateSpace: Send + Sync + Debug {
     /// valid segment fraction.
     fn valid_segment_count_per(&self, a: &[f64], b: &[f64], fractions: &[f64]) -> usize {
         self.valid_segment_count(a, b, fractions[0])
+    }
+    /// This space by value, if it is one of this crate's own: a [`CompoundSpace`] of such
+    /// components measures distances without a virtual call per component (the nearest-neighbour
+    /// search's inner loop). Other spaces keep the default, `None`.
+    fn known_space(&self) -> Option<KnownSpace> {
+        None
     }
     /// Checks length, finiteness and bounds of a state.
     fn validate_state(&self, state: &[f64]) -> Result<(), StateError> {
@@ -197,6 +214,9 @@ macro_rules! forward_state_space {
             fn distance_below(&self, a: &[f64], b: &[f64], bound: f64) -> f64 {
                 (**self).distance_below(a, b, bound)
             }
+            fn distances_below(&self, points: &[&[f64]], b: &[f64], bound: f64, out: &mut [f64]) {
+                (**self).distances_below(points, b, bound, out)
+            }
             fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
                 (**self).interpolate(a, b, t, out)
             }
@@ -221,8 +241,32 @@ macro_rules! forward_state_space {
             fn validate_state(&self, state: &[f64]) -> Result<(), StateError> {
                 (**self).validate_state(state)
             }
+            fn known_space(&self) -> Option<KnownSpace> {
+                (**self).known_space()
+            }
         }
     };
+}
+
+/// One of this crate's spaces, by value ([`StateSpace::known_space`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum KnownSpace {
+    /// An SE(2) space.
+    Se2(Se2Space),
+    /// A box of joints.
+    RealVector(RealVectorSpace),
+}
+
+impl KnownSpace {
+    /// The space's distance, as its own [`StateSpace::distance`] computes it (the same call,
+    /// made statically).
+    #[inline]
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        match self {
+            KnownSpace::Se2(s) => s.distance(a, b),
+            KnownSpace::RealVector(s) => s.distance(a, b),
+        }
+    }
 }
 forward_state_space!(Box);
 forward_state_space!(Arc);
@@ -312,6 +356,17 @@ impl Se2Space {
 impl StateSpace for Se2Space {
     fn dimension(&self) -> usize {
         3
+    }
+    fn known_space(&self) -> Option<KnownSpace> {
+        Some(KnownSpace::Se2(self.clone()))
+    }
+    fn distances_below(&self, points: &[&[f64]], b: &[f64], _bound: f64, out: &mut [f64]) {
+        lanes::in_lanes(
+            points,
+            out,
+            |p| lanes::se2_space(p, b),
+            |p| self.distance(p, b),
+        );
     }
     fn bounds(&self) -> &[Interval] {
         &self.bounds
@@ -466,6 +521,17 @@ impl StateSpace for RealVectorSpace {
     fn dimension(&self) -> usize {
         self.bounds.len()
     }
+    fn known_space(&self) -> Option<KnownSpace> {
+        Some(KnownSpace::RealVector(self.clone()))
+    }
+    fn distances_below(&self, points: &[&[f64]], b: &[f64], _bound: f64, out: &mut [f64]) {
+        lanes::in_lanes(
+            points,
+            out,
+            |p| lanes::real_vector_space(self, p, b),
+            |p| self.distance(p, b),
+        );
+    }
     fn bounds(&self) -> &[Interval] {
         &self.bounds
     }
@@ -541,6 +607,9 @@ pub struct CompoundSpace {
     components: Vec<(Arc<dyn StateSpace>, f64)>,
     offsets: Vec<usize>,
     bounds: Vec<Interval>,
+    /// The components by value with their weights and ranges, when every one is a
+    /// [`KnownSpace`]: distances then take no virtual call.
+    known: Option<Vec<(KnownSpace, f64, std::ops::Range<usize>)>>,
 }
 
 impl CompoundSpace {
@@ -562,10 +631,16 @@ impl CompoundSpace {
             bounds.extend_from_slice(space.bounds());
             offsets.push(bounds.len());
         }
+        let known = components
+            .iter()
+            .zip(offsets.windows(2))
+            .map(|((space, w), o)| Some((space.known_space()?, *w, o[0]..o[1])))
+            .collect();
         Ok(CompoundSpace {
             components,
             offsets,
             bounds,
+            known,
         })
     }
 
@@ -613,6 +688,15 @@ impl StateSpace for CompoundSpace {
         // Left to right from +0, as a plain sum; the first term is never −0, so the start's
         // sign changes nothing.
         let mut total = 0.0;
+        if let Some(known) = &self.known {
+            for (space, w, r) in known {
+                total += w * space.distance(&a[r.clone()], &b[r.clone()]);
+                if total >= bound {
+                    break;
+                }
+            }
+            return total;
+        }
         for (space, w, r) in self.parts() {
             total += w * space.distance(&a[r.clone()], &b[r]);
             if total >= bound {
@@ -620,6 +704,15 @@ impl StateSpace for CompoundSpace {
             }
         }
         total
+    }
+    fn distances_below(&self, points: &[&[f64]], b: &[f64], bound: f64, out: &mut [f64]) {
+        let scalar = |p: &[f64]| self.distance_below(p, b, bound);
+        match &self.known {
+            Some(known) => {
+                lanes::in_lanes(points, out, |p| lanes::compound(known, p, b, bound), scalar)
+            }
+            None => points.iter().zip(out).for_each(|(p, o)| *o = scalar(p)),
+        }
     }
     fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
         for (space, _, r) in self.parts() {
@@ -805,6 +898,52 @@ mod tests {
                 let detour = space.distance(&a, &c) + space.distance(&c, &b);
                 prop_assert!(dab <= detour + 1e-9, "{:?}: {} > {}", space, dab, detour);
                 prop_assert!(dab <= space.maximum_extent() + 1e-9);
+            }
+        }
+
+        #[test]
+        fn distances_in_lanes_are_the_distances_one_by_one(
+            raw in proptest::collection::vec(0.0f64..1.0, 6 * 11),
+            far in proptest::collection::vec(prop_oneof![
+                6 => Just(0.0),
+                1 => Just(1e3),
+                1 => Just(f64::NAN),
+            ], 11),
+            fraction in prop_oneof![1 => Just(f64::INFINITY), 3 => 0.0f64..=1.2],
+            count in 0usize..=10,
+        ) {
+            // A mobile arm whose second joint wraps, with a weight, the SE(2)-only compound and
+            // the plain spaces; states in bounds, but now and then a coordinate turned far
+            // outside its period (the lanes' fallback) or NaN.
+            let mobile = CompoundSpace::new(vec![(Arc::new(se2()), 1.0), (Arc::new(arm()), 0.7)])
+                .expect("valid");
+            let base = CompoundSpace::unweighted(vec![Arc::new(se2())]).expect("valid");
+            let (plane, joints) = (se2(), arm());
+            let spaces: [&dyn StateSpace; 4] = [&mobile, &base, &plane, &joints];
+            for space in spaces {
+                let n = space.dimension();
+                let states: Vec<Vec<f64>> = (0..11)
+                    .map(|k| {
+                        let mut s = state_in(space, &raw[6 * k..6 * k + n]);
+                        s[k % n] += far[k];
+                        s
+                    })
+                    .collect();
+                let (query, points) = states.split_last().expect("states");
+                let points: Vec<&[f64]> = points[..count].iter().map(|p| p.as_slice()).collect();
+                let bound = fraction * space.maximum_extent();
+                let mut out = vec![-1.0; count];
+                space.distances_below(&points, query, bound, &mut out);
+                for (p, d) in points.iter().zip(&out) {
+                    let exact = space.distance(p, query);
+                    if exact < bound {
+                        prop_assert_eq!(d.to_bits(), exact.to_bits(), "{:?} to {:?}", p, query);
+                    } else if !exact.is_nan() {
+                        prop_assert!(*d >= bound, "{} for {} past {}", d, exact, bound);
+                    } else {
+                        prop_assert!(d.is_nan() || *d >= bound, "{} for NaN", d);
+                    }
+                }
             }
         }
 
