@@ -4,9 +4,12 @@
 //! of that buffer; from the crossover on, a metric tree in the spirit of OMPL's GNAT is built and
 //! kept up to date incrementally. Wherever only a distance below the best so far matters (scans
 //! of points, the nearest pivot of an insert or a split), it is taken with
-//! [`StateSpace::distance_below`], so a compound space skips components once past the best. The tree prunes with the triangle inequality only (covering radii
-//! and the generalised-hyperplane bound between sibling pivots), so it is exact for every metric
-//! here, SE(2) wrap-around and compound weights included.
+//! [`StateSpace::distance_below`], so a compound space skips components once past the best; the
+//! scans of leaves and of the linear buffer, and a node's child pivots, are measured in runs
+//! ([`StateSpace::distances_below`], four at a time in SIMD lanes for this crate's spaces).
+//! The tree prunes with the triangle inequality only (covering radii and the
+//! generalised-hyperplane bound between sibling pivots), so it is exact for every metric here,
+//! SE(2) wrap-around and compound weights included.
 
 use crate::space::StateSpace;
 

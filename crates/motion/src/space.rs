@@ -5,6 +5,10 @@
 //!   weight 0.5).
 //! * [`RealVectorSpace`]: bounded joints, L2 distance, continuous joints wrapping over their bounds.
 //! * [`CompoundSpace`]: components with weights; distance and extent are weighted sums.
+//!
+//! [`StateSpace::distances_below`] measures many states to one (a nearest-neighbour scan's
+//! points); these spaces, and compounds of them ([`KnownSpace`]), do it four at a time in f64
+//! SIMD lanes (module `lanes`), to the same bits as one by one.
 
 use std::f64::consts::{PI, TAU};
 use std::fmt::Debug;
