@@ -366,6 +366,69 @@ mod tests {
         Se2Space::new(Interval::new(-1.0, 1.0), Interval::new(-1.0, 1.0)).expect("valid")
     }
 
+    /// A space measured one by one: `inner`'s metric through the trait's default
+    /// `distances_below`, as a space from outside this crate would be.
+    #[derive(Debug)]
+    struct OneByOne<S>(S);
+
+    impl<S: StateSpace> StateSpace for OneByOne<S> {
+        fn dimension(&self) -> usize {
+            self.0.dimension()
+        }
+        fn bounds(&self) -> &[Interval] {
+            self.0.bounds()
+        }
+        fn sample_uniform(&self, rng: &mut dyn rand::Rng, out: &mut [f64]) {
+            self.0.sample_uniform(rng, out)
+        }
+        fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+            self.0.distance(a, b)
+        }
+        fn distance_below(&self, a: &[f64], b: &[f64], bound: f64) -> f64 {
+            self.0.distance_below(a, b, bound)
+        }
+        fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
+            self.0.interpolate(a, b, t, out)
+        }
+        fn enforce_bounds(&self, state: &mut [f64]) {
+            self.0.enforce_bounds(state)
+        }
+        fn maximum_extent(&self) -> f64 {
+            self.0.maximum_extent()
+        }
+    }
+
+    /// The answers (index and distance bits) of `space` and of `OneByOne(space)` on the same
+    /// points, queries and index.
+    fn answers_in_lanes_and_one_by_one<S: StateSpace + Clone>(
+        space: &S,
+        seed: u64,
+        count: usize,
+        crossover: usize,
+    ) {
+        let plain = OneByOne(space.clone());
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = space.dimension();
+        let (mut lanes, mut one) = (
+            NearestNeighbors::new(n, crossover),
+            NearestNeighbors::new(n, crossover),
+        );
+        let mut s = vec![0.0; n];
+        for k in 0..count {
+            space.sample_uniform(&mut rng, &mut s);
+            // Repeated points make ties, which both must break alike.
+            let repeat = k % 5 == 4;
+            for _ in 0..1 + usize::from(repeat) {
+                lanes.add(space, &s);
+                one.add(&plain, &s);
+            }
+            space.sample_uniform(&mut rng, &mut s);
+            let got = lanes.nearest_with_distance(space, &s).expect("non-empty");
+            let expected = one.nearest_with_distance(&plain, &s).expect("non-empty");
+            assert_eq!((got.0, got.1.to_bits()), (expected.0, expected.1.to_bits()));
+        }
+    }
+
     #[test]
     fn empty_set_has_no_nearest() {
         let nn = NearestNeighbors::new(3, 0);
@@ -411,6 +474,18 @@ mod tests {
             check_matches_brute_force(&se2(), seed, count, usize::MAX);
             check_matches_brute_force(&compound, seed, count, 64);
             check_matches_brute_force(&compound, seed, count, 0);
+        }
+
+        #[test]
+        fn answers_in_lanes_are_the_answers_one_by_one(seed in 0u64..1000, count in 1usize..400) {
+            let compound = CompoundSpace::new(vec![
+                (Arc::new(se2()) as Arc<dyn StateSpace>, 1.0),
+                (Arc::new(RealVectorSpace::new(&[JointRange::continuous(), JointRange::bounded(-2.0, 0.0)]).expect("valid")), 0.5),
+            ]).expect("valid");
+            for crossover in [0, 64, usize::MAX] {
+                answers_in_lanes_and_one_by_one(&compound, seed, count, crossover);
+                answers_in_lanes_and_one_by_one(&se2(), seed, count, crossover);
+            }
         }
     }
 }
