@@ -127,7 +127,8 @@ pub trait StateSpace: Send + Sync + Debug {
         self.distance(a, b)
     }
     /// [`StateSpace::distance_below`] from each of `points` to `b`, all under `bound`, into
-    /// `out` (as long as `points`). A nearest-neighbour scan measures its points in such runs.
+    /// `out`, one per point (as many as the shorter of the two holds; the rest of `out` is left
+    /// as it was). A nearest-neighbour scan measures its points in such runs.
     /// The default measures them one by one; this crate's spaces (and a [`CompoundSpace`] of
     /// them, [`KnownSpace`]) measure four at a time in SIMD lanes, to the same bits.
     fn distances_below(&self, points: &[&[f64]], b: &[f64], bound: f64, out: &mut [f64]) {
@@ -936,8 +937,10 @@ mod tests {
                 let (query, points) = states.split_last().expect("states");
                 let points: Vec<&[f64]> = points[..count].iter().map(|p| p.as_slice()).collect();
                 let bound = fraction * space.maximum_extent();
-                let mut out = vec![-1.0; count];
+                // One more slot than points: it stays as it was, as the default leaves it.
+                let mut out = vec![-1.0; count + 1];
                 space.distances_below(&points, query, bound, &mut out);
+                prop_assert_eq!(out.pop(), Some(-1.0));
                 for (p, d) in points.iter().zip(&out) {
                     let exact = space.distance(p, query);
                     if exact < bound {

@@ -142,6 +142,9 @@ pub(super) fn in_lanes(
     lanes: impl Fn(&[&[f64]; LANES]) -> Option<[f64; LANES]>,
     scalar: impl Fn(&[f64]) -> f64,
 ) {
+    // As the one-by-one default: as many as the shorter of the two.
+    let n = points.len().min(out.len());
+    let (points, out) = (&points[..n], &mut out[..n]);
     let mut batches = points.chunks_exact(LANES);
     let mut outs = out.chunks_exact_mut(LANES);
     for (batch, into) in batches.by_ref().zip(outs.by_ref()) {
