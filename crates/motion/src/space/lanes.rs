@@ -1,5 +1,5 @@
 //! Distances from one state to four others at once, one per f64 SIMD lane (`wide`'s `f64x4`),
-//! for compounds of this crate's spaces ([`KnownSpace`]).
+//! for this crate's spaces and compounds of them ([`KnownSpace`]).
 //!
 //! Each lane computes exactly what the scalar metric computes, operation for operation and in
 //! the same order (no fused multiply-adds, sums left to right), with the branches of the
