@@ -213,15 +213,8 @@ impl NearestNeighbors {
         }
         if self.nodes.is_empty() {
             let mut best = (f64::INFINITY, 0usize);
-            let mut points = self.data.chunks_exact(self.dimension);
-            for start in (0..self.len()).step_by(RUN) {
-                let mut run: [&[f64]; RUN] = [&[]; RUN];
-                let n = RUN.min(self.len() - start);
-                for (slot, p) in run.iter_mut().zip(points.by_ref().take(n)) {
-                    *slot = p;
-                }
-                self.closest_of(space, &run[..n], query, &mut best, |k| start + k);
-            }
+            let points = self.data.chunks_exact(self.dimension).enumerate();
+            self.closest_of(space, points, query, &mut best);
             return Some((best.1, best.0));
         }
         let root_pivot = self.nodes[0].pivot as usize;
@@ -230,24 +223,33 @@ impl NearestNeighbors {
         Some((best.1, best.0))
     }
 
-    /// Makes `best` the nearest of `points` to `query` where one is nearer, `index(k)` naming
-    /// point `k`. Measured together under the best at the start, which is no smaller than the
-    /// best when each is compared, every point nearer than the best so far has its exact
-    /// distance and no other passes: the answer is the one-by-one scan's.
-    fn closest_of<S: StateSpace + ?Sized>(
+    /// Makes `best` the nearest of `points` (index, point) to `query` where one is nearer,
+    /// measuring them in runs of [`RUN`]. Measured together under the best at the run's start,
+    /// which is no smaller than the best when each is compared, every point nearer than the best
+    /// so far has its exact distance and no other passes: the answer is the one-by-one scan's.
+    fn closest_of<'a, S: StateSpace + ?Sized>(
         &self,
         space: &S,
-        points: &[&[f64]],
+        mut points: impl Iterator<Item = (usize, &'a [f64])>,
         query: &[f64],
         best: &mut (f64, usize),
-        index: impl Fn(usize) -> usize,
     ) {
-        let mut distances = [0.0; RUN];
-        let distances = &mut distances[..points.len()];
-        space.distances_below(points, query, best.0, distances);
-        for (k, &d) in distances.iter().enumerate() {
-            if d < best.0 {
-                *best = (d, index(k));
+        loop {
+            let (mut run, mut indices): ([&[f64]; RUN], [usize; RUN]) = ([&[]; RUN], [0; RUN]);
+            let mut n = 0;
+            for (i, p) in points.by_ref().take(RUN) {
+                (run[n], indices[n]) = (p, i);
+                n += 1;
+            }
+            if n == 0 {
+                return;
+            }
+            let mut distances = [0.0; RUN];
+            space.distances_below(&run[..n], query, best.0, &mut distances[..n]);
+            for (&d, &i) in distances[..n].iter().zip(&indices) {
+                if d < best.0 {
+                    *best = (d, i);
+                }
             }
         }
     }
@@ -261,15 +263,11 @@ impl NearestNeighbors {
     ) {
         let n = &self.nodes[node];
         if n.children.is_empty() {
-            for run in n.points.chunks(RUN) {
-                let mut points: [&[f64]; RUN] = [&[]; RUN];
-                for (slot, &p) in points.iter_mut().zip(run) {
-                    *slot = self.point(p as usize);
-                }
-                self.closest_of(space, &points[..run.len()], query, best, |k| {
-                    run[k] as usize
-                });
-            }
+            let points = n
+                .points
+                .iter()
+                .map(|&p| (p as usize, self.point(p as usize)));
+            self.closest_of(space, points, query, best);
             return;
         }
         // A child at least `radius` past the best is never searched and its pivot is no nearer,
