@@ -4,11 +4,11 @@
 //! random ones in the office the sphere check accepts.
 //!
 //! ```text
-//! cargo run --release -p pr2-model --example sphere_rate -- 200000 [left|base|both|whole [free|near]]
+//! cargo run --release -p pr2-model --example sphere_rate -- 200000 [left|base|both|whole [free|near [best|baseline]]]
 //! ```
 //!
 //! With a check (and a spot) named, only that check's rates are measured (for an instruction
-//! count under callgrind). The batches are measured with the best instructions the processor
+//! count under callgrind), and with an instruction set named, only that one's batches. The batches are measured with the best instructions the processor
 //! has (AVX2 and FMA on x86-64-v3) and with the target's baseline.
 
 #[path = "../benches/support/office.rs"]
@@ -114,7 +114,11 @@ fn rates(
     let mut lanes = SphereBatchWorkspace::new(model);
     let mut out = Vec::new();
     let rounds = (iterations / 64).max(1);
+    let simd_only = std::env::args().nth(4);
     for (simd, simd_name) in [(Simd::Best, "best"), (Simd::Baseline, "baseline")] {
+        if simd_only.as_deref().is_some_and(|o| o != simd_name) {
+            continue;
+        }
         lanes.set_simd(simd);
         let (scene_rate, clear) = per_second(rounds, |_| {
             plan.scene_clear(

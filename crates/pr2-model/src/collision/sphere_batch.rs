@@ -39,7 +39,7 @@ use super::{CollisionSubset, CollisionWorkspace};
 use crate::fk::LinkPoses;
 use crate::model::{JointKind, JointValue, RobotModel};
 use lanes::{Baseline, Isa, LANES, Lane, Mask, arr3, arr9};
-use self_pairs::{Box8, BoxSet, HeldBounds, HeldLink, shape_boxes};
+use self_pairs::{Box8, BoxSet, HeldBounds, HeldLink, HeldPartners, PartnerBlock, shape_boxes};
 
 pub use lanes::Simd;
 
@@ -303,6 +303,10 @@ pub struct SphereBatch {
     /// The moving variables (sorted, each once) and the others.
     moving: Vec<usize>,
     held: Vec<usize>,
+    /// Per moving variable, its index and limits (infinite where it has none).
+    moving_limits: Vec<(usize, f64, f64)>,
+    /// `held` as runs of consecutive variables (an arm's neighbours are whole groups).
+    held_runs: Vec<std::ops::Range<usize>>,
     /// Per self-collision pair of the subset, where each link's spheres come from.
     pair_ends: Vec<[End; 2]>,
     /// Per pair, each end's place in `box_sets`.
@@ -310,6 +314,10 @@ pub struct SphereBatch {
     /// Per link of the pairs, its shape boxes (posed in the lanes once a chunk, for all its
     /// pairs).
     box_sets: Vec<BoxSet>,
+    /// The pairs with one moved end, grouped by it (their first test, eight at a time).
+    held_partners: Vec<HeldPartners>,
+    /// The other pairs (both ends moved), tested one at a time.
+    moved_pairs: Vec<u32>,
     /// The held links of those pairs, with their shape boxes.
     held_links: Vec<HeldLink>,
     /// Per pair, the moved links whose poses its exact test needs (its links and their moved
@@ -362,6 +370,9 @@ pub struct SphereBatchWorkspace {
     lane_boxes_chunk: Vec<usize>,
     /// Per box set, one sphere around its bounding sphere's eight lanes.
     set_unions: Vec<[wide::f32x4; 2]>,
+    /// Per group of [`SphereBatch::held_partners`], its held ends' spheres around their lanes,
+    /// eight to a block (made with those spheres, once a batch).
+    partner_blocks: Vec<Vec<PartnerBlock>>,
     /// Per chunk, the pairs (by index, with a lane mask) whose spheres meet in some of its lanes
     /// that are clear of the scene: chunk `c`'s are `close[close_starts[c]..close_starts[c + 1]]`.
     close: Vec<(u32, u32)>,
@@ -491,6 +502,7 @@ impl SphereBatchWorkspace {
             held: HeldBounds::default(),
             lane_boxes_chunk: Vec::new(),
             set_unions: Vec::new(),
+            partner_blocks: Vec::new(),
             close: Vec::new(),
             close_starts: Vec::new(),
             lane_of: Vec::new(),
@@ -645,6 +657,13 @@ impl SphereModel {
         let held: Vec<usize> = (0..model.state_dim())
             .filter(|v| moving.binary_search(v).is_err())
             .collect();
+        let moving_limits = moving
+            .iter()
+            .map(|&v| match model.variables[v].bounds {
+                Some(b) => (v, b.lower, b.upper),
+                None => (v, f64::NEG_INFINITY, f64::INFINITY),
+            })
+            .collect();
         let subset = model.collision_subset(variables);
         let mut held_links: Vec<HeldLink> = Vec::new();
         // Per link of a pair, its place in `box_sets`.
@@ -666,7 +685,7 @@ impl SphereModel {
             });
             (box_sets[i].end, i)
         };
-        let (pair_ends, pair_boxes) = subset
+        let (pair_ends, pair_boxes): (Vec<_>, Vec<[usize; 2]>) = subset
             .pairs
             .iter()
             .map(|&(a, b)| {
@@ -674,6 +693,7 @@ impl SphereModel {
                 ([ea, eb], [ia, ib])
             })
             .unzip();
+        let (held_partners, moved_pairs) = HeldPartners::group(&pair_boxes, &box_sets);
         let is_moved = place_moved(&moved, model);
         let base_moves = links.iter().any(|l| l.motion == Motion::Planar);
         // The base position first: where it moves, it tells anchors apart at once.
@@ -687,12 +707,16 @@ impl SphereModel {
         SphereBatch {
             links,
             moving,
+            moving_limits,
+            held_runs: runs(&held),
             held,
             anchor_variables,
             identity: Identity::new(),
             pair_ends,
             pair_boxes,
             box_sets,
+            held_partners,
+            moved_pairs,
             held_links,
             pair_chains,
             subset,
@@ -924,7 +948,7 @@ impl SphereBatch {
                 && match workspace.lane_of[i] {
                     Some((chunk, lane)) => {
                         held_in_limits
-                            && self.moved_in_limits(model, state)
+                            && self.moved_in_limits(state)
                             && !self.lane_pairs_collide(model, state, chunk, lane, workspace, exact)
                     }
                     // Checked one by one: every pair, by the exact test.
@@ -939,14 +963,15 @@ impl SphereBatch {
         }
     }
 
-    /// Whether `state` (of a lane) is within the limits of the variables the plan moves; all of
-    /// them tested in order when it moves every one, which costs less than by index.
-    fn moved_in_limits(&self, model: &RobotModel, state: &[f64]) -> bool {
-        if self.held.is_empty() {
-            model.state_in_limits(state)
-        } else {
-            in_limits(model, state, &self.moving)
-        }
+    /// Whether `state` (of a lane) is within the limits of the variables the plan moves.
+    fn moved_in_limits(&self, state: &[f64]) -> bool {
+        // As `RobotModel::state_in_limits` tests each, folded: a lane's state mostly passes.
+        self.moving_limits
+            .iter()
+            .fold(true, |within, &(v, lower, upper)| {
+                let value = state[v];
+                within & value.is_finite() & (value >= lower) & (value <= upper)
+            })
     }
 
     /// Whether a pair collides in `state`, lane `lane` of chunk `chunk`: only the pairs whose
@@ -1064,12 +1089,16 @@ impl SphereBatch {
     /// values the lanes hold precisely enough in those it moves: finite and within
     /// [`LANE_RANGE`] (the base position relative to `first`'s).
     fn same_held(&self, first: &[f64], state: &[f64]) -> bool {
+        // Folded rather than stopped at the first difference: a lane's state mostly passes,
+        // and the fold has no branch a value.
         state.len() == first.len()
-            && self.held.iter().all(|&v| state[v] == first[v])
             && self
-                .moving
+                .held_runs
                 .iter()
-                .all(|&v| (state[v] - base_shift(first, v)).abs() <= LANE_RANGE)
+                .all(|r| state[r.clone()] == first[r.clone()])
+            && self.moving.iter().fold(true, |within, &v| {
+                within & ((state[v] - base_shift(first, v)).abs() <= LANE_RANGE)
+            })
     }
 
     /// The lanes (bit `k` for `lanes[k]`) whose spheres meet an obstacle ([`Self::scene_hits`]);
@@ -1221,6 +1250,18 @@ impl SphereBatch {
             }
         }
     }
+}
+
+/// Sorted, distinct `values` as runs of consecutive ones.
+fn runs(values: &[usize]) -> Vec<std::ops::Range<usize>> {
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for &v in values {
+        match runs.last_mut() {
+            Some(run) if run.end == v => run.end += 1,
+            _ => runs.push(v..v + 1),
+        }
+    }
+    runs
 }
 
 /// Whether `state`'s values of `variables` are finite and within their limits, as
@@ -1451,6 +1492,44 @@ mod tests {
             scene,
             prepared,
             held,
+        }
+    }
+
+    #[test]
+    fn every_pair_is_tested_once_by_its_moved_end_or_one_at_a_time() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let everything: Vec<usize> = (0..model.state_dim()).collect();
+        // Whether some pairs have a held end: an arm's with the body, base and other arm, the
+        // torso's with the base; where the base moves, every link moves.
+        for (variables, some_held) in [
+            (group("left_arm"), true),
+            (group("right_arm"), true),
+            ([group("base"), group("left_arm")].concat(), false),
+            (group("torso"), true),
+            (everything, false),
+        ] {
+            let plan = spheres.batch(&model, &variables);
+            let moved = |set: usize| matches!(plan.box_sets[set].end, End::Slot(_));
+            let mut seen = vec![0; plan.pair_boxes.len()];
+            for g in &plan.held_partners {
+                let (set, pairs, partners) = g.parts();
+                assert!(moved(set));
+                for (&p, &partner) in pairs.iter().zip(partners) {
+                    let ends = plan.pair_boxes[p as usize];
+                    assert!(ends == [set, partner] || ends == [partner, set]);
+                    assert!(!moved(partner));
+                    seen[p as usize] += 1;
+                }
+            }
+            for &p in &plan.moved_pairs {
+                let [a, b] = plan.pair_boxes[p as usize];
+                assert!(moved(a) == moved(b), "a pair with one moved end is grouped");
+                seen[p as usize] += 1;
+            }
+            assert!(seen.iter().all(|&n| n == 1), "{variables:?}: {seen:?}");
+            assert_eq!(!plan.held_partners.is_empty(), some_held, "{variables:?}");
         }
     }
 

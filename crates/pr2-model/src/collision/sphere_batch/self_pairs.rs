@@ -18,7 +18,7 @@
 use nalgebra::{Isometry3, Translation3, Vector3};
 use wide::f32x4;
 
-use super::lanes::{Isa, Lane, Mask, arr3};
+use super::lanes::{Isa, LANES, Lane, Mask, arr3};
 use super::{BOUND_SLACK, End, LaneData, Pose8, SphereBatch, SphereBatchWorkspace, Store};
 use crate::collision::spheres::SphereModel;
 use crate::collision::{BOUND_MARGIN, LinkSphere};
@@ -144,6 +144,70 @@ pub(super) struct BoxSet {
     pub(super) boxes: Vec<Box32>,
 }
 
+/// The pairs whose one moved end is box set `set` and whose other end is held, with their held
+/// ends' box sets: a chunk tests `set`'s sphere around its lanes against eight of theirs at once
+/// (the held ones are the same all batch).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct HeldPartners {
+    set: usize,
+    pairs: Vec<u32>,
+    partners: Vec<usize>,
+}
+
+impl HeldPartners {
+    /// The pairs of `pair_boxes` with exactly one moved end, grouped by that end's box set, and
+    /// the others.
+    pub(super) fn group(
+        pair_boxes: &[[usize; 2]],
+        box_sets: &[BoxSet],
+    ) -> (Vec<HeldPartners>, Vec<u32>) {
+        let moved = |set: usize| matches!(box_sets[set].end, End::Slot(_));
+        let mut groups: Vec<HeldPartners> = Vec::new();
+        let mut others = Vec::new();
+        for (p, &[a, b]) in pair_boxes.iter().enumerate() {
+            let (set, partner) = match (moved(a), moved(b)) {
+                (true, false) => (a, b),
+                (false, true) => (b, a),
+                _ => {
+                    others.push(p as u32);
+                    continue;
+                }
+            };
+            let at = match groups.iter().position(|g| g.set == set) {
+                Some(at) => at,
+                None => {
+                    groups.push(HeldPartners {
+                        set,
+                        pairs: Vec::new(),
+                        partners: Vec::new(),
+                    });
+                    groups.len() - 1
+                }
+            };
+            groups[at].pairs.push(p as u32);
+            groups[at].partners.push(partner);
+        }
+        (groups, others)
+    }
+
+    /// The moved end's box set, the pairs and their held ends' box sets.
+    #[cfg(test)]
+    pub(super) fn parts(&self) -> (usize, &[u32], &[usize]) {
+        (self.set, &self.pairs, &self.partners)
+    }
+}
+
+/// Eight held ends' spheres around their lanes ([`lanes_union`]), one coordinate to an array;
+/// `count` of them are real.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct PartnerBlock {
+    x: [f32; LANES],
+    y: [f32; LANES],
+    z: [f32; LANES],
+    r: [f32; LANES],
+    count: usize,
+}
+
 /// A box in each lane.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Box8<F> {
@@ -159,6 +223,19 @@ pub(super) struct Box8<F> {
 }
 
 impl<F: Lane> Box8<F> {
+    /// A box of zeros (room to pose one in).
+    #[inline(always)]
+    fn zero<S: Isa<F = F>>(isa: S) -> Self {
+        let z = isa.splat(0.0);
+        Self {
+            c: [z; 3],
+            a: [z; 9],
+            h: [0.0; 3],
+            e: [z; 3],
+            reach: z,
+        }
+    }
+
     /// `b` (in a slot's frame) moved by the slot's `pose`, or `b` itself in every lane.
     #[inline(always)]
     fn new<S: Isa<F = F>>(isa: S, b: &Box32, pose: Option<&Pose8<F>>) -> Self {
@@ -394,10 +471,36 @@ impl SphereBatch {
                 self.set_ball(isa, set, workspace);
             }
         }
-        for p in 0..self.pair_ends.len() {
-            let mask = self.pair_lanes(isa, p, chunk, workspace, lanes);
+        for (g, group) in self.held_partners.iter().enumerate() {
+            let [u, _] = workspace.set_unions[group.set];
+            let [x, y, z, far] = u.to_array();
+            let (x, y, z, far) = (isa.splat(x), isa.splat(y), isa.splat(z), isa.splat(far));
+            for b in 0..workspace.partner_blocks[g].len() {
+                let block = workspace.partner_blocks[g][b];
+                let (dx, dy, dz) = (
+                    isa.load(block.x) - x,
+                    isa.load(block.y) - y,
+                    isa.load(block.z) - z,
+                );
+                let d2 = dx.mul_add(dx, dy.mul_add(dy, dz * dz));
+                let reach = isa.load(block.r) + far;
+                // Not apart where the sum of the radii is infinite (no sphere proves nothing).
+                let mut near = d2.simd_le(reach * reach).to_bitmask() & ((1 << block.count) - 1);
+                while near != 0 {
+                    let k = near.trailing_zeros() as usize;
+                    near &= near - 1;
+                    let p = group.pairs[b * LANES + k] as usize;
+                    let mask = self.pair_lanes_near(isa, p, chunk, workspace, lanes);
+                    if mask != 0 {
+                        workspace.close.push((p as u32, mask));
+                    }
+                }
+            }
+        }
+        for &p in &self.moved_pairs {
+            let mask = self.pair_lanes(isa, p as usize, chunk, workspace, lanes);
             if mask != 0 {
-                workspace.close.push((p as u32, mask));
+                workspace.close.push((p, mask));
             }
         }
         workspace.close_starts.push(workspace.close.len());
@@ -428,6 +531,29 @@ impl SphereBatch {
                 self.set_ball(isa, set, workspace);
             }
         }
+        let SphereBatchWorkspace {
+            set_unions,
+            partner_blocks,
+            ..
+        } = workspace;
+        partner_blocks.resize_with(self.held_partners.len(), Vec::new);
+        for (group, blocks) in self.held_partners.iter().zip(partner_blocks) {
+            blocks.clear();
+            blocks.extend(group.partners.chunks(LANES).map(|sets| {
+                let mut block = PartnerBlock {
+                    x: [0.0; LANES],
+                    y: [0.0; LANES],
+                    z: [0.0; LANES],
+                    r: [0.0; LANES],
+                    count: sets.len(),
+                };
+                for (k, &set) in sets.iter().enumerate() {
+                    let [x, y, z, far] = set_unions[set][0].to_array();
+                    (block.x[k], block.y[k], block.z[k], block.r[k]) = (x, y, z, far);
+                }
+                block
+            }));
+        }
     }
 
     /// The lanes of `lanes` in which pair `p` is not proven apart: neither by its bounding
@@ -451,6 +577,20 @@ impl SphereBatch {
         if spheres_apart(ua, ub) {
             return 0;
         }
+        self.pair_lanes_near(isa, p, chunk, workspace, lanes)
+    }
+
+    /// As [`Self::pair_lanes`] for a pair whose spheres around the lanes meet.
+    #[inline(always)]
+    fn pair_lanes_near<S: Store>(
+        &self,
+        isa: S,
+        p: usize,
+        chunk: usize,
+        workspace: &mut SphereBatchWorkspace,
+        lanes: u32,
+    ) -> u32 {
+        let sets = self.pair_boxes[p];
         let balls = &S::data(&mut workspace.lanes).set_balls;
         let (a, b) = (&balls[sets[0]], &balls[sets[1]]);
         let mut d2 = isa.splat(0.0);
@@ -559,23 +699,25 @@ impl SphereBatch {
             return;
         }
         lane_boxes_chunk[set] = stamp;
-        let data = S::data(lanes);
-        let mut out = std::mem::take(&mut data.lane_boxes[set]);
-        out.clear();
+        let LaneData {
+            poses, lane_boxes, ..
+        } = S::data(lanes);
+        let out = &mut lane_boxes[set];
+        // Posed in place: a box is several hundred bytes, and a push would build it aside and
+        // copy it.
         match self.box_sets[set].end {
             End::Slot(slot) => {
-                let pose = &data.poses[slot];
-                for b in &self.box_sets[set].boxes {
-                    out.push(Box8::new(isa, b, Some(pose)));
+                let (pose, boxes) = (&poses[slot], &self.box_sets[set].boxes);
+                out.resize(boxes.len(), Box8::zero(isa));
+                for (to, b) in out.iter_mut().zip(boxes) {
+                    *to = Box8::new(isa, b, Some(pose));
                 }
             }
             End::Held(h) if held.posed => {
-                for b in &held.boxes[h] {
-                    out.push(Box8::new(isa, b, None));
-                }
+                out.clear();
+                out.extend(held.boxes[h].iter().map(|b| Box8::new(isa, b, None)));
             }
-            End::Held(_) => {}
+            End::Held(_) => out.clear(),
         }
-        data.lane_boxes[set] = out;
     }
 }
