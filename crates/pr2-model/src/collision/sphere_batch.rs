@@ -254,6 +254,60 @@ enum End {
     Held(usize),
 }
 
+/// The base's frame, in which a batch that moves the base tests its self-collision pairs: the
+/// links only the base moves (and held joints) are fixed there, so they are posed once a batch,
+/// like held links, and the others spread only by their own joints.
+#[derive(Debug, Clone, PartialEq)]
+struct BaseFrame {
+    /// The base's slot and link.
+    slot: usize,
+    link: usize,
+    /// Per slot, whether it is fixed in the base's frame.
+    rigid: Vec<bool>,
+    /// Per slot not fixed there whose parent slot is, that parent's link.
+    rigid_parents: Vec<Option<usize>>,
+}
+
+impl BaseFrame {
+    /// The base's frame of a plan whose slots are `links` (of `slot_links`) and whose moving
+    /// variables are `moving` (sorted): `None` unless the base moves and every other slot
+    /// hangs below it.
+    fn of(links: &[BatchLink], slot_links: &[usize], moving: &[usize]) -> Option<Self> {
+        let slot = links.iter().position(|l| l.motion == Motion::Planar)?;
+        let mut rigid = vec![false; links.len()];
+        for (s, link) in links.iter().enumerate() {
+            rigid[s] = s == slot
+                || match link.parent {
+                    Parent::Moved(p) => {
+                        rigid[p]
+                            && match link.motion {
+                                Motion::Fixed => true,
+                                Motion::Turn { variable, .. } | Motion::Slide { variable, .. } => {
+                                    moving.binary_search(&variable).is_err()
+                                }
+                                Motion::Planar => false,
+                            }
+                    }
+                    Parent::Held(_) => return None,
+                };
+        }
+        let rigid_parents = links
+            .iter()
+            .enumerate()
+            .map(|(s, link)| match link.parent {
+                Parent::Moved(p) if rigid[p] && !rigid[s] => Some(slot_links[p]),
+                _ => None,
+            })
+            .collect();
+        Some(Self {
+            slot,
+            link: slot_links[slot],
+            rigid,
+            rigid_parents,
+        })
+    }
+}
+
 /// One moved link of a batch plan.
 #[derive(Debug, Clone, PartialEq)]
 struct BatchLink {
@@ -318,8 +372,11 @@ pub struct SphereBatch {
     held_partners: Vec<HeldPartners>,
     /// The other pairs (both ends moved), tested one at a time.
     moved_pairs: Vec<u32>,
-    /// The held links of those pairs, with their shape boxes.
+    /// The held links of those pairs, with their shape boxes (where the pairs are tested in the
+    /// base's frame, the links fixed in it too).
     held_links: Vec<HeldLink>,
+    /// Where the base moves, the pairs are tested in its frame (module docs).
+    base_frame: Option<BaseFrame>,
     /// Per pair, the moved links whose poses its exact test needs (its links and their moved
     /// ancestors), in link order.
     pair_chains: Vec<Vec<usize>>,
@@ -370,6 +427,13 @@ pub struct SphereBatchWorkspace {
     lane_boxes_chunk: Vec<usize>,
     /// Per box set, one sphere around its bounding sphere's eight lanes.
     set_unions: Vec<[wide::f32x4; 2]>,
+    /// Bounds on the exact pair test's margin in this chunk: the world coordinates' largest
+    /// magnitude is at most `pair_far` plus `pair_reach` times a box centre's in the frame the
+    /// pairs are tested in.
+    pair_far: f32,
+    pair_reach: f32,
+    /// The base link's largest world coordinate at the anchor state (for `pair_far`).
+    base_far: f32,
     /// Per group of [`SphereBatch::held_partners`], its held ends' spheres around their lanes,
     /// eight to a block (made with those spheres, once a batch).
     partner_blocks: Vec<Vec<PartnerBlock>>,
@@ -420,6 +484,12 @@ struct LaneData<F> {
     lane_boxes: Vec<Vec<Box8<F>>>,
     /// Per box set, its link's bounding sphere in the lanes of the current chunk.
     set_balls: Vec<([F; 3], F)>,
+    /// Where the pairs are tested in the base's frame: per slot not fixed there, its pose and
+    /// bounding sphere's centre in that frame in the current chunk, and for those whose parent
+    /// slot is fixed there, their pose before their joint moves (the batch's).
+    base_poses: Vec<Pose8<F>>,
+    base_bounds: Vec<[F; 3]>,
+    base_fixed: Vec<Pose8<F>>,
 }
 
 impl<F> Default for LaneData<F> {
@@ -432,6 +502,9 @@ impl<F> Default for LaneData<F> {
             slot_bounds: Vec::new(),
             lane_boxes: Vec::new(),
             set_balls: Vec::new(),
+            base_poses: Vec::new(),
+            base_bounds: Vec::new(),
+            base_fixed: Vec::new(),
         }
     }
 }
@@ -503,6 +576,9 @@ impl SphereBatchWorkspace {
             lane_boxes_chunk: Vec::new(),
             set_unions: Vec::new(),
             partner_blocks: Vec::new(),
+            pair_far: 0.0,
+            pair_reach: 1.0,
+            base_far: 0.0,
             close: Vec::new(),
             close_starts: Vec::new(),
             lane_of: Vec::new(),
@@ -590,6 +666,8 @@ impl SphereModel {
         // Per link: the slot whose pose carries it, and its pose in that slot's frame.
         let mut place: Vec<Option<(usize, Isometry3<f64>)>> = vec![None; model.links.len()];
         let mut links: Vec<BatchLink> = Vec::with_capacity(moved.len());
+        // Per slot, the link whose frame it is.
+        let mut slot_links: Vec<usize> = Vec::with_capacity(moved.len());
         // Per slot, its spheres in runs of at most GROUP, a run from one link.
         let mut gathered: Vec<Vec<Vec<LinkSphere>>> = Vec::with_capacity(moved.len());
         // Links with no geometry at or below them (tool frames, sensors) need no pose.
@@ -609,6 +687,7 @@ impl SphereModel {
                         None => (Parent::Held(parent), origin),
                     };
                     links.push(BatchLink::new(parent, origin, motion));
+                    slot_links.push(link);
                     gathered.push(Vec::new());
                     (links.len() - 1, Isometry3::identity())
                 }
@@ -664,6 +743,8 @@ impl SphereModel {
                 None => (v, f64::NEG_INFINITY, f64::INFINITY),
             })
             .collect();
+        let base_frame = BaseFrame::of(&links, &slot_links, &moving);
+        let rigid = |slot: usize| base_frame.as_ref().is_some_and(|f| f.rigid[slot]);
         let subset = model.collision_subset(variables);
         let mut held_links: Vec<HeldLink> = Vec::new();
         // Per link of a pair, its place in `box_sets`.
@@ -672,11 +753,12 @@ impl SphereModel {
         let mut end = |link: usize| {
             let i = *box_set_of[link].get_or_insert_with(|| {
                 box_sets.push(match place[link] {
-                    Some((slot, offset)) => BoxSet {
+                    Some((slot, offset)) if !rigid(slot) => BoxSet {
                         end: End::Slot(slot),
                         boxes: shape_boxes(model, link, &offset),
                     },
-                    None => BoxSet {
+                    // Held, or fixed in the base's frame where the pairs are tested in it.
+                    _ => BoxSet {
                         end: End::Held(HeldLink::place(self, model, link, &mut held_links)),
                         boxes: Vec::new(),
                     },
@@ -718,6 +800,7 @@ impl SphereModel {
             held_partners,
             moved_pairs,
             held_links,
+            base_frame,
             pair_chains,
             subset,
         }
@@ -1208,47 +1291,56 @@ impl SphereBatch {
         link: &BatchLink,
         data: &LaneData<S::F>,
     ) -> Pose8<S::F> {
-        #[inline(always)]
-        fn value<S: Isa>(isa: S, values: &[S::F], variable: usize, scale: f32, add: f32) -> S::F {
-            values[variable].mul_add(isa.splat(scale), isa.splat(add))
-        }
         let before = match (link.parent, link.shift) {
             (Parent::Held(_), _) => data.fixed[slot],
             (Parent::Moved(p), Some(t)) => data.poses[p].shifted(isa.splat3(&t)),
             (Parent::Moved(p), None) => data.poses[p].then(&data.fixed[slot]),
         };
-        match link.motion {
-            Motion::Fixed => before,
-            Motion::Turn {
-                axis,
-                basis,
-                variable,
-                multiplier,
-                offset,
-            } => {
-                let q = value(isa, &data.values, variable, multiplier, offset);
-                match basis {
-                    Some((k, sign)) => before.turned(k, q * isa.splat(sign)),
-                    None => before.then(&Pose8::rotation(isa, &axis, q)),
-                }
-            }
-            Motion::Slide {
-                axis,
-                variable,
-                multiplier,
-                offset,
-            } => {
-                let q = value(isa, &data.values, variable, multiplier, offset);
-                before.shifted(arr3(
-                    #[inline(always)]
-                    |k| isa.splat(axis[k]) * q,
-                ))
-            }
-            Motion::Planar => {
-                let v = &data.values;
-                before.then(&Pose8::planar(isa, v[0], v[1], v[2]))
+        link_moved(isa, link, before, &data.values)
+    }
+}
+
+/// `link`'s pose in every lane from `before`, its pose before its joint moves: its joint moved
+/// by the lanes' `values`.
+#[inline(always)]
+fn link_moved<S: Isa>(
+    isa: S,
+    link: &BatchLink,
+    before: Pose8<S::F>,
+    values: &[S::F],
+) -> Pose8<S::F> {
+    #[inline(always)]
+    fn value<S: Isa>(isa: S, values: &[S::F], variable: usize, scale: f32, add: f32) -> S::F {
+        values[variable].mul_add(isa.splat(scale), isa.splat(add))
+    }
+    match link.motion {
+        Motion::Fixed => before,
+        Motion::Turn {
+            axis,
+            basis,
+            variable,
+            multiplier,
+            offset,
+        } => {
+            let q = value(isa, values, variable, multiplier, offset);
+            match basis {
+                Some((k, sign)) => before.turned(k, q * isa.splat(sign)),
+                None => before.then(&Pose8::rotation(isa, &axis, q)),
             }
         }
+        Motion::Slide {
+            axis,
+            variable,
+            multiplier,
+            offset,
+        } => {
+            let q = value(isa, values, variable, multiplier, offset);
+            before.shifted(arr3(
+                #[inline(always)]
+                |k| isa.splat(axis[k]) * q,
+            ))
+        }
+        Motion::Planar => before.then(&Pose8::planar(isa, values[0], values[1], values[2])),
     }
 }
 
@@ -1502,13 +1594,14 @@ mod tests {
         let group = |name: &str| model.group(name).expect("group").variables.clone();
         let everything: Vec<usize> = (0..model.state_dim()).collect();
         // Whether some pairs have a held end: an arm's with the body, base and other arm, the
-        // torso's with the base; where the base moves, every link moves.
+        // torso's with the base; where the base moves, the links fixed in its frame (in which
+        // those pairs are tested), so the body for an arm, the base for the whole robot.
         for (variables, some_held) in [
             (group("left_arm"), true),
             (group("right_arm"), true),
-            ([group("base"), group("left_arm")].concat(), false),
+            ([group("base"), group("left_arm")].concat(), true),
             (group("torso"), true),
-            (everything, false),
+            (everything, true),
         ] {
             let plan = spheres.batch(&model, &variables);
             let moved = |set: usize| matches!(plan.box_sets[set].end, End::Slot(_));
@@ -1787,6 +1880,80 @@ mod tests {
                 accepted += usize::from(valid);
             }
             assert!(accepted >= 20, "{accepted} accepted for {variables:?}");
+        }
+    }
+
+    /// Where the base moves, the pairs are tested in its frame: with the robot hundreds of metres
+    /// from the origin (where the exact test's margin grows) and the arm near the body, the
+    /// answers are still the exact subset check's.
+    #[test]
+    fn far_from_the_origin_the_pairs_in_the_base_frame_answer_as_the_exact_test() {
+        let model = RobotModel::pr2();
+        let spheres = model.sphere_model();
+        let scene = CollisionScene::new(Vec::new()).expect("scene");
+        let prepared = SphereScene::new(&scene);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let mut held = tucked(&model);
+        (held[0], held[1], held[2]) = (-640.0, 410.0, 2.0);
+        let (mut workspace, mut exact, mut single) = (
+            SphereBatchWorkspace::new(&model),
+            model.collision_workspace(),
+            model.collision_workspace(),
+        );
+        for variables in [
+            [group("base"), group("left_arm")].concat(),
+            [group("base"), group("right_arm")].concat(),
+        ] {
+            let plan = spheres.batch(&model, &variables);
+            assert!(plan.base_frame.is_some());
+            let mut batch: Vec<Vec<f64>> = Vec::new();
+            for k in 0..3_000 {
+                let mut s = held.clone();
+                for &v in &variables {
+                    let step = match v {
+                        0 | 1 => 3.0,
+                        2 => PI,
+                        _ => 0.5,
+                    };
+                    s[v] += rng.random_range(-step..step);
+                    if let Some(b) = model.variables()[v].bounds {
+                        s[v] = b.clamp(s[v]);
+                    }
+                }
+                // Every other run of eight is a short motion, as a planner's segments are.
+                if (k / 8) % 2 == 1 {
+                    s = batch[k - 1].clone();
+                    for &v in &variables {
+                        s[v] += 0.01;
+                    }
+                }
+                batch.push(s);
+            }
+            let mut valid = Vec::new();
+            for simd in [Simd::Best, Simd::Baseline] {
+                workspace.set_simd(simd);
+                plan.check(
+                    &model,
+                    &spheres,
+                    &batch,
+                    &prepared,
+                    &mut workspace,
+                    &mut exact,
+                    &mut valid,
+                );
+                let mut self_colliding = 0;
+                for (k, state) in batch.iter().enumerate() {
+                    let truth =
+                        model.is_state_valid_subset(state, &scene, plan.subset(), &mut single);
+                    assert_eq!(valid[k], truth, "{variables:?}: {state:?}");
+                    self_colliding += usize::from(model.state_in_limits(state) && !truth);
+                }
+                assert!(
+                    (100..2_900).contains(&self_colliding),
+                    "{variables:?}: {self_colliding} self-colliding"
+                );
+            }
         }
     }
 

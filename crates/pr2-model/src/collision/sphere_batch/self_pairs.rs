@@ -19,7 +19,9 @@ use nalgebra::{Isometry3, Translation3, Vector3};
 use wide::f32x4;
 
 use super::lanes::{Isa, LANES, Lane, Mask, arr3};
-use super::{BOUND_SLACK, End, LaneData, Pose8, SphereBatch, SphereBatchWorkspace, Store};
+use super::{
+    BOUND_SLACK, End, LaneData, Parent, Pose8, SphereBatch, SphereBatchWorkspace, Store, link_moved,
+};
 use crate::collision::spheres::SphereModel;
 use crate::collision::{BOUND_MARGIN, LinkSphere};
 use crate::fk::LinkPoses;
@@ -197,15 +199,14 @@ impl HeldPartners {
     }
 }
 
-/// Eight held ends' spheres around their lanes ([`lanes_union`]), one coordinate to an array;
-/// `count` of them are real.
+/// Eight held ends' spheres around their lanes ([`lanes_union`]), one coordinate to an array
+/// (the last block of a group may have fewer: as many as its pairs).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct PartnerBlock {
     x: [f32; LANES],
     y: [f32; LANES],
     z: [f32; LANES],
     r: [f32; LANES],
-    count: usize,
 }
 
 /// A box in each lane.
@@ -382,15 +383,9 @@ fn spheres_apart(a: &[f32x4; 2], b: &[f32x4; 2]) -> bool {
     x + y + z > reach
 }
 
-/// Sphere `s` of `link` at `poses`, relative to `origin` in f32, its radius grown by `slack`.
-fn world(
-    poses: &LinkPoses,
-    link: usize,
-    s: &LinkSphere,
-    origin: &Vector3<f64>,
-    slack: f32,
-) -> [f32; 4] {
-    let c = (poses.poses()[link] * s.center).coords - origin;
+/// Sphere `s` of a link at `pose`, relative to `origin` in f32, its radius grown by `slack`.
+fn world(pose: &Isometry3<f64>, s: &LinkSphere, origin: &Vector3<f64>, slack: f32) -> [f32; 4] {
+    let c = (pose * s.center).coords - origin;
     [c.x as f32, c.y as f32, c.z as f32, s.radius as f32 + slack]
 }
 
@@ -412,6 +407,7 @@ impl SphereBatch {
             pair_exact_posed,
             lanes,
             lane_boxes_chunk,
+            base_far,
             ..
         } = workspace;
         *pair_exact_posed = false;
@@ -419,24 +415,49 @@ impl SphereBatch {
         // mostly share their held values, so little is recomputed.
         let poses = held_poses.get_or_insert_with(|| LinkPoses::new(model));
         held.posed = model.fk_update(first, poses).is_ok();
+        // The frame the pairs are tested in: the world relative to the batch origin, or the
+        // base's (whose links fixed there are held links).
+        let (to_frame, at_origin) = match &self.base_frame {
+            Some(f) => (poses.poses()[f.link].inverse(), Vector3::zeros()),
+            None => (Isometry3::identity(), *origin),
+        };
+        *base_far = match &self.base_frame {
+            Some(f) => poses.poses()[f.link].translation.vector.amax() as f32,
+            None => 0.0,
+        };
+        let framed = |link: usize| to_frame * poses.poses()[link];
         held.bounds.clear();
         held.bounds.extend(self.held_links.iter().map(|h| {
             h.bound
-                .map(|b| world(poses, h.link, &b, origin, BOUND_SLACK))
+                .map(|b| world(&framed(h.link), &b, &at_origin, BOUND_SLACK))
         }));
-        let lane_boxes = &mut S::data(lanes).lane_boxes;
-        lane_boxes.resize_with(self.box_sets.len(), Vec::new);
+        let data = S::data(lanes);
+        data.lane_boxes.resize_with(self.box_sets.len(), Vec::new);
         lane_boxes_chunk.clear();
         lane_boxes_chunk.resize(self.box_sets.len(), usize::MAX);
         held.boxes.resize_with(self.held_links.len(), Vec::new);
         for (h, boxes) in self.held_links.iter().zip(&mut held.boxes) {
-            let at = &poses.poses()[h.link];
+            let at = framed(h.link);
             boxes.clear();
             boxes.extend(
                 h.boxes
                     .iter()
-                    .map(|(pose, half)| Box32::new(&(at * pose), *half, origin)),
+                    .map(|(pose, half)| Box32::new(&(at * pose), *half, &at_origin)),
             );
+        }
+        if let Some(f) = &self.base_frame {
+            data.base_fixed.clear();
+            data.base_fixed
+                .extend(
+                    self.links
+                        .iter()
+                        .zip(&f.rigid_parents)
+                        .map(|(link, parent)| {
+                            let before =
+                                parent.map_or(Isometry3::identity(), |p| framed(p) * link.origin);
+                            Pose8::splat(isa, &before, &Vector3::zeros())
+                        }),
+                );
         }
         self.prepare_set_balls(isa, workspace);
     }
@@ -464,6 +485,14 @@ impl SphereBatch {
         lanes: u32,
     ) {
         let chunk = workspace.close_starts.len();
+        if !self.pose_pair_frame(isa, workspace) {
+            // The base's frame could not be posed: every pair goes to the exact test.
+            workspace
+                .close
+                .extend((0..self.pair_ends.len() as u32).map(|p| (p, lanes)));
+            workspace.close_starts.push(workspace.close.len());
+            return;
+        }
         // Each moved pair link's bounding sphere once, not once per pair (the held ones' are
         // the batch's, [`Self::prepare_set_balls`]).
         for (set, box_set) in self.box_sets.iter().enumerate() {
@@ -471,12 +500,13 @@ impl SphereBatch {
                 self.set_ball(isa, set, workspace);
             }
         }
-        for (g, group) in self.held_partners.iter().enumerate() {
+        // Taken out for the loop, which needs the workspace.
+        let partner_blocks = std::mem::take(&mut workspace.partner_blocks);
+        for (group, blocks) in self.held_partners.iter().zip(&partner_blocks) {
             let [u, _] = workspace.set_unions[group.set];
             let [x, y, z, far] = u.to_array();
             let (x, y, z, far) = (isa.splat(x), isa.splat(y), isa.splat(z), isa.splat(far));
-            for b in 0..workspace.partner_blocks[g].len() {
-                let block = workspace.partner_blocks[g][b];
+            for (block, pairs) in blocks.iter().zip(group.pairs.chunks(LANES)) {
                 let (dx, dy, dz) = (
                     isa.load(block.x) - x,
                     isa.load(block.y) - y,
@@ -485,18 +515,18 @@ impl SphereBatch {
                 let d2 = dx.mul_add(dx, dy.mul_add(dy, dz * dz));
                 let reach = isa.load(block.r) + far;
                 // Not apart where the sum of the radii is infinite (no sphere proves nothing).
-                let mut near = d2.simd_le(reach * reach).to_bitmask() & ((1 << block.count) - 1);
+                let mut near = d2.simd_le(reach * reach).to_bitmask() & ((1 << pairs.len()) - 1);
                 while near != 0 {
-                    let k = near.trailing_zeros() as usize;
+                    let p = pairs[near.trailing_zeros() as usize];
                     near &= near - 1;
-                    let p = group.pairs[b * LANES + k] as usize;
-                    let mask = self.pair_lanes_near(isa, p, chunk, workspace, lanes);
+                    let mask = self.pair_lanes_near(isa, p as usize, chunk, workspace, lanes);
                     if mask != 0 {
-                        workspace.close.push((p as u32, mask));
+                        workspace.close.push((p, mask));
                     }
                 }
             }
         }
+        workspace.partner_blocks = partner_blocks;
         for &p in &self.moved_pairs {
             let mask = self.pair_lanes(isa, p as usize, chunk, workspace, lanes);
             if mask != 0 {
@@ -504,6 +534,52 @@ impl SphereBatch {
             }
         }
         workspace.close_starts.push(workspace.close.len());
+    }
+
+    /// Poses the slots the pairs' tests read in the frame they are tested in, with the bounds on
+    /// the exact test's margin there; `false` when that frame is the base's and the anchor
+    /// state could not be posed.
+    #[inline(always)]
+    fn pose_pair_frame<S: Store>(&self, isa: S, workspace: &mut SphereBatchWorkspace) -> bool {
+        let Some(frame) = &self.base_frame else {
+            // The world relative to the batch origin: the slots' poses are the scene part's.
+            workspace.pair_far = workspace.origin.amax() as f32;
+            workspace.pair_reach = 1.0;
+            return true;
+        };
+        if !workspace.held.posed() {
+            return false;
+        }
+        let data = S::data(&mut workspace.lanes);
+        let slots = self.links.len();
+        let identity = Pose8::splat(isa, &Isometry3::identity(), &Vector3::zeros());
+        data.base_poses.resize(slots, identity);
+        data.base_bounds.resize(slots, [isa.splat(0.0); 3]);
+        for (s, link) in self.links.iter().enumerate() {
+            if frame.rigid[s] {
+                continue;
+            }
+            let before = match (link.parent, link.shift) {
+                (Parent::Moved(p), _) if frame.rigid[p] => data.base_fixed[s],
+                (Parent::Moved(p), Some(t)) => data.base_poses[p].shifted(isa.splat3(&t)),
+                (Parent::Moved(p), None) => data.base_poses[p].then(&data.fixed[s]),
+                // Not in a plan with the base's frame (`BaseFrame::of`).
+                (Parent::Held(_), _) => data.fixed[s],
+            };
+            let pose = link_moved(isa, link, before, &data.values);
+            data.base_poses[s] = pose;
+            if let Some(b) = link.bound {
+                data.base_bounds[s] = pose.apply(isa, &[b[0], b[1], b[2]]);
+            }
+        }
+        // A world point is the base's position (the anchor's, moved by the lane's (x, y), whose
+        // turn leaves each coordinate below |x| + |y|) plus its turned coordinates in the base's
+        // frame, each at most √3 times their largest.
+        let moved = data.values[0].abs() + data.values[1].abs();
+        let moved = moved.to_array().into_iter().fold(0.0f32, f32::max);
+        workspace.pair_far = workspace.base_far + moved;
+        workspace.pair_reach = 3.0f32.sqrt() * (1.0 + 1e-6);
+        true
     }
 
     /// Box set `set`'s bounding sphere in the lanes, and the sphere around its lanes; without
@@ -545,7 +621,6 @@ impl SphereBatch {
                     y: [0.0; LANES],
                     z: [0.0; LANES],
                     r: [0.0; LANES],
-                    count: sets.len(),
                 };
                 for (k, &set) in sets.iter().enumerate() {
                     let [x, y, z, far] = set_unions[set][0].to_array();
@@ -621,7 +696,7 @@ impl SphereBatch {
             self.pose_boxes(isa, set, chunk, workspace);
         }
         // The exact test's margin grows with the distance from the world origin.
-        let far = workspace.origin.amax() as f32;
+        let (far, reach) = (workspace.pair_far, workspace.pair_reach);
         let lane_boxes = &S::data(&mut workspace.lanes).lane_boxes;
         let (boxes_a, boxes_b) = (&lane_boxes[sets[0]], &lane_boxes[sets[1]]);
         // No boxes (no shapes, or a held link unposed): nothing proven.
@@ -635,7 +710,7 @@ impl SphereBatch {
         for x in boxes_a {
             for y in boxes_b {
                 // The exact test's margin at these boxes (an upper bound on it).
-                let margin = base + isa.splat(1e-6) * x.reach.max(y.reach);
+                let margin = base + isa.splat(1e-6 * reach) * x.reach.max(y.reach);
                 let open = close & !unproven;
                 // The exact test's first shape-pair step: their AABBs, far cheaper than the axes.
                 let aabb = x.aabbs_apart(y, margin, isa.splat(PAIR_SLACK));
@@ -664,7 +739,11 @@ impl SphereBatch {
         match end {
             End::Slot(slot) => self.links[slot].bound.map(|b| {
                 let data: &LaneData<S::F> = S::data(&mut workspace.lanes);
-                (data.slot_bounds[slot], isa.splat(b[3]))
+                let centre = match self.base_frame {
+                    Some(_) => data.base_bounds[slot],
+                    None => data.slot_bounds[slot],
+                };
+                (centre, isa.splat(b[3]))
             }),
             End::Held(h) => {
                 let held = &workspace.held;
@@ -700,8 +779,15 @@ impl SphereBatch {
         }
         lane_boxes_chunk[set] = stamp;
         let LaneData {
-            poses, lane_boxes, ..
+            poses,
+            base_poses,
+            lane_boxes,
+            ..
         } = S::data(lanes);
+        let poses = match self.base_frame {
+            Some(_) => base_poses,
+            None => poses,
+        };
         let out = &mut lane_boxes[set];
         // Posed in place: a box is several hundred bytes, and a push would build it aside and
         // copy it.
