@@ -434,6 +434,10 @@ pub struct SphereBatchWorkspace {
     pair_reach: f32,
     /// The base link's largest world coordinate at the anchor state (for `pair_far`).
     base_far: f32,
+    /// The batch (by identity) and the bits of its held values that the held links' bounds and
+    /// boxes in the base's frame were last made for.
+    base_frame_of: Option<u64>,
+    base_frame_values: Vec<u64>,
     /// Per group of [`SphereBatch::held_partners`], its held ends' spheres around their lanes,
     /// eight to a block (made with those spheres, once a batch).
     partner_blocks: Vec<Vec<PartnerBlock>>,
@@ -579,6 +583,8 @@ impl SphereBatchWorkspace {
             pair_far: 0.0,
             pair_reach: 1.0,
             base_far: 0.0,
+            base_frame_of: None,
+            base_frame_values: Vec::new(),
             close: Vec::new(),
             close_starts: Vec::new(),
             lane_of: Vec::new(),
@@ -604,6 +610,7 @@ impl SphereBatchWorkspace {
     pub fn set_simd(&mut self, simd: Simd) {
         self.simd = simd;
         self.prepared = None;
+        self.base_frame_of = None;
     }
 }
 

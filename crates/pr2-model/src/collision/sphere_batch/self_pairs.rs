@@ -408,6 +408,8 @@ impl SphereBatch {
             lanes,
             lane_boxes_chunk,
             base_far,
+            base_frame_of,
+            base_frame_values,
             ..
         } = workspace;
         *pair_exact_posed = false;
@@ -415,15 +417,31 @@ impl SphereBatch {
         // mostly share their held values, so little is recomputed.
         let poses = held_poses.get_or_insert_with(|| LinkPoses::new(model));
         held.posed = model.fk_update(first, poses).is_ok();
+        let data = S::data(lanes);
+        data.lane_boxes.resize_with(self.box_sets.len(), Vec::new);
+        lane_boxes_chunk.clear();
+        lane_boxes_chunk.resize(self.box_sets.len(), usize::MAX);
         // The frame the pairs are tested in: the world relative to the batch origin, or the
         // base's (whose links fixed there are held links).
         let (to_frame, at_origin) = match &self.base_frame {
-            Some(f) => (poses.poses()[f.link].inverse(), Vector3::zeros()),
+            Some(f) => {
+                let base = &poses.poses()[f.link];
+                *base_far = base.translation.vector.amax() as f32;
+                // Fixed in the base's frame, the held links' bounds and boxes there change
+                // only with the held values: a planner's motions mostly keep them.
+                let values = self.held.iter().map(|&v| first[v].to_bits());
+                if held.posed
+                    && *base_frame_of == Some(self.identity.0)
+                    && values.clone().eq(base_frame_values.iter().copied())
+                {
+                    return;
+                }
+                *base_frame_of = held.posed.then_some(self.identity.0);
+                base_frame_values.clear();
+                base_frame_values.extend(values);
+                (base.inverse(), Vector3::zeros())
+            }
             None => (Isometry3::identity(), *origin),
-        };
-        *base_far = match &self.base_frame {
-            Some(f) => poses.poses()[f.link].translation.vector.amax() as f32,
-            None => 0.0,
         };
         let framed = |link: usize| to_frame * poses.poses()[link];
         held.bounds.clear();
@@ -431,10 +449,6 @@ impl SphereBatch {
             h.bound
                 .map(|b| world(&framed(h.link), &b, &at_origin, BOUND_SLACK))
         }));
-        let data = S::data(lanes);
-        data.lane_boxes.resize_with(self.box_sets.len(), Vec::new);
-        lane_boxes_chunk.clear();
-        lane_boxes_chunk.resize(self.box_sets.len(), usize::MAX);
         held.boxes.resize_with(self.held_links.len(), Vec::new);
         for (h, boxes) in self.held_links.iter().zip(&mut held.boxes) {
             let at = framed(h.link);
