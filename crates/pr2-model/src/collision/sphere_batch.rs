@@ -10,8 +10,8 @@
 //! under its own bound, eight lanes at a time; a chunk stops at the first link after which every
 //! lane has met the scene. For the full check ([`SphereBatch::check`]) the same bounding spheres,
 //! then the separating-axis test of the links' shape boxes, prove self-collision pairs apart in
-//! each lane (module `self_pairs`); only the (lane, pair) left go to the exact pair test, which
-//! re-poses just their links.
+//! each lane (module `self_pairs`, in the base's frame where the base moves); only the (lane,
+//! pair) left go to the exact pair test, which re-poses just their links.
 //!
 //! The batch is anchored on its first well-formed state: the links the variables do not move are
 //! posed for it, and the other states must hold its values there (those that do not are checked

@@ -14,6 +14,21 @@
 //! Spheres alone cannot do this: grown spheres of two links that sit close together (a shoulder
 //! beside the base) overlap where the shapes do not, and tested one against one they cost more
 //! than the exact test.
+//!
+//! The first test of a pair is of two spheres, each around one link's bounding spheres in all
+//! eight lanes. The pairs with one held end are grouped by their moved end, whose sphere is
+//! tested against eight held ends' at once (theirs are the same all batch).
+//!
+//! **The base's frame.** Where the batch moves the base, every link moves, but the links that
+//! only the base (and held joints) moves are fixed in the base's frame. Self-collision does not
+//! depend on the frame, so the pairs are tested there: those links are held ends, posed once
+//! while the held values stay, and an arm's links spread over the lanes only by their own joints,
+//! so a base and arm batch's pairs cost what an arm's do. Two things change with the frame. The
+//! exact test's margin grows with world coordinates, which are bounded by the base's distance
+//! from the origin plus √3 times a coordinate in the base's frame. And the AABBs are the base
+//! frame's, not the exact test's world ones: boxes apart there by the margin and the slack hold
+//! shapes that far apart, which the exact test finds too, at its last step (parry's intersection
+//! test) if not before. The separating-axis test is the same in every frame.
 
 use nalgebra::{Isometry3, Translation3, Vector3};
 use wide::f32x4;
