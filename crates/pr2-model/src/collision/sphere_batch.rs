@@ -1794,6 +1794,60 @@ mod tests {
         }
     }
 
+    /// Plans that move the base keep their held links' bounds in the base's frame across
+    /// batches: one workspace used by several plans in turn answers as fresh ones.
+    #[test]
+    fn a_workspace_shared_by_plans_in_turn_answers_as_fresh_ones() {
+        let b = beside_the_furniture();
+        let model = &b.model;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(37);
+        let group = |name: &str| model.group(name).expect("group").variables.clone();
+        let plans: Vec<SphereBatch> = [
+            [group("base"), group("left_arm")].concat(),
+            group("left_arm"),
+            [group("base"), group("right_arm")].concat(),
+        ]
+        .iter()
+        .map(|variables| b.spheres.batch(model, variables))
+        .collect();
+        let mut workspace = SphereBatchWorkspace::new(model);
+        let mut self_colliding = 0;
+        for k in 0..30 {
+            // The first plan, then each other one between its turns.
+            let plan = &plans[if k % 2 == 0 { 0 } else { 1 + k / 2 % 2 }];
+            let variables = plan.moving.clone();
+            let batch: Vec<Vec<f64>> = (0..24)
+                .map(|_| {
+                    let mut s = b.held.clone();
+                    for &v in &variables {
+                        let step = if v < 2 { 0.05 } else { 0.6 };
+                        s[v] += rng.random_range(-step..step);
+                        if let Some(limits) = model.variables()[v].bounds {
+                            s[v] = limits.clamp(s[v]);
+                        }
+                    }
+                    s
+                })
+                .collect();
+            let ours = verdicts(plan, &b, &b.prepared, &batch, &mut workspace);
+            let fresh = verdicts(
+                plan,
+                &b,
+                &b.prepared,
+                &batch,
+                &mut SphereBatchWorkspace::new(model),
+            );
+            assert_eq!(ours, fresh, "batch {k}");
+            self_colliding += ours
+                .0
+                .iter()
+                .zip(&ours.1)
+                .filter(|(c, v)| **c && !**v)
+                .count();
+        }
+        assert!(self_colliding >= 20, "{self_colliding} self-colliding");
+    }
+
     #[test]
     fn malformed_states_are_never_clear() {
         let model = RobotModel::pr2();

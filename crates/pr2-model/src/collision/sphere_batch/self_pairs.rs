@@ -456,7 +456,11 @@ impl SphereBatch {
                 base_frame_values.extend(values);
                 (base.inverse(), Vector3::zeros())
             }
-            None => (Isometry3::identity(), *origin),
+            None => {
+                // What follows overwrites what a base's frame kept.
+                *base_frame_of = None;
+                (Isometry3::identity(), *origin)
+            }
         };
         let framed = |link: usize| to_frame * poses.poses()[link];
         held.bounds.clear();
